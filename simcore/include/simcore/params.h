@@ -1,0 +1,114 @@
+// Every parameter of the model (docs/model.md), grouped by part of the model.
+// Each field: unit, default, valid range. The registry in param_registry.h gives
+// each one a dotted key ("hv.reaction_time_s.mean") for overrides.
+#ifndef SIMCORE_PARAMS_H_
+#define SIMCORE_PARAMS_H_
+
+namespace simcore {
+
+// A normal distribution clamped to [min, max] (min(max(x, lo), hi), no redraw).
+struct ClampedNormal {
+  double mean;
+  double sd;   // >= 0
+  double min;
+  double max;  // >= min
+};
+
+struct UniformRange {
+  double min;
+  double max;  // >= min
+};
+
+enum class HeadwayMode { kTime = 0, kDistance = 1 };
+enum class HvReaction { kOnset = 0, kDelayed = 1 };
+
+// Sections 1-2: the platoon and what one iteration draws for it.
+struct PlatoonParams {
+  int n_vehicles = 11;                            // [-] lead + followers, [2, 64]
+  UniformRange v0_kmh{100.0, 110.0};              // [km/h] one speed for the platoon
+  ClampedNormal headway{2.0, 0.3, 0.3, 6.0};      // [s] (or [m], see mode), cars 2..n
+  HeadwayMode headway_mode = HeadwayMode::kTime;  // time: bumper gap = h * v0
+};
+
+struct VehicleParams {
+  UniformRange mass_kg{900.0, 2500.0};                // [kg]
+  double length_base_m = 3.5;                         // [m] L at the lowest mass
+  double length_span_m = 2.0;                         // [m] L(max mass) - L(min mass)
+  ClampedNormal max_decel_mps2{5.5, 0.6, 1.0, 9.81};  // [m/s^2] magnitude D_i
+};
+
+// Section 3: time, kinematics.
+struct TimeParams {
+  double dt_s = 0.1;         // [s] step, range (0, 1]; must be < tau
+  double t_max_s = 60.0;     // [s] iteration cap, range [1, 600]
+  double v_stop_mps = 1e-3;  // [m/s] every car below this ends the iteration
+};
+
+struct KinematicsParams {
+  double tau_s = 0.5;          // [s] first-order actuator lag, eq. (13)
+  double a_max_mps2 = 2.0;     // [m/s^2] upper clamp of every a_des
+};
+
+// Section 4: the human driver.
+struct HvParams {
+  ClampedNormal reaction_time_s{1.1, 0.22, 0.1, 3.0};     // [s] RT_i
+  ClampedNormal sensitivity_per_s{0.85, 0.2, 0.05, 3.0};  // [1/s] alpha_i
+  double brake_light_threshold_mps2 = 0.5;  // [m/s^2] lights on when a < -this
+  HvReaction reaction = HvReaction::kOnset;
+};
+
+// Section 5: the automated cars.
+struct IcvParams {
+  int comm_delay_steps = 1;  // [steps] V2V latency, range [0, 50]
+};
+
+struct SdParams {
+  double time_headway_s = 1.0;  // [s] T_thw of eq. (3)
+  double eps_m = 1.0;           // [m] epsilon of eq. (3)
+};
+
+struct SmcParams {
+  double c = 0.7;               // [-] lead weight C, range [0, 1)
+  double omega_n_radps = 0.8;   // [rad/s] bandwidth
+  double xi = 1.0;              // [-] damping, >= 1 (eq. 5 takes sqrt(xi^2 - 1))
+};
+
+struct TkedParams {
+  double horizon_s = 2.0;        // [s] prediction horizon
+  int blocks = 4;                // [-] move-blocking segments per ICV over the horizon
+  double s_min_m = 0.05;         // [m] floor of the gap in F = m/(2s) dv^2
+  double regularization = 1e-3;  // [-] weight of the sum of a_des^2 (per block-step)
+  int max_evaluations = 60;      // [-] NLopt evaluation cap per solve
+  double xtol_rel = 1e-4;        // [-] NLopt relative tolerance on the plan
+  int algorithm = 0;             // [-] index into TkedAlgorithmNames()
+};
+
+// Section 6: collisions.
+struct CrashParams {
+  double contact_gap_m = 0.05;  // [m] contact when the gap falls below this
+  double restitution = 0.0;     // [-] C_R of eqs. (14)-(15), range [0, 1]
+};
+
+// Section 7: statistics.
+struct StatsParams {
+  double energy_bin_kj = 20.0;   // [kJ] width of the per-crash energy histogram bins
+  double energy_max_kj = 600.0;  // [kJ] upper edge; larger losses go to the last bin
+};
+
+struct Params {
+  PlatoonParams platoon;
+  VehicleParams vehicle;
+  TimeParams time;
+  KinematicsParams kinematics;
+  HvParams hv;
+  IcvParams icv;
+  SdParams sd;
+  SmcParams smc;
+  TkedParams tked;
+  CrashParams crash;
+  StatsParams stats;
+};
+
+}  // namespace simcore
+
+#endif  // SIMCORE_PARAMS_H_

@@ -1,0 +1,58 @@
+// Runs one iteration: sense -> decide -> integrate -> collide, every dt, until
+// every car has stopped or t_max (model.md sections 3-6).
+#ifndef SIMCORE_SIMULATION_H_
+#define SIMCORE_SIMULATION_H_
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "simcore/params.h"
+#include "simcore/platoon.h"
+#include "simcore/types.h"
+
+namespace simcore {
+
+class Controller;
+
+// One worker's simulator. Holds the (validated, immutable) parameters and the
+// per-iteration buffers, so that no step allocates. Not thread-safe: use one per
+// thread; any number may share one Params.
+class Simulator {
+ public:
+  explicit Simulator(const Params& params);
+  ~Simulator();
+  Simulator(const Simulator&) = delete;
+  Simulator& operator=(const Simulator&) = delete;
+
+  // Runs iteration `iteration` of the study seeded `study_seed` for `algorithm`
+  // at `mpr`; fills `out` (its vectors are reused). With `trace`, appends one
+  // sample per car at t = 0 and after every step.
+  void Run(Algorithm algorithm, double mpr, uint64_t study_seed,
+           uint64_t iteration, IterationRecord* out,
+           std::vector<TraceSample>* trace = nullptr);
+
+  // The same on a platoon drawn elsewhere (tests build platoons by hand).
+  void RunPlatoon(Algorithm algorithm, const Platoon& platoon, int icv_count,
+                  uint64_t iteration, IterationRecord* out,
+                  std::vector<TraceSample>* trace = nullptr);
+
+  const Params& params() const { return params_; }
+
+ private:
+  Controller* ControllerFor(Algorithm algorithm);
+
+  const Params params_;
+  Platoon platoon_;
+  std::unique_ptr<Controller> controllers_[4];
+  struct Buffers;
+  std::unique_ptr<Buffers> buf_;
+};
+
+// Convenience: one iteration with a fresh simulator.
+IterationRecord RunIteration(const Params& params, Algorithm algorithm, double mpr,
+                             uint64_t study_seed, uint64_t iteration);
+
+}  // namespace simcore
+
+#endif  // SIMCORE_SIMULATION_H_

@@ -1,0 +1,261 @@
+#include "simcore/simulation.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <limits>
+
+#include "controller.h"
+#include "simcore/models.h"
+
+namespace simcore {
+
+// Per-iteration state, sized once per platoon size so that steps never allocate.
+struct Simulator::Buffers {
+  int n = 0;
+  std::vector<double> x, v, a, a_des, v_prev;
+  std::vector<VehicleType> type;
+  std::vector<int> brake_step;     // k_brake(i), -1 while the lights are off
+  std::vector<int> reaction_steps; // ceil(RT_i / dt - 1e-9)
+  std::vector<int> icvs;           // 0-based indices of the ICVs, ascending
+  std::vector<char> pair_contacted;   // pair (i-1, i) has had its first contact
+  std::vector<char> hit_by_follower;  // car i has been hit by car i+1
+  std::vector<char> contact_now;      // for the trace
+  std::vector<double> lead_v_hist, lead_a_hist;  // ring buffer, comm_delay + 1
+  std::vector<double> v_hist;  // HV "delayed" reading: ring of speeds, n x hist_len
+  int hist_len = 1;
+
+  void Resize(int cars, int comm_delay, int max_delay_steps) {
+    n = cars;
+    for (auto* vec : {&x, &v, &a, &a_des, &v_prev}) vec->assign(n, 0.0);
+    type.assign(n, VehicleType::kHV);
+    brake_step.assign(n, -1);
+    reaction_steps.assign(n, 0);
+    icvs.clear();
+    icvs.reserve(n);
+    pair_contacted.assign(n, 0);
+    hit_by_follower.assign(n, 0);
+    contact_now.assign(n, 0);
+    lead_v_hist.assign(comm_delay + 1, 0.0);
+    lead_a_hist.assign(comm_delay + 1, 0.0);
+    hist_len = max_delay_steps + 1;
+    v_hist.assign(static_cast<size_t>(n) * hist_len, 0.0);
+  }
+};
+
+Simulator::Simulator(const Params& params)
+    : params_(params), buf_(std::make_unique<Buffers>()) {}
+
+Simulator::~Simulator() = default;
+
+Controller* Simulator::ControllerFor(Algorithm algorithm) {
+  auto& slot = controllers_[static_cast<int>(algorithm)];
+  if (!slot) slot = MakeController(algorithm, params_);
+  return slot.get();
+}
+
+void Simulator::Run(Algorithm algorithm, double mpr, uint64_t study_seed,
+                    uint64_t iteration, IterationRecord* out,
+                    std::vector<TraceSample>* trace) {
+  platoon_ = DrawPlatoon(params_, study_seed, iteration);
+  RunPlatoon(algorithm, platoon_, IcvCount(platoon_.n, mpr), iteration, out, trace);
+}
+
+namespace {
+
+void AppendTrace(std::vector<TraceSample>* trace, double t, const Platoon& p,
+                 const std::vector<VehicleType>& type, const std::vector<double>& x,
+                 const std::vector<double>& v, const std::vector<double>& a,
+                 const std::vector<double>& a_des, const std::vector<char>& contact) {
+  for (int i = 0; i < p.n; ++i) {
+    const double gap = i == 0 ? std::numeric_limits<double>::quiet_NaN()
+                              : x[i - 1] - x[i] - p.length_m[i - 1];
+    trace->push_back(
+        {t, i + 1, type[i], x[i], v[i], a[i], a_des[i], gap, contact[i] != 0});
+  }
+}
+
+}  // namespace
+
+void Simulator::RunPlatoon(Algorithm algorithm, const Platoon& p, int icv_count,
+                           uint64_t iteration, IterationRecord* out,
+                           std::vector<TraceSample>* trace) {
+  const Params& prm = params_;
+  const int n = p.n;
+  const double dt = prm.time.dt_s;
+  const double tau = prm.kinematics.tau_s;
+  const double a_max = prm.kinematics.a_max_mps2;
+  const int comm_delay = prm.icv.comm_delay_steps;
+  const bool delayed_hv = prm.hv.reaction == HvReaction::kDelayed;
+  const double brake_light = -prm.hv.brake_light_threshold_mps2;
+  const double contact_gap = prm.crash.contact_gap_m;
+  const int max_steps = static_cast<int>(std::lround(prm.time.t_max_s / dt));
+
+  Buffers& b = *buf_;
+  int max_delay = 0;
+  for (int i = 1; i < n; ++i) {
+    max_delay = std::max(
+        max_delay, static_cast<int>(std::ceil(p.reaction_time_s[i] / dt - 1e-9)));
+  }
+  b.Resize(n, comm_delay, delayed_hv ? max_delay : 0);
+  b.type = p.Types(icv_count);
+  for (int i = 0; i < n; ++i) {
+    b.x[i] = p.x0_m[i];
+    b.v[i] = p.v0_mps;
+    b.v_prev[i] = p.v0_mps;
+    if (i > 0) {
+      b.reaction_steps[i] = static_cast<int>(std::ceil(p.reaction_time_s[i] / dt - 1e-9));
+    }
+    if (b.type[i] == VehicleType::kICV) b.icvs.push_back(i);
+  }
+  std::fill(b.v_hist.begin(), b.v_hist.end(), p.v0_mps);
+  std::fill(b.lead_v_hist.begin(), b.lead_v_hist.end(), p.v0_mps);
+
+  out->iteration = iteration;
+  out->stream_seed = p.stream_seed;
+  out->layout = LayoutString(b.type);
+  out->crashes = 0;
+  out->energy_loss_j = 0.0;
+  out->min_gap_m = std::numeric_limits<double>::infinity();
+  out->min_ttc_s = kNoTtc;
+  out->steps = 0;
+  out->contacts = 0;
+  out->solver_solves = 0;
+  out->solver_fallbacks = 0;
+  out->solver_evaluations = 0;
+  out->crash_records.clear();
+  out->crash_records.reserve(n);
+
+  for (int i = 1; i < n; ++i) {
+    out->min_gap_m = std::min(out->min_gap_m, b.x[i - 1] - b.x[i] - p.length_m[i - 1]);
+  }
+
+  Controller* controller = b.icvs.empty() ? nullptr : ControllerFor(algorithm);
+  StepView view;
+  view.n = n;
+  view.x_m = b.x.data();
+  view.v_mps = b.v.data();
+  view.a_mps2 = b.a.data();
+  view.type = b.type.data();
+  view.platoon = &p;
+  view.lead_v_msg_mps = p.v0_mps;
+  if (controller) controller->BeginIteration(view, b.icvs);
+  if (trace) AppendTrace(trace, 0.0, p, b.type, b.x, b.v, b.a, b.a_des, b.contact_now);
+
+  const int ring = comm_delay + 1;
+  for (int k = 0; k < max_steps; ++k) {
+    // Sense: brake lights at the start of step k; the lead's V2V message.
+    for (int i = 0; i < n; ++i) {
+      if (b.brake_step[i] < 0 && b.a[i] < brake_light) b.brake_step[i] = k;
+    }
+    b.lead_v_hist[k % ring] = b.v[0];
+    b.lead_a_hist[k % ring] = b.a[0];
+    if (k >= comm_delay) {
+      view.lead_v_msg_mps = b.lead_v_hist[(k - comm_delay) % ring];
+      view.lead_a_msg_mps2 = b.lead_a_hist[(k - comm_delay) % ring];
+    }
+    view.lead_brake_received = k >= comm_delay;  // the lead brakes from k = 0
+    view.step = k;
+    if (delayed_hv) {
+      const int slot = k % b.hist_len;
+      for (int i = 0; i < n; ++i) b.v_hist[static_cast<size_t>(i) * b.hist_len + slot] = b.v[i];
+    }
+
+    // Decide.
+    b.a_des[0] = b.v[0] > 0.0 ? -p.max_decel_mps2[0] : 0.0;  // the lead
+    for (int i = 1; i < n; ++i) {
+      if (b.type[i] != VehicleType::kHV) continue;
+      if (delayed_hv) {
+        // Eq. (1) with delta t = RT_i (model.md section 4, option "delayed").
+        const int d = b.reaction_steps[i];
+        const int back = k - d;
+        const double vp = back < 0 ? p.v0_mps
+                                   : b.v_hist[static_cast<size_t>(i - 1) * b.hist_len + back % b.hist_len];
+        const double vi = back < 0 ? p.v0_mps
+                                   : b.v_hist[static_cast<size_t>(i) * b.hist_len + back % b.hist_len];
+        b.a_des[i] = HvDesiredAccel(p.sensitivity_per_s[i], vp, vi);
+      } else {
+        const int lights = b.brake_step[i - 1];
+        const bool reacting = lights >= 0 && k >= lights + b.reaction_steps[i];
+        b.a_des[i] = reacting ? HvDesiredAccel(p.sensitivity_per_s[i], b.v_prev[i - 1],
+                                               b.v_prev[i])
+                              : 0.0;
+      }
+    }
+    if (controller) controller->Decide(view, b.icvs, b.a_des.data());
+    for (int i = 0; i < n; ++i) {
+      b.a_des[i] = std::clamp(b.a_des[i], -p.max_decel_mps2[i], a_max);
+      assert(std::isfinite(b.a_des[i]));
+    }
+
+    // Integrate, eq. (13).
+    for (int i = 0; i < n; ++i) {
+      b.v_prev[i] = b.v[i];
+      CarState s{b.x[i], b.v[i], b.a[i]};
+      Integrate(dt, tau, b.a_des[i], &s);
+      b.x[i] = s.x_m;
+      b.v[i] = s.v_mps;
+      b.a[i] = s.a_mps2;
+    }
+
+    // Collide, eqs. (14)-(16), front to back.
+    const double t_after = (k + 1) * dt;
+    bool any_contact = false;
+    for (int i = 1; i < n; ++i) {
+      const double gap = b.x[i - 1] - b.x[i] - p.length_m[i - 1];
+      if (!(gap < contact_gap && b.v[i] > b.v[i - 1])) continue;
+      if (!any_contact && trace) std::fill(b.contact_now.begin(), b.contact_now.end(), 0);
+      any_contact = true;
+      b.contact_now[i] = 1;
+      const double impact = b.v[i] - b.v[i - 1];
+      const CollisionOutcome c = Collide(p.mass_kg[i - 1], b.v[i - 1], p.mass_kg[i],
+                                         b.v[i], prm.crash.restitution);
+      b.v[i - 1] = std::max(0.0, c.v_pred_mps);
+      b.v[i] = std::max(0.0, c.v_follower_mps);
+      b.x[i] = b.x[i - 1] - p.length_m[i - 1] - contact_gap;
+      ++out->contacts;
+      const bool first = !b.pair_contacted[i];
+      b.pair_contacted[i] = 1;
+      if (first && !b.hit_by_follower[i]) {
+        out->crash_records.push_back({i + 1, t_after, impact, c.energy_loss_j,
+                                      b.type[i], b.type[i - 1]});
+        ++out->crashes;
+        out->energy_loss_j += c.energy_loss_j;
+      }
+      b.hit_by_follower[i - 1] = 1;
+    }
+
+    // Safety margins of the state after the step.
+    bool all_stopped = b.v[0] < prm.time.v_stop_mps;
+    for (int i = 1; i < n; ++i) {
+      const double gap = b.x[i - 1] - b.x[i] - p.length_m[i - 1];
+      out->min_gap_m = std::min(out->min_gap_m, gap);
+      const double closing = b.v[i] - b.v[i - 1];
+      if (closing > 0.0) out->min_ttc_s = std::min(out->min_ttc_s, std::max(gap, 0.0) / closing);
+      all_stopped = all_stopped && b.v[i] < prm.time.v_stop_mps;
+    }
+    out->steps = k + 1;
+    if (trace) {
+      if (!any_contact) std::fill(b.contact_now.begin(), b.contact_now.end(), 0);
+      AppendTrace(trace, t_after, p, b.type, b.x, b.v, b.a, b.a_des, b.contact_now);
+    }
+    if (all_stopped) break;
+  }
+
+  if (controller) {
+    const SolverCounters c = controller->counters();
+    out->solver_solves = c.solves;
+    out->solver_fallbacks = c.fallbacks;
+    out->solver_evaluations = c.evaluations;
+  }
+}
+
+IterationRecord RunIteration(const Params& params, Algorithm algorithm, double mpr,
+                             uint64_t study_seed, uint64_t iteration) {
+  Simulator sim(params);
+  IterationRecord rec;
+  sim.Run(algorithm, mpr, study_seed, iteration, &rec);
+  return rec;
+}
+
+}  // namespace simcore
