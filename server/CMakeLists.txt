@@ -1,1 +1,24 @@
+# server: the CLI and (later) the HTTP service around simcore.
+#   cli/ -> api/ (JSON <-> config) -> jobs/ -> store/ (the only SQL).
+file(GLOB MIGRATION_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/migrations/*.sql)
+set(EMBEDDED_MIGRATIONS ${CMAKE_CURRENT_BINARY_DIR}/embedded_migrations.cc)
+add_custom_command(
+  OUTPUT ${EMBEDDED_MIGRATIONS}
+  COMMAND ${CMAKE_COMMAND} -DMIGRATIONS_DIR=${CMAKE_SOURCE_DIR}/migrations
+          -DOUT=${EMBEDDED_MIGRATIONS} -P ${CMAKE_CURRENT_SOURCE_DIR}/store/embed_migrations.cmake
+  DEPENDS ${MIGRATION_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/store/embed_migrations.cmake
+  COMMENT "Embedding migrations/")
 
+file(GLOB SERVER_LIB_SOURCES CONFIGURE_DEPENDS
+     ${CMAKE_CURRENT_SOURCE_DIR}/store/*.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/api/*.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/jobs/*.cc
+     ${CMAKE_CURRENT_SOURCE_DIR}/http/*.cc)
+add_library(platoonlab_server STATIC ${SERVER_LIB_SOURCES} ${EMBEDDED_MIGRATIONS})
+target_include_directories(platoonlab_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(platoonlab_server PUBLIC simcore SQLite::SQLite3
+                      nlohmann_json::nlohmann_json Threads::Threads)
+
+file(GLOB CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cc)
+add_executable(platoonlab ${CLI_SOURCES})
+target_link_libraries(platoonlab PRIVATE platoonlab_server)

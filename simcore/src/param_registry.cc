@@ -104,6 +104,9 @@ std::vector<ParamInfo> BuildRegistry() {
              "TKED: cap on cost evaluations per solve (then: fallback to SD)"),
       PL_REAL("tked.xtol_rel", "-", tked.xtol_rel, 0, 1, true, true,
               "TKED: NLopt's relative tolerance on the plan"),
+      PL_CHOICE("tked.algorithm", tked.algorithm, int, ({"slsqp", "mma", "ccsaq", "lbfgs"}),
+                "TKED: NLopt's gradient-based algorithm (LD_SLSQP, LD_MMA, LD_CCSAQ, "
+                "LD_LBFGS; all honour the bounds)"),
       PL_REAL("crash.contact_gap_m", "m", crash.contact_gap_m, 0, 1, true, false,
               "a contact happens when the gap falls below this while closing"),
       PL_REAL("crash.restitution", "-", crash.restitution, 0, 1, false, false,

@@ -1,27 +1,344 @@
-// TKED placeholder: until the cooperative MPC lands, every ICV falls back to SD
-// and every car-step is counted as a fallback (never silent).
+// TKED, eqs. (8)-(11): a central receding-horizon planner for the ICVs, solved
+// with NLopt on the exact gradient of the predicted danger (docs/tked.md).
 #include "tked_controller.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <memory>
+#include <nlopt.hpp>
+#include <vector>
 
 #include "per_car_controllers.h"
 
 namespace simcore {
+
+TkedProblem::TkedProblem(const Params& params) : params_(params) {
+  dt_ = params.time.dt_s;
+  horizon_ = std::max(1, static_cast<int>(std::lround(params.tked.horizon_s / dt_)));
+  blocks_ = std::clamp(params.tked.blocks, 1, horizon_);
+  block_start_.resize(blocks_ + 1);
+  for (int b = 0; b <= blocks_; ++b) block_start_[b] = b * horizon_ / blocks_;
+
+  // Eq. (13) from rest, a_des = 1 during block b: v(j) for j = 1..H.
+  const double tau = params.kinematics.tau_s;
+  const double keep = (tau - dt_) / tau;  // a(k+1) = keep a(k) + gain a_des(k)
+  const double gain = dt_ / tau;
+  speed_response_.setZero(horizon_, blocks_);
+  for (int b = 0; b < blocks_; ++b) {
+    double v = 0.0, a = 0.0;
+    for (int l = 0; l < horizon_; ++l) {
+      const double u = (l >= block_start_[b] && l < block_start_[b + 1]) ? 1.0 : 0.0;
+      v += a * dt_;
+      a = keep * a + gain * u;
+      speed_response_(l, b) = v;
+    }
+  }
+  // Free response: v(j) = v(0) + a(0) * dt * sum_{i<j} keep^i.
+  free_accel_sum_.resize(horizon_);
+  double sum = 0.0, power = 1.0;
+  for (int j = 1; j <= horizon_; ++j) {
+    sum += power * dt_;
+    power *= keep;
+    free_accel_sum_(j - 1) = sum;
+  }
+}
+
+int TkedProblem::Column(int car) const {
+  for (size_t c = 0; c < cars_.size(); ++c) {
+    if (cars_[c] == car) return static_cast<int>(c);
+  }
+  return -1;
+}
+
+void TkedProblem::Build(const StepView& view, std::span<const int> group) {
+  const Platoon& p = *view.platoon;
+  const int n = view.n;
+  const int m = static_cast<int>(group.size());
+  group_.assign(group.begin(), group.end());
+  cars_.assign(group.begin(), group.end());
+  for (int g : group) {
+    for (int nb : {g - 1, g + 1}) {
+      if (nb >= 0 && nb < n && Column(nb) < 0) cars_.push_back(nb);
+    }
+  }
+  // Eq. (11): the pairs (g - 1, g) and (g, g + 1), each once (keyed by the follower).
+  pairs_.clear();
+  for (int g : group) {
+    for (int f : {g, g + 1}) {
+      if (f < 1 || f >= n) continue;
+      const int pc = Column(f - 1), fc = Column(f);
+      bool seen = false;
+      for (const Pair& q : pairs_) seen = seen || q.follower == fc;
+      if (!seen) pairs_.push_back({pc, fc, 0.5 * p.mass_kg[f], p.length_m[f - 1]});
+    }
+  }
+  max_decel_.resize(m);
+  for (int r = 0; r < m; ++r) max_decel_[r] = p.max_decel_mps2[group[r]];
+
+  const int cols = static_cast<int>(cars_.size());
+  const int rows = horizon_ + 1;
+  free_speed_.resize(rows, m);
+  for (int r = 0; r < m; ++r) {
+    const int i = group[r];
+    free_speed_(0, r) = view.v_mps[i];
+    free_speed_.col(r).tail(horizon_) =
+        Eigen::VectorXd::Constant(horizon_, view.v_mps[i]) + view.a_mps2[i] * free_accel_sum_;
+  }
+  // Open-loop cars: eq. (13) at constant acceleration, speeds kept >= 0.
+  fixed_speed_.setZero(rows, cols);
+  fixed_pos_.setZero(rows, cols);
+  for (int c = 0; c < cols; ++c) {
+    const int i = cars_[c];
+    fixed_speed_(0, c) = view.v_mps[i];
+    fixed_pos_(0, c) = view.x_m[i];
+    if (c < m) continue;
+    const double a = view.a_mps2[i];
+    for (int j = 1; j < rows; ++j) {
+      fixed_pos_(j, c) = fixed_pos_(j - 1, c) + fixed_speed_(j - 1, c) * dt_;
+      fixed_speed_(j, c) = std::max(0.0, fixed_speed_(j - 1, c) + a * dt_);
+    }
+  }
+  speed_ = fixed_speed_;
+  pos_ = fixed_pos_;
+  grad_v_.setZero(rows, cols);
+  grad_x_.setZero(rows, cols);
+}
+
+void TkedProblem::Bounds(std::vector<double>* lower, std::vector<double>* upper) const {
+  const int m = static_cast<int>(group_.size());
+  lower->resize(dimension());
+  upper->resize(dimension());
+  for (int r = 0; r < m; ++r) {
+    for (int b = 0; b < blocks_; ++b) {
+      (*lower)[r * blocks_ + b] = -max_decel_[r];
+      (*upper)[r * blocks_ + b] = params_.kinematics.a_max_mps2;
+    }
+  }
+}
+
+double TkedProblem::Cost(const double* z, double* grad) const {
+  return Evaluate(z, grad, true);
+}
+
+double TkedProblem::ZeroPlanDanger() const {
+  const std::vector<double> zero(dimension(), 0.0);
+  return Evaluate(zero.data(), nullptr, false);
+}
+
+double TkedProblem::Evaluate(const double* z, double* grad,
+                             bool with_regularization) const {
+  const int m = static_cast<int>(group_.size());
+  const int h = horizon_;
+  const Eigen::Map<const Eigen::MatrixXd> zm(z, blocks_, m);
+  // Eq. (13) is linear: unclipped speeds of the ICVs, rows j = 1..H.
+  const Eigen::MatrixXd lin = free_speed_.bottomRows(h) + speed_response_ * zm;
+  speed_.block(1, 0, h, m) = lin.cwiseMax(0.0);
+  for (int j = 1; j <= h; ++j) {
+    pos_.row(j).head(m) = pos_.row(j - 1).head(m) + dt_ * speed_.row(j - 1).head(m);
+  }
+
+  // Eq. (8) summed over eq. (11)'s pairs and the predicted steps 1..H.
+  const double s_min = params_.tked.s_min_m;
+  double cost = 0.0;
+  if (grad) {
+    grad_v_.setZero();
+    grad_x_.setZero();
+  }
+  for (const Pair& q : pairs_) {
+    for (int j = 1; j <= h; ++j) {
+      const double dv = speed_(j, q.follower) - speed_(j, q.pred);
+      if (!(dv > 0.0)) continue;
+      const double s = pos_(j, q.pred) - pos_(j, q.follower) - q.pred_length_m;
+      const double inv_s = 1.0 / std::max(s, s_min);
+      const double f = q.half_mass_kg * inv_s * dv * dv;
+      cost += f;
+      if (!grad) continue;
+      const double df_dv = 2.0 * q.half_mass_kg * inv_s * dv;  // d F / d v_f
+      grad_v_(j, q.follower) += df_dv;
+      grad_v_(j, q.pred) -= df_dv;
+      if (s > s_min) {
+        const double df_ds = -f * inv_s;  // d F / d s
+        grad_x_(j, q.pred) += df_ds;
+        grad_x_(j, q.follower) -= df_ds;
+      }
+    }
+  }
+
+  const double reg = with_regularization ? params_.tked.regularization : 0.0;
+  if (reg > 0.0) {
+    for (int r = 0; r < m; ++r) {
+      for (int b = 0; b < blocks_; ++b) {
+        const double u = z[r * blocks_ + b];
+        cost += reg * (block_start_[b + 1] - block_start_[b]) * u * u;
+      }
+    }
+  }
+  if (!grad) return cost;
+
+  // x(i) = x(0) + dt * sum_{j<i} v(j): d cost / d v(j) gains dt * sum_{i>j} dF/dx(i).
+  // The clip v = max(lin, 0) passes the gradient only where lin > 0.
+  Eigen::MatrixXd gv(h, m);
+  Eigen::RowVectorXd tail = Eigen::RowVectorXd::Zero(m);
+  for (int j = h; j >= 1; --j) {
+    for (int r = 0; r < m; ++r) {
+      gv(j - 1, r) = lin(j - 1, r) > 0.0 ? grad_v_(j, r) + dt_ * tail(r) : 0.0;
+    }
+    tail += grad_x_.row(j).head(m);
+  }
+  Eigen::Map<Eigen::MatrixXd> gm(grad, blocks_, m);
+  gm.noalias() = speed_response_.transpose() * gv;
+  if (reg > 0.0) {
+    for (int r = 0; r < m; ++r) {
+      for (int b = 0; b < blocks_; ++b) {
+        grad[r * blocks_ + b] +=
+            2.0 * reg * (block_start_[b + 1] - block_start_[b]) * z[r * blocks_ + b];
+      }
+    }
+  }
+  return cost;
+}
+
 namespace {
+
+nlopt::algorithm NloptAlgorithm(int choice) {
+  switch (static_cast<TkedAlgorithm>(choice)) {
+    case TkedAlgorithm::kMma:
+      return nlopt::LD_MMA;
+    case TkedAlgorithm::kCcsaq:
+      return nlopt::LD_CCSAQ;
+    case TkedAlgorithm::kLbfgs:
+      return nlopt::LD_LBFGS;
+    case TkedAlgorithm::kSlsqp:
+    default:
+      return nlopt::LD_SLSQP;
+  }
+}
+
+struct Objective {
+  const TkedProblem* problem;
+  long long evaluations;
+};
+
+double ObjectiveThunk(unsigned /*n*/, const double* z, double* grad, void* data) {
+  auto* o = static_cast<Objective*>(data);
+  ++o->evaluations;
+  return o->problem->Cost(z, grad);
+}
 
 class TkedController final : public Controller {
  public:
-  explicit TkedController(const Params& params) : params_(params) {}
-  void BeginIteration(const StepView&, std::span<const int>) override { counters_ = {}; }
+  explicit TkedController(const Params& params)
+      : params_(params), problem_(params), algorithm_(NloptAlgorithm(params.tked.algorithm)) {}
+
+  void BeginIteration(const StepView& initial, std::span<const int>) override {
+    counters_ = {};
+    plan_.assign(static_cast<size_t>(initial.n) * problem_.blocks(), 0.0);
+  }
+
   void Decide(const StepView& view, std::span<const int> icvs, double* a_des) override {
-    for (int i : icvs) {
-      a_des[i] = SdController::DecideCar(params_.sd, view, i);
-      ++counters_.fallbacks;
+    // Cars outside the planner's set are predicted open loop, so the problem splits
+    // exactly into one independent problem per run of adjacent ICVs.
+    size_t begin = 0;
+    while (begin < icvs.size()) {
+      size_t end = begin + 1;
+      while (end < icvs.size() && icvs[end] == icvs[end - 1] + 1) ++end;
+      DecideGroup(view, icvs.subspan(begin, end - begin), a_des);
+      begin = end;
     }
   }
+
   SolverCounters counters() const override { return counters_; }
 
  private:
+  void DecideGroup(const StepView& view, std::span<const int> group, double* a_des) {
+    const int nb = problem_.blocks();
+    const int m = static_cast<int>(group.size());
+    const int dim = m * nb;
+    problem_.Build(view, group);
+
+    // The previous plan shifted by one step, projected back onto the blocks.
+    for (int r = 0; r < m; ++r) {
+      double* old = &plan_[static_cast<size_t>(group[r]) * nb];
+      for (int b = 0; b + 1 < nb; ++b) {
+        const int len = problem_.block_start(b + 1) - problem_.block_start(b);
+        old[b] = ((len - 1) * old[b] + old[b + 1]) / len;
+      }
+    }
+
+    ++counters_.evaluations;
+    if (problem_.ZeroPlanDanger() == 0.0) {
+      // F >= 0 everywhere and the regularization is 0 at z = 0: the zero plan is
+      // the exact minimizer, no solve needed.
+      for (int r = 0; r < m; ++r) {
+        a_des[group[r]] = 0.0;
+        std::fill_n(&plan_[static_cast<size_t>(group[r]) * nb], nb, 0.0);
+      }
+      return;
+    }
+
+    problem_.Bounds(&lower_, &upper_);
+    z_.resize(dim);
+    for (int r = 0; r < m; ++r) {
+      for (int b = 0; b < nb; ++b) {
+        const int k = r * nb + b;
+        z_[k] = std::clamp(plan_[static_cast<size_t>(group[r]) * nb + b], lower_[k], upper_[k]);
+      }
+    }
+
+    nlopt::opt& opt = Optimizer(dim);
+    Objective objective{&problem_, 0};
+    bool ok = false;
+    try {
+      opt.set_lower_bounds(lower_);
+      opt.set_upper_bounds(upper_);
+      opt.set_min_objective(ObjectiveThunk, &objective);
+      double f = 0.0;
+      const nlopt::result result = opt.optimize(z_, f);
+      ok = result > 0 && result != nlopt::MAXEVAL_REACHED &&
+           result != nlopt::MAXTIME_REACHED && std::isfinite(f);
+    } catch (...) {
+      // nlopt::roundoff_limited, forced_stop, std::runtime_error: a failed solve.
+      ok = false;
+    }
+    ++counters_.solves;
+    counters_.evaluations += objective.evaluations;
+    for (int k = 0; ok && k < dim; ++k) {
+      ok = std::isfinite(z_[k]) && z_[k] >= lower_[k] && z_[k] <= upper_[k];
+    }
+
+    for (int r = 0; r < m; ++r) {
+      const int i = group[r];
+      if (ok) {
+        std::copy_n(&z_[r * nb], nb, &plan_[static_cast<size_t>(i) * nb]);
+        a_des[i] = z_[r * nb];  // the first step of the plan (receding horizon)
+      } else {
+        a_des[i] = SdController::DecideCar(params_.sd, view, i);
+        ++counters_.fallbacks;
+      }
+      assert(std::isfinite(a_des[i]));
+    }
+  }
+
+  // One optimizer per dimension, created on first use (NLopt allocates on create).
+  nlopt::opt& Optimizer(int dim) {
+    if (static_cast<int>(optimizers_.size()) <= dim) optimizers_.resize(dim + 1);
+    auto& slot = optimizers_[dim];
+    if (!slot) {
+      slot = std::make_unique<nlopt::opt>(algorithm_, static_cast<unsigned>(dim));
+      slot->set_xtol_rel(params_.tked.xtol_rel);
+      slot->set_maxeval(params_.tked.max_evaluations);
+    }
+    return *slot;
+  }
+
   const Params& params_;
+  TkedProblem problem_;
+  const nlopt::algorithm algorithm_;
   SolverCounters counters_;
+  std::vector<double> plan_;  // per car index: the last plan's blocks [m/s^2]
+  std::vector<double> z_, lower_, upper_;
+  std::vector<std::unique_ptr<nlopt::opt>> optimizers_;
 };
 
 }  // namespace

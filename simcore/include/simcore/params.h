@@ -80,7 +80,7 @@ struct TkedParams {
   double regularization = 1e-3;  // [-] weight of the sum of a_des^2 (per block-step)
   int max_evaluations = 60;      // [-] NLopt evaluation cap per solve
   double xtol_rel = 1e-4;        // [-] NLopt relative tolerance on the plan
-  int algorithm = 0;             // [-] index into TkedAlgorithmNames()
+  int algorithm = 0;             // [-] TkedAlgorithm: 0 slsqp, 1 mma, 2 ccsaq, 3 lbfgs
 };
 
 // Section 6: collisions.

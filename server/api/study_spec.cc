@@ -1,0 +1,163 @@
+#include "api/study_spec.h"
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+
+namespace platoonlab::api {
+namespace {
+
+Status Bad(std::string_view field, std::string message) {
+  return Status::InvalidArgument(std::string(field), std::move(message));
+}
+
+bool ParseDouble(std::string_view text, double* out) {
+  const char* end = text.data() + text.size();
+  auto r = std::from_chars(text.data(), end, *out);
+  return !text.empty() && r.ec == std::errc() && r.ptr == end && std::isfinite(*out);
+}
+
+std::vector<std::string_view> Split(std::string_view s, char sep) {
+  std::vector<std::string_view> parts;
+  size_t start = 0;
+  for (;;) {
+    const size_t pos = s.find(sep, start);
+    parts.push_back(s.substr(start, pos == std::string_view::npos ? pos : pos - start));
+    if (pos == std::string_view::npos) return parts;
+    start = pos + 1;
+  }
+}
+
+// Rounds away the binary noise of from + i * step (0.30000000000000004 -> 0.3).
+double Tidy(double v) { return std::round(v * 1e12) / 1e12; }
+
+}  // namespace
+
+std::string FormatNumber(double v) {
+  char buf[64];
+  auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+Status CheckAlgorithmName(std::string_view name, std::string_view field,
+                          simcore::Algorithm* out) {
+  auto a = simcore::ParseAlgorithm(name);
+  if (!a) {
+    std::string valid;
+    for (simcore::Algorithm x : simcore::AllAlgorithms()) {
+      if (!valid.empty()) valid += ", ";
+      valid += simcore::AlgorithmName(x);
+    }
+    std::string message = "unknown algorithm '";
+    message.append(name);
+    message += "'; valid: " + valid;
+    return Bad(field, std::move(message));
+  }
+  *out = *a;
+  return Status::Ok();
+}
+
+Status ParseAlgorithmList(std::string_view csv, std::string_view field,
+                          std::vector<simcore::Algorithm>* out) {
+  out->clear();
+  for (std::string_view name : Split(csv, ',')) {
+    simcore::Algorithm a;
+    Status s = CheckAlgorithmName(name, field, &a);
+    if (!s.ok()) return s;
+    if (std::find(out->begin(), out->end(), a) != out->end()) {
+      std::string message = "algorithm '";
+      message.append(name);
+      message += "' is listed twice";
+      return Bad(field, std::move(message));
+    }
+    out->push_back(a);
+  }
+  return Status::Ok();
+}
+
+Status MprRange(double from, double to, double step, std::string_view field,
+                std::vector<double>* out) {
+  const std::string f(field);
+  if (!(from >= 0.0 && from <= 1.0)) {
+    return Bad(f + ".from", FormatNumber(from) + " is outside the valid range [0, 1]");
+  }
+  if (!(to >= 0.0 && to <= 1.0)) {
+    return Bad(f + ".to", FormatNumber(to) + " is outside the valid range [0, 1]");
+  }
+  if (!(step > 0.0) || !std::isfinite(step)) {
+    return Bad(f + ".step", FormatNumber(step) + " must be above 0 (valid range (0, 1])");
+  }
+  if (to < from) {
+    return Bad(f + ".to", FormatNumber(to) + " is below from = " + FormatNumber(from));
+  }
+  const double count = std::floor((to - from) / step + 1e-9);
+  if (count + 1 > static_cast<double>(kMaxMprPoints)) {
+    return Bad(f + ".step", FormatNumber(step) + " gives more than " +
+                                std::to_string(kMaxMprPoints) + " MPR points");
+  }
+  out->clear();
+  for (int i = 0; i <= static_cast<int>(count); ++i) out->push_back(Tidy(from + i * step));
+  return CheckMprList(*out, field);
+}
+
+Status ParseMprText(std::string_view text, std::string_view field, std::vector<double>* out) {
+  if (text.find(':') != std::string_view::npos) {
+    auto parts = Split(text, ':');
+    double v[3];
+    if (parts.size() != 3 || !ParseDouble(parts[0], &v[0]) || !ParseDouble(parts[1], &v[1]) ||
+        !ParseDouble(parts[2], &v[2])) {
+      std::string message = "'";
+      message.append(text);
+      message += "' is not from:to:step (e.g. 0:1:0.1) or a list (e.g. 0,0.5,1)";
+      return Bad(field, std::move(message));
+    }
+    return MprRange(v[0], v[1], v[2], field, out);
+  }
+  out->clear();
+  for (std::string_view part : Split(text, ',')) {
+    double v;
+    if (!ParseDouble(part, &v)) {
+      std::string message = "'";
+      message.append(part);
+      message += "' is not a number; expected from:to:step or a list of MPRs in [0, 1]";
+      return Bad(field, std::move(message));
+    }
+    out->push_back(v);
+  }
+  return CheckMprList(*out, field);
+}
+
+Status CheckMprList(const std::vector<double>& mprs, std::string_view field) {
+  if (mprs.empty()) return Bad(field, "needs at least one MPR in [0, 1]");
+  if (mprs.size() > kMaxMprPoints) {
+    return Bad(field, std::to_string(mprs.size()) + " MPR points; at most " +
+                          std::to_string(kMaxMprPoints));
+  }
+  for (size_t i = 0; i < mprs.size(); ++i) {
+    if (!(mprs[i] >= 0.0 && mprs[i] <= 1.0)) {
+      return Bad(field, FormatNumber(mprs[i]) + " is outside the valid range [0, 1]");
+    }
+    for (size_t j = 0; j < i; ++j) {
+      if (mprs[j] == mprs[i]) return Bad(field, FormatNumber(mprs[i]) + " is listed twice");
+    }
+  }
+  return Status::Ok();
+}
+
+Status CheckIterations(int64_t iterations, std::string_view field) {
+  if (iterations < 1 || iterations > kMaxIterationsPerPoint) {
+    return Bad(field, std::to_string(iterations) + " is outside the valid range [1, " +
+                          std::to_string(kMaxIterationsPerPoint) + "]");
+  }
+  return Status::Ok();
+}
+
+Status CheckSeed(int64_t seed, std::string_view field) {
+  if (seed < 0) {
+    return Bad(field, std::to_string(seed) + " is outside the valid range [0, " +
+                          std::to_string(kMaxSeed) + "]");
+  }
+  return Status::Ok();
+}
+
+}  // namespace platoonlab::api

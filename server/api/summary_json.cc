@@ -1,0 +1,122 @@
+#include "api/summary_json.h"
+
+#include <cmath>
+
+#include "simcore/param_registry.h"
+
+namespace platoonlab::api {
+namespace {
+
+using simcore::ParamInfo;
+using simcore::ParamKind;
+
+Json Number(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
+Json Optional(const std::optional<double>& v) { return v ? Number(*v) : Json(nullptr); }
+Json Pair(double lo, double hi) { return Json::array({Number(lo), Number(hi)}); }
+
+}  // namespace
+
+Json ConfigToJson(const simcore::Params& params) {
+  Json config = Json::object();
+  for (const ParamInfo& info : simcore::ParamRegistry()) {
+    const double v = info.get(params);
+    switch (info.kind) {
+      case ParamKind::kChoice: config[info.key] = info.FormatValue(v); break;
+      case ParamKind::kInteger: config[info.key] = static_cast<int64_t>(v); break;
+      case ParamKind::kReal: config[info.key] = v; break;
+    }
+  }
+  return config;
+}
+
+simcore::Status ApplyParamsJson(const nlohmann::json& overrides,
+                                const std::string& field_prefix, simcore::Params* params) {
+  const std::string prefix = field_prefix.empty() ? "" : field_prefix + ".";
+  if (!overrides.is_object()) {
+    return simcore::Status::InvalidArgument(field_prefix,
+                                            "must be an object of {\"key\": value}");
+  }
+  for (const auto& [key, value] : overrides.items()) {
+    const ParamInfo* info = simcore::FindParam(key);
+    if (!info) {
+      return simcore::Status::InvalidArgument(
+          prefix + key, "unknown parameter (GET /api/v1/algorithms lists them)");
+    }
+    simcore::Status s;
+    if (info->kind == ParamKind::kChoice) {
+      if (!value.is_string()) {
+        return simcore::Status::InvalidArgument(prefix + key,
+                                                value.dump() + " is not a string; expected " +
+                                                    info->RangeText());
+      }
+      s = simcore::SetParamChoice(*params, *info, value.get<std::string>());
+    } else {
+      if (!value.is_number()) {
+        return simcore::Status::InvalidArgument(prefix + key,
+                                                value.dump() + " is not a number; expected " +
+                                                    info->RangeText());
+      }
+      s = simcore::SetParamValue(*params, *info, value.get<double>());
+    }
+    if (!s.ok()) return simcore::Status::InvalidArgument(prefix + key, s.message());
+  }
+  return simcore::Status::Ok();
+}
+
+Json PointToJson(const simcore::SummaryPoint& p) {
+  Json j = Json::object();
+  j["algorithm"] = simcore::AlgorithmName(p.algorithm);
+  j["mpr"] = p.mpr;
+  j["iterations"] = p.iterations;
+  j["crashes"] = p.crashes;
+  j["crash_rate"] = Number(p.crash_rate);
+  j["crash_rate_ci95"] = Pair(p.crash_rate_ci95.lo, p.crash_rate_ci95.hi);
+  j["any_crash_probability"] = Number(p.any_crash_probability);
+  j["mean_crashes_per_iteration"] = Number(p.mean_crashes_per_iteration);
+  j["energy_loss_per_crash_kj"] = {{"mean", Optional(p.energy_per_crash_mean_kj)},
+                                   {"median", Optional(p.energy_per_crash_median_kj)},
+                                   {"p95", Optional(p.energy_per_crash_p95_kj)}};
+  j["mean_energy_loss_per_iteration_kj"] = Number(p.mean_energy_loss_per_iteration_kj);
+  Json by_car = Json::array();
+  for (const simcore::CarStats& c : p.by_car) {
+    by_car.push_back({{"car", c.car},
+                      {"crashes", c.crashes},
+                      {"probability", Number(c.probability)},
+                      {"ci95", Pair(c.ci95.lo, c.ci95.hi)}});
+  }
+  j["by_car"] = std::move(by_car);
+  Json edges = Json::array();
+  for (double e : p.energy_histogram_edges_kj) edges.push_back(Number(e));
+  j["energy_histogram"] = {{"edges_kj", std::move(edges)},
+                           {"counts", p.energy_histogram_counts}};
+  j["min_gap_m"] = {{"mean", Optional(p.min_gap_mean_m)}, {"p5", Optional(p.min_gap_p5_m)}};
+  j["min_ttc_s"] = {{"median", Optional(p.min_ttc_median_s)},
+                    {"p5", Optional(p.min_ttc_p5_s)}};
+  j["solver_solves"] = p.solver_solves;
+  j["solver_fallbacks"] = p.solver_fallbacks;
+  j["solver_evaluations"] = p.solver_evaluations;
+  j["mean_steps_per_iteration"] =
+      p.iterations ? Number(static_cast<double>(p.steps) / static_cast<double>(p.iterations))
+                   : Json(nullptr);
+  return j;
+}
+
+Json SummaryToJson(int64_t seed, const simcore::Params& params,
+                   const std::vector<simcore::SummaryPoint>& points, bool partial) {
+  Json doc = Json::object();
+  doc["schema"] = kSummarySchema;
+  doc["seed"] = seed;
+  if (partial) doc["partial"] = true;
+  doc["config"] = ConfigToJson(params);
+  Json pts = Json::array();
+  for (const auto& p : points) pts.push_back(PointToJson(p));
+  doc["points"] = std::move(pts);
+  return doc;
+}
+
+std::string SummaryText(int64_t seed, const simcore::Params& params,
+                        const std::vector<simcore::SummaryPoint>& points, bool partial) {
+  return SummaryToJson(seed, params, points, partial).dump(2) + "\n";
+}
+
+}  // namespace platoonlab::api

@@ -1,0 +1,13 @@
+// The subcommands of build/platoonlab; each returns the process exit code.
+#ifndef PLATOONLAB_CLI_COMMANDS_H_
+#define PLATOONLAB_CLI_COMMANDS_H_
+
+namespace platoonlab::cli {
+
+int RunCommand(int argc, char** argv);     // platoonlab run ...
+int TraceCommand(int argc, char** argv);   // platoonlab trace ...
+int ParamsCommand(int argc, char** argv);  // platoonlab params
+
+}  // namespace platoonlab::cli
+
+#endif  // PLATOONLAB_CLI_COMMANDS_H_

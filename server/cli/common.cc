@@ -1,0 +1,63 @@
+#include "cli/common.h"
+
+#include <ctime>
+#include <fstream>
+#include <iostream>
+
+#include "simcore/param_registry.h"
+
+namespace platoonlab::cli {
+
+bool ApplySets(const Args& args, simcore::Params* params) {
+  for (const std::string& kv : args.All("--set")) {
+    const auto eq = kv.find('=');
+    if (eq == std::string::npos) {
+      UsageError("--set", "'" + kv + "' is not key=value (keys: platoonlab params)");
+      return false;
+    }
+    simcore::Status s = simcore::SetParamFromText(*params, kv.substr(0, eq), kv.substr(eq + 1));
+    if (!s.ok()) {
+      UsageError("--set " + s.field(), s.message());
+      return false;
+    }
+  }
+  simcore::Status s = simcore::ValidateParams(*params);
+  if (!s.ok()) {
+    UsageError("--set " + s.field(), s.message());
+    return false;
+  }
+  return true;
+}
+
+bool WriteOutput(const std::string& path, const std::string& text, const std::string& option) {
+  if (path == "-") {
+    std::cout << text;
+    std::cout.flush();
+    return static_cast<bool>(std::cout);
+  }
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out << text;
+    if (!out) {
+      std::cerr << "platoonlab: " << option << ": cannot write '" << path << "'\n";
+      return false;
+    }
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::cerr << "platoonlab: " << option << ": cannot write '" << path << "'\n";
+    return false;
+  }
+  return true;
+}
+
+std::string NowRfc3339() {
+  std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+}  // namespace platoonlab::cli

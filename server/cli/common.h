@@ -1,0 +1,24 @@
+// Pieces shared by the subcommands.
+#ifndef PLATOONLAB_CLI_COMMON_H_
+#define PLATOONLAB_CLI_COMMON_H_
+
+#include <string>
+
+#include "cli/args.h"
+#include "simcore/params.h"
+
+namespace platoonlab::cli {
+
+// Applies every --set key=value, then validates the whole configuration. On a
+// problem prints it (naming the key, the value and the range) and returns false.
+bool ApplySets(const Args& args, simcore::Params* params);
+
+// Writes `text` to FILE, or to stdout for "-". False (message printed) on error.
+bool WriteOutput(const std::string& path, const std::string& text, const std::string& option);
+
+// Current UTC time as RFC 3339 ("2026-12-14T23:59:59Z").
+std::string NowRfc3339();
+
+}  // namespace platoonlab::cli
+
+#endif  // PLATOONLAB_CLI_COMMON_H_

@@ -1,0 +1,37 @@
+// build/platoonlab: the command line of PlatoonLab.
+#include <cstring>
+#include <iostream>
+
+#include "cli/commands.h"
+
+namespace {
+
+constexpr const char* kUsage = R"(usage: platoonlab <command> [options]
+
+commands:
+  run      a study on the command line:
+           run --algorithms SD,DB,SMC --mpr 0:1:0.1 --iterations 1000 --seed 42
+               [--threads N] [--chunk N] [--set key=value ...] [--json FILE|-] [--db FILE]
+  trace    one iteration's trajectory as CSV:
+           trace --algorithm SD --mpr 0.5 --iteration 17 --seed 42 [--set key=value ...]
+                 [--csv FILE|-]
+  params   every model parameter: key, unit, default, range, description
+)";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace platoonlab::cli;
+  if (argc < 2 || !std::strcmp(argv[1], "help") || !std::strcmp(argv[1], "--help") ||
+      !std::strcmp(argv[1], "-h")) {
+    std::cout << kUsage;
+    return argc < 2 ? 2 : 0;
+  }
+  const std::string command = argv[1];
+  if (command == "run") return RunCommand(argc, argv);
+  if (command == "trace") return TraceCommand(argc, argv);
+  if (command == "params") return ParamsCommand(argc, argv);
+  std::cerr << "platoonlab: unknown command '" << command
+            << "' (valid: run, trace, params, help)\n";
+  return 2;
+}

@@ -1,0 +1,25 @@
+// platoonlab params: every model parameter with unit, default, range, description.
+#include <iomanip>
+#include <iostream>
+
+#include "cli/args.h"
+#include "cli/commands.h"
+#include "simcore/param_registry.h"
+
+namespace platoonlab::cli {
+
+int ParamsCommand(int argc, char** argv) {
+  Args args({}, {});
+  if (!args.Parse(argc, argv, 2)) return UsageError("params", args.error());
+  std::cout << std::left << std::setw(34) << "key" << std::setw(8) << "unit" << std::setw(10)
+            << "default" << std::setw(28) << "range"
+            << "description\n";
+  for (const simcore::ParamInfo& p : simcore::ParamRegistry()) {
+    std::cout << std::setw(34) << p.key << std::setw(8) << p.unit << std::setw(10)
+              << p.FormatValue(p.DefaultValue()) << std::setw(28) << p.RangeText()
+              << p.description << "\n";
+  }
+  return kExitOk;
+}
+
+}  // namespace platoonlab::cli

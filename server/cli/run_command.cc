@@ -1,0 +1,179 @@
+// platoonlab run: a study on the command line.
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <sstream>
+#include <thread>
+
+#include "api/study_spec.h"
+#include "api/summary_json.h"
+#include "cli/args.h"
+#include "cli/commands.h"
+#include "cli/common.h"
+#include "jobs/local_runner.h"
+#include "store/record_store.h"
+
+namespace platoonlab::cli {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// A progress bar on a terminal; one final line otherwise.
+class Progress {
+ public:
+  Progress() : tty_(isatty(STDERR_FILENO) != 0), start_(Clock::now()) {}
+
+  void Update(int64_t done, int64_t total) {
+    if (!tty_) return;
+    const double s = Seconds();
+    const double rate = s > 0 ? done / s : 0.0;
+    const double eta = rate > 0 ? (total - done) / rate : 0.0;
+    const int width = 30;
+    const int filled = total ? static_cast<int>(width * done / total) : width;
+    std::fprintf(stderr, "\r[%s%s] %lld/%lld iterations  %.0f it/s  ETA %.0f s ",
+                 std::string(filled, '#').c_str(), std::string(width - filled, ' ').c_str(),
+                 static_cast<long long>(done), static_cast<long long>(total), rate, eta);
+    std::fflush(stderr);
+  }
+
+  void Finish(int64_t total) {
+    const double s = Seconds();
+    if (tty_) std::fprintf(stderr, "\n");
+    std::fprintf(stderr, "platoonlab: %lld iterations in %.2f s (%.0f iterations/s)\n",
+                 static_cast<long long>(total), s, s > 0 ? total / s : 0.0);
+  }
+
+ private:
+  double Seconds() const {
+    return std::chrono::duration<double>(Clock::now() - start_).count();
+  }
+  bool tty_;
+  Clock::time_point start_;
+};
+
+std::string Fixed(const std::optional<double>& v, int digits) {
+  if (!v) return "-";
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(digits) << *v;
+  return o.str();
+}
+
+void PrintTable(const std::vector<simcore::SummaryPoint>& points) {
+  std::cout << std::left << std::setw(6) << "alg" << std::setw(6) << "mpr" << std::setw(11)
+            << "iterations" << std::setw(26) << "crash_rate [95% CI]" << std::setw(10)
+            << "P(crash)" << std::setw(14) << "kJ/crash" << std::setw(14) << "kJ/iteration"
+            << "fallbacks\n";
+  for (const auto& p : points) {
+    const std::string rate = Fixed(p.crash_rate, 4) + " [" + Fixed(p.crash_rate_ci95.lo, 4) +
+                             ", " + Fixed(p.crash_rate_ci95.hi, 4) + "]";
+    std::cout << std::setw(6) << simcore::AlgorithmName(p.algorithm) << std::setw(6)
+              << Fixed(p.mpr, 2) << std::setw(11) << p.iterations << std::setw(26) << rate
+              << std::setw(10) << Fixed(p.any_crash_probability, 3) << std::setw(14)
+              << Fixed(p.energy_per_crash_mean_kj, 1) << std::setw(14)
+              << Fixed(p.mean_energy_loss_per_iteration_kj, 2) << p.solver_fallbacks << "\n";
+  }
+}
+
+}  // namespace
+
+int RunCommand(int argc, char** argv) {
+  Args args({"--algorithms", "--mpr", "--iterations", "--seed", "--threads", "--chunk",
+             "--set", "--json", "--db", "--name"},
+            {}, {"--set"});
+  if (!args.Parse(argc, argv, 2)) return UsageError("run", args.error());
+
+  api::StudySpec spec;
+  spec.name = args.Get("--name");
+  simcore::Status s = api::ParseAlgorithmList(args.Get("--algorithms", "SD,DB,SMC"),
+                                              "--algorithms", &spec.algorithms);
+  if (!s.ok()) return UsageError(s.field(), s.message());
+  s = api::ParseMprText(args.Get("--mpr", "0:1:0.1"), "--mpr", &spec.mprs);
+  if (!s.ok()) return UsageError(s.field(), s.message());
+  long long iterations = 1000, seed = 42, chunk = 64;
+  long long threads = std::max(1u, std::thread::hardware_concurrency());
+  if (!ParseIntOption(args, "--iterations", 1, api::kMaxIterationsPerPoint, &iterations) ||
+      !ParseIntOption(args, "--seed", 0, api::kMaxSeed, &seed) ||
+      !ParseIntOption(args, "--threads", 1, 256, &threads) ||
+      !ParseIntOption(args, "--chunk", 1, 1 << 20, &chunk)) {
+    return kExitUsage;
+  }
+  spec.iterations = iterations;
+  spec.seed = seed;
+  if (!ApplySets(args, &spec.params)) return kExitUsage;
+
+  // Everything is valid: only now is anything written.
+  std::unique_ptr<store::RecordStore> db;
+  int64_t study_id = 0;
+  const api::Json config = api::ConfigToJson(spec.params);
+  if (args.Has("--db")) {
+    db = std::make_unique<store::RecordStore>();
+    s = store::RecordStore::Open(args.Get("--db"), db.get());
+    if (!s.ok()) {
+      std::cerr << "platoonlab: --db: " << s.message() << "\n";
+      return kExitFailure;
+    }
+    api::Json algs = api::Json::array();
+    for (auto a : spec.algorithms) algs.push_back(simcore::AlgorithmName(a));
+    store::NewStudy st;
+    st.name = spec.name;
+    st.owner = "cli";
+    st.status = "running";
+    st.seed = spec.seed;
+    st.algorithms_json = algs.dump();
+    st.mprs_json = api::Json(spec.mprs).dump();
+    st.iterations = spec.iterations;
+    st.config_json = config.dump();
+    st.created_at = NowRfc3339();
+    s = db->CreateStudy(st, &study_id);
+    if (!s.ok()) {
+      std::cerr << "platoonlab: --db: " << s.message() << "\n";
+      return kExitFailure;
+    }
+  }
+
+  Progress progress;
+  jobs::LocalRunOptions options;
+  options.threads = static_cast<int>(threads);
+  options.chunk_size = static_cast<int>(chunk);
+  options.progress = [&](int64_t done, int64_t total) { progress.Update(done, total); };
+  if (db) {
+    options.sink = [&](simcore::Algorithm a, int mpr_index, double mpr,
+                       std::span<const simcore::IterationRecord> recs) {
+      return db->WriteRecords(study_id, a, mpr_index, mpr, recs);
+    };
+  }
+  std::vector<simcore::SummaryPoint> points;
+  s = jobs::RunStudyLocally(spec, options, &points);
+  const int64_t total =
+      spec.iterations * static_cast<int64_t>(spec.algorithms.size() * spec.mprs.size());
+  if (!s.ok()) {
+    std::cerr << "\nplatoonlab: " << s.ToString() << "\n";
+    if (db) (void)db->SetStatus(study_id, "failed", NowRfc3339(), 0);
+    return kExitFailure;
+  }
+  progress.Finish(total);
+  if (db) {
+    s = db->SetStatus(study_id, "successful", NowRfc3339(), total);
+    if (!s.ok()) {
+      std::cerr << "platoonlab: --db: " << s.message() << "\n";
+      return kExitFailure;
+    }
+    std::cerr << "platoonlab: records of study " << study_id << " in " << args.Get("--db")
+              << "\n";
+  }
+  const std::string json_path = args.Get("--json");
+  if (!json_path.empty()) {
+    if (!WriteOutput(json_path, api::SummaryText(spec.seed, spec.params, points, false),
+                     "--json")) {
+      return kExitFailure;
+    }
+  }
+  if (json_path != "-") PrintTable(points);
+  return kExitOk;
+}
+
+}  // namespace platoonlab::cli

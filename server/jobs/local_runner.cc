@@ -1,0 +1,85 @@
+#include "jobs/local_runner.h"
+
+#include <algorithm>
+#include <atomic>
+#include <memory>
+#include <thread>
+
+#include "simcore/simulation.h"
+
+namespace platoonlab::jobs {
+
+using simcore::IterationRecord;
+
+void RunChunk(const simcore::Params& params, simcore::Algorithm algorithm, double mpr,
+              int64_t seed, uint64_t first, uint64_t count,
+              std::vector<IterationRecord>* out) {
+  simcore::Simulator sim(params);
+  out->resize(count);
+  for (uint64_t i = 0; i < count; ++i) {
+    sim.Run(algorithm, mpr, static_cast<uint64_t>(seed), first + i, &(*out)[i]);
+  }
+}
+
+Status RunStudyLocally(const api::StudySpec& spec, const LocalRunOptions& options,
+                       std::vector<simcore::SummaryPoint>* points) {
+  const int threads = std::max(1, options.threads);
+  const uint64_t chunk = static_cast<uint64_t>(std::max(1, options.chunk_size));
+  const uint64_t n = static_cast<uint64_t>(spec.iterations);
+  // A window bounds memory: at most this many records are held at once.
+  const uint64_t window = std::max<uint64_t>(chunk * threads * 8, 4096);
+  const int64_t total = static_cast<int64_t>(n * spec.algorithms.size() * spec.mprs.size());
+  int64_t done = 0;
+
+  std::vector<std::unique_ptr<simcore::Simulator>> sims;
+  for (int t = 0; t < threads; ++t) {
+    sims.push_back(std::make_unique<simcore::Simulator>(spec.params));
+  }
+  std::vector<IterationRecord> records(std::min(window, n));
+  points->clear();
+
+  for (simcore::Algorithm algorithm : spec.algorithms) {
+    for (size_t m = 0; m < spec.mprs.size(); ++m) {
+      const double mpr = spec.mprs[m];
+      simcore::PointAggregator agg(spec.params, algorithm, mpr);
+      for (uint64_t start = 0; start < n; start += window) {
+        const uint64_t len = std::min(window, n - start);
+        const uint64_t chunks = (len + chunk - 1) / chunk;
+        std::atomic<uint64_t> next{0};
+        auto work = [&](simcore::Simulator* sim) {
+          for (uint64_t c; (c = next.fetch_add(1)) < chunks;) {
+            const uint64_t lo = c * chunk, hi = std::min(len, lo + chunk);
+            for (uint64_t i = lo; i < hi; ++i) {
+              sim->Run(algorithm, mpr, static_cast<uint64_t>(spec.seed), start + i,
+                       &records[i]);
+            }
+          }
+        };
+        if (threads == 1 || chunks == 1) {
+          work(sims[0].get());
+        } else {
+          std::vector<std::thread> pool;
+          for (int t = 1; t < threads; ++t) pool.emplace_back(work, sims[t].get());
+          work(sims[0].get());
+          for (auto& th : pool) th.join();
+        }
+        for (uint64_t i = 0; i < len; ++i) agg.Add(records[i]);
+        if (options.sink) {
+          for (uint64_t lo = 0; lo < len; lo += chunk) {
+            const uint64_t hi = std::min(len, lo + chunk);
+            Status s = options.sink(algorithm, static_cast<int>(m), mpr,
+                                    std::span<const IterationRecord>(records.data() + lo,
+                                                                     hi - lo));
+            if (!s.ok()) return s;
+          }
+        }
+        done += static_cast<int64_t>(len);
+        if (options.progress) options.progress(done, total);
+      }
+      points->push_back(agg.Finish());
+    }
+  }
+  return Status::Ok();
+}
+
+}  // namespace platoonlab::jobs

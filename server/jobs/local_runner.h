@@ -1,0 +1,42 @@
+// Runs a whole study in this process on a few threads (the CLI's `run`): every
+// (algorithm, MPR) point in order, its iterations in chunks across threads,
+// records aggregated and handed to the sink in iteration order, so that the
+// output does not depend on the thread count or the chunk size.
+#ifndef PLATOONLAB_JOBS_LOCAL_RUNNER_H_
+#define PLATOONLAB_JOBS_LOCAL_RUNNER_H_
+
+#include <cstdint>
+#include <functional>
+#include <span>
+#include <vector>
+
+#include "api/study_spec.h"
+#include "simcore/stats.h"
+#include "simcore/types.h"
+
+namespace platoonlab::jobs {
+
+using simcore::Status;
+
+// Runs iterations [first, first + count) of one point into `out` (resized).
+void RunChunk(const simcore::Params& params, simcore::Algorithm algorithm, double mpr,
+              int64_t seed, uint64_t first, uint64_t count,
+              std::vector<simcore::IterationRecord>* out);
+
+struct LocalRunOptions {
+  int threads = 1;
+  int chunk_size = 64;
+  // Called in iteration order for every chunk of every point; an error stops the run.
+  std::function<Status(simcore::Algorithm, int mpr_index, double mpr,
+                       std::span<const simcore::IterationRecord>)>
+      sink;
+  // Called after every window of chunks with (iterations done, total).
+  std::function<void(int64_t done, int64_t total)> progress;
+};
+
+Status RunStudyLocally(const api::StudySpec& spec, const LocalRunOptions& options,
+                       std::vector<simcore::SummaryPoint>* points);
+
+}  // namespace platoonlab::jobs
+
+#endif  // PLATOONLAB_JOBS_LOCAL_RUNNER_H_

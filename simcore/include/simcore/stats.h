@@ -1,0 +1,107 @@
+// Per-(algorithm, MPR) statistics of model.md section 7, streamed: memory does
+// not grow with the number of iterations. Records must be added in iteration
+// order (sums are taken in that order so the figures do not depend on how the
+// work was split).
+#ifndef SIMCORE_STATS_H_
+#define SIMCORE_STATS_H_
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <vector>
+
+#include "simcore/params.h"
+#include "simcore/types.h"
+
+namespace simcore {
+
+// Nearest-rank quantiles within a relative error of kRelativeAccuracy, from
+// logarithmic buckets (DDSketch-style). Values <= 0 share one bucket reported
+// as 0; +infinity has its own bucket. Deterministic and order-independent.
+class QuantileSketch {
+ public:
+  static constexpr double kRelativeAccuracy = 5e-4;
+  void Add(double value);
+  uint64_t count() const { return count_; }
+  // The q-quantile (q in [0, 1]) by nearest rank; nullopt when empty.
+  std::optional<double> Quantile(double q) const;
+
+ private:
+  std::map<int, uint64_t> buckets_;
+  uint64_t zeros_ = 0;
+  uint64_t infinities_ = 0;
+  uint64_t count_ = 0;
+};
+
+struct Interval {
+  double lo = 0.0;
+  double hi = 0.0;
+};
+
+struct CarStats {
+  int car = 0;            // 2..n
+  uint64_t crashes = 0;   // recorded crashes at this car (pair car-1, car)
+  double probability = 0.0;  // crashes / iterations
+  Interval ci95;          // Wilson score interval
+};
+
+struct SummaryPoint {
+  Algorithm algorithm = Algorithm::kSD;
+  double mpr = 0.0;
+  uint64_t iterations = 0;
+  uint64_t crashes = 0;
+  double crash_rate = 0.0;  // crashes / (iterations * followers)
+  Interval crash_rate_ci95;  // from the standard error of crashes per iteration
+  double any_crash_probability = 0.0;
+  double mean_crashes_per_iteration = 0.0;
+  // Energy loss per recorded crash [kJ]; empty when no crash was recorded.
+  std::optional<double> energy_per_crash_mean_kj, energy_per_crash_median_kj,
+      energy_per_crash_p95_kj;
+  double mean_energy_loss_per_iteration_kj = 0.0;
+  std::vector<CarStats> by_car;
+  std::vector<double> energy_histogram_edges_kj;  // counts.size() + 1 edges
+  std::vector<uint64_t> energy_histogram_counts;
+  std::optional<double> min_gap_mean_m, min_gap_p5_m;
+  // nullopt when no iteration ever had a closing pair (infinite TTC).
+  std::optional<double> min_ttc_median_s, min_ttc_p5_s;
+  uint64_t solver_solves = 0;
+  uint64_t solver_fallbacks = 0;
+  uint64_t solver_evaluations = 0;
+  uint64_t steps = 0;
+};
+
+// The energy histogram's edges, shared by every point of a study.
+std::vector<double> EnergyHistogramEdges(const StatsParams& stats);
+
+// Wilson score 95 % interval for k successes in n trials.
+Interval Wilson95(uint64_t k, uint64_t n);
+
+class PointAggregator {
+ public:
+  PointAggregator(const Params& params, Algorithm algorithm, double mpr);
+  void Add(const IterationRecord& record);
+  uint64_t iterations() const { return iterations_; }
+  SummaryPoint Finish() const;
+
+ private:
+  Algorithm algorithm_;
+  double mpr_;
+  int followers_;
+  std::vector<double> edges_;
+  uint64_t iterations_ = 0;
+  uint64_t crashes_ = 0;
+  uint64_t crashes_squared_ = 0;
+  uint64_t iterations_with_crash_ = 0;
+  double energy_sum_j_ = 0.0;
+  std::vector<uint64_t> by_car_;
+  std::vector<uint64_t> hist_;
+  QuantileSketch energy_per_crash_;
+  double min_gap_sum_ = 0.0;
+  QuantileSketch min_gap_;
+  QuantileSketch min_ttc_;
+  uint64_t solves_ = 0, fallbacks_ = 0, evaluations_ = 0, steps_ = 0;
+};
+
+}  // namespace simcore
+
+#endif  // SIMCORE_STATS_H_

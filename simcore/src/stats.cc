@@ -1,0 +1,142 @@
+#include "simcore/stats.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace simcore {
+namespace {
+
+const double kGamma = (1.0 + QuantileSketch::kRelativeAccuracy) /
+                      (1.0 - QuantileSketch::kRelativeAccuracy);
+const double kLogGamma = std::log(kGamma);
+constexpr double kZ95 = 1.959963984540054;
+
+}  // namespace
+
+void QuantileSketch::Add(double value) {
+  ++count_;
+  if (std::isinf(value) && value > 0) {
+    ++infinities_;
+  } else if (!(value > 0.0)) {
+    ++zeros_;
+  } else {
+    // Bucket i holds (gamma^(i-1), gamma^i].
+    ++buckets_[static_cast<int>(std::ceil(std::log(value) / kLogGamma))];
+  }
+}
+
+std::optional<double> QuantileSketch::Quantile(double q) const {
+  if (count_ == 0) return std::nullopt;
+  // Nearest rank, 1-based: the smallest value with at least ceil(q n) values <= it.
+  uint64_t rank = static_cast<uint64_t>(std::ceil(q * static_cast<double>(count_)));
+  rank = std::clamp<uint64_t>(rank, 1, count_);
+  if (rank <= zeros_) return 0.0;
+  uint64_t seen = zeros_;
+  for (const auto& [index, n] : buckets_) {
+    seen += n;
+    if (seen >= rank) return 2.0 * std::pow(kGamma, index) / (kGamma + 1.0);
+  }
+  return std::numeric_limits<double>::infinity();
+}
+
+std::vector<double> EnergyHistogramEdges(const StatsParams& stats) {
+  std::vector<double> edges;
+  const int bins = static_cast<int>(std::ceil(stats.energy_max_kj / stats.energy_bin_kj - 1e-9));
+  for (int i = 0; i <= bins; ++i) edges.push_back(std::min(i * stats.energy_bin_kj, stats.energy_max_kj));
+  return edges;
+}
+
+Interval Wilson95(uint64_t k, uint64_t n) {
+  if (n == 0) return {0.0, 1.0};
+  const double nn = static_cast<double>(n);
+  const double p = static_cast<double>(k) / nn;
+  const double z2 = kZ95 * kZ95;
+  const double denom = 1.0 + z2 / nn;
+  const double center = (p + z2 / (2.0 * nn)) / denom;
+  const double half = kZ95 * std::sqrt(p * (1.0 - p) / nn + z2 / (4.0 * nn * nn)) / denom;
+  return {std::max(0.0, center - half), std::min(1.0, center + half)};
+}
+
+PointAggregator::PointAggregator(const Params& params, Algorithm algorithm, double mpr)
+    : algorithm_(algorithm),
+      mpr_(mpr),
+      followers_(params.platoon.n_vehicles - 1),
+      edges_(EnergyHistogramEdges(params.stats)),
+      by_car_(params.platoon.n_vehicles + 1, 0),
+      hist_(edges_.size() - 1, 0) {}
+
+void PointAggregator::Add(const IterationRecord& r) {
+  ++iterations_;
+  const uint64_t c = static_cast<uint64_t>(r.crashes);
+  crashes_ += c;
+  crashes_squared_ += c * c;
+  if (c > 0) ++iterations_with_crash_;
+  energy_sum_j_ += r.energy_loss_j;
+  for (const CrashRecord& crash : r.crash_records) {
+    if (crash.car >= 0 && crash.car < static_cast<int>(by_car_.size())) ++by_car_[crash.car];
+    const double kj = crash.energy_loss_j / 1000.0;
+    energy_per_crash_.Add(kj);
+    auto it = std::upper_bound(edges_.begin(), edges_.end(), kj);
+    size_t bin = it == edges_.begin() ? 0 : static_cast<size_t>(it - edges_.begin()) - 1;
+    hist_[std::min(bin, hist_.size() - 1)] += 1;
+  }
+  min_gap_sum_ += r.min_gap_m;
+  min_gap_.Add(r.min_gap_m);
+  min_ttc_.Add(r.min_ttc_s);
+  solves_ += static_cast<uint64_t>(r.solver_solves);
+  fallbacks_ += static_cast<uint64_t>(r.solver_fallbacks);
+  evaluations_ += static_cast<uint64_t>(r.solver_evaluations);
+  steps_ += static_cast<uint64_t>(r.steps);
+}
+
+SummaryPoint PointAggregator::Finish() const {
+  SummaryPoint s;
+  s.algorithm = algorithm_;
+  s.mpr = mpr_;
+  s.iterations = iterations_;
+  s.crashes = crashes_;
+  const double n = static_cast<double>(iterations_);
+  if (iterations_ > 0) {
+    const double mean = static_cast<double>(crashes_) / n;
+    s.mean_crashes_per_iteration = mean;
+    s.crash_rate = mean / followers_;
+    // Standard error of crashes per iteration (sample variance, n - 1).
+    double se = 0.0;
+    if (iterations_ > 1) {
+      const double var = (static_cast<double>(crashes_squared_) - n * mean * mean) / (n - 1.0);
+      se = std::sqrt(std::max(0.0, var) / n);
+    }
+    s.crash_rate_ci95 = {std::max(0.0, (mean - kZ95 * se) / followers_),
+                         std::min(1.0, (mean + kZ95 * se) / followers_)};
+    s.any_crash_probability = static_cast<double>(iterations_with_crash_) / n;
+    s.mean_energy_loss_per_iteration_kj = energy_sum_j_ / 1000.0 / n;
+    s.min_gap_mean_m = min_gap_sum_ / n;
+    s.min_gap_p5_m = min_gap_.Quantile(0.05);
+    auto median = min_ttc_.Quantile(0.5);
+    auto p5 = min_ttc_.Quantile(0.05);
+    if (median && std::isfinite(*median)) s.min_ttc_median_s = median;
+    if (p5 && std::isfinite(*p5)) s.min_ttc_p5_s = p5;
+  }
+  if (crashes_ > 0) {
+    s.energy_per_crash_mean_kj = energy_sum_j_ / 1000.0 / static_cast<double>(crashes_);
+    s.energy_per_crash_median_kj = energy_per_crash_.Quantile(0.5);
+    s.energy_per_crash_p95_kj = energy_per_crash_.Quantile(0.95);
+  }
+  for (int car = 2; car <= followers_ + 1; ++car) {
+    CarStats cs;
+    cs.car = car;
+    cs.crashes = by_car_[car];
+    cs.probability = iterations_ ? static_cast<double>(cs.crashes) / n : 0.0;
+    cs.ci95 = Wilson95(cs.crashes, iterations_);
+    s.by_car.push_back(cs);
+  }
+  s.energy_histogram_edges_kj = edges_;
+  s.energy_histogram_counts = hist_;
+  s.solver_solves = solves_;
+  s.solver_fallbacks = fallbacks_;
+  s.solver_evaluations = evaluations_;
+  s.steps = steps_;
+  return s;
+}
+
+}  // namespace simcore
