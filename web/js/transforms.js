@@ -22,7 +22,7 @@ export function formatNumber(x, digits = 4) {
   if (!Number.isFinite(x)) return String(x);
   if (Number.isInteger(x)) return String(x);
   const a = Math.abs(x);
-  if (a !== 0 && (a < 1e-3 || a >= 1e6)) return x.toExponential(digits - 1);
+  if (a !== 0 && (a < 1e-3 || a >= 1e6)) return Number(x.toPrecision(digits)).toExponential();
   return String(Number(x.toPrecision(digits)));
 }
 
@@ -341,14 +341,18 @@ export function energySpec(summary) {
 }
 
 // (d) histogram of energy loss per crash at one MPR, algorithms side by side (Figs. 8–10).
+// Bins after the last non-empty one (of any algorithm at this MPR) are left out: the
+// study's shared edges reach the worst crash of any point, most bins stay empty.
 export function histogramRows(summary, mpr) {
   const rows = [];
-  for (const p of (summary && summary.points) || []) {
-    if (!sameMpr(p.mpr, mpr) || !p.energy_histogram) continue;
+  const here = ((summary && summary.points) || []).filter((p) => sameMpr(p.mpr, mpr) && p.energy_histogram);
+  let lastBin = 0;
+  for (const p of here) (p.energy_histogram.counts || []).forEach((c, i) => { if (c > 0 && i > lastBin) lastBin = i; });
+  for (const p of here) {
     const { edges_kj: edges = [], counts = [] } = p.energy_histogram;
     const total = counts.reduce((s, c) => s + (c || 0), 0);
     counts.forEach((c, i) => {
-      if (edges[i] === undefined || edges[i + 1] === undefined) return;
+      if (edges[i] === undefined || edges[i + 1] === undefined || i > lastBin) return;
       rows.push({
         algorithm: p.algorithm, bin: i, lo: edges[i], hi: edges[i + 1],
         label: `${formatNumber(edges[i], 3)}–${formatNumber(edges[i + 1], 3)}`,
@@ -437,6 +441,7 @@ export function summaryColumns(summary) {
     ['algorithm', (p) => p.algorithm],
     ['mpr', (p) => p.mpr],
     ['iterations', (p) => p.iterations],
+    ['crashes', (p) => p.crashes ?? null],
     ['crash_rate', (p) => p.crash_rate],
     ['crash_rate_ci95_lo', (p) => ci(p.crash_rate_ci95, 0)],
     ['crash_rate_ci95_hi', (p) => ci(p.crash_rate_ci95, 1)],

@@ -1,0 +1,12 @@
+# Dashboard tests. Both need web/node_modules (scripts/setup.sh runs `npm ci` in web/);
+# the browser test also needs Debian's Chromium (scripts/setup.sh --browser).
+find_program(NODE_EXECUTABLE node REQUIRED)
+
+file(GLOB WEB_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.test.mjs)
+add_test(NAME web_unit COMMAND ${NODE_EXECUTABLE} --test ${WEB_UNIT_TESTS})
+set_tests_properties(web_unit PROPERTIES LABELS web TIMEOUT 120)
+
+add_test(NAME web_browser
+  COMMAND ${NODE_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/browser.test.mjs
+          $<TARGET_FILE:platoonlab> ${CMAKE_SOURCE_DIR}/web ${CMAKE_BINARY_DIR})
+set_tests_properties(web_browser PROPERTIES LABELS web TIMEOUT 300)

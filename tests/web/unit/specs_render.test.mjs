@@ -1,0 +1,79 @@
+// The Vega-Lite specs of transforms.js compile with the pinned vega-lite and render
+// with vega under node (no browser): the marks each figure is meant to draw exist.
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import path from 'node:path';
+import { fileURLToPath, pathToFileURL } from 'node:url';
+import * as T from '../../../web/js/transforms.js';
+import { summary, point, trajectory } from './fixtures.mjs';
+
+const modules = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../../../web/node_modules');
+const vl = await import(pathToFileURL(path.join(modules, 'vega-lite/build/index.js')).href);
+const vega = await import(pathToFileURL(path.join(modules, 'vega/build/vega.module.js')).href);
+
+// Renders a spec headless and counts the scenegraph items of each data mark type.
+async function marks(spec) {
+  const s = { ...spec, width: 500 }; // "container" needs a page
+  const { spec: vg } = vl.compile(s);
+  const view = new vega.View(vega.parse(vg), { renderer: 'none' });
+  await view.runAsync();
+  const counts = {};
+  const walk = (node) => {
+    if (!node) return;
+    if (node.marktype && node.role === 'mark') {
+      counts[node.marktype] = (counts[node.marktype] || 0) + (node.marktype === 'line' || node.marktype === 'area' ? (node.items.length ? 1 : 0) : node.items.length);
+    }
+    for (const item of node.items || []) walk(item);
+  };
+  walk(view.scenegraph().root);
+  const svg = await view.toSVG();
+  view.finalize();
+  return { counts, svg };
+}
+
+test('crash rate vs MPR: a line and a CI band per algorithm', async () => {
+  const { counts, svg } = await marks(T.crashRateSpec(summary(['SD', 'DB', 'SMC'], [0, 0.5, 1])));
+  assert.equal(counts.line, 3);
+  assert.equal(counts.area, 3);
+  assert.equal(counts.symbol, 9);
+  assert.match(svg, /^<svg/);
+});
+
+test('crashes by car: one line per MPR, one point per car and MPR', async () => {
+  const { counts } = await marks(T.crashByCarSpec(summary(['SD'], [0, 0.2, 0.5, 1]), 'SD'));
+  assert.equal(counts.line, 4);
+  assert.equal(counts.symbol, 40);
+});
+
+test('energy loss vs MPR: one line per algorithm', async () => {
+  const { counts } = await marks(T.energySpec(summary(['SD', 'DB'], [0, 0.5, 1])));
+  assert.equal(counts.line, 2);
+});
+
+test('energy histogram: algorithms side by side, one bar per bin kept', async () => {
+  const s = { points: [point('SD', 0.5, { hist: [5, 0, 1, 0] }), point('DB', 0.5, { hist: [3, 2, 0, 0] })] };
+  const { counts } = await marks(T.histogramSpec(s, 0.5));
+  assert.equal(counts.rect, 6);
+});
+
+test('crash location: a bar and an interval per car and algorithm', async () => {
+  const { counts } = await marks(T.crashLocationSpec(summary(['SD', 'DB'], [0.5]), 0.5));
+  assert.equal(counts.rect, 20);
+  assert.equal(counts.rule, 20);
+});
+
+test('space-time and speed: one line per car, crashes as symbols', async () => {
+  const tr = trajectory(11, 30, [{ car: 3, time_s: 1.2 }, { car: 7, time_s: 2.0 }]);
+  const st = await marks(T.spaceTimeSpec(tr));
+  assert.equal(st.counts.line, 11);
+  assert.equal(st.counts.symbol, 2);
+  const sp = await marks(T.speedSpec(tr));
+  assert.equal(sp.counts.line, 11);
+});
+
+test('compare: one crash-rate line per study and algorithm', async () => {
+  const entries = [{ label: 'a', summary: summary(['SD', 'DB'], [0, 1]) }, { label: 'b', summary: summary(['SD', 'DB'], [0, 1]) }];
+  const { counts } = await marks(T.compareCrashRateSpec(entries));
+  assert.equal(counts.line, 4);
+  assert.equal(counts.area, 4);
+});
