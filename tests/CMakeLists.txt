@@ -8,6 +8,17 @@ target_include_directories(simcore_tests PRIVATE ${CMAKE_SOURCE_DIR}/simcore/src
 target_link_libraries(simcore_tests PRIVATE simcore GTest::gtest_main Threads::Threads)
 gtest_discover_tests(simcore_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS simcore)
 
+# tests/jobs/*_test.cc: the shared study pieces (spec validation, local runner).
+file(GLOB JOBS_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/jobs/*_test.cc)
+add_executable(jobs_tests ${JOBS_TEST_SOURCES})
+target_link_libraries(jobs_tests PRIVATE platoonlab_server GTest::gtest_main)
+gtest_discover_tests(jobs_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS jobs)
+
+# The CLI's contract: exit codes, messages, outputs.
+add_test(NAME cli_contract
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:platoonlab>)
+set_tests_properties(cli_contract PROPERTIES LABELS cli TIMEOUT 300)
+
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/server/CMakeLists.txt)
   add_subdirectory(server)
 endif()

@@ -54,7 +54,9 @@ Interval Wilson95(uint64_t k, uint64_t n) {
   const double denom = 1.0 + z2 / nn;
   const double center = (p + z2 / (2.0 * nn)) / denom;
   const double half = kZ95 * std::sqrt(p * (1.0 - p) / nn + z2 / (4.0 * nn * nn)) / denom;
-  return {std::max(0.0, center - half), std::min(1.0, center + half)};
+  // The bounds are exactly 0 and 1 at k = 0 and k = n (rounding aside).
+  return {k == 0 ? 0.0 : std::max(0.0, center - half),
+          k == n ? 1.0 : std::min(1.0, center + half)};
 }
 
 PointAggregator::PointAggregator(const Params& params, Algorithm algorithm, double mpr)

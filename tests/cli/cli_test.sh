@@ -1,0 +1,95 @@
+#!/usr/bin/env bash
+# The CLI's contract: outputs, determinism across thread counts, --db records,
+# trace, and bad input (exit 2, a message naming the option, nothing written).
+# Usage: cli_test.sh path/to/platoonlab
+set -u
+BIN=${1:?usage: cli_test.sh path/to/platoonlab}
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+passed=0
+failed=0
+check() {  # check "description" command...
+  local what=$1
+  shift
+  if "$@"; then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL: $what" >&2; fi
+}
+
+# A study: table on stdout, JSON document, byte-identical for 1 and 2 threads.
+"$BIN" run --algorithms SD,DB --mpr 0:1:0.5 --iterations 300 --seed 7 --threads 1 \
+  --json "$T/a.json" > "$T/table.txt" 2> "$T/err.txt"
+check "run exits 0" test $? -eq 0
+check "table lists 6 points" test "$(grep -cE '^(SD|DB) ' "$T/table.txt")" -eq 6
+check "one final line on a non-terminal stderr" grep -q "1800 iterations in" "$T/err.txt"
+"$BIN" run --algorithms SD,DB --mpr 0,0.5,1 --iterations 300 --seed 7 --threads 2 --chunk 7 \
+  --json "$T/b.json" > /dev/null 2>&1
+check "summary identical for 1 and 2 threads, range and list" cmp -s "$T/a.json" "$T/b.json"
+"$BIN" run --algorithms SD,DB --mpr 0:1:0.5 --iterations 300 --seed 8 --json "$T/c.json" \
+  > /dev/null 2>&1
+check "another seed gives another summary" bash -c "! cmp -s '$T/a.json' '$T/c.json'"
+check "summary schema" python3 -c "
+import json,sys
+d=json.load(open('$T/a.json'))
+assert d['schema']=='platoonlab.summary/1' and d['seed']==7
+assert [ (p['algorithm'],p['mpr']) for p in d['points']]==[('SD',0),('SD',0.5),('SD',1),('DB',0),('DB',0.5),('DB',1)]
+p=d['points'][0]
+for k in ['iterations','crash_rate','crash_rate_ci95','any_crash_probability','mean_crashes_per_iteration','energy_loss_per_crash_kj','mean_energy_loss_per_iteration_kj','by_car','energy_histogram','min_gap_m','min_ttc_s']: assert k in p, k
+assert [c['car'] for c in p['by_car']]==list(range(2,12))
+assert len(p['energy_histogram']['edges_kj'])==len(p['energy_histogram']['counts'])+1
+assert d['config']['sd.time_headway_s']==1.0 and d['config']['hv.reaction']=='onset'
+"
+"$BIN" run --algorithms SD --mpr 0.5 --iterations 5 --json - > "$T/stdout.json" 2>/dev/null
+check "--json - writes only JSON to stdout" python3 -c "import json; json.load(open('$T/stdout.json'))"
+
+# --db: every record, keyed by (algorithm, MPR, iteration).
+"$BIN" run --algorithms SD,SMC --mpr 0,0.5 --iterations 200 --seed 3 --db "$T/r.sqlite" \
+  --json "$T/r.json" > /dev/null 2>&1
+check "--db writes every iteration" test "$(sqlite3 "$T/r.sqlite" 'select count(*) from iterations')" -eq 800
+check "--db crashes match the summary" python3 -c "
+import json,sqlite3
+d=json.load(open('$T/r.json')); db=sqlite3.connect('$T/r.sqlite')
+assert sum(p['crashes'] for p in d['points'])==db.execute('select count(*) from crashes').fetchone()[0]
+assert db.execute('select sum(crashes) from iterations').fetchone()[0]==db.execute('select count(*) from crashes').fetchone()[0]
+assert db.execute('select status from studies').fetchone()[0]=='successful'
+"
+check "--db schema version" test "$(sqlite3 "$T/r.sqlite" 'pragma user_version')" -ge 1
+
+# trace: the same iteration as in the study.
+"$BIN" trace --algorithm SD --mpr 0.5 --iteration 17 --seed 3 --csv "$T/t.csv" 2> "$T/terr.txt"
+check "trace exits 0" test $? -eq 0
+check "trace header" test "$(head -1 "$T/t.csv")" = "t_s,car,type,x_m,v_mps,a_mps2,a_des_mps2,gap_m,crash"
+layout=$(sqlite3 "$T/r.sqlite" "select layout from iterations where algorithm='SD' and mpr_index=1 and iteration=17")
+steps=$(sqlite3 "$T/r.sqlite" "select steps from iterations where algorithm='SD' and mpr_index=1 and iteration=17")
+check "trace layout equals the study's record" grep -q "layout $layout," "$T/terr.txt"
+check "trace has 11 rows per step" test "$(($(wc -l < "$T/t.csv") - 1))" -eq $((11 * (steps + 1)))
+
+# params.
+"$BIN" params > "$T/params.txt"
+check "params lists keys" grep -qE '^sd.time_headway_s +s +1 ' "$T/params.txt"
+
+# Bad input: exit 2, the option named, nothing written.
+bad() {  # bad "expected text" args...
+  local want=$1
+  shift
+  "$BIN" "$@" --json "$T/bad.json" --db "$T/bad.sqlite" > /dev/null 2> "$T/bad.txt"
+  local rc=$?
+  check "exit 2 for: $*" test "$rc" -eq 2
+  check "message '$want' for: $*" grep -qF -- "$want" "$T/bad.txt"
+  check "nothing written for: $*" test ! -e "$T/bad.json" -a ! -e "$T/bad.sqlite"
+}
+bad "unknown algorithm 'XX'" run --algorithms SD,XX
+bad "1.5 is outside the valid range [0, 1]" run --mpr 0,1.5
+bad "--mpr.step" run --mpr 0:1:0
+bad "--mpr.step" run --mpr 0:1:-0.1
+bad "--iterations" run --iterations 0
+bad "[1, 10000000]" run --iterations 10000001
+bad "--iterations" run --iterations ten
+bad "--set foo.bar: unknown parameter" run --set foo.bar=1
+bad "--set crash.restitution: 2 is outside the valid range [0, 1]" run --set crash.restitution=2
+bad "not a number" run --set sd.eps_m=abc
+bad "not key=value" run --set sd.eps_m
+bad "unknown option '--bogus'" run --bogus 1
+bad "--seed" run --seed -5
+bad "--set time.dt_s" run --set time.dt_s=0.6
+
+echo "$passed passed, $failed failed"
+test "$failed" -eq 0
