@@ -27,7 +27,7 @@ Status RunStudyLocally(const api::StudySpec& spec, const LocalRunOptions& option
   const uint64_t chunk = static_cast<uint64_t>(std::max(1, options.chunk_size));
   const uint64_t n = static_cast<uint64_t>(spec.iterations);
   // A window bounds memory: at most this many records are held at once.
-  const uint64_t window = std::max<uint64_t>(chunk * threads * 8, 4096);
+  const uint64_t window = static_cast<uint64_t>(std::max(1, options.window));
   const int64_t total = static_cast<int64_t>(n * spec.algorithms.size() * spec.mprs.size());
   int64_t done = 0;
 
@@ -65,13 +65,9 @@ Status RunStudyLocally(const api::StudySpec& spec, const LocalRunOptions& option
         }
         for (uint64_t i = 0; i < len; ++i) agg.Add(records[i]);
         if (options.sink) {
-          for (uint64_t lo = 0; lo < len; lo += chunk) {
-            const uint64_t hi = std::min(len, lo + chunk);
-            Status s = options.sink(algorithm, static_cast<int>(m), mpr,
-                                    std::span<const IterationRecord>(records.data() + lo,
-                                                                     hi - lo));
-            if (!s.ok()) return s;
-          }
+          Status s = options.sink(algorithm, static_cast<int>(m), mpr,
+                                  std::span<const IterationRecord>(records.data(), len));
+          if (!s.ok()) return s;
         }
         done += static_cast<int64_t>(len);
         if (options.progress) options.progress(done, total);

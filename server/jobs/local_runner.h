@@ -25,8 +25,10 @@ void RunChunk(const simcore::Params& params, simcore::Algorithm algorithm, doubl
 
 struct LocalRunOptions {
   int threads = 1;
-  int chunk_size = 64;
-  // Called in iteration order for every chunk of every point; an error stops the run.
+  int chunk_size = 64;   // iterations a thread takes at a time
+  int window = 4096;     // iterations held in memory (and handed to the sink) at once
+  // Called in iteration order with consecutive runs of records of one point (a
+  // window of up to `window` iterations); an error stops the run.
   std::function<Status(simcore::Algorithm, int mpr_index, double mpr,
                        std::span<const simcore::IterationRecord>)>
       sink;

@@ -126,8 +126,9 @@ void Simulator::RunPlatoon(Algorithm algorithm, const Platoon& p, int icv_count,
   out->crash_records.clear();
   out->crash_records.reserve(n);
 
+  double min_gap = out->min_gap_m, min_ttc = kNoTtc;
   for (int i = 1; i < n; ++i) {
-    out->min_gap_m = std::min(out->min_gap_m, b.x[i - 1] - b.x[i] - p.length_m[i - 1]);
+    min_gap = std::min(min_gap, b.x[i - 1] - b.x[i] - p.length_m[i - 1]);
   }
 
   Controller* controller = b.icvs.empty() ? nullptr : ControllerFor(algorithm);
@@ -225,13 +226,15 @@ void Simulator::RunPlatoon(Algorithm algorithm, const Platoon& p, int icv_count,
       b.hit_by_follower[i - 1] = 1;
     }
 
-    // Safety margins of the state after the step.
+    // Safety margins of the state after the step (TTC divides only when it
+    // can be a new minimum: gap / closing < min  <=>  gap < min * closing).
     bool all_stopped = b.v[0] < prm.time.v_stop_mps;
     for (int i = 1; i < n; ++i) {
       const double gap = b.x[i - 1] - b.x[i] - p.length_m[i - 1];
-      out->min_gap_m = std::min(out->min_gap_m, gap);
+      min_gap = std::min(min_gap, gap);
       const double closing = b.v[i] - b.v[i - 1];
-      if (closing > 0.0) out->min_ttc_s = std::min(out->min_ttc_s, std::max(gap, 0.0) / closing);
+      const double g = std::max(gap, 0.0);
+      if (closing > 0.0 && g < min_ttc * closing) min_ttc = std::min(min_ttc, g / closing);
       all_stopped = all_stopped && b.v[i] < prm.time.v_stop_mps;
     }
     out->steps = k + 1;
@@ -242,6 +245,8 @@ void Simulator::RunPlatoon(Algorithm algorithm, const Platoon& p, int icv_count,
     if (all_stopped) break;
   }
 
+  out->min_gap_m = min_gap;
+  out->min_ttc_s = min_ttc;
   if (controller) {
     const SolverCounters c = controller->counters();
     out->solver_solves = c.solves;

@@ -103,6 +103,9 @@ void TkedProblem::Build(const StepView& view, std::span<const int> group) {
   pos_ = fixed_pos_;
   grad_v_.setZero(rows, cols);
   grad_x_.setZero(rows, cols);
+  lin_speed_.resize(horizon_, m);
+  grad_lin_.resize(horizon_, m);
+  zero_plan_.assign(dimension(), 0.0);
 }
 
 void TkedProblem::Bounds(std::vector<double>* lower, std::vector<double>* upper) const {
@@ -122,8 +125,7 @@ double TkedProblem::Cost(const double* z, double* grad) const {
 }
 
 double TkedProblem::ZeroPlanDanger() const {
-  const std::vector<double> zero(dimension(), 0.0);
-  return Evaluate(zero.data(), nullptr, false);
+  return Evaluate(zero_plan_.data(), nullptr, false);
 }
 
 double TkedProblem::Evaluate(const double* z, double* grad,
@@ -132,10 +134,12 @@ double TkedProblem::Evaluate(const double* z, double* grad,
   const int h = horizon_;
   const Eigen::Map<const Eigen::MatrixXd> zm(z, blocks_, m);
   // Eq. (13) is linear: unclipped speeds of the ICVs, rows j = 1..H.
-  const Eigen::MatrixXd lin = free_speed_.bottomRows(h) + speed_response_ * zm;
+  Eigen::MatrixXd& lin = lin_speed_;
+  lin.noalias() = speed_response_ * zm;
+  lin += free_speed_.bottomRows(h);
   speed_.block(1, 0, h, m) = lin.cwiseMax(0.0);
-  for (int j = 1; j <= h; ++j) {
-    pos_.row(j).head(m) = pos_.row(j - 1).head(m) + dt_ * speed_.row(j - 1).head(m);
+  for (int r = 0; r < m; ++r) {
+    for (int j = 1; j <= h; ++j) pos_(j, r) = pos_(j - 1, r) + dt_ * speed_(j - 1, r);
   }
 
   // Eq. (8) summed over eq. (11)'s pairs and the predicted steps 1..H.
@@ -178,13 +182,13 @@ double TkedProblem::Evaluate(const double* z, double* grad,
 
   // x(i) = x(0) + dt * sum_{j<i} v(j): d cost / d v(j) gains dt * sum_{i>j} dF/dx(i).
   // The clip v = max(lin, 0) passes the gradient only where lin > 0.
-  Eigen::MatrixXd gv(h, m);
-  Eigen::RowVectorXd tail = Eigen::RowVectorXd::Zero(m);
-  for (int j = h; j >= 1; --j) {
-    for (int r = 0; r < m; ++r) {
-      gv(j - 1, r) = lin(j - 1, r) > 0.0 ? grad_v_(j, r) + dt_ * tail(r) : 0.0;
+  Eigen::MatrixXd& gv = grad_lin_;
+  for (int r = 0; r < m; ++r) {
+    double tail = 0.0;  // sum_{i>j} d cost / d x(i)
+    for (int j = h; j >= 1; --j) {
+      gv(j - 1, r) = lin(j - 1, r) > 0.0 ? grad_v_(j, r) + dt_ * tail : 0.0;
+      tail += grad_x_(j, r);
     }
-    tail += grad_x_.row(j).head(m);
   }
   Eigen::Map<Eigen::MatrixXd> gm(grad, blocks_, m);
   gm.noalias() = speed_response_.transpose() * gv;

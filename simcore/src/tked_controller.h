@@ -87,7 +87,9 @@ class TkedProblem {
   Eigen::MatrixXd fixed_speed_;    // (H + 1) x cols, clipped (ICV columns: scratch)
   Eigen::MatrixXd fixed_pos_;      // (H + 1) x cols (ICV columns: scratch)
   // Scratch of Evaluate (mutable: Cost is logically const).
-  mutable Eigen::MatrixXd speed_, pos_, grad_v_, grad_x_;
+  mutable Eigen::MatrixXd speed_, pos_, grad_v_, grad_x_;  // (H + 1) x cols
+  mutable Eigen::MatrixXd lin_speed_, grad_lin_;           // H x m
+  std::vector<double> zero_plan_;
 };
 
 }  // namespace simcore

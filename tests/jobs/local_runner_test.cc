@@ -58,7 +58,7 @@ struct Outcome {
   int64_t records;
 };
 
-Outcome RunStudy(int threads, int chunk) {
+Outcome RunStudy(int threads, int chunk, int window = 4096) {
   api::StudySpec spec;
   spec.algorithms = {simcore::Algorithm::kSD, simcore::Algorithm::kDB, simcore::Algorithm::kSMC};
   spec.mprs = {0.0, 0.3, 0.7, 1.0};
@@ -69,6 +69,7 @@ Outcome RunStudy(int threads, int chunk) {
   LocalRunOptions opt;
   opt.threads = threads;
   opt.chunk_size = chunk;
+  opt.window = window;
   int64_t expected_next = 0;
   opt.sink = [&](simcore::Algorithm a, int m, double,
                  std::span<const simcore::IterationRecord> recs) {
@@ -88,8 +89,12 @@ Outcome RunStudy(int threads, int chunk) {
 TEST(DeterminismTest, SameRecordsForAnyThreadCountAndChunkSize) {
   const Outcome base = RunStudy(1, 64);
   EXPECT_EQ(base.records, 3 * 4 * 150);
-  for (auto [threads, chunk] : {std::pair{2, 64}, {7, 64}, {2, 1}, {7, 13}, {1, 1000}}) {
-    const Outcome o = RunStudy(threads, chunk);
+  struct Split {
+    int threads, chunk, window;
+  };
+  for (auto [threads, chunk, window] : {Split{2, 64, 4096}, {7, 64, 100}, {2, 1, 37},
+                                        {7, 13, 4096}, {1, 1000, 1}}) {
+    const Outcome o = RunStudy(threads, chunk, window);
     EXPECT_EQ(o.hash, base.hash) << threads << " threads, chunk " << chunk;
     EXPECT_EQ(o.summary, base.summary) << threads << " threads, chunk " << chunk;
   }
