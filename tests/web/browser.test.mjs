@@ -232,7 +232,9 @@ async function main() {
     await page.evaluate(() => window.scrollTo(0, 0));
     fs.mkdirSync(artifacts, { recursive: true });
     const shot = path.join(artifacts, 'study-view.png');
-    await page.screenshot({ path: shot, fullPage: true });
+    // The top of the page: header, trends, crashes by car (the README's picture).
+    const height = Math.min(1400, await page.evaluate(() => document.documentElement.scrollHeight));
+    await page.screenshot({ path: shot, fullPage: true, clip: { x: 0, y: 0, width: 1280, height } });
     check('screenshot saved', fs.statSync(shot).size > 10000, shot);
 
     // ---- Narrow window: nothing sticks out sideways (wide tables scroll in their box).

@@ -599,17 +599,17 @@ export function spaceTimeSpec(traj) {
         data: { values: rows },
         mark: { type: 'line', strokeWidth: 1.5 },
         encoding: {
-          x: { field: 't', type: 'quantitative', title: 'time (s)' },
+          x: { field: 't', type: 'quantitative', title: 'time (s)', axis: { tickCount: 10 } },
           y: { field: 'x', type: 'quantitative', title: 'position (m)', scale: { zero: false } },
           detail: { field: 'car', type: 'nominal' },
           color: { field: 'type', type: 'nominal', title: 'car type', scale: typeScale },
-          strokeDash: { field: 'type', type: 'nominal', scale: dashScale, legend: null },
+          strokeDash: { field: 'type', type: 'nominal', title: 'car type', scale: dashScale },
           tooltip: [{ field: 'carLabel', title: 'car' }, { field: 't', title: 't (s)' }, { field: 'x', title: 'x (m)', format: '.2f' }],
         },
       },
       {
         data: { values: crashes },
-        mark: { type: 'point', shape: 'cross', size: 120, filled: true, color: '#CC79A7' },
+        mark: { type: 'point', shape: 'cross', size: 200, filled: true, color: '#000000', stroke: '#ffffff', strokeWidth: 0.5 },
         encoding: {
           x: { field: 't', type: 'quantitative' },
           y: { field: 'x', type: 'quantitative' },
@@ -628,11 +628,11 @@ export function speedSpec(traj) {
     data: { values: rows },
     mark: { type: 'line', strokeWidth: 1.2 },
     encoding: {
-      x: { field: 't', type: 'quantitative', title: 'time (s)' },
+      x: { field: 't', type: 'quantitative', title: 'time (s)', axis: { tickCount: 10 } },
       y: { field: 'v', type: 'quantitative', title: 'speed (m/s)' },
       detail: { field: 'car', type: 'nominal' },
       color: { field: 'type', type: 'nominal', title: 'car type', scale: typeScale },
-      strokeDash: { field: 'type', type: 'nominal', scale: dashScale, legend: null },
+      strokeDash: { field: 'type', type: 'nominal', title: 'car type', scale: dashScale },
       tooltip: [{ field: 'carLabel', title: 'car' }, { field: 't', title: 't (s)' }, { field: 'v', title: 'v (m/s)', format: '.2f' }],
     },
   };
