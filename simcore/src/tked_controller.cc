@@ -207,15 +207,15 @@ namespace {
 
 nlopt::algorithm NloptAlgorithm(int choice) {
   switch (static_cast<TkedAlgorithm>(choice)) {
+    case TkedAlgorithm::kSlsqp:
+      return nlopt::LD_SLSQP;
     case TkedAlgorithm::kMma:
       return nlopt::LD_MMA;
     case TkedAlgorithm::kCcsaq:
       return nlopt::LD_CCSAQ;
     case TkedAlgorithm::kLbfgs:
-      return nlopt::LD_LBFGS;
-    case TkedAlgorithm::kSlsqp:
     default:
-      return nlopt::LD_SLSQP;
+      return nlopt::LD_LBFGS;
   }
 }
 
@@ -332,6 +332,9 @@ class TkedController final : public Controller {
       slot = std::make_unique<nlopt::opt>(algorithm_, static_cast<unsigned>(dim));
       slot->set_xtol_rel(params_.tked.xtol_rel);
       slot->set_maxeval(params_.tked.max_evaluations);
+      slot->set_ftol_rel(params_.tked.ftol_rel);
+      // L-BFGS only; NLopt's default heuristic stores thousands of pairs.
+      slot->set_vector_storage(params_.tked.lbfgs_memory);
     }
     return *slot;
   }

@@ -16,7 +16,7 @@ namespace simcore {
 std::unique_ptr<Controller> MakeTkedController(const Params& params);
 
 // The NLopt algorithms tked.algorithm chooses from (the registry's choice list).
-enum class TkedAlgorithm { kSlsqp = 0, kMma = 1, kCcsaq = 2, kLbfgs = 3 };
+enum class TkedAlgorithm { kLbfgs = 0, kSlsqp = 1, kMma = 2, kCcsaq = 3 };
 
 // The optimisation problem of one step for one group of ICVs (model.md section 5).
 // Decision vector z: `blocks` move-blocked desired accelerations [m/s^2] per ICV,

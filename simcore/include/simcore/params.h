@@ -74,13 +74,15 @@ struct SmcParams {
 };
 
 struct TkedParams {
-  double horizon_s = 2.0;        // [s] prediction horizon
-  int blocks = 4;                // [-] move-blocking segments per ICV over the horizon
-  double s_min_m = 0.05;         // [m] floor of the gap in F = m/(2s) dv^2
-  double regularization = 1e-3;  // [-] weight of the sum of a_des^2 (per block-step)
-  int max_evaluations = 60;      // [-] NLopt evaluation cap per solve
-  double xtol_rel = 1e-4;        // [-] NLopt relative tolerance on the plan
-  int algorithm = 0;             // [-] TkedAlgorithm: 0 slsqp, 1 mma, 2 ccsaq, 3 lbfgs
+  double horizon_s = 2.0;        // [s] prediction horizon, (0, 10]; H = round(horizon / dt)
+  int blocks = 4;                // [-] move-blocking segments per ICV, [1, 50] (at most H)
+  double s_min_m = 0.05;         // [m] floor of the gap in F = m/(2s) dv^2, (0, 1]
+  double regularization = 1e-3;  // [m^-1 kg] weight of the sum of a_des^2 over the steps
+  int max_evaluations = 200;     // [-] NLopt evaluation cap per solve (then: SD fallback)
+  double xtol_rel = 1e-3;        // [-] NLopt relative tolerance on the plan, (0, 1)
+  double ftol_rel = 1e-6;        // [-] NLopt relative tolerance on the cost, [0, 1)
+  int lbfgs_memory = 10;         // [-] L-BFGS stored correction pairs, [1, 100]
+  int algorithm = 0;             // [-] TkedAlgorithm: 0 lbfgs, 1 slsqp, 2 mma, 3 ccsaq
 };
 
 // Section 6: collisions.
