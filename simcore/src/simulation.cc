@@ -143,99 +143,119 @@ void Simulator::RunPlatoon(Algorithm algorithm, const Platoon& p, int icv_count,
   if (controller) controller->BeginIteration(view, b.icvs);
   if (trace) AppendTrace(trace, 0.0, p, b.type, b.x, b.v, b.a, b.a_des, b.contact_now);
 
+  // Raw views of the buffers: the step loop below is the hot path.
+  double* const x = b.x.data();
+  double* const v = b.v.data();
+  double* const a = b.a.data();
+  double* const a_des = b.a_des.data();
+  double* const v_prev = b.v_prev.data();
+  VehicleType* const type = b.type.data();
+  int* const brake_step = b.brake_step.data();
+  const int* const reaction_steps = b.reaction_steps.data();
+  char* const pair_contacted = b.pair_contacted.data();
+  char* const hit_by_follower = b.hit_by_follower.data();
+  char* const contact_now = b.contact_now.data();
+  double* const lead_v_hist = b.lead_v_hist.data();
+  double* const lead_a_hist = b.lead_a_hist.data();
+  double* const v_hist = b.v_hist.data();
+  const double* const L = p.length_m.data();
+  const double* const mass = p.mass_kg.data();
+  const double* const dmax = p.max_decel_mps2.data();
+  const double* const alpha = p.sensitivity_per_s.data();
+  const double v_stop = prm.time.v_stop_mps;
   const int ring = comm_delay + 1;
   for (int k = 0; k < max_steps; ++k) {
     // Sense: brake lights at the start of step k; the lead's V2V message.
     for (int i = 0; i < n; ++i) {
-      if (b.brake_step[i] < 0 && b.a[i] < brake_light) b.brake_step[i] = k;
+      if (brake_step[i] < 0 && a[i] < brake_light) brake_step[i] = k;
     }
-    b.lead_v_hist[k % ring] = b.v[0];
-    b.lead_a_hist[k % ring] = b.a[0];
+    lead_v_hist[k % ring] = v[0];
+    lead_a_hist[k % ring] = a[0];
     if (k >= comm_delay) {
-      view.lead_v_msg_mps = b.lead_v_hist[(k - comm_delay) % ring];
-      view.lead_a_msg_mps2 = b.lead_a_hist[(k - comm_delay) % ring];
+      view.lead_v_msg_mps = lead_v_hist[(k - comm_delay) % ring];
+      view.lead_a_msg_mps2 = lead_a_hist[(k - comm_delay) % ring];
     }
     view.lead_brake_received = k >= comm_delay;  // the lead brakes from k = 0
     view.step = k;
     if (delayed_hv) {
       const int slot = k % b.hist_len;
-      for (int i = 0; i < n; ++i) b.v_hist[static_cast<size_t>(i) * b.hist_len + slot] = b.v[i];
+      for (int i = 0; i < n; ++i) v_hist[static_cast<size_t>(i) * b.hist_len + slot] = v[i];
     }
 
     // Decide.
-    b.a_des[0] = b.v[0] > 0.0 ? -p.max_decel_mps2[0] : 0.0;  // the lead
+    a_des[0] = v[0] > 0.0 ? -dmax[0] : 0.0;  // the lead
     for (int i = 1; i < n; ++i) {
-      if (b.type[i] != VehicleType::kHV) continue;
+      if (type[i] != VehicleType::kHV) continue;
       if (delayed_hv) {
         // Eq. (1) with delta t = RT_i (model.md section 4, option "delayed").
-        const int d = b.reaction_steps[i];
+        const int d = reaction_steps[i];
         const int back = k - d;
         const double vp = back < 0 ? p.v0_mps
-                                   : b.v_hist[static_cast<size_t>(i - 1) * b.hist_len + back % b.hist_len];
+                                   : v_hist[static_cast<size_t>(i - 1) * b.hist_len + back % b.hist_len];
         const double vi = back < 0 ? p.v0_mps
-                                   : b.v_hist[static_cast<size_t>(i) * b.hist_len + back % b.hist_len];
-        b.a_des[i] = HvDesiredAccel(p.sensitivity_per_s[i], vp, vi);
+                                   : v_hist[static_cast<size_t>(i) * b.hist_len + back % b.hist_len];
+        a_des[i] = HvDesiredAccel(alpha[i], vp, vi);
       } else {
-        const int lights = b.brake_step[i - 1];
-        const bool reacting = lights >= 0 && k >= lights + b.reaction_steps[i];
-        b.a_des[i] = reacting ? HvDesiredAccel(p.sensitivity_per_s[i], b.v_prev[i - 1],
-                                               b.v_prev[i])
+        const int lights = brake_step[i - 1];
+        const bool reacting = lights >= 0 && k >= lights + reaction_steps[i];
+        a_des[i] = reacting ? HvDesiredAccel(alpha[i], v_prev[i - 1],
+                                               v_prev[i])
                               : 0.0;
       }
     }
     if (controller) controller->Decide(view, b.icvs, b.a_des.data());
     for (int i = 0; i < n; ++i) {
-      b.a_des[i] = std::clamp(b.a_des[i], -p.max_decel_mps2[i], a_max);
-      assert(std::isfinite(b.a_des[i]));
+      a_des[i] = std::clamp(a_des[i], -dmax[i], a_max);
+      assert(std::isfinite(a_des[i]));
     }
 
     // Integrate, eq. (13).
     for (int i = 0; i < n; ++i) {
-      b.v_prev[i] = b.v[i];
-      CarState s{b.x[i], b.v[i], b.a[i]};
-      Integrate(dt, tau, b.a_des[i], &s);
-      b.x[i] = s.x_m;
-      b.v[i] = s.v_mps;
-      b.a[i] = s.a_mps2;
+      v_prev[i] = v[i];
+      CarState s{x[i], v[i], a[i]};
+      Integrate(dt, tau, a_des[i], &s);
+      x[i] = s.x_m;
+      v[i] = s.v_mps;
+      a[i] = s.a_mps2;
     }
 
     // Collide, eqs. (14)-(16), front to back.
     const double t_after = (k + 1) * dt;
     bool any_contact = false;
     for (int i = 1; i < n; ++i) {
-      const double gap = b.x[i - 1] - b.x[i] - p.length_m[i - 1];
-      if (!(gap < contact_gap && b.v[i] > b.v[i - 1])) continue;
+      const double gap = x[i - 1] - x[i] - L[i - 1];
+      if (!(gap < contact_gap && v[i] > v[i - 1])) continue;
       if (!any_contact && trace) std::fill(b.contact_now.begin(), b.contact_now.end(), 0);
       any_contact = true;
-      b.contact_now[i] = 1;
-      const double impact = b.v[i] - b.v[i - 1];
-      const CollisionOutcome c = Collide(p.mass_kg[i - 1], b.v[i - 1], p.mass_kg[i],
-                                         b.v[i], prm.crash.restitution);
-      b.v[i - 1] = std::max(0.0, c.v_pred_mps);
-      b.v[i] = std::max(0.0, c.v_follower_mps);
-      b.x[i] = b.x[i - 1] - p.length_m[i - 1] - contact_gap;
+      contact_now[i] = 1;
+      const double impact = v[i] - v[i - 1];
+      const CollisionOutcome c = Collide(mass[i - 1], v[i - 1], mass[i],
+                                         v[i], prm.crash.restitution);
+      v[i - 1] = std::max(0.0, c.v_pred_mps);
+      v[i] = std::max(0.0, c.v_follower_mps);
+      x[i] = x[i - 1] - L[i - 1] - contact_gap;
       ++out->contacts;
-      const bool first = !b.pair_contacted[i];
-      b.pair_contacted[i] = 1;
-      if (first && !b.hit_by_follower[i]) {
+      const bool first = !pair_contacted[i];
+      pair_contacted[i] = 1;
+      if (first && !hit_by_follower[i]) {
         out->crash_records.push_back({i + 1, t_after, impact, c.energy_loss_j,
-                                      b.type[i], b.type[i - 1]});
+                                      type[i], type[i - 1]});
         ++out->crashes;
         out->energy_loss_j += c.energy_loss_j;
       }
-      b.hit_by_follower[i - 1] = 1;
+      hit_by_follower[i - 1] = 1;
     }
 
     // Safety margins of the state after the step (TTC divides only when it
     // can be a new minimum: gap / closing < min  <=>  gap < min * closing).
-    bool all_stopped = b.v[0] < prm.time.v_stop_mps;
+    bool all_stopped = v[0] < v_stop;
     for (int i = 1; i < n; ++i) {
-      const double gap = b.x[i - 1] - b.x[i] - p.length_m[i - 1];
+      const double gap = x[i - 1] - x[i] - L[i - 1];
       min_gap = std::min(min_gap, gap);
-      const double closing = b.v[i] - b.v[i - 1];
+      const double closing = v[i] - v[i - 1];
       const double g = std::max(gap, 0.0);
       if (closing > 0.0 && g < min_ttc * closing) min_ttc = std::min(min_ttc, g / closing);
-      all_stopped = all_stopped && b.v[i] < prm.time.v_stop_mps;
+      all_stopped = all_stopped && v[i] < v_stop;
     }
     out->steps = k + 1;
     if (trace) {
