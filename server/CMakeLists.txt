@@ -16,8 +16,14 @@ file(GLOB SERVER_LIB_SOURCES CONFIGURE_DEPENDS
      ${CMAKE_CURRENT_SOURCE_DIR}/http/*.cc)
 add_library(platoonlab_server STATIC ${SERVER_LIB_SOURCES} ${EMBEDDED_MIGRATIONS})
 target_include_directories(platoonlab_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# Debian's cpp-httplib is a compiled library; its pkg-config flags (OpenSSL, zlib,
+# Brotli support) must match the header's ABI. Only server/http/ includes it.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+find_package(OpenSSL REQUIRED)
 target_link_libraries(platoonlab_server PUBLIC simcore SQLite::SQLite3
-                      nlohmann_json::nlohmann_json Threads::Threads)
+                      nlohmann_json::nlohmann_json Threads::Threads
+                      PRIVATE PkgConfig::HTTPLIB OpenSSL::Crypto)
 
 file(GLOB CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cc)
 add_executable(platoonlab ${CLI_SOURCES})

@@ -16,6 +16,13 @@ commands:
            trace --algorithm SD --mpr 0.5 --iteration 17 --seed 42 [--set key=value ...]
                  [--csv FILE|-]
   params   every model parameter: key, unit, default, range, description
+  serve    the study service (REST API at /api/v1) and the dashboard at /:
+           serve [--listen 127.0.0.1:8080] [--db platoonlab.sqlite] [--workers N] [--web web/]
+                 [--auth auto|on|off] [--http-threads N] [--max-study-iterations N]
+                 [--max-active-studies N]
+  token    API tokens of a shared server (stored hashed; create prints the token last):
+           token create --db FILE --user NAME [--admin] | token list --db FILE
+           token revoke --db FILE --id N
 )";
 
 }  // namespace
@@ -31,7 +38,9 @@ int main(int argc, char** argv) {
   if (command == "run") return RunCommand(argc, argv);
   if (command == "trace") return TraceCommand(argc, argv);
   if (command == "params") return ParamsCommand(argc, argv);
+  if (command == "serve") return ServeCommand(argc, argv);
+  if (command == "token") return TokenCommand(argc, argv);
   std::cerr << "platoonlab: unknown command '" << command
-            << "' (valid: run, trace, params, help)\n";
+            << "' (valid: run, trace, params, serve, token, help)\n";
   return 2;
 }

@@ -1,0 +1,62 @@
+// The REST API's handlers (/api/v1/...), on the service's own request types.
+#ifndef PLATOONLAB_API_HANDLERS_H_
+#define PLATOONLAB_API_HANDLERS_H_
+
+#include <functional>
+#include <optional>
+#include <string>
+
+#include "api/http_types.h"
+#include "api/router.h"
+#include "api/summary_cache.h"
+#include "jobs/study_service.h"
+#include "store/writer.h"
+
+namespace platoonlab::api {
+
+inline constexpr int kDefaultPageSize = 20;     // studies per page
+inline constexpr int kMaxPageSize = 100;
+inline constexpr int kDefaultRecordPage = 100;  // iterations/crashes per JSON page
+inline constexpr int kMaxRecordPage = 1000;
+
+struct ApiOptions {
+  bool auth = true;  // false: everyone is the local admin
+  std::function<std::string()> metrics_text;  // the body of GET /metrics
+};
+
+class Handlers {
+ public:
+  Handlers(jobs::StudyService* service, store::ReadPool* reads, SummaryCache* summaries,
+           ApiOptions options);
+
+  // Registers every route of the API (and /healthz, /metrics) on `router`.
+  void Register(Router* router);
+
+  // Resolves the bearer token; the 401 answer when it is missing or unknown.
+  std::optional<ApiResponse> Authenticate(ApiRequest& req);
+
+  ApiResponse Algorithms(ApiRequest& req);
+  ApiResponse CreateStudy(ApiRequest& req);
+  ApiResponse ListStudies(ApiRequest& req);
+  ApiResponse GetStudy(ApiRequest& req);
+  ApiResponse DeleteStudy(ApiRequest& req);
+  ApiResponse Summary(ApiRequest& req);
+  ApiResponse Iterations(ApiRequest& req);
+  ApiResponse Crashes(ApiRequest& req);
+  ApiResponse Trajectory(ApiRequest& req);
+  ApiResponse OpenApi(ApiRequest& req);
+  ApiResponse Health(ApiRequest& req);
+  ApiResponse Metrics(ApiRequest& req);
+
+ private:
+  ApiResponse Records(ApiRequest& req, bool crashes);
+
+  jobs::StudyService* service_;
+  store::ReadPool* reads_;
+  SummaryCache* summaries_;
+  ApiOptions options_;
+};
+
+}  // namespace platoonlab::api
+
+#endif  // PLATOONLAB_API_HANDLERS_H_

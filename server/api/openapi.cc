@@ -1,0 +1,269 @@
+#include "api/openapi.h"
+
+#include "api/summary_json.h"
+
+namespace platoonlab::api {
+namespace {
+
+constexpr const char* kDocument = R"json({
+  "openapi": "3.1.0",
+  "info": {
+    "title": "PlatoonLab study service",
+    "version": "1",
+    "description": "Monte Carlo studies of an 11-car platoon whose lead brakes hard: submit a study, follow its progress, read its summary, records and recomputed trajectories. Every error is application/problem+json (RFC 9457)."
+  },
+  "servers": [{"url": "/"}],
+  "components": {
+    "securitySchemes": {"bearer": {"type": "http", "scheme": "bearer"}},
+    "parameters": {
+      "id": {"name": "id", "in": "path", "required": true, "schema": {"type": "integer", "minimum": 1}},
+      "algorithm": {"name": "algorithm", "in": "query", "schema": {"type": "string", "enum": ["DB", "SD", "SMC", "TKED"]}},
+      "mpr": {"name": "mpr", "in": "query", "schema": {"type": "number", "minimum": 0, "maximum": 1}},
+      "cursor": {"name": "cursor", "in": "query", "description": "opaque; take it from 'next'", "schema": {"type": "string"}},
+      "format": {"name": "format", "in": "query", "schema": {"type": "string", "enum": ["json", "csv"], "default": "json"}}
+    },
+    "responses": {
+      "Problem": {"description": "an error", "content": {"application/problem+json": {"schema": {"$ref": "#/components/schemas/Problem"}}}}
+    },
+    "schemas": {
+      "Problem": {
+        "type": "object",
+        "required": ["type", "title", "status", "detail"],
+        "properties": {
+          "type": {"type": "string"},
+          "title": {"type": "string"},
+          "status": {"type": "integer", "minimum": 400, "maximum": 599},
+          "detail": {"type": "string"},
+          "errors": {"type": "array", "items": {"type": "object", "required": ["field", "message"], "additionalProperties": false,
+            "properties": {"field": {"type": "string"}, "message": {"type": "string"}}}}
+        }
+      },
+      "Health": {"type": "object", "required": ["status", "schema_version"],
+        "properties": {"status": {"type": "string", "enum": ["ok"]}, "schema_version": {"type": "integer"}}},
+      "Algorithms": {
+        "type": "object",
+        "required": ["algorithms", "parameters"],
+        "additionalProperties": false,
+        "properties": {
+          "algorithms": {"type": "array", "items": {"type": "object", "required": ["name", "description"], "additionalProperties": false,
+            "properties": {"name": {"type": "string", "enum": ["DB", "SD", "SMC", "TKED"]}, "description": {"type": "string"}}}},
+          "parameters": {"type": "array", "items": {"$ref": "#/components/schemas/Parameter"}}
+        }
+      },
+      "Parameter": {
+        "type": "object",
+        "required": ["key", "unit", "default", "min", "max", "min_exclusive", "max_exclusive", "kind", "range", "description"],
+        "additionalProperties": false,
+        "properties": {
+          "key": {"type": "string"},
+          "unit": {"type": "string"},
+          "default": {"type": ["number", "string"]},
+          "min": {"type": ["number", "null"]},
+          "max": {"type": ["number", "null"]},
+          "min_exclusive": {"type": "boolean"},
+          "max_exclusive": {"type": "boolean"},
+          "kind": {"type": "string", "enum": ["real", "integer", "choice"]},
+          "choices": {"type": "array", "items": {"type": "string"}},
+          "range": {"type": "string"},
+          "description": {"type": "string"}
+        }
+      },
+      "StudyRequest": {
+        "type": "object",
+        "required": ["algorithms", "mpr", "iterations"],
+        "additionalProperties": false,
+        "properties": {
+          "name": {"type": "string", "maxLength": 200},
+          "algorithms": {"type": "array", "minItems": 1, "uniqueItems": true, "items": {"type": "string", "enum": ["DB", "SD", "SMC", "TKED"]}},
+          "mpr": {"oneOf": [
+            {"type": "object", "required": ["from", "to", "step"], "additionalProperties": false,
+             "properties": {"from": {"type": "number", "minimum": 0, "maximum": 1}, "to": {"type": "number", "minimum": 0, "maximum": 1}, "step": {"type": "number", "exclusiveMinimum": 0}}},
+            {"type": "array", "minItems": 1, "maxItems": 1001, "items": {"type": "number", "minimum": 0, "maximum": 1}}]},
+          "iterations": {"type": "integer", "minimum": 1, "maximum": 10000000, "description": "per (algorithm, MPR) point"},
+          "seed": {"type": "integer", "minimum": 0, "maximum": 9223372036854775807, "default": 42},
+          "params": {"type": "object", "description": "{\"<key>\": value} overrides; keys as GET /api/v1/algorithms lists them", "additionalProperties": {"type": ["number", "string"]}}
+        }
+      },
+      "Study": {
+        "type": "object",
+        "required": ["id", "name", "owner", "status", "progress", "iterations_done", "iterations_total", "created", "started", "finished", "seed", "algorithms", "mpr", "iterations", "config", "error", "links"],
+        "additionalProperties": false,
+        "properties": {
+          "id": {"type": "integer", "minimum": 1},
+          "name": {"type": "string"},
+          "owner": {"type": "string"},
+          "status": {"type": "string", "enum": ["accepted", "running", "successful", "failed", "dismissed"]},
+          "progress": {"type": "integer", "minimum": 0, "maximum": 100},
+          "iterations_done": {"type": "integer", "minimum": 0},
+          "iterations_total": {"type": "integer", "minimum": 0},
+          "created": {"type": "string", "format": "date-time"},
+          "started": {"type": ["string", "null"], "format": "date-time"},
+          "finished": {"type": ["string", "null"], "format": "date-time"},
+          "seed": {"type": "integer", "minimum": 0},
+          "algorithms": {"type": "array", "items": {"type": "string", "enum": ["DB", "SD", "SMC", "TKED"]}},
+          "mpr": {"type": "array", "items": {"type": "number", "minimum": 0, "maximum": 1}},
+          "iterations": {"type": "integer", "minimum": 1},
+          "config": {"type": "object", "additionalProperties": {"type": ["number", "string"]}},
+          "error": {"type": ["string", "null"]},
+          "links": {"type": "object", "required": ["self", "summary", "iterations", "crashes"],
+            "properties": {"self": {"type": "string"}, "summary": {"type": "string"}, "iterations": {"type": "string"}, "crashes": {"type": "string"}}}
+        }
+      },
+      "StudyList": {
+        "type": "object", "required": ["studies", "next"], "additionalProperties": false,
+        "properties": {"studies": {"type": "array", "items": {"$ref": "#/components/schemas/Study"}}, "next": {"type": ["string", "null"]}}
+      },
+      "Summary": {
+        "type": "object",
+        "required": ["schema", "seed", "config", "points"],
+        "properties": {
+          "schema": {"type": "string", "enum": ["platoonlab.summary/1"]},
+          "seed": {"type": "integer"},
+          "partial": {"type": "boolean"},
+          "config": {"type": "object"},
+          "points": {"type": "array", "items": {"type": "object",
+            "required": ["algorithm", "mpr", "iterations", "crashes", "crash_rate", "crash_rate_ci95", "any_crash_probability", "by_car", "energy_histogram"],
+            "properties": {
+              "algorithm": {"type": "string", "enum": ["DB", "SD", "SMC", "TKED"]},
+              "mpr": {"type": "number"},
+              "iterations": {"type": "integer", "minimum": 0},
+              "crashes": {"type": "integer", "minimum": 0},
+              "crash_rate": {"type": ["number", "null"]},
+              "crash_rate_ci95": {"type": "array", "items": {"type": ["number", "null"]}},
+              "any_crash_probability": {"type": ["number", "null"]},
+              "by_car": {"type": "array", "items": {"type": "object", "required": ["car", "crashes", "probability", "ci95"]}},
+              "energy_histogram": {"type": "object", "required": ["edges_kj", "counts"]}
+            }}}
+        }
+      },
+      "Iteration": {
+        "type": "object",
+        "required": ["algorithm", "mpr", "mpr_index", "iteration", "stream_seed", "layout", "crashes", "energy_loss_j", "min_gap_m", "min_ttc_s", "steps", "contacts", "solver_solves", "solver_fallbacks", "solver_evaluations"],
+        "additionalProperties": false,
+        "properties": {
+          "algorithm": {"type": "string", "enum": ["DB", "SD", "SMC", "TKED"]},
+          "mpr": {"type": "number"}, "mpr_index": {"type": "integer", "minimum": 0},
+          "iteration": {"type": "integer", "minimum": 0}, "stream_seed": {"type": "integer"},
+          "layout": {"type": "string"}, "crashes": {"type": "integer", "minimum": 0},
+          "energy_loss_j": {"type": "number"}, "min_gap_m": {"type": "number"},
+          "min_ttc_s": {"type": ["number", "null"], "description": "null: no pair ever closed in"},
+          "steps": {"type": "integer"}, "contacts": {"type": "integer"},
+          "solver_solves": {"type": "integer"}, "solver_fallbacks": {"type": "integer"}, "solver_evaluations": {"type": "integer"}
+        }
+      },
+      "IterationList": {"type": "object", "required": ["iterations", "next"], "additionalProperties": false,
+        "properties": {"iterations": {"type": "array", "items": {"$ref": "#/components/schemas/Iteration"}}, "next": {"type": ["string", "null"]}}},
+      "Crash": {
+        "type": "object",
+        "required": ["car", "time_s", "impact_speed_mps", "energy_loss_j", "striker_type", "struck_type"],
+        "properties": {
+          "algorithm": {"type": "string"}, "mpr": {"type": "number"}, "mpr_index": {"type": "integer"}, "iteration": {"type": "integer"},
+          "car": {"type": "integer", "minimum": 2}, "time_s": {"type": "number"}, "impact_speed_mps": {"type": "number"},
+          "energy_loss_j": {"type": "number"},
+          "striker_type": {"type": "string", "enum": ["leader", "HV", "ICV"]}, "struck_type": {"type": "string", "enum": ["leader", "HV", "ICV"]}
+        }
+      },
+      "CrashList": {"type": "object", "required": ["crashes", "next"], "additionalProperties": false,
+        "properties": {"crashes": {"type": "array", "items": {"$ref": "#/components/schemas/Crash"}}, "next": {"type": ["string", "null"]}}},
+      "Trajectory": {
+        "type": "object",
+        "required": ["algorithm", "mpr", "iteration", "dt_s", "layout", "cars", "samples", "crashes"],
+        "properties": {
+          "algorithm": {"type": "string", "enum": ["DB", "SD", "SMC", "TKED"]},
+          "mpr": {"type": "number"}, "iteration": {"type": "integer", "minimum": 0},
+          "stream_seed": {"type": "integer"}, "dt_s": {"type": "number"}, "layout": {"type": "string"}, "steps": {"type": "integer"},
+          "cars": {"type": "array", "items": {"type": "object", "required": ["car", "type"], "additionalProperties": false,
+            "properties": {"car": {"type": "integer", "minimum": 1}, "type": {"type": "string", "enum": ["leader", "HV", "ICV"]}}}},
+          "samples": {"type": "array", "items": {"type": "object", "required": ["t", "car", "type", "x", "v", "a", "a_des", "gap", "crash"], "additionalProperties": false,
+            "properties": {"t": {"type": "number"}, "car": {"type": "integer", "minimum": 1}, "type": {"type": "string", "enum": ["leader", "HV", "ICV"]},
+              "x": {"type": "number"}, "v": {"type": "number"}, "a": {"type": "number"}, "a_des": {"type": ["number", "null"]},
+              "gap": {"type": ["number", "null"]}, "crash": {"type": "boolean"}}}},
+          "crashes": {"type": "array", "items": {"$ref": "#/components/schemas/Crash"}}
+        }
+      }
+    }
+  },
+  "security": [{"bearer": []}],
+  "paths": {
+    "/healthz": {"get": {"summary": "liveness", "security": [], "responses": {"200": {"description": "up", "content": {"application/json": {"schema": {"$ref": "#/components/schemas/Health"}}}}}}},
+    "/metrics": {"get": {"summary": "Prometheus text format: queue depth, studies by status, iterations per second, HTTP requests by route and status, request latency histogram", "security": [], "responses": {"200": {"description": "metrics", "content": {"text/plain": {"schema": {"type": "string"}}}}}}},
+    "/api/v1/openapi.json": {"get": {"summary": "this document", "security": [], "responses": {"200": {"description": "OpenAPI 3.1", "content": {"application/json": {"schema": {"type": "object"}}}}}}},
+    "/api/v1/algorithms": {"get": {"summary": "the algorithms and every model parameter", "responses": {
+      "200": {"description": "algorithms and parameters", "content": {"application/json": {"schema": {"$ref": "#/components/schemas/Algorithms"}}}},
+      "401": {"$ref": "#/components/responses/Problem"}}}},
+    "/api/v1/studies": {
+      "post": {"summary": "submit a study (stored before the answer)",
+        "parameters": [{"name": "Idempotency-Key", "in": "header", "schema": {"type": "string", "minLength": 1, "maxLength": 200}}],
+        "requestBody": {"required": true, "content": {"application/json": {"schema": {"$ref": "#/components/schemas/StudyRequest"}}}},
+        "responses": {
+          "201": {"description": "created", "headers": {"Location": {"schema": {"type": "string"}}}, "content": {"application/json": {"schema": {"$ref": "#/components/schemas/Study"}}}},
+          "200": {"description": "the study an earlier request with the same Idempotency-Key created", "content": {"application/json": {"schema": {"$ref": "#/components/schemas/Study"}}}},
+          "400": {"$ref": "#/components/responses/Problem"}, "401": {"$ref": "#/components/responses/Problem"},
+          "411": {"$ref": "#/components/responses/Problem"}, "413": {"$ref": "#/components/responses/Problem"},
+          "415": {"$ref": "#/components/responses/Problem"}, "422": {"$ref": "#/components/responses/Problem"},
+          "429": {"$ref": "#/components/responses/Problem"}}},
+      "get": {"summary": "studies, newest first",
+        "parameters": [
+          {"name": "status", "in": "query", "schema": {"type": "string", "enum": ["accepted", "running", "successful", "failed", "dismissed"]}},
+          {"name": "owner", "in": "query", "schema": {"type": "string"}},
+          {"name": "limit", "in": "query", "schema": {"type": "integer", "minimum": 1, "maximum": 100, "default": 20}},
+          {"$ref": "#/components/parameters/cursor"}],
+        "responses": {"200": {"description": "one page", "content": {"application/json": {"schema": {"$ref": "#/components/schemas/StudyList"}}}},
+          "400": {"$ref": "#/components/responses/Problem"}, "401": {"$ref": "#/components/responses/Problem"}}}},
+    "/api/v1/studies/{id}": {
+      "parameters": [{"$ref": "#/components/parameters/id"}],
+      "get": {"summary": "one study", "responses": {
+        "200": {"description": "the study", "content": {"application/json": {"schema": {"$ref": "#/components/schemas/Study"}}}},
+        "304": {"description": "not modified (If-None-Match)"},
+        "404": {"$ref": "#/components/responses/Problem"}}},
+      "delete": {"summary": "cancel (status dismissed, computed records kept); ?purge=true also deletes the records",
+        "parameters": [{"name": "purge", "in": "query", "schema": {"type": "boolean", "default": false}}],
+        "responses": {
+          "200": {"description": "the study after cancelling", "content": {"application/json": {"schema": {"$ref": "#/components/schemas/Study"}}}},
+          "403": {"$ref": "#/components/responses/Problem"}, "404": {"$ref": "#/components/responses/Problem"},
+          "409": {"$ref": "#/components/responses/Problem"}}}},
+    "/api/v1/studies/{id}/summary": {
+      "parameters": [{"$ref": "#/components/parameters/id"}],
+      "get": {"summary": "the summary document (byte-identical to platoonlab run --json once successful; partial while running)",
+        "responses": {"200": {"description": "summary", "headers": {"ETag": {"schema": {"type": "string"}}},
+          "content": {"application/json": {"schema": {"$ref": "#/components/schemas/Summary"}}}},
+          "304": {"description": "not modified (If-None-Match)"}, "404": {"$ref": "#/components/responses/Problem"}}}},
+    "/api/v1/studies/{id}/iterations": {
+      "parameters": [{"$ref": "#/components/parameters/id"}],
+      "get": {"summary": "per-iteration records in (algorithm, mpr_index, iteration) order",
+        "parameters": [{"$ref": "#/components/parameters/algorithm"}, {"$ref": "#/components/parameters/mpr"},
+          {"name": "limit", "in": "query", "schema": {"type": "integer", "minimum": 1, "maximum": 1000, "default": 100}},
+          {"$ref": "#/components/parameters/cursor"}, {"$ref": "#/components/parameters/format"}],
+        "responses": {"200": {"description": "one page (JSON) or every row (CSV with a header row, streamed)",
+          "content": {"application/json": {"schema": {"$ref": "#/components/schemas/IterationList"}}, "text/csv": {"schema": {"type": "string"}}}},
+          "400": {"$ref": "#/components/responses/Problem"}, "404": {"$ref": "#/components/responses/Problem"}}}},
+    "/api/v1/studies/{id}/crashes": {
+      "parameters": [{"$ref": "#/components/parameters/id"}],
+      "get": {"summary": "recorded crashes in (algorithm, mpr_index, iteration, car) order",
+        "parameters": [{"$ref": "#/components/parameters/algorithm"}, {"$ref": "#/components/parameters/mpr"},
+          {"name": "limit", "in": "query", "schema": {"type": "integer", "minimum": 1, "maximum": 1000, "default": 100}},
+          {"$ref": "#/components/parameters/cursor"}, {"$ref": "#/components/parameters/format"}],
+        "responses": {"200": {"description": "one page (JSON) or every row (CSV)",
+          "content": {"application/json": {"schema": {"$ref": "#/components/schemas/CrashList"}}, "text/csv": {"schema": {"type": "string"}}}},
+          "400": {"$ref": "#/components/responses/Problem"}, "404": {"$ref": "#/components/responses/Problem"}}}},
+    "/api/v1/studies/{id}/trajectory": {
+      "parameters": [{"$ref": "#/components/parameters/id"}],
+      "get": {"summary": "one iteration recomputed, every car at every step (as platoonlab trace)",
+        "parameters": [
+          {"name": "algorithm", "in": "query", "required": true, "schema": {"type": "string", "enum": ["DB", "SD", "SMC", "TKED"]}},
+          {"name": "mpr", "in": "query", "required": true, "schema": {"type": "number", "minimum": 0, "maximum": 1}},
+          {"name": "iteration", "in": "query", "required": true, "schema": {"type": "integer", "minimum": 0}}],
+        "responses": {"200": {"description": "the trajectory", "content": {"application/json": {"schema": {"$ref": "#/components/schemas/Trajectory"}}}},
+          "400": {"$ref": "#/components/responses/Problem"}, "404": {"$ref": "#/components/responses/Problem"}}}}
+  }
+})json";
+
+}  // namespace
+
+const std::string& OpenApiDocument() {
+  // Parsed once so that a typo in the literal fails at start-up, not at a client.
+  static const std::string doc = Json::parse(kDocument).dump() + "\n";
+  return doc;
+}
+
+}  // namespace platoonlab::api

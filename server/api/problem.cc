@@ -1,0 +1,67 @@
+#include "api/problem.h"
+
+#include "api/summary_json.h"
+
+namespace platoonlab::api {
+
+const char* StatusTitle(int status) {
+  switch (status) {
+    case 400: return "Bad Request";
+    case 401: return "Unauthorized";
+    case 403: return "Forbidden";
+    case 404: return "Not Found";
+    case 405: return "Method Not Allowed";
+    case 406: return "Not Acceptable";
+    case 408: return "Request Timeout";
+    case 409: return "Conflict";
+    case 411: return "Length Required";
+    case 413: return "Content Too Large";
+    case 414: return "URI Too Long";
+    case 415: return "Unsupported Media Type";
+    case 416: return "Range Not Satisfiable";
+    case 417: return "Expectation Failed";
+    case 422: return "Unprocessable Content";
+    case 429: return "Too Many Requests";
+    case 431: return "Request Header Fields Too Large";
+    case 500: return "Internal Server Error";
+    case 501: return "Not Implemented";
+    case 503: return "Service Unavailable";
+    default: return status < 500 ? "Client Error" : "Server Error";
+  }
+}
+
+std::string ProblemBody(int status, const std::string& detail,
+                        const std::vector<FieldError>& errors) {
+  Json j = Json::object();
+  j["type"] = "about:blank";
+  j["title"] = StatusTitle(status);
+  j["status"] = status;
+  j["detail"] = detail;
+  if (!errors.empty()) {
+    Json list = Json::array();
+    for (const FieldError& e : errors) list.push_back({{"field", e.field}, {"message", e.message}});
+    j["errors"] = std::move(list);
+  }
+  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+}
+
+ApiResponse Problem(int status, const std::string& detail) {
+  ApiResponse r;
+  r.status = status;
+  r.content_type = kProblemContentType;
+  r.body = ProblemBody(status, detail);
+  return r;
+}
+
+ApiResponse ValidationProblem(const std::vector<FieldError>& errors) {
+  ApiResponse r;
+  r.status = 400;
+  r.content_type = kProblemContentType;
+  std::string detail = "the request has " + std::to_string(errors.size()) + " invalid field" +
+                       (errors.size() == 1 ? "" : "s");
+  if (!errors.empty()) detail += ": " + errors[0].field + ": " + errors[0].message;
+  r.body = ProblemBody(400, detail, errors);
+  return r;
+}
+
+}  // namespace platoonlab::api

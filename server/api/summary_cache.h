@@ -1,0 +1,58 @@
+// The summary document of a study, aggregated from its stored records in
+// (algorithm, MPR, iteration) order - byte-identical to `platoonlab run --json`
+// once the study is successful. Cached per study and keyed by its progress, so
+// polling does not re-aggregate: a running study's partial summary is rebuilt at
+// most once per kPartialRefresh, a finished one once.
+#ifndef PLATOONLAB_API_SUMMARY_CACHE_H_
+#define PLATOONLAB_API_SUMMARY_CACHE_H_
+
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include "store/study_store.h"
+#include "store/writer.h"
+
+namespace platoonlab::api {
+
+using simcore::Status;
+
+inline constexpr auto kPartialRefresh = std::chrono::milliseconds(1000);
+
+struct SummaryDoc {
+  std::string body;
+  std::string etag;  // quoted, strong: a hash of the body
+  int64_t iterations_done = 0;
+  std::string status;
+};
+
+// A strong ETag ("\"<16 hex digits>\"") of `body` (64-bit FNV-1a).
+std::string BodyEtag(const std::string& body);
+
+class SummaryCache {
+ public:
+  explicit SummaryCache(store::ReadPool* reads) : reads_(reads) {}
+
+  // The document for `study` (as just read); builds it when stale.
+  Status Get(const store::StudyRow& study, std::shared_ptr<const SummaryDoc>* out);
+  void Forget(int64_t study_id);
+
+ private:
+  struct Entry {
+    std::shared_ptr<const SummaryDoc> doc;
+    std::chrono::steady_clock::time_point built;
+    bool building = false;
+  };
+  Status Build(const store::StudyRow& study, std::shared_ptr<const SummaryDoc>* out);
+
+  store::ReadPool* reads_;
+  std::mutex mu_;
+  std::map<int64_t, Entry> entries_;  // guarded by mu_
+};
+
+}  // namespace platoonlab::api
+
+#endif  // PLATOONLAB_API_SUMMARY_CACHE_H_

@@ -1,0 +1,213 @@
+// platoonlab serve: the study service (REST API, durable queue, workers) and the
+// dashboard.
+#include <pthread.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <mutex>
+#include <thread>
+
+#include "api/handlers.h"
+#include "api/router.h"
+#include "api/study_resource.h"
+#include "api/summary_cache.h"
+#include "cli/args.h"
+#include "cli/commands.h"
+#include "http/metrics.h"
+#include "http/server.h"
+#include "http/static_files.h"
+#include "jobs/study_service.h"
+#include "store/writer.h"
+
+namespace platoonlab::cli {
+namespace {
+
+// Running chunks get this long after SIGINT/SIGTERM before they are abandoned
+// (not committed; a restart runs them again), so that the process exits in < 5 s.
+constexpr auto kShutdownGrace = std::chrono::milliseconds(2500);
+
+std::mutex g_log_mu;
+
+void LogLine(const std::string& line) {
+  std::lock_guard<std::mutex> lock(g_log_mu);
+  std::fprintf(stderr, "%s platoonlab: %s\n", api::NowUtc().c_str(), line.c_str());
+  std::fflush(stderr);
+}
+
+bool ParseListen(const std::string& text, std::string* host, int* port) {
+  std::string h, p;
+  if (!text.empty() && text[0] == '[') {
+    const auto close = text.find("]:");
+    if (close == std::string::npos) return false;
+    h = text.substr(1, close - 1);
+    p = text.substr(close + 2);
+  } else {
+    const auto colon = text.rfind(':');
+    if (colon == std::string::npos) return false;
+    h = text.substr(0, colon);
+    p = text.substr(colon + 1);
+  }
+  if (h.empty() || p.empty() || p.size() > 5) return false;
+  for (char c : p) {
+    if (c < '0' || c > '9') return false;
+  }
+  const int v = std::stoi(p);
+  if (v > 65535) return false;
+  *host = h;
+  *port = v;
+  return true;
+}
+
+bool IsLoopback(const std::string& host) {
+  return host == "localhost" || host == "::1" || host.rfind("127.", 0) == 0;
+}
+
+std::string MetricsText(jobs::StudyService* service, store::ReadPool* reads,
+                        const http::HttpMetrics* http) {
+  const jobs::StudyService::Stats st = service->stats();
+  std::string out;
+  char buf[256];
+  auto gauge = [&](const char* name, const char* help, const char* type, double v) {
+    std::snprintf(buf, sizeof buf, "# HELP %s %s\n# TYPE %s %s\n%s %.10g\n", name, help, name,
+                  type, name, v);
+    out += buf;
+  };
+  gauge("platoonlab_queue_depth", "Chunks waiting for a worker.", "gauge",
+        static_cast<double>(st.pending_chunks));
+  gauge("platoonlab_chunks_in_flight", "Chunks being run or committed.", "gauge",
+        static_cast<double>(st.chunks_in_flight));
+  gauge("platoonlab_workers", "Simulation worker threads.", "gauge", st.workers);
+  gauge("platoonlab_iterations_per_second", "Iterations committed per second over the last 10 s.",
+        "gauge", st.iterations_per_second);
+  gauge("platoonlab_iterations_committed_total", "Iterations committed since start.", "counter",
+        static_cast<double>(st.iterations_committed));
+  gauge("platoonlab_writer_batches_total", "Write transactions of the writer connection.",
+        "counter", static_cast<double>(st.writer_batches));
+  gauge("platoonlab_writer_ops_total", "Write operations (chunks, studies, ...) committed.",
+        "counter", static_cast<double>(st.writer_ops));
+  std::map<std::string, int64_t> by_status;
+  (void)reads->With([&](store::StudyStore& s) { return s.CountByStatus(&by_status); });
+  out += "# HELP platoonlab_studies Studies by status.\n# TYPE platoonlab_studies gauge\n";
+  for (const char* status : {"accepted", "running", "successful", "failed", "dismissed"}) {
+    std::snprintf(buf, sizeof buf, "platoonlab_studies{status=\"%s\"} %lld\n", status,
+                  static_cast<long long>(by_status[status]));
+    out += buf;
+  }
+  return out + http->Text();
+}
+
+}  // namespace
+
+int ServeCommand(int argc, char** argv) {
+  Args args({"--listen", "--db", "--workers", "--web", "--auth", "--http-threads",
+             "--max-study-iterations", "--max-active-studies"},
+            {});
+  if (!args.Parse(argc, argv, 2)) return UsageError("serve", args.error());
+  http::HttpOptions http_options;
+  if (!ParseListen(args.Get("--listen", "127.0.0.1:8080"), &http_options.host,
+                   &http_options.port)) {
+    std::string message = "'";
+    message += args.Get("--listen");
+    message += "' is not HOST:PORT (e.g. 127.0.0.1:8080, 0.0.0.0:8080, [::1]:8080; port 0 "
+               "picks a free one)";
+    return UsageError("--listen", message);
+  }
+  const std::string auth_mode = args.Get("--auth", "auto");
+  if (auth_mode != "auto" && auth_mode != "on" && auth_mode != "off") {
+    std::string message = "'";
+    message += auth_mode;
+    message += "' is not one of auto, on, off";
+    return UsageError("--auth", message);
+  }
+  const bool auth = auth_mode == "on" || (auth_mode == "auto" && !IsLoopback(http_options.host));
+  long long workers = std::max(1u, std::thread::hardware_concurrency());
+  long long http_threads = 32;
+  jobs::ServiceOptions service_options;
+  long long max_iterations = service_options.max_study_iterations;
+  long long max_active = service_options.max_active_studies;
+  if (!ParseIntOption(args, "--workers", 1, 256, &workers) ||
+      !ParseIntOption(args, "--http-threads", 2, 1024, &http_threads) ||
+      !ParseIntOption(args, "--max-study-iterations", 1, INT64_MAX, &max_iterations) ||
+      !ParseIntOption(args, "--max-active-studies", 1, 1'000'000, &max_active)) {
+    return kExitUsage;
+  }
+  service_options.workers = static_cast<int>(workers);
+  service_options.max_study_iterations = max_iterations;
+  service_options.max_active_studies = max_active;
+  http_options.threads = static_cast<int>(http_threads);
+  const std::string db_path = args.Get("--db", "platoonlab.sqlite");
+  const std::string web = args.Get("--web", "web");
+
+  // SIGINT/SIGTERM go to one thread (below) that stops the server; every other
+  // thread inherits this mask.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  signal(SIGPIPE, SIG_IGN);
+
+  std::unique_ptr<store::Writer> writer;
+  simcore::Status s = store::Writer::Open(db_path, &writer);
+  if (!s.ok()) {
+    std::cerr << "platoonlab: --db " << db_path << ": " << s.message() << "\n";
+    return kExitFailure;
+  }
+  store::ReadPool reads(db_path);
+  api::SummaryCache summaries(&reads);
+  jobs::StudyService service(writer.get(), &reads, service_options, LogLine);
+  http::HttpMetrics http_metrics;
+  api::ApiOptions api_options;
+  api_options.auth = auth;
+  api_options.metrics_text = [&] { return MetricsText(&service, &reads, &http_metrics); };
+  api::Handlers handlers(&service, &reads, &summaries, api_options);
+  api::Router router;
+  handlers.Register(&router);
+  http::StaticFiles files(web);
+  if (files.enabled()) {
+    router.SetFallback([&files](api::ApiRequest& req) { return files.Serve(req); });
+  } else {
+    LogLine("--web " + web + " is not a folder: serving the API only");
+  }
+  http::HttpServer server(&router, http_options, &http_metrics, LogLine);
+  int port = 0;
+  s = server.Bind(&port);
+  if (!s.ok()) {
+    std::cerr << "platoonlab: " << s.field() << ": " << s.message() << "\n";
+    return kExitFailure;
+  }
+  s = service.Start();
+  if (!s.ok()) {
+    std::cerr << "platoonlab: --db " << db_path << ": " << s.message() << "\n";
+    return kExitFailure;
+  }
+  LogLine("serving " + db_path + " with " + std::to_string(workers) + " workers, auth " +
+          (auth ? "on" : "off") + (files.enabled() ? ", dashboard from " + files.root() : ""));
+
+  std::thread waiter([&] {
+    int sig = 0;
+    sigwait(&signals, &sig);
+    LogLine(std::string("got ") + (sig == SIGINT ? "SIGINT" : "SIGTERM") + ", shutting down");
+    server.Stop();
+  });
+  const std::string shown = http_options.host == "0.0.0.0" || http_options.host == "::"
+                                ? "127.0.0.1"
+                                : http_options.host;
+  const std::string url_host = shown.find(':') != std::string::npos ? "[" + shown + "]" : shown;
+  std::printf("platoonlab: dashboard at http://%s:%d/\n", url_host.c_str(), port);
+  std::fflush(stdout);
+
+  server.Listen();
+  kill(getpid(), SIGTERM);  // wakes the waiter if the server stopped by itself
+  waiter.join();
+  service.Shutdown(kShutdownGrace);
+  writer->Stop();
+  LogLine("stopped");
+  return kExitOk;
+}
+
+}  // namespace platoonlab::cli

@@ -1,0 +1,67 @@
+// The only place that knows cpp-httplib: listens, applies the limits, converts
+// its requests to api::ApiRequest for the router and back. Debian 12's 0.11.4
+// lets chunked and compressed bodies past set_payload_max_length and reads
+// header lines without bound, so one pre-routing guard rejects, before any body
+// byte is read: Transfer-Encoding (411), Content-Encoding (415), a missing
+// Content-Length on POST/PUT/PATCH (411), bodies above max_body_bytes (413) and
+// header sections above max_header_bytes (431).
+#ifndef PLATOONLAB_HTTP_SERVER_H_
+#define PLATOONLAB_HTTP_SERVER_H_
+
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "api/router.h"
+#include "http/metrics.h"
+#include "simcore/status.h"
+
+namespace httplib {
+class Server;
+}
+
+namespace platoonlab::http {
+
+using simcore::Status;
+
+struct HttpOptions {
+  std::string host = "127.0.0.1";
+  int port = 8080;                     // 0: any free port
+  int threads = 32;                    // [-] connection threads (a fixed pool)
+  int queued_connections = 256;        // [-] accepted connections waiting for a thread
+  size_t max_body_bytes = 1 << 20;     // [bytes] 1 MiB
+  size_t max_header_bytes = 16 << 10;  // [bytes] the whole header section
+  size_t max_headers = 100;            // [-] header fields per request
+  int read_timeout_s = 5;              // [s]
+  int write_timeout_s = 5;             // [s]
+  int keep_alive_timeout_s = 2;        // [s] idle time before a kept-alive connection closes
+  int keep_alive_max_requests = 100;   // [-] requests per connection
+};
+
+using LineLog = std::function<void(const std::string&)>;
+
+class HttpServer {
+ public:
+  HttpServer(const api::Router* router, HttpOptions options, HttpMetrics* metrics, LineLog log);
+  ~HttpServer();
+  HttpServer(const HttpServer&) = delete;
+  HttpServer& operator=(const HttpServer&) = delete;
+
+  // Binds host:port; `bound_port` receives the port (the chosen one for 0).
+  Status Bind(int* bound_port);
+  // Serves until Stop(); returns after the last connection thread ended.
+  void Listen();
+  void Stop();
+
+ private:
+  void Configure();
+  const api::Router* router_;
+  HttpOptions options_;
+  HttpMetrics* metrics_;
+  LineLog log_;
+  std::unique_ptr<httplib::Server> server_;
+};
+
+}  // namespace platoonlab::http
+
+#endif  // PLATOONLAB_HTTP_SERVER_H_

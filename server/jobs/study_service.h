@@ -1,0 +1,107 @@
+// The study service: durable submission, cancellation and resumption of studies,
+// a worker pool running chunks through simcore, and the hand-off of each finished
+// chunk to the one writer (records + ledger row + progress in one transaction).
+#ifndef PLATOONLAB_JOBS_STUDY_SERVICE_H_
+#define PLATOONLAB_JOBS_STUDY_SERVICE_H_
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "api/study_resource.h"
+#include "jobs/fair_scheduler.h"
+#include "store/writer.h"
+
+namespace platoonlab::jobs {
+
+using simcore::Status;
+
+struct ServiceOptions {
+  int workers = 1;                       // [-] simulation threads, >= 1
+  int64_t max_study_iterations = 1'000'000;  // [-] over all points of one study
+  int64_t max_active_studies = 4;        // [-] accepted or running, per owner
+};
+
+enum class SubmitResult {
+  kCreated,
+  kReplayed,            // Idempotency-Key seen before with the same request
+  kKeyConflict,         // Idempotency-Key seen before with another request
+  kTooManyIterations,   // quota
+  kTooManyActive,       // quota
+};
+
+enum class CancelResult { kDismissed, kAlreadyDismissed, kFinished, kNotFound };
+
+// One line per event on stderr (or wherever the server sends them).
+using EventLog = std::function<void(const std::string&)>;
+
+class StudyService {
+ public:
+  StudyService(store::Writer* writer, store::ReadPool* reads, ServiceOptions options,
+               EventLog log);
+  ~StudyService();
+  StudyService(const StudyService&) = delete;
+  StudyService& operator=(const StudyService&) = delete;
+
+  // Queues every unfinished study found in the database and starts the workers.
+  Status Start();
+  // Stops handing out chunks; lets running chunks finish for `grace`, then
+  // abandons them (not committed: a restart runs them again). Idempotent.
+  void Shutdown(std::chrono::milliseconds grace);
+
+  // Stores the study (the answer comes after the commit) and queues it.
+  Status Submit(const api::StudySpec& spec, const std::string& owner,
+                const std::string& idempotency_key, SubmitResult* result, int64_t* id);
+  Status Cancel(int64_t id, bool purge, CancelResult* result);
+
+  const ServiceOptions& options() const { return options_; }
+
+  // For /metrics.
+  struct Stats {
+    int64_t pending_chunks = 0;
+    int64_t chunks_in_flight = 0;
+    int64_t iterations_committed = 0;  // since start
+    double iterations_per_second = 0;  // over the last 10 s
+    int workers = 0;
+    uint64_t writer_batches = 0;
+    uint64_t writer_ops = 0;
+  };
+  Stats stats();
+
+ private:
+  void WorkerLoop(int index);
+  void Queue(std::shared_ptr<const api::StudyPlan> plan,
+             const std::vector<store::LedgerEntry>& done);
+  void OnCommitted(const Chunk& chunk, const Status& s, const store::ChunkOutcome& outcome);
+
+  store::Writer* writer_;
+  store::ReadPool* reads_;
+  const ServiceOptions options_;
+  EventLog log_;
+
+  std::mutex mu_;
+  std::condition_variable work_cv_;   // a chunk may be ready, or stopping
+  std::condition_variable idle_cv_;   // a chunk left the workers
+  FairScheduler scheduler_;           // guarded by mu_
+  std::map<int64_t, int> in_flight_;  // study -> chunks being run or committed; mu_
+  std::map<int64_t, bool> started_;   // studies already marked running; mu_
+  int64_t chunks_in_flight_ = 0;      // mu_
+  bool stopping_ = false;             // mu_
+  std::deque<std::pair<std::chrono::steady_clock::time_point, int64_t>> recent_;  // mu_
+  int64_t committed_ = 0;             // mu_
+  std::atomic<bool> abort_{false};    // abandon running chunks now
+  std::vector<std::thread> workers_;
+};
+
+}  // namespace platoonlab::jobs
+
+#endif  // PLATOONLAB_JOBS_STUDY_SERVICE_H_

@@ -1,0 +1,147 @@
+// The SQL of the study service: studies, the work ledger (chunks), records read
+// back in iteration order, idempotency keys. One StudyStore per connection; the
+// writer thread owns the one that writes, handlers lease read-only ones.
+#ifndef PLATOONLAB_STORE_STUDY_STORE_H_
+#define PLATOONLAB_STORE_STUDY_STORE_H_
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "simcore/types.h"
+#include "store/sqlite.h"
+
+namespace platoonlab::store {
+
+struct StudyRow {
+  int64_t id = 0;
+  std::string name;
+  std::string owner;
+  std::string status;  // accepted | running | successful | failed | dismissed
+  int64_t seed = 0;
+  std::string algorithms_json;  // ["SD","DB"]
+  std::string mprs_json;        // [0,0.5,1]
+  int64_t iterations = 0;       // per (algorithm, MPR) point
+  std::string config_json;      // every resolved parameter
+  int64_t iterations_done = 0;
+  int64_t iterations_total = 0;
+  std::string created_at;
+  std::optional<std::string> started_at, finished_at, error;
+};
+
+struct StudyFilter {
+  std::string status;     // empty: any
+  std::string owner;      // empty: any
+  int64_t before_id = 0;  // keyset cursor: only ids below this (0: no cursor)
+  int limit = 20;
+};
+
+// A committed chunk: iterations [first, first + count) of point `point_index`.
+struct LedgerEntry {
+  int point_index = 0;
+  int64_t first = 0;
+  int64_t count = 0;
+};
+
+// The records of one chunk, to be committed together with its ledger row.
+struct ChunkWrite {
+  int64_t study_id = 0;
+  int point_index = 0;
+  simcore::Algorithm algorithm = simcore::Algorithm::kSD;
+  int mpr_index = 0;
+  double mpr = 0.0;
+  int64_t first = 0;
+  std::vector<simcore::IterationRecord> records;  // iterations first, first + 1, ...
+};
+
+// What committing a chunk did.
+struct ChunkOutcome {
+  bool written = false;    // false: the study is no longer active (chunk dropped)
+  bool completed = false;  // this chunk was the study's last: now 'successful'
+  int64_t iterations_done = 0;
+};
+
+// An iteration row as listed by /iterations (the record plus its point).
+struct IterationRow {
+  std::string algorithm;
+  int mpr_index = 0;
+  double mpr = 0.0;
+  simcore::IterationRecord record;  // crash_records left empty
+};
+
+struct CrashRow {
+  std::string algorithm;
+  int mpr_index = 0;
+  double mpr = 0.0;
+  int64_t iteration = 0;
+  simcore::CrashRecord crash;
+};
+
+// Filter and keyset cursor of /iterations and /crashes, in key order
+// (algorithm, mpr_index, iteration[, car]).
+struct RecordFilter {
+  std::optional<std::string> algorithm;
+  std::optional<int> mpr_index;
+  // Rows strictly after this key; empty algorithm: from the start.
+  std::string after_algorithm;
+  int after_mpr_index = 0;
+  int64_t after_iteration = -1;
+  int after_car = 0;
+  int limit = 100;
+};
+
+class StudyStore {
+ public:
+  explicit StudyStore(Connection db) : db_(std::move(db)) {}
+  StudyStore(const StudyStore&) = delete;
+  StudyStore& operator=(const StudyStore&) = delete;
+
+  Connection& connection() { return db_; }
+
+  // ---- reads
+  Status GetStudy(int64_t id, std::optional<StudyRow>* out);
+  Status ListStudies(const StudyFilter& filter, std::vector<StudyRow>* out);
+  Status ActiveStudies(std::vector<StudyRow>* out);  // accepted or running, oldest first
+  Status CountActive(const std::string& owner, int64_t* out);
+  Status CountByStatus(std::map<std::string, int64_t>* out);
+  Status Ledger(int64_t study_id, std::vector<LedgerEntry>* out);
+  // Every record of one point in iteration order, with its crash records.
+  Status ForEachRecord(int64_t study_id, const std::string& algorithm, int mpr_index,
+                       const std::function<void(const simcore::IterationRecord&)>& fn);
+  Status ListIterations(int64_t study_id, const RecordFilter& filter,
+                        std::vector<IterationRow>* out);
+  Status ListCrashes(int64_t study_id, const RecordFilter& filter, std::vector<CrashRow>* out);
+  // The study of (owner, key) and the hash of the request that created it.
+  Status FindIdempotencyKey(const std::string& owner, const std::string& key,
+                            std::optional<std::pair<std::string, int64_t>>* out);
+
+  // ---- writes (the writer thread's store only; each inside its transaction)
+  Status InsertStudy(const StudyRow& study, int64_t* id);
+  Status InsertIdempotencyKey(const std::string& owner, const std::string& key,
+                              const std::string& request_hash, int64_t study_id,
+                              const std::string& now);
+  Status CommitChunk(const ChunkWrite& chunk, const std::string& now, ChunkOutcome* out);
+  // accepted -> running (started_at = now); no-op otherwise.
+  Status MarkRunning(int64_t study_id, const std::string& now, bool* changed);
+  // accepted/running -> dismissed; `changed` false when already terminal.
+  Status Dismiss(int64_t study_id, const std::string& now, bool* changed);
+  // Deletes the records and the ledger of a study; its row stays, dismissed.
+  Status PurgeRecords(int64_t study_id);
+  Status MarkFailed(int64_t study_id, const std::string& error, const std::string& now);
+
+ private:
+  // One prepared statement per SQL text, reused.
+  Statement* Cached(const char* sql, Status* status);
+
+  Connection db_;
+  std::unordered_map<const char*, std::unique_ptr<Statement>> cache_;
+};
+
+}  // namespace platoonlab::store
+
+#endif  // PLATOONLAB_STORE_STUDY_STORE_H_

@@ -1,0 +1,101 @@
+#include "store/token_store.h"
+
+#include <openssl/evp.h>
+
+#include <cstdio>
+#include <fstream>
+
+namespace platoonlab::store {
+
+std::string Sha256Hex(std::string_view text) {
+  unsigned char digest[EVP_MAX_MD_SIZE];
+  unsigned int len = 0;
+  EVP_Digest(text.data(), text.size(), digest, &len, EVP_sha256(), nullptr);
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string out;
+  for (unsigned int i = 0; i < len; ++i) {
+    out += kHex[digest[i] >> 4];
+    out += kHex[digest[i] & 15];
+  }
+  return out;
+}
+
+Status NewTokenText(std::string* token) {
+  std::ifstream random("/dev/urandom", std::ios::binary);
+  unsigned char bytes[32];
+  if (!random.read(reinterpret_cast<char*>(bytes), sizeof bytes)) {
+    return Status::InvalidArgument("token", "cannot read /dev/urandom");
+  }
+  static constexpr char kHex[] = "0123456789abcdef";
+  *token = "plt_";
+  for (unsigned char b : bytes) {
+    *token += kHex[b >> 4];
+    *token += kHex[b & 15];
+  }
+  return Status::Ok();
+}
+
+Status CreateToken(Connection& db, const std::string& user, bool admin,
+                   const std::string& token, const std::string& now, int64_t* id) {
+  Statement st;
+  Status s = db.Prepare(
+      "INSERT INTO tokens (user, sha256_hex, admin, created_at) VALUES (?1, ?2, ?3, ?4)", &st);
+  if (!s.ok()) return s;
+  st.Bind(1, std::string_view(user)).Bind(2, std::string_view(Sha256Hex(token)));
+  st.Bind(3, int64_t{admin ? 1 : 0}).Bind(4, std::string_view(now));
+  s = st.Run();
+  if (!s.ok()) return s;
+  *id = db.LastInsertId();
+  return Status::Ok();
+}
+
+Status ListTokens(Connection& db, std::vector<TokenRow>* out) {
+  Statement st;
+  Status s = db.Prepare(
+      "SELECT id, user, admin, created_at, revoked_at FROM tokens ORDER BY id", &st);
+  if (!s.ok()) return s;
+  out->clear();
+  while (st.Step()) {
+    TokenRow r;
+    r.id = st.Int(0);
+    r.user = st.Text(1);
+    r.admin = st.Int(2) != 0;
+    r.created_at = st.Text(3);
+    if (!st.IsNull(4)) r.revoked_at = st.Text(4);
+    out->push_back(std::move(r));
+  }
+  return st.status();
+}
+
+Status RevokeToken(Connection& db, int64_t id, const std::string& now, bool* found) {
+  Statement st;
+  Status s = db.Prepare(
+      "UPDATE tokens SET revoked_at = ?2 WHERE id = ?1 AND revoked_at IS NULL", &st);
+  if (!s.ok()) return s;
+  st.Bind(1, id).Bind(2, std::string_view(now));
+  s = st.Run();
+  *found = s.ok() && db.Changes() > 0;
+  return s;
+}
+
+Status FindToken(Connection& db, std::string_view token, std::optional<TokenRow>* out) {
+  Statement st;
+  Status s = db.Prepare(
+      "SELECT id, user, admin, created_at FROM tokens WHERE sha256_hex = ?1 AND "
+      "revoked_at IS NULL",
+      &st);
+  if (!s.ok()) return s;
+  st.Bind(1, std::string_view(Sha256Hex(token)));
+  out->reset();
+  while (st.Step()) {
+    TokenRow r;
+    r.id = st.Int(0);
+    r.user = st.Text(1);
+    r.admin = st.Int(2) != 0;
+    r.created_at = st.Text(3);
+    *out = std::move(r);
+  }
+  return st.status();
+}
+
+}  // namespace platoonlab::store

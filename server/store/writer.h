@@ -1,0 +1,79 @@
+// The one writer connection. Every write of the service is an Op handed to this
+// thread; it takes whatever has queued up (a batch) and runs it in one
+// BEGIN IMMEDIATE transaction, each op inside its own savepoint so that a failing
+// op does not take the others down. `done` callbacks run after the commit.
+#ifndef PLATOONLAB_STORE_WRITER_H_
+#define PLATOONLAB_STORE_WRITER_H_
+
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include "store/study_store.h"
+
+namespace platoonlab::store {
+
+class Writer {
+ public:
+  using Op = std::function<Status(StudyStore&)>;
+  using Done = std::function<void(const Status&)>;
+
+  // Opens (creating) and migrates `path`, then starts the writer thread.
+  static Status Open(const std::string& path, std::unique_ptr<Writer>* out);
+  ~Writer();
+  Writer(const Writer&) = delete;
+  Writer& operator=(const Writer&) = delete;
+
+  // Queues `op`; `done` (may be empty) gets its status once the batch committed.
+  void Submit(Op op, Done done);
+  // Queues `op` and waits for its committed status.
+  Status Run(Op op);
+  // Runs what is queued, then stops the thread. Later Submits fail.
+  void Stop();
+
+  uint64_t batches() const { return batches_.load(); }
+  uint64_t ops() const { return ops_.load(); }
+
+ private:
+  explicit Writer(Connection db) : store_(std::move(db)) {}
+  void Loop();
+
+  struct Item {
+    Op op;
+    Done done;
+  };
+  StudyStore store_;  // touched by the writer thread only (and Open before it starts)
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::deque<Item> queue_;  // guarded by mu_
+  bool stopping_ = false;   // guarded by mu_
+  std::thread thread_;
+  std::atomic<uint64_t> batches_{0}, ops_{0};
+};
+
+// Read connections for handlers, opened on demand and reused.
+class ReadPool {
+ public:
+  explicit ReadPool(std::string path) : path_(std::move(path)) {}
+  ReadPool(const ReadPool&) = delete;
+  ReadPool& operator=(const ReadPool&) = delete;
+
+  // Runs `fn` on a free read connection inside one read transaction (a consistent
+  // snapshot).
+  Status With(const std::function<Status(StudyStore&)>& fn);
+
+ private:
+  std::string path_;
+  std::mutex mu_;
+  std::vector<std::unique_ptr<StudyStore>> free_;  // guarded by mu_
+};
+
+}  // namespace platoonlab::store
+
+#endif  // PLATOONLAB_STORE_WRITER_H_
