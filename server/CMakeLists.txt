@@ -19,7 +19,7 @@ target_include_directories(platoonlab_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # Debian's cpp-httplib is a compiled library; its pkg-config flags (OpenSSL, zlib,
 # Brotli support) must match the header's ABI. Only server/http/ includes it.
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
 find_package(OpenSSL REQUIRED)
 target_link_libraries(platoonlab_server PUBLIC simcore SQLite::SQLite3
                       nlohmann_json::nlohmann_json Threads::Threads

@@ -1,0 +1,13 @@
+# The study server against a real `platoonlab serve` process on an ephemeral
+# loopback port with a temporary SQLite file (one process per test).
+find_package(ZLIB REQUIRED)
+file(GLOB SERVER_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+add_executable(server_tests ${SERVER_TEST_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/server_process.cc)
+target_compile_definitions(server_tests PRIVATE
+  PLATOONLAB_BINARY="$<TARGET_FILE:platoonlab>"
+  PLATOONLAB_WEB_DIR="${CMAKE_SOURCE_DIR}/web")
+target_link_libraries(server_tests PRIVATE platoonlab_server PkgConfig::HTTPLIB ZLIB::ZLIB
+                      SQLite::SQLite3 GTest::gtest_main Threads::Threads)
+add_dependencies(server_tests platoonlab)
+gtest_discover_tests(server_tests DISCOVERY_TIMEOUT 60
+                     PROPERTIES LABELS server TIMEOUT 120)

@@ -1,0 +1,95 @@
+// A real `platoonlab serve` process on an ephemeral loopback port with a
+// temporary SQLite file, and the small tools the server tests share: an HTTP
+// client, raw-socket exchanges, the CLI, and the openapi.json schema checker.
+#ifndef PLATOONLAB_TESTS_SERVER_SERVER_PROCESS_H_
+#define PLATOONLAB_TESTS_SERVER_SERVER_PROCESS_H_
+
+#include <httplib.h>
+#include <sys/types.h>
+
+#include <chrono>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+namespace platoonlab::testing {
+
+using nlohmann::json;
+
+// A fresh directory under $TMPDIR, removed with everything in it.
+class TempDir {
+ public:
+  TempDir();
+  ~TempDir();
+  const std::string& path() const { return path_; }
+  std::string File(const std::string& name) const { return path_ + "/" + name; }
+
+ private:
+  std::string path_;
+};
+
+class ServerProcess {
+ public:
+  // `dir` holds the database (t.sqlite) and the log (server.log).
+  ServerProcess(std::string dir, std::vector<std::string> extra_args = {});
+  ~ServerProcess();  // SIGKILL if still running
+
+  // Starts the server and waits for its "dashboard at" line; false on failure.
+  bool Start();
+  // SIGTERM, then waits; returns the exit status (-1 on a timeout).
+  int Stop(std::chrono::milliseconds* took = nullptr);
+  void Kill9();
+  bool running() const { return pid_ > 0; }
+
+  int port() const { return port_; }
+  pid_t pid() const { return pid_; }
+  std::string db() const { return dir_ + "/t.sqlite"; }
+  std::string Log() const;
+  std::unique_ptr<httplib::Client> Client(const std::string& token = "") const;
+
+ private:
+  std::string dir_;
+  std::vector<std::string> extra_;
+  pid_t pid_ = -1;
+  int port_ = 0;
+  size_t log_offset_ = 0;  // where this run's log starts
+};
+
+// The binary under test and the dashboard folder.
+std::string PlatoonlabBinary();
+std::string WebDir();
+
+// Runs the CLI with `args` (shell-quoted by the caller); its stdout+stderr.
+int RunCli(const std::string& args, std::string* output);
+std::string ReadFile(const std::string& path);
+
+// Writes `request` to a new connection and reads until the server closes it or
+// `timeout` passes. `closed` (optional) tells which happened.
+std::string RawExchange(int port, const std::string& request,
+                        std::chrono::milliseconds timeout = std::chrono::milliseconds(3000),
+                        bool* closed = nullptr);
+
+// The status code of the first response in raw bytes (0 if none).
+int RawStatus(const std::string& response);
+// The body of the first response (after the blank line).
+std::string RawBody(const std::string& response);
+
+// Polls GET /api/v1/studies/{id} until its status is not accepted/running.
+json WaitForStudy(httplib::Client& cli, int64_t id,
+                  std::chrono::milliseconds timeout = std::chrono::seconds(60));
+
+// Checks `value` against schema `schema` of the OpenAPI document `doc`
+// (type, enum, required, properties, additionalProperties, items, $ref, oneOf,
+// minimum, maximum, minItems, maxLength). Returns the problems found.
+std::vector<std::string> ValidateSchema(const json& doc, const json& schema, const json& value,
+                                        const std::string& where = "$");
+// The schema of `name` in components/schemas.
+json SchemaRef(const std::string& name);
+
+// True when the answer is problem+json with the given status and the members RFC 9457 asks for.
+bool IsProblem(const httplib::Result& res, int status, std::string* why = nullptr);
+
+}  // namespace platoonlab::testing
+
+#endif  // PLATOONLAB_TESTS_SERVER_SERVER_PROCESS_H_
