@@ -130,74 +130,96 @@ double TkedProblem::ZeroPlanDanger() const {
 
 double TkedProblem::Evaluate(const double* z, double* grad,
                              bool with_regularization) const {
+  // Plain loops over column-major tables: the matrices are small (H = 20 rows),
+  // where Eigen's blocked products cost more than they save.
   const int m = static_cast<int>(group_.size());
   const int h = horizon_;
-  const Eigen::Map<const Eigen::MatrixXd> zm(z, blocks_, m);
-  // Eq. (13) is linear: unclipped speeds of the ICVs, rows j = 1..H.
-  Eigen::MatrixXd& lin = lin_speed_;
-  lin.noalias() = speed_response_ * zm;
-  lin += free_speed_.bottomRows(h);
-  speed_.block(1, 0, h, m) = lin.cwiseMax(0.0);
+  const int rows = h + 1;
+  const double* response = speed_response_.data();  // H x blocks
+  double* lin = lin_speed_.data();                  // H x m
+  double* speed = speed_.data();
+  double* pos = pos_.data();
   for (int r = 0; r < m; ++r) {
-    for (int j = 1; j <= h; ++j) pos_(j, r) = pos_(j - 1, r) + dt_ * speed_(j - 1, r);
+    // Eq. (13) is linear: v_lin(j) = v_free(j) + (S z_r)(j), j = 1..H.
+    double* lin_r = lin + r * h;
+    const double* free_r = free_speed_.data() + r * rows + 1;
+    for (int j = 0; j < h; ++j) lin_r[j] = free_r[j];
+    for (int b = 0; b < blocks_; ++b) {
+      const double u = z[r * blocks_ + b];
+      const double* s_b = response + b * h;
+      for (int j = block_start_[b]; j < h; ++j) lin_r[j] += s_b[j] * u;
+    }
+    // Speeds stop at 0; positions integrate the clipped speeds (x += v dt).
+    double* v_r = speed + r * rows;
+    double* x_r = pos + r * rows;
+    for (int j = 1; j <= h; ++j) {
+      v_r[j] = std::max(lin_r[j - 1], 0.0);
+      x_r[j] = x_r[j - 1] + dt_ * v_r[j - 1];
+    }
   }
 
   // Eq. (8) summed over eq. (11)'s pairs and the predicted steps 1..H.
   const double s_min = params_.tked.s_min_m;
   double cost = 0.0;
+  double* grad_v = grad_v_.data();
+  double* grad_x = grad_x_.data();
   if (grad) {
     grad_v_.setZero();
     grad_x_.setZero();
   }
   for (const Pair& q : pairs_) {
+    const double* v_p = speed + q.pred * rows;
+    const double* v_f = speed + q.follower * rows;
+    const double* x_p = pos + q.pred * rows;
+    const double* x_f = pos + q.follower * rows;
     for (int j = 1; j <= h; ++j) {
-      const double dv = speed_(j, q.follower) - speed_(j, q.pred);
+      const double dv = v_f[j] - v_p[j];
       if (!(dv > 0.0)) continue;
-      const double s = pos_(j, q.pred) - pos_(j, q.follower) - q.pred_length_m;
+      const double s = x_p[j] - x_f[j] - q.pred_length_m;
       const double inv_s = 1.0 / std::max(s, s_min);
       const double f = q.half_mass_kg * inv_s * dv * dv;
       cost += f;
       if (!grad) continue;
       const double df_dv = 2.0 * q.half_mass_kg * inv_s * dv;  // d F / d v_f
-      grad_v_(j, q.follower) += df_dv;
-      grad_v_(j, q.pred) -= df_dv;
+      grad_v[q.follower * rows + j] += df_dv;
+      grad_v[q.pred * rows + j] -= df_dv;
       if (s > s_min) {
         const double df_ds = -f * inv_s;  // d F / d s
-        grad_x_(j, q.pred) += df_ds;
-        grad_x_(j, q.follower) -= df_ds;
+        grad_x[q.pred * rows + j] += df_ds;
+        grad_x[q.follower * rows + j] -= df_ds;
       }
     }
   }
 
   const double reg = with_regularization ? params_.tked.regularization : 0.0;
-  if (reg > 0.0) {
-    for (int r = 0; r < m; ++r) {
-      for (int b = 0; b < blocks_; ++b) {
-        const double u = z[r * blocks_ + b];
-        cost += reg * (block_start_[b + 1] - block_start_[b]) * u * u;
-      }
+  for (int r = 0; reg > 0.0 && r < m; ++r) {
+    for (int b = 0; b < blocks_; ++b) {
+      const double u = z[r * blocks_ + b];
+      cost += reg * (block_start_[b + 1] - block_start_[b]) * u * u;
     }
   }
   if (!grad) return cost;
 
-  // x(i) = x(0) + dt * sum_{j<i} v(j): d cost / d v(j) gains dt * sum_{i>j} dF/dx(i).
-  // The clip v = max(lin, 0) passes the gradient only where lin > 0.
-  Eigen::MatrixXd& gv = grad_lin_;
+  double* chain = grad_lin_.data();  // H x m: d cost / d v_lin(j)
   for (int r = 0; r < m; ++r) {
+    // x(i) = x(0) + dt * sum_{j<i} v(j): d cost / d v(j) gains dt * sum_{i>j} dF/dx(i).
+    // The clip v = max(v_lin, 0) passes the gradient only where v_lin > 0.
+    const double* lin_r = lin + r * h;
+    const double* gv_r = grad_v + r * rows;
+    const double* gx_r = grad_x + r * rows;
+    double* chain_r = chain + r * h;
     double tail = 0.0;  // sum_{i>j} d cost / d x(i)
     for (int j = h; j >= 1; --j) {
-      gv(j - 1, r) = lin(j - 1, r) > 0.0 ? grad_v_(j, r) + dt_ * tail : 0.0;
-      tail += grad_x_(j, r);
+      chain_r[j - 1] = lin_r[j - 1] > 0.0 ? gv_r[j] + dt_ * tail : 0.0;
+      tail += gx_r[j];
     }
-  }
-  Eigen::Map<Eigen::MatrixXd> gm(grad, blocks_, m);
-  gm.noalias() = speed_response_.transpose() * gv;
-  if (reg > 0.0) {
-    for (int r = 0; r < m; ++r) {
-      for (int b = 0; b < blocks_; ++b) {
-        grad[r * blocks_ + b] +=
-            2.0 * reg * (block_start_[b + 1] - block_start_[b]) * z[r * blocks_ + b];
-      }
+    // d cost / d z_rb = sum_j S(j, b) chain(j), plus the regularization's 2 reg n_b z.
+    for (int b = 0; b < blocks_; ++b) {
+      const double* s_b = response + b * h;
+      double sum = 0.0;
+      for (int j = block_start_[b]; j < h; ++j) sum += s_b[j] * chain_r[j];
+      const int k = r * blocks_ + b;
+      grad[k] = sum + 2.0 * reg * (block_start_[b + 1] - block_start_[b]) * z[k];
     }
   }
   return cost;
