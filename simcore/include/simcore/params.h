@@ -79,8 +79,8 @@ struct TkedParams {
   double s_min_m = 0.05;         // [m] floor of the gap in F = m/(2s) dv^2, (0, 1]
   double regularization = 1e-3;  // [m^-1 kg] weight of the sum of a_des^2 over the steps
   int max_evaluations = 200;     // [-] NLopt evaluation cap per solve (then: SD fallback)
-  double xtol_rel = 1e-3;        // [-] NLopt relative tolerance on the plan, (0, 1)
-  double ftol_rel = 1e-6;        // [-] NLopt relative tolerance on the cost, [0, 1)
+  double xtol_rel = 1e-2;        // [-] NLopt relative tolerance on the plan, (0, 1)
+  double ftol_rel = 1e-4;        // [-] NLopt relative tolerance on the cost, [0, 1)
   int lbfgs_memory = 10;         // [-] L-BFGS stored correction pairs, [1, 100]
   int algorithm = 0;             // [-] TkedAlgorithm: 0 lbfgs, 1 slsqp, 2 mma, 3 ccsaq
 };
