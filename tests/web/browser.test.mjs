@@ -229,7 +229,8 @@ async function main() {
     try { jsonOk = JSON.stringify(JSON.parse(json.data.toString('utf8')).points) === JSON.stringify(points); } catch { jsonOk = false; }
     check('JSON download equals the server\'s summary', jsonOk);
 
-    await page.evaluate(() => window.scrollTo(0, 0));
+    await page.evaluate(() => { document.activeElement?.blur(); window.scrollTo(0, 0); });
+    await page.mouse.move(1, 799);
     fs.mkdirSync(artifacts, { recursive: true });
     const shot = path.join(artifacts, 'study-view.png');
     // The top of the page: header, trends, crashes by car (the README's picture).

@@ -142,8 +142,11 @@ export function parameterHint(p) {
   const parts = [];
   if (p.unit) parts.push(`unit ${p.unit}`);
   if (p.default !== undefined) parts.push(`default ${Array.isArray(p.default) ? p.default.join(', ') : p.default}`);
-  if (p.kind === 'choice' && Array.isArray(p.choices)) parts.push(`one of ${p.choices.join(', ')}`);
-  else if (p.min !== undefined || p.max !== undefined) parts.push(`range [${p.min ?? '−∞'}, ${p.max ?? '∞'}]`);
+  if (p.range) parts.push(p.kind === 'choice' ? p.range : `range ${p.range}`); // the server's own wording
+  else if (p.kind === 'choice' && Array.isArray(p.choices)) parts.push(`one of ${p.choices.join(', ')}`);
+  else if (p.min !== undefined || p.max !== undefined) {
+    parts.push(`range ${p.min_exclusive ? '(' : '['}${p.min ?? '−∞'}, ${p.max ?? '∞'}${p.max_exclusive ? ')' : ']'}`);
+  }
   return parts.join(' · ');
 }
 

@@ -22,7 +22,7 @@ export function render(root, route, ctx) {
     clear(status);
     const algorithms = study.algorithms || [];
     const mprs = study.mpr || [];
-    const perPoint = Number(study.config?.iterations ?? (study.iterations_total && algorithms.length && mprs.length
+    const perPoint = Number(study.iterations ?? study.config?.iterations ?? (study.iterations_total && algorithms.length && mprs.length
       ? study.iterations_total / (algorithms.length * mprs.length) : NaN));
     const q = route.query;
     const algorithm = algorithms.includes(q.algorithm) ? q.algorithm : algorithms[0];
@@ -51,7 +51,7 @@ export function render(root, route, ctx) {
     getTrajectory(id, { algorithm, mpr: formatMpr(mpr), iteration }).then((traj) => {
       if (!alive) return;
       const cars = traj.cars || [];
-      const layout = cars.filter((c) => c.car !== 1).map((c) => (c.type === 'ICV' ? 'I' : 'H')).join('');
+      const layout = traj.layout || cars.filter((c) => c.car !== 1).map((c) => (c.type === 'ICV' ? 'I' : 'H')).join('');
       info.textContent = `${cars.length} cars; followers (cars 2–${cars.length}): ${layout} (H = HV, I = ICV); ${(traj.crashes || []).length} recorded crashes; time step ${traj.dt_s} s.`;
       const onError = (e) => ctx.reportError(e, 'A chart failed to render');
       const st = new ChartSlot(grid, 'space-time', { onError });

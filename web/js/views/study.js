@@ -50,13 +50,14 @@ export function render(root, route, ctx) {
   const locSection = h('section', { class: 'figure-group', id: 'fig-location' },
     h('h3', {}, 'Crash location in the platoon'));
   const locSelect = h('select', { id: 'location-mpr' });
-  const locGrid = h('div', { class: 'chart-grid' });
+  const locGrid = h('div', { class: 'chart-grid wide' });
   locSection.append(h('div', { class: 'inline-choices' }, h('label', { for: 'location-mpr' }, 'MPR'), locSelect), locGrid);
 
   const tableSection = h('section', { class: 'figure-group', id: 'numbers' }, h('h3', {}, 'Every number'));
   const tableWrap = h('div', { class: 'table-wrap' });
   tableSection.append(tableWrap);
-  const paramSection = h('section', { class: 'figure-group', id: 'parameters' }, h('h3', {}, 'Resolved parameters'));
+  const paramSummary = h('summary', {}, 'Resolved parameters');
+  const paramSection = h('details', { class: 'figure-group advanced', id: 'parameters' }, paramSummary);
   const paramWrap = h('div', { class: 'table-wrap' });
   paramSection.append(paramWrap);
   figures.append(trendSection, byCarSection, histSection, locSection, tableSection, paramSection);
@@ -186,6 +187,7 @@ export function render(root, route, ctx) {
       h('thead', {}, h('tr', {}, h('th', { scope: 'col' }, 'parameter'), h('th', { scope: 'col' }, 'value'))),
       h('tbody', {}, rows.map(([k, v]) => h('tr', {}, h('th', { scope: 'row' }, k), h('td', {}, configValueText(v))))));
     paramWrap.replaceChildren(ptable);
+    paramSummary.textContent = `Resolved parameters (${rows.length}, seed ${summary.seed ?? (study && study.seed) ?? '—'})`;
   }
 
   function showSummary(s) {
