@@ -21,6 +21,15 @@ namespace platoonlab::testing {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
+namespace {
+// A server that answers before reading the whole body (413) may close the
+// connection under a client still writing: a write error, not a signal.
+const bool kIgnoreSigpipe = [] {
+  signal(SIGPIPE, SIG_IGN);
+  return true;
+}();
+}  // namespace
+
 TempDir::TempDir() {
   const char* base = std::getenv("TMPDIR");
   std::string tmpl = std::string(base && *base ? base : "/tmp") + "/platoonlab_server_XXXXXX";
@@ -139,8 +148,20 @@ std::unique_ptr<httplib::Client> ServerProcess::Client(const std::string& token)
   return cli;
 }
 
+// Headers and a Content-Length body have arrived.
+bool CompleteResponse(const std::string& out) {
+  const auto end = out.find("\r\n\r\n");
+  if (end == std::string::npos) return false;
+  std::smatch m;
+  const std::string headers = out.substr(0, end);
+  if (!std::regex_search(headers, m, std::regex(R"(Content-Length: (\d+))", std::regex::icase))) {
+    return false;
+  }
+  return out.size() >= end + 4 + std::stoul(m[1]);
+}
+
 std::string RawExchange(int port, const std::string& request, std::chrono::milliseconds timeout,
-                        bool* closed) {
+                        bool* closed, bool first_only) {
   if (closed) *closed = false;
   const int fd = socket(AF_INET, SOCK_STREAM, 0);
   sockaddr_in addr{};
@@ -169,6 +190,7 @@ std::string RawExchange(int port, const std::string& request, std::chrono::milli
       const ssize_t n = recv(fd, buf, sizeof buf, 0);
       if (n > 0) {
         out.append(buf, static_cast<size_t>(n));
+        if (first_only && CompleteResponse(out)) break;
       } else if (n == 0 || errno != EAGAIN) {
         if (closed) *closed = true;
         break;

@@ -64,11 +64,13 @@ std::string WebDir();
 int RunCli(const std::string& args, std::string* output);
 std::string ReadFile(const std::string& path);
 
-// Writes `request` to a new connection and reads until the server closes it or
-// `timeout` passes. `closed` (optional) tells which happened.
+// Writes `request` to a new connection and reads until the server closes it,
+// `timeout` passes or (with `first_only`) one whole response has arrived.
+// `closed` (optional) tells whether the server closed the connection.
 std::string RawExchange(int port, const std::string& request,
                         std::chrono::milliseconds timeout = std::chrono::milliseconds(3000),
-                        bool* closed = nullptr);
+                        bool* closed = nullptr, bool first_only = true);
+bool CompleteResponse(const std::string& raw);
 
 // The status code of the first response in raw bytes (0 if none).
 int RawStatus(const std::string& response);
