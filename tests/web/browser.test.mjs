@@ -281,6 +281,32 @@ async function main() {
     const types = new Set((traj.cars || []).filter((c) => c.car !== 1).map((c) => c.type));
     check('HV and ICV lines are styled apart', types.size < 2 || dashed >= 2, `${dashed} dash styles for types ${[...types]}`);
 
+    // ---- A longer study: charts fill in while it runs, the bar moves, cancel stops it.
+    const slow = algoNames.includes('TKED') ? 'TKED' : algoNames[0];
+    const resLong = await fetch(`${base}/api/v1/studies`, {
+      method: 'POST', headers: { 'Content-Type': 'application/json' },
+      body: JSON.stringify({ name: 'browser test, long', algorithms: [slow], mpr: [0.2, 0.5, 0.8], iterations: slow === 'TKED' ? 3000 : 200000, seed: 11 }),
+    });
+    const long = await resLong.json();
+    check('long study accepted', resLong.status === 201, `${resLong.status} ${JSON.stringify(long).slice(0, 200)}`);
+    await page.goto(`${base}/#/studies/${encodeURIComponent(long.id)}`);
+    await page.waitForFunction(() => document.querySelector('.figures')?.dataset.partial === 'true'
+      && document.querySelector('figure.chart[data-chart="crash-rate"]')?.dataset.rendered === 'true', null, { timeout: 30000 });
+    const p1 = await page.$eval('#study-progress progress', (p) => Number(p.value));
+    const m1 = await markCounts(page, 'crash-rate');
+    check('charts fill in while the study runs', p1 < 100 && m1.all > 0, `progress ${p1}, marks ${JSON.stringify(m1)}`);
+    let p2 = p1;
+    try {
+      await page.waitForFunction((v) => Number(document.querySelector('#study-progress progress').value) > v, p1, { timeout: 20000 });
+      p2 = await page.$eval('#study-progress progress', (p) => Number(p.value));
+    } catch { /* reported below */ }
+    check('the progress bar moves while the study runs', p2 > p1, `${p1} -> ${p2}`);
+    await page.click('button:text-is("Cancel study")');
+    await page.waitForFunction(() => /dismissed/.test(document.querySelector('dl.meta')?.textContent || ''), null, { timeout: 20000 });
+    const longAfter = await (await fetch(`${base}/api/v1/studies/${encodeURIComponent(long.id)}`)).json();
+    check('cancel from the study view dismisses the study', longAfter.status === 'dismissed', `status ${longAfter.status}`);
+    check('the cancel button goes away once dismissed', await page.locator('button:text-is("Cancel study")').isHidden());
+
     // ---- Compare: a second study with one parameter changed, on the same axes.
     const param = catalogue.parameters.find((p) => p.key === 'sd.time_headway_s')
       || catalogue.parameters.find((p) => p.kind === 'real' && Number.isFinite(p.min) && Number.isFinite(p.max));
