@@ -301,21 +301,27 @@ TEST(TkedShapeTest, AtMprOneAtMostTwoPerMilleOfPairsCrash) {
   EXPECT_LE(s.solver_fallbacks, s.solver_solves / 1000 + 1);
 }
 
-TEST(TkedShapeTest, CrashProbabilityFallsFromFrontToBack) {
-  for (double mpr : {0.2, 0.5, 0.8}) {
-    SCOPED_TRACE(mpr);
-    const SummaryPoint s = RunTkedPoint(mpr, kIterations);
-    if (!kFullStatistics) continue;
-    const auto& c = s.by_car;  // cars 2..11
-    double front = 0.0, back = 0.0;
-    for (int i = 0; i < 5; ++i) front += c[i].probability;
-    for (int i = 5; i < 10; ++i) back += c[i].probability;
-    EXPECT_LT(back, front);
-    // Car 2 is the most endangered car and clearly more so than car 11.
-    for (const CarStats& car : c) EXPECT_LE(car.probability, c[0].probability) << car.car;
-    EXPECT_LT(c[9].ci95.hi, c[0].ci95.lo) << "car 11 vs car 2";
-  }
+// model.md section 9: with TKED, crashes fall from the front to the back of the
+// platoon at every MPR. 1000 iterations: car 2's Wilson interval is ~0.03 wide.
+class TkedFrontToBackTest : public ::testing::TestWithParam<double> {};
+
+TEST_P(TkedFrontToBackTest, CrashProbabilityFallsFromFrontToBack) {
+  const SummaryPoint s = RunTkedPoint(GetParam(), kIterations);
+  if (!kFullStatistics) GTEST_SKIP() << "statistics need the optimised build";
+  const auto& c = s.by_car;  // cars 2..11
+  // The back half (cars 7..11) crashes less than the front half (cars 2..6) by
+  // more than two standard deviations of the difference of two counts.
+  double front = 0.0, back = 0.0;
+  for (int i = 0; i < 5; ++i) front += static_cast<double>(c[i].crashes);
+  for (int i = 5; i < 10; ++i) back += static_cast<double>(c[i].crashes);
+  EXPECT_GT(front - back, 2.0 * std::sqrt(front + back))
+      << "front " << front << ", back " << back;
+  // Car 2 is the most endangered car and clearly more so than car 11.
+  for (const CarStats& car : c) EXPECT_LE(car.probability, c[0].probability) << car.car;
+  EXPECT_LT(c[9].ci95.hi, c[0].ci95.lo) << "car 11 vs car 2";
 }
+
+INSTANTIATE_TEST_SUITE_P(Mpr, TkedFrontToBackTest, ::testing::Values(0.2, 0.5, 0.8));
 
 }  // namespace
 }  // namespace simcore
