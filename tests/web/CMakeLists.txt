@@ -10,3 +10,7 @@ add_test(NAME web_browser
   COMMAND ${NODE_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/browser.test.mjs
           $<TARGET_FILE:platoonlab> ${CMAKE_SOURCE_DIR}/web ${CMAKE_BINARY_DIR})
 set_tests_properties(web_browser PROPERTIES LABELS web TIMEOUT 300)
+
+# web/js/api.js against a real server with tokens on.
+add_test(NAME web_api COMMAND ${NODE_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/api.test.mjs $<TARGET_FILE:platoonlab>)
+set_tests_properties(web_api PROPERTIES LABELS web TIMEOUT 120)

@@ -33,6 +33,11 @@ export function errorBox(err, prefix) {
   if (errs.length) {
     box.append(h('ul', {}, errs.map((e) => h('li', {}, e.field ? `${e.field}: ` : '', e.message || ''))));
   }
+  if (err && err.status === 401) {
+    box.append(h('p', {}, 'This server needs an API token: paste yours into the "API token" field at the top and press Save.'));
+  } else if (err && err.status === 403) {
+    box.append(h('p', {}, 'Only the owner of a study (or an admin) may do that.'));
+  }
   return box;
 }
 

@@ -140,7 +140,7 @@ export function groupParameters(parameters = []) {
 
 export function parameterHint(p) {
   const parts = [];
-  if (p.unit) parts.push(`unit ${p.unit}`);
+  if (p.unit && p.unit !== '-') parts.push(`unit ${p.unit}`);
   if (p.default !== undefined) parts.push(`default ${Array.isArray(p.default) ? p.default.join(', ') : p.default}`);
   if (p.range) parts.push(p.kind === 'choice' ? p.range : `range ${p.range}`); // the server's own wording
   else if (p.kind === 'choice' && Array.isArray(p.choices)) parts.push(`one of ${p.choices.join(', ')}`);

@@ -88,7 +88,7 @@ test('groupParameters groups by the first part of the key, in order', () => {
   assert.equal(T.parameterHint({ unit: 's', default: 1, min: 0, max: 10 }), 'unit s · default 1 · range [0, 10]');
   assert.match(T.parameterHint({ kind: 'choice', default: 'time', choices: ['time', 'distance'] }), /one of time, distance/);
   assert.equal(T.parameterHint({ unit: 's', default: 0.1, min: 0, max: 1, min_exclusive: true }), 'unit s · default 0.1 · range (0, 1]');
-  assert.equal(T.parameterHint({ unit: '-', default: 11, min: 2, max: 64, range: '[2, 64], a whole number' }), 'unit - · default 11 · range [2, 64], a whole number');
+  assert.equal(T.parameterHint({ unit: '-', default: 11, min: 2, max: 64, range: '[2, 64], a whole number' }), 'default 11 · range [2, 64], a whole number');
 });
 
 test('progress comes from the study, clamped, and is 100 once successful', () => {

@@ -145,7 +145,10 @@ function buildForm(catalogue, ctx) {
       const unplaced = [];
       for (const fe of (e instanceof ApiError ? e.errors : [])) {
         const target = fieldTarget(fe.field, paramKeys);
-        if (!target || !flag(target, fe.message || 'invalid value')) unplaced.push(fe);
+        // "mpr.step" or "algorithms[1]" is shown at the mpr / algorithms field: keep its name.
+        const text = fe.message || 'invalid value';
+        const shown = target && target.kind === 'field' && fe.field !== target.key ? `${fe.field}: ${text}` : text;
+        if (!target || !flag(target, shown)) unplaced.push(fe);
       }
       const shown = Object.assign(new Error(e.message), { errors: unplaced });
       formError.append(errorBox(shown, 'The study was not accepted'));

@@ -1,0 +1,112 @@
+// web/js/api.js against a real `platoonlab serve --auth on` (temporary database,
+// free loopback port, a token from `platoonlab token create`): the Bearer header,
+// conditional GETs answered 304, and the server's problem+json handed on as ApiError.
+// Usage: node tests/web/api.test.mjs <platoonlab binary>
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { spawn, execFileSync } from 'node:child_process';
+import fs from 'node:fs';
+import net from 'node:net';
+import os from 'node:os';
+import path from 'node:path';
+
+const binary = process.argv[2];
+if (!binary) { console.error('usage: node api.test.mjs <platoonlab binary>'); process.exit(2); }
+
+const tmp = fs.mkdtempSync(path.join(os.tmpdir(), 'platoonlab-api-'));
+const db = path.join(tmp, 't.sqlite');
+let server;
+let base;
+let api;
+
+// The page's storage, for node: api.js keeps the token in localStorage.
+const store = new Map();
+globalThis.localStorage = {
+  getItem: (k) => (store.has(k) ? store.get(k) : null),
+  setItem: (k, v) => store.set(k, String(v)),
+  removeItem: (k) => store.delete(k),
+};
+// api.js uses page-relative URLs; in node they are resolved against the server.
+const nodeFetch = globalThis.fetch;
+const sent = [];
+globalThis.fetch = (url, init) => { sent.push({ url, init }); return nodeFetch(new URL(url, base), init); };
+
+function freePort() {
+  return new Promise((resolve, reject) => {
+    const srv = net.createServer();
+    srv.on('error', reject);
+    srv.listen(0, '127.0.0.1', () => { const { port } = srv.address(); srv.close(() => resolve(port)); });
+  });
+}
+
+let token;
+before(async () => {
+  const out = execFileSync(binary, ['token', 'create', '--db', db, '--user', 'alice'], { encoding: 'utf8', stdio: ['ignore', 'pipe', 'pipe'] });
+  token = out.trim().split('\n').at(-1).trim();
+  const port = await freePort();
+  base = `http://127.0.0.1:${port}`;
+  server = spawn(binary, ['serve', '--listen', `127.0.0.1:${port}`, '--db', db, '--workers', '1', '--auth', 'on'], { stdio: 'ignore' });
+  const end = Date.now() + 20000;
+  for (;;) {
+    try { if ((await nodeFetch(`${base}/healthz`)).status === 200) break; } catch { /* not yet */ }
+    if (Date.now() > end || server.exitCode !== null) throw new Error('platoonlab serve did not come up');
+    await new Promise((r) => setTimeout(r, 100));
+  }
+  api = await import('../../web/js/api.js');
+});
+
+after(() => {
+  server?.kill('SIGKILL');
+  fs.rmSync(tmp, { recursive: true, force: true });
+});
+
+test('without a token the server says 401 and the ApiError carries its words', async () => {
+  api.setToken('');
+  await assert.rejects(api.listStudies(), (e) => {
+    assert.ok(e instanceof api.ApiError);
+    assert.equal(e.status, 401);
+    assert.match(e.message, /^Unauthorized/);
+    return true;
+  });
+  assert.equal(sent.at(-1).init.headers.Authorization, undefined);
+});
+
+test('the stored token is sent as a Bearer header and accepted', async () => {
+  api.setToken(token);
+  assert.equal(store.size, 1);
+  const list = await api.listStudies({ limit: 5 });
+  assert.ok(Array.isArray(list.studies));
+  assert.equal(sent.at(-1).init.headers.Authorization, `Bearer ${token}`);
+});
+
+test('validation errors come back per field', async () => {
+  api.setToken(token);
+  await assert.rejects(api.createStudy({ algorithms: ['SD'], mpr: [0, 2], iterations: 0 }), (e) => {
+    assert.equal(e.status, 400);
+    const fields = e.errors.map((x) => x.field).sort();
+    assert.deepEqual(fields, ['iterations', 'mpr']);
+    assert.ok(e.errors.every((x) => x.message.length > 0));
+    return true;
+  });
+});
+
+test('a created study is polled with If-None-Match; an unchanged one answers 304', async () => {
+  api.setToken(token);
+  const created = await api.createStudy({ name: 'api test', algorithms: ['SD'], mpr: [0, 1], iterations: 20, seed: 3 });
+  assert.equal(created.owner, 'alice');
+  let study;
+  for (let i = 0; i < 100; i++) {
+    study = (await api.getStudy(created.id)).data;
+    if (study.status === 'successful') break;
+    await new Promise((r) => setTimeout(r, 100));
+  }
+  assert.equal(study.status, 'successful');
+  const first = await api.getSummary(created.id);
+  const again = await api.getSummary(created.id);
+  assert.ok(sent.at(-1).init.headers['If-None-Match'], 'the second GET is conditional');
+  assert.equal(again.changed, false);
+  assert.deepEqual(again.data, first.data);
+  assert.equal(first.data.points.length, 2);
+  const traj = await api.getTrajectory(created.id, { algorithm: 'SD', mpr: '1', iteration: 0 });
+  assert.equal(traj.cars.length, 11);
+});
