@@ -222,7 +222,7 @@ const baseConfig = {
   font: 'system-ui, sans-serif',
   range: { category: OKABE_ITO },
   axis: { labelFontSize: 11, titleFontSize: 12 },
-  legend: { labelFontSize: 11, titleFontSize: 12 },
+  legend: { labelFontSize: 11, titleFontSize: 12, labelLimit: 280 },
   view: { stroke: '#ccc' },
 };
 
@@ -294,9 +294,26 @@ export function metricRows(summary, metric, seriesOf = (p) => p.algorithm) {
 }
 
 // (b) crash rate vs MPR with the 95 % CI as a band, one line per series (Fig. 6).
+// In a comparison (rows carry `study`) colour names the algorithm and the line style
+// (dash, point shape, bar shade) names the study, so "one parameter changed" reads at a glance.
+function seriesStyle(rows) {
+  const compared = rows.some((r) => r.study !== undefined);
+  const studies = [...new Set(rows.map((r) => r.study))];
+  return {
+    compared,
+    color: { field: compared ? 'algorithm' : 'series', type: 'nominal', title: 'algorithm' },
+    dash: compared ? { strokeDash: { field: 'study', type: 'nominal', title: 'study', sort: studies } } : {},
+    shape: compared ? { shape: { field: 'study', type: 'nominal', title: 'study', sort: studies } } : {},
+    detail: compared ? { detail: { field: 'series', type: 'nominal' } } : {},
+    shade: compared ? { opacity: { field: 'study', type: 'ordinal', title: 'study', sort: studies, scale: { range: [1, 0.45] } } } : {},
+    tip: compared ? [{ field: 'study' }, { field: 'algorithm' }] : [{ field: 'series', title: 'algorithm' }],
+  };
+}
+
 export function crashRateSpecFromRows(rows, title = 'Average crash rate vs MPR') {
   const x = { field: 'mpr', type: 'quantitative', title: 'MPR (share of ICVs among followers)', scale: { domain: [0, 1] } };
-  const color = { field: 'series', type: 'nominal', title: 'algorithm' };
+  const st = seriesStyle(rows);
+  const { color } = st;
   return {
     ...base(title, 'Average crash rate (recorded crashes per follower and iteration) vs MPR, 95 % confidence band'),
     data: { values: rows.filter((r) => r.value !== null && r.value !== undefined) },
@@ -304,13 +321,13 @@ export function crashRateSpecFromRows(rows, title = 'Average crash rate vs MPR')
       {
         mark: { type: 'area', opacity: 0.2 },
         transform: [{ filter: 'datum.lo !== null && datum.hi !== null' }],
-        encoding: { x, y: { field: 'lo', type: 'quantitative', title: 'crash rate' }, y2: { field: 'hi' }, color },
+        encoding: { x, y: { field: 'lo', type: 'quantitative', title: 'crash rate' }, y2: { field: 'hi' }, color, ...st.detail },
       },
       {
         mark: { type: 'line', point: true },
         encoding: {
-          x, y: { field: 'value', type: 'quantitative', title: 'crash rate' }, color,
-          tooltip: [{ field: 'series', title: 'algorithm' }, { field: 'mpr', title: 'MPR' },
+          x, y: { field: 'value', type: 'quantitative', title: 'crash rate' }, color, ...st.dash, ...st.shape,
+          tooltip: [...st.tip, { field: 'mpr', title: 'MPR' },
             { field: 'value', title: 'crash rate', format: '.5f' }, { field: 'lo', title: 'CI95 low', format: '.5f' },
             { field: 'hi', title: 'CI95 high', format: '.5f' }],
         },
@@ -325,6 +342,7 @@ export function crashRateSpec(summary) {
 
 // (c) mean energy loss per iteration vs MPR (the paper's "total energy loss", Fig. 7).
 export function energySpecFromRows(rows, title = 'Energy loss vs MPR') {
+  const st = seriesStyle(rows);
   return {
     ...base(title, 'Mean kinetic-energy loss per iteration (kJ) vs MPR, one line per algorithm'),
     data: { values: rows.filter((r) => r.value !== null && r.value !== undefined) },
@@ -332,8 +350,8 @@ export function energySpecFromRows(rows, title = 'Energy loss vs MPR') {
     encoding: {
       x: { field: 'mpr', type: 'quantitative', title: 'MPR (share of ICVs among followers)', scale: { domain: [0, 1] } },
       y: { field: 'value', type: 'quantitative', title: 'mean energy loss per iteration (kJ)' },
-      color: { field: 'series', type: 'nominal', title: 'algorithm' },
-      tooltip: [{ field: 'series', title: 'algorithm' }, { field: 'mpr', title: 'MPR' },
+      color: st.color, ...st.dash, ...st.shape,
+      tooltip: [...st.tip, { field: 'mpr', title: 'MPR' },
         { field: 'value', title: 'kJ per iteration', format: '.3f' }],
     },
   };
@@ -402,7 +420,8 @@ export function crashLocationRows(summary, mpr, seriesOf = (p) => p.algorithm) {
 export function crashLocationSpecFromRows(rows, mpr, title) {
   const x = { field: 'car', type: 'ordinal', title: 'car (crash with its predecessor)', axis: { labelAngle: 0 } };
   const xOffset = { field: 'series', type: 'nominal' };
-  const color = { field: 'series', type: 'nominal', title: 'algorithm' };
+  const st = seriesStyle(rows);
+  const { color } = st;
   return {
     ...base(title || `Crash location in the platoon at MPR ${formatMpr(mpr)}`,
       `Crash probability at each car position at MPR ${formatMpr(mpr)}, by algorithm, with Wilson 95 % intervals`),
@@ -411,8 +430,8 @@ export function crashLocationSpecFromRows(rows, mpr, title) {
       {
         mark: { type: 'bar' },
         encoding: {
-          x, xOffset, color, y: { field: 'probability', type: 'quantitative', title: 'crash probability per iteration' },
-          tooltip: [{ field: 'series', title: 'algorithm' }, { field: 'car' }, { field: 'crashes' },
+          x, xOffset, color, ...st.shade, y: { field: 'probability', type: 'quantitative', title: 'crash probability per iteration' },
+          tooltip: [...st.tip, { field: 'car' }, { field: 'crashes' },
             { field: 'probability', format: '.4f' }, { field: 'lo', title: 'CI95 low', format: '.4f' },
             { field: 'hi', title: 'CI95 high', format: '.4f' }],
         },
@@ -539,7 +558,7 @@ export function configDifferences(studies) {
 export function compareRows(entries, metric) {
   const rows = [];
   for (const { label, summary } of entries) {
-    rows.push(...metricRows(summary, metric, (p) => `${label} · ${p.algorithm}`));
+    rows.push(...metricRows(summary, metric, (p) => `${label} · ${p.algorithm}`).map((r) => ({ ...r, study: label })));
   }
   return rows;
 }
@@ -554,7 +573,9 @@ export function compareEnergySpec(entries) {
 
 export function compareLocationSpec(entries, mpr) {
   const rows = [];
-  for (const { label, summary } of entries) rows.push(...crashLocationRows(summary, mpr, (p) => `${label} · ${p.algorithm}`));
+  for (const { label, summary } of entries) {
+    rows.push(...crashLocationRows(summary, mpr, (p) => `${label} · ${p.algorithm}`).map((r) => ({ ...r, study: label })));
+  }
   return crashLocationSpecFromRows(rows, mpr, `Crash location at MPR ${formatMpr(mpr)} (compared)`);
 }
 

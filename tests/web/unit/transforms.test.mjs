@@ -207,7 +207,12 @@ test('compare specs name each line by study and algorithm', () => {
   const entries = [{ label: 'base', summary: summary(['SD', 'DB'], [0, 1]) }, { label: 'T=1.5', summary: summary(['SD'], [0, 1]) }];
   const spec = T.compareCrashRateSpec(entries);
   assert.deepEqual([...new Set(spec.data.values.map((r) => r.series))].sort(), ['T=1.5 · SD', 'base · DB', 'base · SD']);
+  assert.equal(spec.layer[1].encoding.color.field, 'algorithm');
+  assert.equal(spec.layer[1].encoding.strokeDash.field, 'study');
+  assert.equal(spec.layer[0].encoding.detail.field, 'series');
+  assert.equal(T.crashRateSpec(entries[0].summary).layer[1].encoding.strokeDash, undefined);
   assert.equal(T.compareEnergySpec(entries).data.values.length, 6);
+  assert.equal(T.compareLocationSpec(entries, 1).layer[0].encoding.opacity.field, 'study');
   assert.equal(T.compareLocationSpec(entries, 1).data.values.length, 30);
 });
 
