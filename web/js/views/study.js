@@ -205,7 +205,8 @@ export function render(root, route, ctx) {
     drawLocation();
     drawTables();
     figures.dataset.partial = s.partial ? 'true' : 'false';
-    if (s.partial) stateLine.textContent = `${stateLine.textContent} Partial results: ${(s.points || []).length} points so far.`;
+    const n = (s.points || []).length;
+    if (s.partial) stateLine.textContent = `${stateLine.textContent} Partial results: ${n} ${n === 1 ? 'point' : 'points'} so far.`;
   }
 
   let lastError = '';
@@ -226,7 +227,7 @@ export function render(root, route, ctx) {
       if (r.changed || !study) showStudy(s);
     } catch (e) {
       reportOnce(e, 'Could not load the study');
-      if (e instanceof ApiError && e.status === 404) { finalDone = true; waiting.hidden = true; }
+      if (e instanceof ApiError && e.status === 404) { finalDone = true; waiting.hidden = true; pb.wrap.hidden = true; }
       return;
     }
     try {
