@@ -28,3 +28,8 @@ target_link_libraries(platoonlab_server PUBLIC simcore SQLite::SQLite3
 file(GLOB CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cc)
 add_executable(platoonlab ${CLI_SOURCES})
 target_link_libraries(platoonlab PRIVATE platoonlab_server)
+
+# bench/server_bench.sh drives this: latency under polling while a study runs.
+add_executable(platoonlab_bench ${CMAKE_SOURCE_DIR}/bench/server_bench.cc)
+target_link_libraries(platoonlab_bench PRIVATE PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
+                      Threads::Threads)

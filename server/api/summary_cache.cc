@@ -1,5 +1,6 @@
 #include "api/summary_cache.h"
 
+#include <algorithm>
 #include <cstdio>
 
 #include "api/study_resource.h"
@@ -19,6 +20,19 @@ std::string BodyEtag(const std::string& body) {
   return buf;
 }
 
+SummaryCache::SummaryCache(store::ReadPool* reads) : reads_(reads) {
+  refresher_ = std::thread([this] { RefreshLoop(); });
+}
+
+SummaryCache::~SummaryCache() {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    stopping_ = true;
+    cv_.notify_all();
+  }
+  refresher_.join();
+}
+
 void SummaryCache::Forget(int64_t study_id) {
   std::lock_guard<std::mutex> lock(mu_);
   entries_.erase(study_id);
@@ -35,24 +49,56 @@ Status SummaryCache::Get(const store::StudyRow& study,
       *out = e.doc;
       return Status::Ok();
     }
-    // A running study's partial summary may lag a little behind its progress.
-    if (e.doc && active &&
-        (e.building || std::chrono::steady_clock::now() - e.built < kPartialRefresh)) {
+    // A running study's partial summary may lag a little behind its progress:
+    // the previous one is served while the next one is built in the background.
+    if (e.doc && active) {
+      const auto refresh = std::max<std::chrono::steady_clock::duration>(kPartialRefresh,
+                                                                         5 * e.build_time);
+      if (!e.building && std::chrono::steady_clock::now() - e.built >= refresh) {
+        e.building = true;
+        wanted_.push_back(study);
+        cv_.notify_one();
+      }
       *out = e.doc;
       return Status::Ok();
     }
     e.building = true;
   }
+  return Refresh(study, out);
+}
+
+Status SummaryCache::Refresh(const store::StudyRow& study,
+                             std::shared_ptr<const SummaryDoc>* out) {
   std::shared_ptr<const SummaryDoc> doc;
+  const auto start = std::chrono::steady_clock::now();
   Status s = Build(study, &doc);
   std::lock_guard<std::mutex> lock(mu_);
   Entry& e = entries_[study.id];
   e.building = false;
   if (!s.ok()) return s;
-  e.doc = doc;
-  e.built = std::chrono::steady_clock::now();
+  // A slower build of an older state must not replace a newer document.
+  if (!e.doc || e.doc->iterations_done <= doc->iterations_done) {
+    e.doc = doc;
+    e.built = std::chrono::steady_clock::now();
+    e.build_time = e.built - start;
+  }
   *out = doc;
   return Status::Ok();
+}
+
+void SummaryCache::RefreshLoop() {
+  for (;;) {
+    store::StudyRow study;
+    {
+      std::unique_lock<std::mutex> lock(mu_);
+      cv_.wait(lock, [&] { return stopping_ || !wanted_.empty(); });
+      if (stopping_) return;
+      study = std::move(wanted_.front());
+      wanted_.pop_front();
+    }
+    std::shared_ptr<const SummaryDoc> ignored;
+    (void)Refresh(study, &ignored);
+  }
 }
 
 Status SummaryCache::Build(const store::StudyRow& study,

@@ -1,17 +1,23 @@
 // The summary document of a study, aggregated from its stored records in
 // (algorithm, MPR, iteration) order - byte-identical to `platoonlab run --json`
 // once the study is successful. Cached per study and keyed by its progress, so
-// polling does not re-aggregate: a running study's partial summary is rebuilt at
-// most once per kPartialRefresh, a finished one once.
+// polling does not re-aggregate: a running study's partial summary is rebuilt in
+// the background at most once per kPartialRefresh (or per 5 times its last build
+// time, whichever is longer, so a big study spends at most ~1/5 of a core on it)
+// while requests get the previous one at once; a finished study's summary is
+// built once, by the first request that asks for it.
 #ifndef PLATOONLAB_API_SUMMARY_CACHE_H_
 #define PLATOONLAB_API_SUMMARY_CACHE_H_
 
 #include <chrono>
+#include <condition_variable>
 #include <cstdint>
+#include <deque>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <string>
+#include <thread>
 
 #include "store/study_store.h"
 #include "store/writer.h"
@@ -34,7 +40,10 @@ std::string BodyEtag(const std::string& body);
 
 class SummaryCache {
  public:
-  explicit SummaryCache(store::ReadPool* reads) : reads_(reads) {}
+  explicit SummaryCache(store::ReadPool* reads);
+  ~SummaryCache();
+  SummaryCache(const SummaryCache&) = delete;
+  SummaryCache& operator=(const SummaryCache&) = delete;
 
   // The document for `study` (as just read); builds it when stale.
   Status Get(const store::StudyRow& study, std::shared_ptr<const SummaryDoc>* out);
@@ -44,13 +53,21 @@ class SummaryCache {
   struct Entry {
     std::shared_ptr<const SummaryDoc> doc;
     std::chrono::steady_clock::time_point built;
+    std::chrono::steady_clock::duration build_time{};
     bool building = false;
   };
   Status Build(const store::StudyRow& study, std::shared_ptr<const SummaryDoc>* out);
+  // Builds and stores; clears the entry's `building`.
+  Status Refresh(const store::StudyRow& study, std::shared_ptr<const SummaryDoc>* out);
+  void RefreshLoop();
 
   store::ReadPool* reads_;
   std::mutex mu_;
-  std::map<int64_t, Entry> entries_;  // guarded by mu_
+  std::condition_variable cv_;
+  std::map<int64_t, Entry> entries_;    // guarded by mu_
+  std::deque<store::StudyRow> wanted_;  // background rebuilds; mu_
+  bool stopping_ = false;               // mu_
+  std::thread refresher_;
 };
 
 }  // namespace platoonlab::api

@@ -1,6 +1,7 @@
 #include "http/server.h"
 
 #include <httplib.h>
+#include <sys/socket.h>
 
 #include <algorithm>
 #include <cctype>
@@ -78,6 +79,17 @@ class BoundedPool : public httplib::TaskQueue {
   std::vector<std::thread> threads_;
 };
 
+// httplib 0.11.4 listens with a backlog of 5 (compiled into the library): under
+// load, new connections' SYNs are dropped and retried by clients only after 1 s.
+// Calling listen() again on the bound socket raises the backlog (Linux).
+class BacklogServer : public httplib::Server {
+ public:
+  void RaiseBacklog(int backlog) {
+    const socket_t sock = svr_sock_;
+    if (sock != INVALID_SOCKET) ::listen(sock, backlog);
+  }
+};
+
 void SetProblem(httplib::Response& res, int status, const std::string& detail) {
   res.status = status;
   res.set_content(api::ProblemBody(status, detail), api::kProblemContentType);
@@ -103,7 +115,7 @@ HttpServer::HttpServer(const api::Router* router, HttpOptions options, HttpMetri
       options_(std::move(options)),
       metrics_(metrics),
       log_(std::move(log)),
-      server_(std::make_unique<httplib::Server>()) {
+      server_(std::make_unique<BacklogServer>()) {
   Configure();
 }
 
@@ -265,7 +277,10 @@ Status HttpServer::Bind(int* bound_port) {
   return Status::Ok();
 }
 
-void HttpServer::Listen() { server_->listen_after_bind(); }
+void HttpServer::Listen() {
+  static_cast<BacklogServer*>(server_.get())->RaiseBacklog(options_.listen_backlog);
+  server_->listen_after_bind();
+}
 
 void HttpServer::Stop() { server_->stop(); }
 

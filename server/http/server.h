@@ -29,13 +29,14 @@ struct HttpOptions {
   int port = 8080;                     // 0: any free port
   int threads = 32;                    // [-] connection threads (a fixed pool)
   int queued_connections = 256;        // [-] accepted connections waiting for a thread
+  int listen_backlog = 512;            // [-] connections the kernel holds before accept
   size_t max_body_bytes = 1 << 20;     // [bytes] 1 MiB
   size_t max_header_bytes = 16 << 10;  // [bytes] the whole header section
   size_t max_headers = 100;            // [-] header fields per request
   int read_timeout_s = 5;              // [s]
   int write_timeout_s = 5;             // [s]
   int keep_alive_timeout_s = 2;        // [s] idle time before a kept-alive connection closes
-  int keep_alive_max_requests = 100;   // [-] requests per connection
+  int keep_alive_max_requests = 1000;  // [-] requests per connection
 };
 
 using LineLog = std::function<void(const std::string&)>;

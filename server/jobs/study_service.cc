@@ -1,5 +1,9 @@
 #include "jobs/study_service.h"
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 #include <algorithm>
 
 #include "simcore/simulation.h"
@@ -9,6 +13,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 constexpr auto kRateWindow = std::chrono::seconds(10);
+constexpr int kWorkerNice = 10;
 
 }  // namespace
 
@@ -75,6 +80,9 @@ void StudyService::Shutdown(std::chrono::milliseconds grace) {
 }
 
 void StudyService::WorkerLoop(int /*index*/) {
+  // Simulation yields the CPU to the request threads: the API stays responsive
+  // with every core busy (Linux: a thread's own nice value).
+  (void)setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), kWorkerNice);
   std::shared_ptr<const api::StudyPlan> sim_plan;
   std::unique_ptr<simcore::Simulator> sim;
   const int64_t max_in_flight = 4 * std::max(1, options_.workers);

@@ -200,8 +200,8 @@ std::vector<std::string> Sequential(int port, int requests) {
 }
 
 TEST_F(HardeningTest, KeepAliveIsLimitedInRequestsAndIdleTime) {
-  const std::vector<std::string> answers = Sequential(server_->port(), 105);
-  ASSERT_EQ(answers.size(), 100u);
+  const std::vector<std::string> answers = Sequential(server_->port(), 1005);
+  ASSERT_EQ(answers.size(), 1000u);
   EXPECT_NE(answers.back().find("Connection: close"), std::string::npos) << answers.back();
   EXPECT_EQ(answers.front().find("Connection: close"), std::string::npos);
   // An idle kept-alive connection is closed after the keep-alive timeout (2 s).

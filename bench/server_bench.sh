@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# The study server under polling: starts `platoonlab serve` on a free loopback
+# port with a temporary database and one worker per core, submits a study big
+# enough to keep every worker busy, polls it with 16 clients for 10 s
+# (build/platoonlab_bench), then runs the same amount of work with
+# `platoonlab run` alone for comparison.
+#   bench/server_bench.sh [BUILD_DIR] [--clients N] [--seconds S] [--conditional]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build=build
+if [ $# -gt 0 ] && [ "${1#--}" = "$1" ]; then build=$1; shift; fi
+bin=$build/platoonlab
+bench=$build/platoonlab_bench
+[ -x "$bin" ] && [ -x "$bench" ] || { echo "server_bench: build first ($bin, $bench)" >&2; exit 2; }
+workers=$(nproc)
+tmp=$(mktemp -d)
+pid=""
+trap '[ -z "$pid" ] || kill "$pid" 2>/dev/null || true; rm -rf "$tmp"' EXIT
+
+"$bin" serve --listen 127.0.0.1:0 --db "$tmp/bench.sqlite" --workers "$workers" --auth off \
+  --web web >"$tmp/out.log" 2>"$tmp/server.log" &
+pid=$!
+for _ in $(seq 100); do
+  port=$(sed -n 's|.*dashboard at http://127.0.0.1:\([0-9]*\)/.*|\1|p' "$tmp/out.log" 2>/dev/null || true)
+  [ -n "$port" ] && break
+  sleep 0.1
+done
+[ -n "${port:-}" ] || { echo "server_bench: the server did not start" >&2; cat "$tmp/server.log" >&2; exit 1; }
+
+echo "== platoonlab serve, $workers workers, polled (port $port)"
+"$bench" --port "$port" "$@" || status=$?
+kill -TERM "$pid"; wait "$pid" || true
+
+echo "== platoonlab run alone, $workers threads, the same points (3000 iterations each)"
+"$bin" run --algorithms SD,DB,SMC --mpr 0:1:0.1 --iterations 3000 --seed 1 --threads "$workers" \
+  --json /dev/null 2>&1 >/dev/null | tail -1
+exit "${status:-0}"
