@@ -1,0 +1,175 @@
+// The service's parts without sockets: fair-share order, the router's 404/405/
+// ETag handling, request validation, the writer's batches and the migrator.
+#include <gtest/gtest.h>
+
+#include <map>
+
+#include "api/router.h"
+#include "api/study_resource.h"
+#include "jobs/fair_scheduler.h"
+#include "server_process.h"
+#include "store/migrations.h"
+#include "store/writer.h"
+
+namespace platoonlab {
+namespace {
+
+std::shared_ptr<const api::StudyPlan> Plan(int64_t id, const std::string& owner,
+                                           int64_t iterations, int mprs = 1) {
+  auto p = std::make_shared<api::StudyPlan>();
+  p->id = id;
+  p->owner = owner;
+  p->iterations = iterations;
+  p->algorithms = {simcore::Algorithm::kSD};
+  for (int i = 0; i < mprs; ++i) p->mprs.push_back(i / 10.0);
+  return p;
+}
+
+TEST(FairSchedulerTest, OwnersTakeTurnsAndTheLedgerIsSkipped) {
+  jobs::FairScheduler s;
+  s.Add(Plan(1, "alice", 64 * 100), {});
+  s.Add(Plan(2, "alice", 64 * 100), {});
+  s.Add(Plan(3, "bob", 64 * 2), {});
+  std::vector<int64_t> order;
+  for (int i = 0; i < 6; ++i) order.push_back(s.Next()->plan->id);
+  // alice, bob, alice (her other study), bob, alice, alice: bob is done after 2 turns.
+  EXPECT_EQ(order, (std::vector<int64_t>{1, 3, 2, 3, 1, 2}));
+  EXPECT_EQ(s.pending_chunks(), 200 - 4);
+  s.Remove(1);
+  EXPECT_EQ(s.Next()->plan->id, 2);
+
+  // Resuming: committed ranges are not handed out again; chunks stop at their edges.
+  jobs::FairScheduler r;
+  r.Add(Plan(7, "carol", 200, 2), {{0, 0, 64}, {0, 128, 64}, {1, 0, 200}});
+  std::vector<std::pair<int64_t, int64_t>> chunks;
+  while (auto c = r.Next()) chunks.push_back({c->first, c->count});
+  EXPECT_EQ(chunks, (std::vector<std::pair<int64_t, int64_t>>{{64, 64}, {192, 8}}));
+  EXPECT_FALSE(r.Contains(7));
+}
+
+TEST(RouterTest, NotFoundMethodNotAllowedEtagAndExceptions) {
+  api::Router router;
+  router.Add({"GET", "/things/{id}",
+              [](api::ApiRequest& req) {
+                api::ApiResponse r;
+                r.body = "{\"id\":\"" + req.path_params[0] + "\"}";
+                return r;
+              },
+              false});
+  router.Add({"POST", "/boom", [](api::ApiRequest&) -> api::ApiResponse { throw 42; }, false});
+  std::string route;
+  api::ApiRequest req;
+  req.method = "GET";
+  req.path = "/things/7";
+  api::ApiResponse r = router.Dispatch(req, &route);
+  EXPECT_EQ(r.status, 200);
+  EXPECT_EQ(r.body, "{\"id\":\"7\"}");
+  EXPECT_EQ(route, "/things/{id}");
+  std::string etag;
+  for (auto& [k, v] : r.headers) {
+    if (k == "ETag") etag = v;
+  }
+  ASSERT_FALSE(etag.empty());
+  req.headers["if-none-match"] = etag;
+  EXPECT_EQ(router.Dispatch(req, &route).status, 304);
+
+  req = {};
+  req.method = "DELETE";
+  req.path = "/things/7";
+  r = router.Dispatch(req, &route);
+  EXPECT_EQ(r.status, 405);
+  EXPECT_EQ(r.content_type, "application/problem+json");
+  req.path = "/nothing";
+  EXPECT_EQ(router.Dispatch(req, &route).status, 404);
+  req.method = "POST";
+  req.path = "/boom";
+  r = router.Dispatch(req, &route);
+  EXPECT_EQ(r.status, 500);
+  EXPECT_EQ(r.content_type, "application/problem+json");
+}
+
+TEST(StudyRequestTest, ValidatesEveryFieldAndRoundTripsThroughTheRow) {
+  api::StudySpec spec;
+  std::vector<api::FieldError> errors;
+  api::ParseStudyRequest(R"({"algorithms":["SMC","DB"],"mpr":{"from":0,"to":1,"step":0.25},
+                             "iterations":9,"seed":5,"params":{"hv.reaction":"delayed"}})",
+                         &spec, &errors);
+  ASSERT_TRUE(errors.empty()) << errors[0].field << ": " << errors[0].message;
+  EXPECT_EQ(spec.mprs, (std::vector<double>{0, 0.25, 0.5, 0.75, 1}));
+  store::StudyRow row = api::NewStudyRow(spec, "dana", "2026-01-01T00:00:00Z");
+  EXPECT_EQ(row.iterations_total, 90);
+  api::StudyPlan plan;
+  ASSERT_TRUE(api::PlanFromRow(row, &plan).ok());
+  EXPECT_EQ(plan.params.hv.reaction, simcore::HvReaction::kDelayed);
+  EXPECT_EQ(plan.algorithms, spec.algorithms);
+  EXPECT_EQ(api::RequestHash(spec), api::RequestHash(spec));
+  spec.seed = 6;
+  EXPECT_NE(api::RequestHash(spec), [&] {
+    api::StudySpec other = spec;
+    other.seed = 5;
+    return api::RequestHash(other);
+  }());
+
+  errors.clear();
+  api::StudySpec bad;
+  api::ParseStudyRequest(R"({"algorithms":[],"mpr":{"from":0},"iterations":1.0,"x":1})", &bad,
+                         &errors);
+  std::map<std::string, int> fields;
+  for (const auto& e : errors) ++fields[e.field];
+  EXPECT_EQ(fields, (std::map<std::string, int>{
+                        {"algorithms", 1}, {"iterations", 1}, {"mpr.step", 1}, {"mpr.to", 1},
+                        {"x", 1}}));
+}
+
+TEST(StoreTest, WriterBatchesAndMigratorRefusesANewerDatabase) {
+  testing::TempDir dir;
+  const std::string path = dir.File("w.sqlite");
+  std::unique_ptr<store::Writer> writer;
+  ASSERT_TRUE(store::Writer::Open(path, &writer).ok());
+  // A failing op is rolled back alone; the others of its batch commit.
+  std::vector<simcore::Status> results(3);
+  std::mutex m;
+  std::condition_variable cv;
+  int done = 0;
+  for (int i = 0; i < 3; ++i) {
+    writer->Submit(
+        [i](store::StudyStore& st) {
+          if (i == 1) {
+            (void)st.connection().Exec("INSERT INTO tokens (user, sha256_hex, created_at) "
+                                       "VALUES ('x', 'h1', 'now')");
+            return simcore::Status::InvalidArgument("op", "fails");
+          }
+          return st.connection().Exec("INSERT INTO tokens (user, sha256_hex, created_at) VALUES "
+                                      "('u', 'h" + std::to_string(i + 10) + "', 'now')");
+        },
+        [&, i](const simcore::Status& s) {
+          std::lock_guard<std::mutex> lock(m);
+          results[i] = s;
+          ++done;
+          cv.notify_one();
+        });
+  }
+  {
+    std::unique_lock<std::mutex> lock(m);
+    cv.wait(lock, [&] { return done == 3; });
+  }
+  EXPECT_TRUE(results[0].ok());
+  EXPECT_FALSE(results[1].ok());
+  EXPECT_TRUE(results[2].ok());
+  writer->Stop();
+  store::Connection db;
+  ASSERT_TRUE(store::Connection::Open(path, false, &db).ok());
+  store::Statement st;
+  ASSERT_TRUE(db.Prepare("SELECT COUNT(*) FROM tokens", &st).ok());
+  ASSERT_TRUE(st.Step());
+  EXPECT_EQ(st.Int(0), 2);
+  st = store::Statement();
+
+  ASSERT_TRUE(db.Exec("PRAGMA user_version = " + std::to_string(store::SchemaVersion() + 1)).ok());
+  std::string out;
+  EXPECT_EQ(testing::RunCli("serve --listen 127.0.0.1:0 --db " + path, &out), 1);
+  EXPECT_NE(out.find("newer than this binary's"), std::string::npos) << out;
+}
+
+}  // namespace
+}  // namespace platoonlab
