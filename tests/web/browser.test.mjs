@@ -290,8 +290,9 @@ async function main() {
     const long = await resLong.json();
     check('long study accepted', resLong.status === 201, `${resLong.status} ${JSON.stringify(long).slice(0, 200)}`);
     await page.goto(`${base}/#/studies/${encodeURIComponent(long.id)}`);
+    // Before the first chunk the partial summary has no points: wait for drawn marks.
     await page.waitForFunction(() => document.querySelector('.figures')?.dataset.partial === 'true'
-      && document.querySelector('figure.chart[data-chart="crash-rate"]')?.dataset.rendered === 'true', null, { timeout: 30000 });
+      && document.querySelectorAll('figure.chart[data-chart="crash-rate"] svg g.role-mark > path').length > 0, null, { timeout: 30000 });
     const p1 = await page.$eval('#study-progress progress', (p) => Number(p.value));
     const m1 = await markCounts(page, 'crash-rate');
     check('charts fill in while the study runs', p1 < 100 && m1.all > 0, `progress ${p1}, marks ${JSON.stringify(m1)}`);
