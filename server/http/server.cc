@@ -254,7 +254,8 @@ void HttpServer::Configure() {
     if (target.size() > 200) target = target.substr(0, 200) + "...";
     char ms[32];
     std::snprintf(ms, sizeof ms, "%.2f", seconds * 1000.0);
-    log_("http " + req.remote_addr + " \"" + req.method + " " + target + "\" " +
+    const std::string& peer = req.remote_addr.empty() ? "-" : req.remote_addr;
+    log_("http " + peer + " \"" + req.method + " " + target + "\" " +
          std::to_string(res.status) + " " + ms + " ms route=" + route);
   });
 }

@@ -138,6 +138,7 @@ TEST(MalformedTest, EachGetsTheRight4xxProblemAndTheServerKeepsServing) {
   const std::string id = json::parse(created->body)["id"].dump();
   WaitForStudy(*cli, std::stoll(id));
 
+  const json openapi = json::parse(cli->Get("/api/v1/openapi.json")->body);
   const std::vector<Case> cases = Cases();
   ASSERT_GE(cases.size(), 30u);
   for (const Case& c : cases) {
@@ -154,6 +155,8 @@ TEST(MalformedTest, EachGetsTheRight4xxProblemAndTheServerKeepsServing) {
     std::string why;
     ASSERT_TRUE(IsProblem(res, c.status, &why)) << why;
     json problem = json::parse(res->body);
+    const auto schema_errors = ValidateSchema(openapi, SchemaRef("Problem"), problem);
+    EXPECT_TRUE(schema_errors.empty()) << schema_errors[0];
     if (c.status == 405) {
       EXPECT_FALSE(res->get_header_value("Allow").empty());
     }
