@@ -9,6 +9,14 @@
 
 namespace platoonlab::api {
 
+struct SummaryCache::Aggregation {
+  std::mutex mu;  // one builder at a time
+  bool ready = false;
+  StudyPlan plan;
+  std::vector<simcore::PointAggregator> points;  // algorithm-major, as the summary
+  std::vector<int64_t> next;                     // the next iteration each point takes
+};
+
 std::string BodyEtag(const std::string& body) {
   uint64_t h = 14695981039346656037ull;
   for (unsigned char c : body) {
@@ -69,9 +77,16 @@ Status SummaryCache::Get(const store::StudyRow& study,
 
 Status SummaryCache::Refresh(const store::StudyRow& study,
                              std::shared_ptr<const SummaryDoc>* out) {
+  std::shared_ptr<Aggregation> aggregation;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    Entry& e = entries_[study.id];
+    if (!e.aggregation) e.aggregation = std::make_shared<Aggregation>();
+    aggregation = e.aggregation;
+  }
   std::shared_ptr<const SummaryDoc> doc;
   const auto start = std::chrono::steady_clock::now();
-  Status s = Build(study, &doc);
+  Status s = Build(study, aggregation.get(), &doc);
   std::lock_guard<std::mutex> lock(mu_);
   Entry& e = entries_[study.id];
   e.building = false;
@@ -101,28 +116,83 @@ void SummaryCache::RefreshLoop() {
   }
 }
 
-Status SummaryCache::Build(const store::StudyRow& study,
-                           std::shared_ptr<const SummaryDoc>* out) {
+Status SummaryCache::BuildFromScratch(const store::StudyRow& study,
+                                      std::vector<simcore::SummaryPoint>* out) {
   StudyPlan plan;
   Status s = PlanFromRow(study, &plan);
   if (!s.ok()) return s;
-  std::vector<simcore::SummaryPoint> points;
-  const bool complete = study.status == "successful";
-  s = reads_->With([&](store::StudyStore& st) {
+  out->clear();
+  return reads_->With([&](store::StudyStore& st) {
     for (simcore::Algorithm a : plan.algorithms) {
       for (size_t m = 0; m < plan.mprs.size(); ++m) {
         simcore::PointAggregator agg(plan.params, a, plan.mprs[m]);
-        Status r = st.ForEachRecord(study.id, simcore::AlgorithmName(a), static_cast<int>(m),
-                                    [&](const simcore::IterationRecord& rec) { agg.Add(rec); });
+        Status r = st.ForEachRecord(study.id, simcore::AlgorithmName(a), static_cast<int>(m), 0,
+                                    [&](const simcore::IterationRecord& rec) {
+                                      agg.Add(rec);
+                                      return true;
+                                    });
         if (!r.ok()) return r;
-        if (complete || agg.iterations() > 0) points.push_back(agg.Finish());
+        if (agg.iterations() > 0) out->push_back(agg.Finish());
       }
     }
     return Status::Ok();
   });
+}
+
+Status SummaryCache::Build(const store::StudyRow& study, Aggregation* g,
+                           std::shared_ptr<const SummaryDoc>* out) {
+  std::lock_guard<std::mutex> lock(g->mu);
+  if (!g->ready) {
+    Status s = PlanFromRow(study, &g->plan);
+    if (!s.ok()) return s;
+    for (simcore::Algorithm a : g->plan.algorithms) {
+      for (double mpr : g->plan.mprs) g->points.emplace_back(g->plan.params, a, mpr);
+    }
+    g->next.assign(g->points.size(), 0);
+    g->ready = true;
+  }
+  const StudyPlan& plan = g->plan;
+  const bool successful = study.status == "successful";
+  const bool active = study.status == "accepted" || study.status == "running";
+  std::vector<simcore::SummaryPoint> points;
+  Status s;
+  if (active || successful) {
+    // Records are added in iteration order; a point stops at its first gap (a
+    // chunk still running) and goes on from there next time.
+    const size_t n_mprs = plan.mprs.size();
+    s = reads_->With([&](store::StudyStore& st) {
+      for (size_t p = 0; p < g->points.size(); ++p) {
+        const char* alg = simcore::AlgorithmName(plan.algorithms[p / n_mprs]);
+        Status r = st.ForEachRecord(study.id, alg, static_cast<int>(p % n_mprs), g->next[p],
+                                    [&](const simcore::IterationRecord& rec) {
+                                      if (static_cast<int64_t>(rec.iteration) != g->next[p]) {
+                                        return false;
+                                      }
+                                      g->points[p].Add(rec);
+                                      ++g->next[p];
+                                      return true;
+                                    });
+        if (!r.ok()) return r;
+      }
+      return Status::Ok();
+    });
+    if (!s.ok()) return s;
+    bool complete = true;
+    for (int64_t n : g->next) complete = complete && n == plan.iterations;
+    if (successful && !complete) {
+      s = BuildFromScratch(study, &points);  // not expected: a successful study has no gaps
+    } else {
+      for (size_t p = 0; p < g->points.size(); ++p) {
+        if (successful || g->next[p] > 0) points.push_back(g->points[p].Finish());
+      }
+    }
+  } else {
+    // Dismissed or failed: every record kept, gaps and all.
+    s = BuildFromScratch(study, &points);
+  }
   if (!s.ok()) return s;
   auto doc = std::make_shared<SummaryDoc>();
-  doc->body = SummaryText(plan.seed, plan.params, points, !complete);
+  doc->body = SummaryText(plan.seed, plan.params, points, !successful);
   doc->etag = BodyEtag(doc->body);
   doc->iterations_done = study.iterations_done;
   doc->status = study.status;

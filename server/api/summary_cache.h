@@ -1,11 +1,11 @@
 // The summary document of a study, aggregated from its stored records in
 // (algorithm, MPR, iteration) order - byte-identical to `platoonlab run --json`
 // once the study is successful. Cached per study and keyed by its progress, so
-// polling does not re-aggregate: a running study's partial summary is rebuilt in
+// polling does not re-aggregate: a running study's partial summary is brought up
+// to date (reading only the records committed since) in
 // the background at most once per kPartialRefresh (or per 5 times its last build
-// time, whichever is longer, so a big study spends at most ~1/5 of a core on it)
-// while requests get the previous one at once; a finished study's summary is
-// built once, by the first request that asks for it.
+// time, whichever is longer) while requests get the previous one at once; a
+// finished study's summary is completed once, by the first request for it.
 #ifndef PLATOONLAB_API_SUMMARY_CACHE_H_
 #define PLATOONLAB_API_SUMMARY_CACHE_H_
 
@@ -19,6 +19,7 @@
 #include <string>
 #include <thread>
 
+#include "simcore/stats.h"
 #include "store/study_store.h"
 #include "store/writer.h"
 
@@ -50,13 +51,20 @@ class SummaryCache {
   void Forget(int64_t study_id);
 
  private:
+  // A study's points aggregated so far: each point has taken its records
+  // 0..next-1, in order, so a refresh reads only what was committed since.
+  struct Aggregation;
   struct Entry {
+    std::shared_ptr<Aggregation> aggregation;
     std::shared_ptr<const SummaryDoc> doc;
     std::chrono::steady_clock::time_point built;
     std::chrono::steady_clock::duration build_time{};
     bool building = false;
   };
-  Status Build(const store::StudyRow& study, std::shared_ptr<const SummaryDoc>* out);
+  Status Build(const store::StudyRow& study, Aggregation* aggregation,
+               std::shared_ptr<const SummaryDoc>* out);
+  // Every stored record from the start (studies that stopped with gaps).
+  Status BuildFromScratch(const store::StudyRow& study, std::vector<simcore::SummaryPoint>* out);
   // Builds and stores; clears the entry's `building`.
   Status Refresh(const store::StudyRow& study, std::shared_ptr<const SummaryDoc>* out);
   void RefreshLoop();

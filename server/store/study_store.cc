@@ -186,20 +186,22 @@ Status StudyStore::Ledger(int64_t study_id, std::vector<LedgerEntry>* out) {
 }
 
 Status StudyStore::ForEachRecord(int64_t study_id, const std::string& algorithm, int mpr_index,
-                                 const std::function<void(const IterationRecord&)>& fn) {
+                                 int64_t from,
+                                 const std::function<bool(const IterationRecord&)>& fn) {
   Statement it, cr;
   Status s = db_.Prepare(std::string("SELECT ") + kRecordColumns +
                              " FROM iterations WHERE study_id = ?1 AND algorithm = ?2 AND "
-                             "mpr_index = ?3 ORDER BY iteration",
+                             "mpr_index = ?3 AND iteration >= ?4 ORDER BY iteration",
                          &it);
   if (!s.ok()) return s;
   s = db_.Prepare(std::string("SELECT iteration, ") + kCrashColumns +
                       " FROM crashes WHERE study_id = ?1 AND algorithm = ?2 AND mpr_index = ?3 "
-                      "ORDER BY iteration, time_s, car",
+                      "AND iteration >= ?4 ORDER BY iteration, time_s, car",
                   &cr);
   if (!s.ok()) return s;
   for (Statement* st : {&it, &cr}) {
     st->Bind(1, study_id).Bind(2, std::string_view(algorithm)).Bind(3, int64_t{mpr_index});
+    st->Bind(4, from);
   }
   // Merge the two ordered streams: crashes belong to the iteration of equal index.
   bool have_crash = cr.Step();
@@ -213,7 +215,7 @@ Status StudyStore::ForEachRecord(int64_t study_id, const std::string& algorithm,
       ReadCrash(cr, 1, &r.crash_records.back());
       have_crash = cr.Step();
     }
-    fn(r);
+    if (!fn(r)) break;
   }
   if (!it.status().ok()) return it.status();
   return cr.status();

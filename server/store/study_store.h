@@ -110,9 +110,11 @@ class StudyStore {
   Status CountActive(const std::string& owner, int64_t* out);
   Status CountByStatus(std::map<std::string, int64_t>* out);
   Status Ledger(int64_t study_id, std::vector<LedgerEntry>* out);
-  // Every record of one point in iteration order, with its crash records.
+  // The records of one point from iteration `from` on, in iteration order, with
+  // their crash records, until `fn` returns false.
   Status ForEachRecord(int64_t study_id, const std::string& algorithm, int mpr_index,
-                       const std::function<void(const simcore::IterationRecord&)>& fn);
+                       int64_t from,
+                       const std::function<bool(const simcore::IterationRecord&)>& fn);
   Status ListIterations(int64_t study_id, const RecordFilter& filter,
                         std::vector<IterationRow>* out);
   Status ListCrashes(int64_t study_id, const RecordFilter& filter, std::vector<CrashRow>* out);

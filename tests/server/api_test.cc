@@ -3,6 +3,7 @@
 // metrics, and every answer checked against openapi.json.
 #include <gtest/gtest.h>
 
+#include <map>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -108,6 +109,46 @@ TEST_F(ApiTest, SummaryOfARunningStudyIsPartial) {
   EXPECT_EQ(doc["partial"], true);
   ExpectValid("Summary", doc);
   ASSERT_EQ(cli_->Delete(("/api/v1/studies/" + std::to_string(id)).c_str())->status, 200);
+}
+
+TEST_F(ApiTest, PartialSummariesGrowIntoTheCliDocument) {
+  // Long enough for several background refreshes of the partial summary.
+  const int64_t id = Submit({{"algorithms", {"SMC", "SD"}},
+                             {"mpr", {0, 0.5, 1}},
+                             {"iterations", 12000},
+                             {"seed", 99}});
+  const std::string path = "/api/v1/studies/" + std::to_string(id);
+  std::map<std::string, int64_t> seen;  // point -> iterations in the last partial summary
+  int partials = 0, grew = 0;
+  for (int i = 0; i < 600; ++i) {
+    json study = json::parse(cli_->Get(path.c_str())->body);
+    if (study["status"] != "running" && study["status"] != "accepted") break;
+    auto res = cli_->Get((path + "/summary").c_str());
+    ASSERT_TRUE(res && res->status == 200);
+    json doc = json::parse(res->body);
+    if (doc.value("partial", false)) {
+      ++partials;
+      bool more = false;
+      for (const auto& p : doc["points"]) {
+        const std::string key = p["algorithm"].get<std::string>() + p["mpr"].dump();
+        EXPECT_GE(p["iterations"].get<int64_t>(), seen[key]) << key;
+        more = more || p["iterations"].get<int64_t>() > seen[key];
+        seen[key] = p["iterations"];
+      }
+      grew += more;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  ASSERT_EQ(WaitForStudy(*cli_, id)["status"], "successful");
+  EXPECT_GE(partials, 3);
+  EXPECT_GE(grew, 2) << "the partial summary was never refreshed";
+  auto summary = cli_->Get((path + "/summary").c_str());
+  std::string out;
+  ASSERT_EQ(RunCli("run --algorithms SMC,SD --mpr 0,0.5,1 --iterations 12000 --seed 99 "
+                   "--threads 2 --json " + dir_.File("cli.json"), &out),
+            0)
+      << out;
+  EXPECT_EQ(summary->body, ReadFile(dir_.File("cli.json")));
 }
 
 TEST_F(ApiTest, CancelStopsWithinAChunkAndKeepsWhatWasComputed) {
