@@ -15,7 +15,8 @@ namespace simcore {
 
 TkedProblem::TkedProblem(const Params& params) : params_(params) {
   dt_ = params.time.dt_s;
-  horizon_ = std::max(1, static_cast<int>(std::lround(params.tked.horizon_s / dt_)));
+  horizon_ =
+      std::max(1, static_cast<int>(std::lround(params.tked.horizon_s / dt_)));
   blocks_ = std::clamp(params.tked.blocks, 1, horizon_);
   block_start_.resize(blocks_ + 1);
   for (int b = 0; b <= blocks_; ++b) block_start_[b] = b * horizon_ / blocks_;
@@ -28,7 +29,8 @@ TkedProblem::TkedProblem(const Params& params) : params_(params) {
   for (int b = 0; b < blocks_; ++b) {
     double v = 0.0, a = 0.0;
     for (int l = 0; l < horizon_; ++l) {
-      const double u = (l >= block_start_[b] && l < block_start_[b + 1]) ? 1.0 : 0.0;
+      const double u =
+          (l >= block_start_[b] && l < block_start_[b + 1]) ? 1.0 : 0.0;
       v += a * dt_;
       a = keep * a + gain * u;
       speed_response_(l, b) = v;
@@ -62,7 +64,8 @@ void TkedProblem::Build(const StepView& view, std::span<const int> group) {
       if (nb >= 0 && nb < n && Column(nb) < 0) cars_.push_back(nb);
     }
   }
-  // Eq. (11): the pairs (g - 1, g) and (g, g + 1), each once (keyed by the follower).
+  // Eq. (11): the pairs (g - 1, g) and (g, g + 1), each once (keyed by the
+  // follower).
   pairs_.clear();
   for (int g : group) {
     for (int f : {g, g + 1}) {
@@ -70,7 +73,8 @@ void TkedProblem::Build(const StepView& view, std::span<const int> group) {
       const int pc = Column(f - 1), fc = Column(f);
       bool seen = false;
       for (const Pair& q : pairs_) seen = seen || q.follower == fc;
-      if (!seen) pairs_.push_back({pc, fc, 0.5 * p.mass_kg[f], p.length_m[f - 1]});
+      if (!seen)
+        pairs_.push_back({pc, fc, 0.5 * p.mass_kg[f], p.length_m[f - 1]});
     }
   }
   max_decel_.resize(m);
@@ -83,7 +87,8 @@ void TkedProblem::Build(const StepView& view, std::span<const int> group) {
     const int i = group[r];
     free_speed_(0, r) = view.v_mps[i];
     free_speed_.col(r).tail(horizon_) =
-        Eigen::VectorXd::Constant(horizon_, view.v_mps[i]) + view.a_mps2[i] * free_accel_sum_;
+        Eigen::VectorXd::Constant(horizon_, view.v_mps[i]) +
+        view.a_mps2[i] * free_accel_sum_;
   }
   // Open-loop cars: eq. (13) at constant acceleration, speeds kept >= 0.
   fixed_speed_.setZero(rows, cols);
@@ -108,7 +113,8 @@ void TkedProblem::Build(const StepView& view, std::span<const int> group) {
   zero_plan_.assign(dimension(), 0.0);
 }
 
-void TkedProblem::Bounds(std::vector<double>* lower, std::vector<double>* upper) const {
+void TkedProblem::Bounds(std::vector<double>* lower,
+                         std::vector<double>* upper) const {
   const int m = static_cast<int>(group_.size());
   lower->resize(dimension());
   upper->resize(dimension());
@@ -202,8 +208,9 @@ double TkedProblem::Evaluate(const double* z, double* grad,
 
   double* chain = grad_lin_.data();  // H x m: d cost / d v_lin(j)
   for (int r = 0; r < m; ++r) {
-    // x(i) = x(0) + dt * sum_{j<i} v(j): d cost / d v(j) gains dt * sum_{i>j} dF/dx(i).
-    // The clip v = max(v_lin, 0) passes the gradient only where v_lin > 0.
+    // x(i) = x(0) + dt * sum_{j<i} v(j): d cost / d v(j) gains dt * sum_{i>j}
+    // dF/dx(i). The clip v = max(v_lin, 0) passes the gradient only where v_lin
+    // > 0.
     const double* lin_r = lin + r * h;
     const double* gv_r = grad_v + r * rows;
     const double* gx_r = grad_x + r * rows;
@@ -213,13 +220,15 @@ double TkedProblem::Evaluate(const double* z, double* grad,
       chain_r[j - 1] = lin_r[j - 1] > 0.0 ? gv_r[j] + dt_ * tail : 0.0;
       tail += gx_r[j];
     }
-    // d cost / d z_rb = sum_j S(j, b) chain(j), plus the regularization's 2 reg n_b z.
+    // d cost / d z_rb = sum_j S(j, b) chain(j), plus the regularization's 2 reg
+    // n_b z.
     for (int b = 0; b < blocks_; ++b) {
       const double* s_b = response + b * h;
       double sum = 0.0;
       for (int j = block_start_[b]; j < h; ++j) sum += s_b[j] * chain_r[j];
       const int k = r * blocks_ + b;
-      grad[k] = sum + 2.0 * reg * (block_start_[b + 1] - block_start_[b]) * z[k];
+      grad[k] =
+          sum + 2.0 * reg * (block_start_[b + 1] - block_start_[b]) * z[k];
     }
   }
   return cost;
@@ -246,7 +255,8 @@ struct Objective {
   long long evaluations;
 };
 
-double ObjectiveThunk(unsigned /*n*/, const double* z, double* grad, void* data) {
+double ObjectiveThunk(unsigned /*n*/, const double* z, double* grad,
+                      void* data) {
   auto* o = static_cast<Objective*>(data);
   ++o->evaluations;
   return o->problem->Cost(z, grad);
@@ -255,16 +265,19 @@ double ObjectiveThunk(unsigned /*n*/, const double* z, double* grad, void* data)
 class TkedController final : public Controller {
  public:
   explicit TkedController(const Params& params)
-      : params_(params), problem_(params), algorithm_(NloptAlgorithm(params.tked.algorithm)) {}
+      : params_(params),
+        problem_(params),
+        algorithm_(NloptAlgorithm(params.tked.algorithm)) {}
 
   void BeginIteration(const StepView& initial, std::span<const int>) override {
     counters_ = {};
     plan_.assign(static_cast<size_t>(initial.n) * problem_.blocks(), 0.0);
   }
 
-  void Decide(const StepView& view, std::span<const int> icvs, double* a_des) override {
-    // Cars outside the planner's set are predicted open loop, so the problem splits
-    // exactly into one independent problem per run of adjacent ICVs.
+  void Decide(const StepView& view, std::span<const int> icvs,
+              double* a_des) override {
+    // Cars outside the planner's set are predicted open loop, so the problem
+    // splits exactly into one independent problem per run of adjacent ICVs.
     size_t begin = 0;
     while (begin < icvs.size()) {
       size_t end = begin + 1;
@@ -277,7 +290,8 @@ class TkedController final : public Controller {
   SolverCounters counters() const override { return counters_; }
 
  private:
-  void DecideGroup(const StepView& view, std::span<const int> group, double* a_des) {
+  void DecideGroup(const StepView& view, std::span<const int> group,
+                   double* a_des) {
     const int nb = problem_.blocks();
     const int m = static_cast<int>(group.size());
     const int dim = m * nb;
@@ -294,8 +308,8 @@ class TkedController final : public Controller {
 
     ++counters_.evaluations;
     if (problem_.ZeroPlanDanger() == 0.0) {
-      // F >= 0 everywhere and the regularization is 0 at z = 0: the zero plan is
-      // the exact minimizer, no solve needed.
+      // F >= 0 everywhere and the regularization is 0 at z = 0: the zero plan
+      // is the exact minimizer, no solve needed.
       for (int r = 0; r < m; ++r) {
         a_des[group[r]] = 0.0;
         std::fill_n(&plan_[static_cast<size_t>(group[r]) * nb], nb, 0.0);
@@ -308,7 +322,8 @@ class TkedController final : public Controller {
     for (int r = 0; r < m; ++r) {
       for (int b = 0; b < nb; ++b) {
         const int k = r * nb + b;
-        z_[k] = std::clamp(plan_[static_cast<size_t>(group[r]) * nb + b], lower_[k], upper_[k]);
+        z_[k] = std::clamp(plan_[static_cast<size_t>(group[r]) * nb + b],
+                           lower_[k], upper_[k]);
       }
     }
 
@@ -324,7 +339,8 @@ class TkedController final : public Controller {
       ok = result > 0 && result != nlopt::MAXEVAL_REACHED &&
            result != nlopt::MAXTIME_REACHED && std::isfinite(f);
     } catch (...) {
-      // nlopt::roundoff_limited, forced_stop, std::runtime_error: a failed solve.
+      // nlopt::roundoff_limited, forced_stop, std::runtime_error: a failed
+      // solve.
       ok = false;
     }
     ++counters_.solves;
@@ -346,12 +362,15 @@ class TkedController final : public Controller {
     }
   }
 
-  // One optimizer per dimension, created on first use (NLopt allocates on create).
+  // One optimizer per dimension, created on first use (NLopt allocates on
+  // create).
   nlopt::opt& Optimizer(int dim) {
-    if (static_cast<int>(optimizers_.size()) <= dim) optimizers_.resize(dim + 1);
+    if (static_cast<int>(optimizers_.size()) <= dim)
+      optimizers_.resize(dim + 1);
     auto& slot = optimizers_[dim];
     if (!slot) {
-      slot = std::make_unique<nlopt::opt>(algorithm_, static_cast<unsigned>(dim));
+      slot =
+          std::make_unique<nlopt::opt>(algorithm_, static_cast<unsigned>(dim));
       slot->set_xtol_rel(params_.tked.xtol_rel);
       slot->set_maxeval(params_.tked.max_evaluations);
       slot->set_ftol_rel(params_.tked.ftol_rel);

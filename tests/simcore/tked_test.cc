@@ -1,5 +1,6 @@
-// TKED (model.md section 5, docs/tked.md): the gradient of the predicted danger,
-// the controller's first reaction, MPR 0, determinism and the statistical targets.
+// TKED (model.md section 5, docs/tked.md): the gradient of the predicted
+// danger, the controller's first reaction, MPR 0, determinism and the
+// statistical targets.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -84,7 +85,8 @@ TEST(TkedProblemTest, AnalyticGradientMatchesFiniteDifferences) {
       std::vector<double> zp = z, zm = z;
       zp[k] += h;
       zm[k] -= h;
-      const double fd = (problem.Cost(zp.data(), nullptr) - problem.Cost(zm.data(), nullptr)) /
+      const double fd = (problem.Cost(zp.data(), nullptr) -
+                         problem.Cost(zm.data(), nullptr)) /
                         (2.0 * h);
       diff2 += (fd - grad[k]) * (fd - grad[k]);
       norm2 += grad[k] * grad[k];
@@ -97,8 +99,9 @@ TEST(TkedProblemTest, AnalyticGradientMatchesFiniteDifferences) {
 }
 
 TEST(TkedProblemTest, RunsOfIcvsSeparatedByAnHvAreIndependent) {
-  // Cars outside a group are predicted open loop, so the cost of all ICVs is the
-  // sum of the costs of the runs of adjacent ICVs (the controller solves each run).
+  // Cars outside a group are predicted open loop, so the cost of all ICVs is
+  // the sum of the costs of the runs of adjacent ICVs (the controller solves
+  // each run).
   Params params;
   TkedProblem problem(params);
   std::mt19937_64 gen(11);
@@ -174,7 +177,8 @@ TEST(TkedControllerTest, IcvBrakesBeforeAnHvWouldAndStaysWithinBounds) {
   EXPECT_EQ(icv_rec.solver_fallbacks, 0);
   EXPECT_GT(icv_rec.solver_evaluations, icv_rec.solver_solves);
 
-  // The controller's own a_des (before the simulator's clamp) along the ICV run.
+  // The controller's own a_des (before the simulator's clamp) along the ICV
+  // run.
   std::unique_ptr<Controller> tked = MakeController(Algorithm::kTKED, params);
   const std::vector<VehicleType> types = p.Types(1);
   const std::vector<int> icvs = {1};
@@ -219,8 +223,10 @@ void ExpectSameRecord(const IterationRecord& a, const IterationRecord& b) {
   for (size_t c = 0; c < a.crash_records.size(); ++c) {
     EXPECT_EQ(a.crash_records[c].car, b.crash_records[c].car);
     EXPECT_EQ(a.crash_records[c].time_s, b.crash_records[c].time_s);
-    EXPECT_EQ(a.crash_records[c].impact_speed_mps, b.crash_records[c].impact_speed_mps);
-    EXPECT_EQ(a.crash_records[c].energy_loss_j, b.crash_records[c].energy_loss_j);
+    EXPECT_EQ(a.crash_records[c].impact_speed_mps,
+              b.crash_records[c].impact_speed_mps);
+    EXPECT_EQ(a.crash_records[c].energy_loss_j,
+              b.crash_records[c].energy_loss_j);
   }
 }
 
@@ -244,7 +250,8 @@ TEST(TkedSimulationTest, RecordsDoNotDependOnThreadsOrHistory) {
   std::vector<IterationRecord> serial(n), parallel(n);
   {
     Simulator sim(params);
-    for (int it = 0; it < n; ++it) sim.Run(Algorithm::kTKED, 0.6, 5, it, &serial[it]);
+    for (int it = 0; it < n; ++it)
+      sim.Run(Algorithm::kTKED, 0.6, 5, it, &serial[it]);
   }
   // Two threads, each its own simulator, iterations interleaved and in reverse.
   std::vector<std::thread> threads;
@@ -284,7 +291,8 @@ SummaryPoint RunTkedPoint(double mpr, int n, uint64_t seed = 2024) {
     threads.emplace_back([&, t] {
       Simulator sim(params);
       for (int it = t; it < n; it += 2) {
-        sim.Run(Algorithm::kTKED, mpr, seed, static_cast<uint64_t>(it), &records[it]);
+        sim.Run(Algorithm::kTKED, mpr, seed, static_cast<uint64_t>(it),
+                &records[it]);
       }
     });
   }
@@ -317,11 +325,13 @@ TEST_P(TkedFrontToBackTest, CrashProbabilityFallsFromFrontToBack) {
   EXPECT_GT(front - back, 2.0 * std::sqrt(front + back))
       << "front " << front << ", back " << back;
   // Car 2 is the most endangered car and clearly more so than car 11.
-  for (const CarStats& car : c) EXPECT_LE(car.probability, c[0].probability) << car.car;
+  for (const CarStats& car : c)
+    EXPECT_LE(car.probability, c[0].probability) << car.car;
   EXPECT_LT(c[9].ci95.hi, c[0].ci95.lo) << "car 11 vs car 2";
 }
 
-INSTANTIATE_TEST_SUITE_P(Mpr, TkedFrontToBackTest, ::testing::Values(0.2, 0.5, 0.8));
+INSTANTIATE_TEST_SUITE_P(Mpr, TkedFrontToBackTest,
+                         ::testing::Values(0.2, 0.5, 0.8));
 
 }  // namespace
 }  // namespace simcore
