@@ -31,7 +31,12 @@ echo "== platoonlab serve, $workers workers, polled (port $port)"
 "$bench" --port "$port" "$@" || status=$?
 kill -TERM "$pid"; wait "$pid" || true
 
-echo "== platoonlab run alone, $workers threads, the same points (3000 iterations each)"
-"$bin" run --algorithms SD,DB,SMC --mpr 0:1:0.1 --iterations 3000 --seed 1 --threads "$workers" \
-  --json /dev/null 2>&1 >/dev/null | tail -1
+# The server's workers run at nice 10 (the request threads come first), so on a
+# machine shared with other work the fair comparison is at the same nice value.
+for n in 0 10; do
+  echo "== platoonlab run alone at nice $n, $workers threads, records to SQLite like the server"
+  rm -f "$tmp/run.sqlite"*
+  nice -n "$n" "$bin" run --algorithms SD,DB,SMC --mpr 0:1:0.1 --iterations 3000 --seed 1 \
+    --threads "$workers" --db "$tmp/run.sqlite" 2>&1 >/dev/null | grep 'iterations/s'
+done
 exit "${status:-0}"
