@@ -110,7 +110,6 @@ void TkedProblem::Build(const StepView& view, std::span<const int> group) {
   grad_x_.setZero(rows, cols);
   lin_speed_.resize(horizon_, m);
   grad_lin_.resize(horizon_, m);
-  zero_plan_.assign(dimension(), 0.0);
 }
 
 void TkedProblem::Bounds(std::vector<double>* lower,
@@ -130,8 +129,21 @@ double TkedProblem::Cost(const double* z, double* grad) const {
   return Evaluate(z, grad, true);
 }
 
-double TkedProblem::ZeroPlanDanger() const {
-  return Evaluate(zero_plan_.data(), nullptr, false);
+bool TkedProblem::ZeroPlanIsOptimal() const {
+  // F > 0 exactly when v_f > v_p (1 / max(s, s_min) > 0), so only the speeds of
+  // the zero plan matter: the ICVs' free response (clipped at 0) and the
+  // open-loop cars' predictions.
+  const int m = static_cast<int>(group_.size());
+  const int rows = horizon_ + 1;
+  auto speed = [&](int col, int j) {
+    return col < m ? std::max(free_speed_(j, col), 0.0) : fixed_speed_(j, col);
+  };
+  for (const Pair& q : pairs_) {
+    for (int j = 1; j < rows; ++j) {
+      if (speed(q.follower, j) > speed(q.pred, j)) return false;
+    }
+  }
+  return true;
 }
 
 double TkedProblem::Evaluate(const double* z, double* grad,
@@ -306,10 +318,9 @@ class TkedController final : public Controller {
       }
     }
 
-    ++counters_.evaluations;
-    if (problem_.ZeroPlanDanger() == 0.0) {
-      // F >= 0 everywhere and the regularization is 0 at z = 0: the zero plan
-      // is the exact minimizer, no solve needed.
+    if (problem_.ZeroPlanIsOptimal()) {
+      // No pair closes: F = 0 at z = 0, F >= 0 everywhere and the
+      // regularization is 0 at z = 0, so the zero plan is the exact minimizer.
       for (int r = 0; r < m; ++r) {
         a_des[group[r]] = 0.0;
         std::fill_n(&plan_[static_cast<size_t>(group[r]) * nb], nb, 0.0);

@@ -56,9 +56,10 @@ class TkedProblem {
   // writes the exact gradient (almost everywhere: the cost has kinks where a
   // predicted speed reaches 0 and where a gap crosses s_min).
   double Cost(const double* z, double* grad) const;
-  // The danger part alone at z = 0 (no regularization): 0 means the zero plan
-  // is optimal (the cost is >= 0 and 0 there).
-  double ZeroPlanDanger() const;
+  // True when no pair is predicted to close under the zero plan z = 0: then
+  // the danger is 0 there, and z = 0 is the exact minimizer (the cost is >= 0
+  // and 0 at z = 0).
+  bool ZeroPlanIsOptimal() const;
 
  private:
   struct Pair {
@@ -96,7 +97,6 @@ class TkedProblem {
   // Scratch of Evaluate (mutable: Cost is logically const).
   mutable Eigen::MatrixXd speed_, pos_, grad_v_, grad_x_;  // (H + 1) x cols
   mutable Eigen::MatrixXd lin_speed_, grad_lin_;           // H x m
-  std::vector<double> zero_plan_;
 };
 
 }  // namespace simcore

@@ -123,6 +123,34 @@ TEST(TkedProblemTest, RunsOfIcvsSeparatedByAnHvAreIndependent) {
   EXPECT_GT(joint, 0.0);
 }
 
+TEST(TkedProblemTest, ZeroPlanIsOptimalExactlyWhenNoPairCloses) {
+  Params params;
+  TkedProblem problem(params);
+  std::mt19937_64 gen(3);
+  RandomState s = MakeRandomState(gen, 5);
+  const std::vector<int> group = {2, 3};
+  // Steady state: equal speeds, no acceleration: no danger, a_des = 0 is
+  // optimal.
+  for (int i = 0; i < 5; ++i) {
+    s.v[i] = 20.0;
+    s.a[i] = 0.0;
+  }
+  problem.Build(s.view, group);
+  EXPECT_TRUE(problem.ZeroPlanIsOptimal());
+  std::vector<double> zero(problem.dimension(), 0.0), grad(problem.dimension());
+  EXPECT_EQ(problem.Cost(zero.data(), grad.data()), 0.0);
+  for (double g : grad) EXPECT_EQ(g, 0.0);
+  // Car 5 (an HV behind the run) brakes: no pair of the run closes either.
+  s.a[4] = -3.0;
+  problem.Build(s.view, group);
+  EXPECT_TRUE(problem.ZeroPlanIsOptimal());
+  // Car 2 (the HV ahead of the run) brakes: pair (2, 3) closes.
+  s.a[1] = -3.0;
+  problem.Build(s.view, group);
+  EXPECT_FALSE(problem.ZeroPlanIsOptimal());
+  EXPECT_GT(problem.Cost(zero.data(), nullptr), 0.0);
+}
+
 TEST(TkedProblemTest, SpeedResponseIsEq13FromRest) {
   Params params;
   TkedProblem problem(params);
