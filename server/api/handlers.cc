@@ -1,5 +1,6 @@
 #include "api/handlers.h"
 
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -255,12 +256,13 @@ ApiResponse Handlers::Algorithms(ApiRequest& req) {
 }
 
 ApiResponse Handlers::CreateStudy(ApiRequest& req) {
-  if (auto bad = CheckQuery(req, {})) return *bad;
+  // First: the HTTP layer parses a form body into the query parameters.
   const std::string type = req.Header("content-type").value_or("");
   const std::string media = type.substr(0, type.find(';'));
   if (media != "application/json") {
     return Problem(415, "the body must be application/json (got '" + type.substr(0, 60) + "')");
   }
+  if (auto bad = CheckQuery(req, {})) return *bad;
   std::string key = req.Header("idempotency-key").value_or("");
   if (req.Header("idempotency-key")) {
     bool ok = !key.empty() && key.size() <= 200;

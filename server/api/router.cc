@@ -7,25 +7,56 @@
 
 namespace platoonlab::api {
 
+namespace {
+
+std::vector<std::string> Segments(const std::string& path) {
+  std::vector<std::string> out;
+  size_t start = 1;  // after the leading '/'
+  while (start <= path.size()) {
+    const size_t end = path.find('/', start);
+    out.push_back(path.substr(start, end == std::string::npos ? end : end - start));
+    if (end == std::string::npos) break;
+    start = end + 1;
+  }
+  return out;
+}
+
+}  // namespace
+
 void Router::Add(Route route) {
-  // "{name}" captures one path segment.
-  const std::string re = std::regex_replace(route.pattern, std::regex(R"(\{[a-z_]+\})"),
-                                            "([^/]+)");
-  routes_.push_back({std::move(route), std::regex(re)});
+  std::vector<std::string> segments = Segments(route.pattern);
+  routes_.push_back({std::move(route), std::move(segments)});
+}
+
+bool Router::Match(const Compiled& c, const std::vector<std::string>& path,
+                   std::vector<std::string>* captures) {
+  if (path.size() != c.segments.size()) return false;
+  captures->clear();
+  for (size_t i = 0; i < path.size(); ++i) {
+    const std::string& want = c.segments[i];
+    if (!want.empty() && want.front() == '{') {
+      if (path[i].empty()) return false;
+      captures->push_back(path[i]);
+    } else if (want != path[i]) {
+      return false;
+    }
+  }
+  return true;
 }
 
 ApiResponse Router::Dispatch(ApiRequest& req, std::string* route_name) const {
   *route_name = "unmatched";
   const std::string method = req.method == "HEAD" ? "GET" : req.method;
   const Compiled* found = nullptr;
-  std::smatch match;
+  std::vector<std::string> captures, match;
   std::string allow;
+  const std::vector<std::string> path =
+      req.path.empty() || req.path[0] != '/' ? std::vector<std::string>{} : Segments(req.path);
   for (const Compiled& c : routes_) {
-    std::smatch m;
-    if (!std::regex_match(req.path, m, c.re)) continue;
+    if (!Match(c, path, &captures)) continue;
     if (c.route.method == method) {
       found = &c;
-      match = m;
+      match = captures;
       break;
     }
     if (allow.find(c.route.method) == std::string::npos) {
@@ -48,8 +79,7 @@ ApiResponse Router::Dispatch(ApiRequest& req, std::string* route_name) const {
       return Problem(404, "no resource at " + req.path + " (the API is under /api/v1)");
     }
     *route_name = found->route.pattern;
-    req.path_params.clear();
-    for (size_t i = 1; i < match.size(); ++i) req.path_params.push_back(match[i].str());
+    req.path_params = std::move(match);
     if (found->route.auth && auth_) {
       if (std::optional<ApiResponse> denied = auth_(req)) return *denied;
     }

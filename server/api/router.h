@@ -8,7 +8,6 @@
 
 #include <functional>
 #include <optional>
-#include <regex>
 #include <string>
 #include <vector>
 
@@ -40,8 +39,10 @@ class Router {
  private:
   struct Compiled {
     Route route;
-    std::regex re;
+    std::vector<std::string> segments;  // "{...}" matches any one non-empty segment
   };
+  static bool Match(const Compiled& c, const std::vector<std::string>& path,
+                    std::vector<std::string>* captures);
   std::vector<Compiled> routes_;
   Authenticator auth_;
   Handler fallback_;

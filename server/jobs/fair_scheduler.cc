@@ -12,7 +12,6 @@ void FairScheduler::Add(std::shared_ptr<const api::StudyPlan> plan,
                         const std::vector<store::LedgerEntry>& done) {
   const int64_t id = plan->id;
   Pending p;
-  const int n_mprs = static_cast<int>(plan->mprs.size());
   for (int point = 0; point < plan->points(); ++point) {
     // The ledger is ordered by (point, first); walk the gaps between its entries.
     int64_t at = 0;
@@ -23,7 +22,6 @@ void FairScheduler::Add(std::shared_ptr<const api::StudyPlan> plan,
     }
     if (at < plan->iterations) p.ranges.push_back({point, at, plan->iterations});
   }
-  (void)n_mprs;
   if (p.ranges.empty()) return;
   p.plan = std::move(plan);
   const std::string owner = p.plan->owner;
