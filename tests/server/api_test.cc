@@ -412,6 +412,18 @@ TEST_F(ApiTest, DashboardFilesWithTypesAndNoEscape) {
   EXPECT_EQ(js->get_header_value("Content-Type"), "text/javascript; charset=utf-8");
   auto css = cli_->Get("/css/app.css");
   EXPECT_EQ(css->get_header_value("Content-Type"), "text/css; charset=utf-8");
+  // The npm-installed libraries, as index.html loads them (present after npm ci).
+  const std::string lib = "/node_modules/vega/build/vega.min.js";
+  if (!ReadFile(WebDir() + lib).empty()) {
+    auto vega = cli_->Get(lib.c_str());
+    ASSERT_TRUE(vega && vega->status == 200);
+    EXPECT_EQ(vega->get_header_value("Content-Type"), "text/javascript; charset=utf-8");
+    EXPECT_EQ(vega->body, ReadFile(WebDir() + lib));
+    auto map = cli_->Get("/node_modules/vega/build/vega.module.js.map");
+    EXPECT_EQ(map->get_header_value("Content-Type"), "application/json");
+    auto schema = cli_->Get("/node_modules/vega/build/vega-schema.json");
+    EXPECT_EQ(schema->get_header_value("Content-Type"), "application/json");
+  }
   std::string why;
   for (const char* bad : {"/js/", "/js", "/nope.js", "/../CMakeLists.txt", "/js/../../README.md",
                           "/%2e%2e/CMakeLists.txt", "/js/..%2f..%2fCMakeLists.txt"}) {

@@ -6,6 +6,7 @@
 
 #include "api/router.h"
 #include "api/study_resource.h"
+#include "http/static_files.h"
 #include "jobs/fair_scheduler.h"
 #include "server_process.h"
 #include "store/migrations.h"
@@ -169,6 +170,18 @@ TEST(StoreTest, WriterBatchesAndMigratorRefusesANewerDatabase) {
   std::string out;
   EXPECT_EQ(testing::RunCli("serve --listen 127.0.0.1:0 --db " + path, &out), 1);
   EXPECT_NE(out.find("newer than this binary's"), std::string::npos) << out;
+}
+
+TEST(StaticFilesTest, MimeTypesByExtension) {
+  EXPECT_EQ(http::MimeTypeFor("a/b.js"), "text/javascript; charset=utf-8");
+  EXPECT_EQ(http::MimeTypeFor("x.mjs"), "text/javascript; charset=utf-8");
+  EXPECT_EQ(http::MimeTypeFor("x.css"), "text/css; charset=utf-8");
+  EXPECT_EQ(http::MimeTypeFor("x.svg"), "image/svg+xml");
+  EXPECT_EQ(http::MimeTypeFor("x.png"), "image/png");
+  EXPECT_EQ(http::MimeTypeFor("x.json"), "application/json");
+  EXPECT_EQ(http::MimeTypeFor("x.js.map"), "application/json");
+  EXPECT_EQ(http::MimeTypeFor("index.html"), "text/html; charset=utf-8");
+  EXPECT_EQ(http::MimeTypeFor("LICENSE"), "application/octet-stream");
 }
 
 }  // namespace
