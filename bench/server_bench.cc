@@ -27,7 +27,7 @@ struct Options {
   double seconds = 10;
   std::string token;
   bool conditional = false;  // send If-None-Match as the dashboard does
-  int interval_ms = 0;       // pause of each client between two requests (0: none)
+  int interval_ms = 0;  // pause of each client between two requests (0: none)
   std::string study =
       R"({"name":"bench","algorithms":["SD","DB","SMC"],"mpr":{"from":0,"to":1,"step":0.1},)"
       R"("iterations":30000,"seed":1})";
@@ -36,13 +36,16 @@ struct Options {
 double Percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0;
   std::sort(v.begin(), v.end());
-  const size_t i = std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5));
+  const size_t i =
+      std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5));
   return v[i];
 }
 
 int64_t Done(httplib::Client& cli, const std::string& path) {
   auto r = cli.Get(path.c_str());
-  return r && r->status == 200 ? json::parse(r->body)["iterations_done"].get<int64_t>() : -1;
+  return r && r->status == 200
+             ? json::parse(r->body)["iterations_done"].get<int64_t>()
+             : -1;
 }
 
 }  // namespace
@@ -51,16 +54,26 @@ int main(int argc, char** argv) {
   Options o;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    auto next = [&] { return i + 1 < argc ? std::string(argv[++i]) : std::string(); };
-    if (a == "--port") o.port = std::atoi(next().c_str());
-    else if (a == "--clients") o.clients = std::atoi(next().c_str());
-    else if (a == "--seconds") o.seconds = std::atof(next().c_str());
-    else if (a == "--token") o.token = next();
-    else if (a == "--study") o.study = next();
-    else if (a == "--conditional") o.conditional = true;
-    else if (a == "--interval-ms") o.interval_ms = std::atoi(next().c_str());
+    auto next = [&] {
+      return i + 1 < argc ? std::string(argv[++i]) : std::string();
+    };
+    if (a == "--port")
+      o.port = std::atoi(next().c_str());
+    else if (a == "--clients")
+      o.clients = std::atoi(next().c_str());
+    else if (a == "--seconds")
+      o.seconds = std::atof(next().c_str());
+    else if (a == "--token")
+      o.token = next();
+    else if (a == "--study")
+      o.study = next();
+    else if (a == "--conditional")
+      o.conditional = true;
+    else if (a == "--interval-ms")
+      o.interval_ms = std::atoi(next().c_str());
     else {
-      std::fprintf(stderr, "platoonlab_bench: unknown option '%s'\n", a.c_str());
+      std::fprintf(stderr, "platoonlab_bench: unknown option '%s'\n",
+                   a.c_str());
       return 2;
     }
   }
@@ -84,7 +97,8 @@ int main(int argc, char** argv) {
   const json study = json::parse(created->body);
   const std::string path = "/api/v1/studies/" + study["id"].dump();
   // Let every worker get going.
-  while (Done(*admin, path) <= 0) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  while (Done(*admin, path) <= 0)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
 
   const int64_t done0 = Done(*admin, path);
   const auto t0 = Clock::now();
@@ -101,42 +115,54 @@ int main(int argc, char** argv) {
         const int which = i % 2;
         const std::string p = which ? path + "/summary" : path;
         httplib::Headers h;
-        if (o.conditional && !etags[which].empty()) h.emplace("If-None-Match", etags[which]);
+        if (o.conditional && !etags[which].empty())
+          h.emplace("If-None-Match", etags[which]);
         const auto s = Clock::now();
         auto r = cli->Get(p.c_str(), h);
-        latencies[c].push_back(std::chrono::duration<double, std::milli>(Clock::now() - s).count());
+        latencies[c].push_back(
+            std::chrono::duration<double, std::milli>(Clock::now() - s)
+                .count());
         if (!r || (r->status != 200 && r->status != 304)) {
           ++errors;
         } else {
           if (r->status == 304) ++not_modified;
           etags[which] = r->get_header_value("ETag");
         }
-        if (o.interval_ms > 0) std::this_thread::sleep_for(std::chrono::milliseconds(o.interval_ms));
+        if (o.interval_ms > 0)
+          std::this_thread::sleep_for(std::chrono::milliseconds(o.interval_ms));
       }
     });
   }
   for (auto& t : threads) t.join();
-  const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
+  const double elapsed =
+      std::chrono::duration<double>(Clock::now() - t0).count();
   const int64_t done1 = Done(*admin, path);
   json status = json::parse(admin->Get(path.c_str())->body);
   admin->Delete(path.c_str());
 
   std::vector<double> all;
   for (auto& l : latencies) all.insert(all.end(), l.begin(), l.end());
-  std::printf("clients            %d (%s GETs of the study and its summary, alternating, "
-              "%d ms apart)\n",
-              o.clients, o.conditional ? "conditional" : "plain", o.interval_ms);
+  std::printf(
+      "clients            %d (%s GETs of the study and its summary, "
+      "alternating, "
+      "%d ms apart)\n",
+      o.clients, o.conditional ? "conditional" : "plain", o.interval_ms);
   std::printf("duration           %.1f s\n", elapsed);
-  std::printf("requests           %zu (%.0f/s), %lld answered 304\n", all.size(),
-              all.size() / elapsed, static_cast<long long>(not_modified.load()));
-  std::printf("errors             %lld\n", static_cast<long long>(errors.load()));
+  std::printf("requests           %zu (%.0f/s), %lld answered 304\n",
+              all.size(), all.size() / elapsed,
+              static_cast<long long>(not_modified.load()));
+  std::printf("errors             %lld\n",
+              static_cast<long long>(errors.load()));
   std::printf("latency p50        %.2f ms\n", Percentile(all, 0.50));
   std::printf("latency p99        %.2f ms\n", Percentile(all, 0.99));
   std::printf("latency p99.9      %.2f ms\n", Percentile(all, 0.999));
   std::printf("latency max        %.2f ms\n", Percentile(all, 1.0));
-  std::printf("study              %s, %lld/%lld iterations when measured\n",
-              status["status"].get<std::string>().c_str(), static_cast<long long>(done1),
-              static_cast<long long>(status["iterations_total"].get<int64_t>()));
-  std::printf("study throughput   %.0f iterations/s while polled\n", (done1 - done0) / elapsed);
+  std::printf(
+      "study              %s, %lld/%lld iterations when measured\n",
+      status["status"].get<std::string>().c_str(),
+      static_cast<long long>(done1),
+      static_cast<long long>(status["iterations_total"].get<int64_t>()));
+  std::printf("study throughput   %.0f iterations/s while polled\n",
+              (done1 - done0) / elapsed);
   return errors.load() == 0 ? 0 : 1;
 }

@@ -19,11 +19,14 @@ namespace {
 ApiResponse JsonResponse(int status, const Json& body) {
   ApiResponse r;
   r.status = status;
-  r.body = body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+  r.body = body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) +
+           "\n";
   return r;
 }
 
-ApiResponse ServerError(const Status& s) { return Problem(500, "storage error: " + s.message()); }
+ApiResponse ServerError(const Status& s) {
+  return Problem(500, "storage error: " + s.message());
+}
 
 bool ParseInt(const std::string& text, int64_t* out) {
   const char* end = text.data() + text.size();
@@ -34,13 +37,15 @@ bool ParseInt(const std::string& text, int64_t* out) {
 bool ParseReal(const std::string& text, double* out) {
   const char* end = text.data() + text.size();
   auto r = std::from_chars(text.data(), end, *out);
-  return !text.empty() && r.ec == std::errc() && r.ptr == end && std::isfinite(*out);
+  return !text.empty() && r.ec == std::errc() && r.ptr == end &&
+         std::isfinite(*out);
 }
 
 std::string UrlEncode(const std::string& s) {
   std::string out;
   for (unsigned char c : s) {
-    if (std::isalnum(c) || c == '-' || c == '_' || c == '.' || c == '~' || c == ':') {
+    if (std::isalnum(c) || c == '-' || c == '_' || c == '.' || c == '~' ||
+        c == ':') {
       out += static_cast<char>(c);
     } else {
       char buf[4];
@@ -51,7 +56,8 @@ std::string UrlEncode(const std::string& s) {
   return out;
 }
 
-std::string Link(const std::string& path, const std::vector<std::pair<std::string, std::string>>& q) {
+std::string Link(const std::string& path,
+                 const std::vector<std::pair<std::string, std::string>>& q) {
   std::string url = path;
   char sep = '?';
   for (const auto& [k, v] : q) {
@@ -63,14 +69,16 @@ std::string Link(const std::string& path, const std::vector<std::pair<std::strin
 }
 
 // Unknown or repeated query parameters are errors naming them.
-std::optional<ApiResponse> CheckQuery(const ApiRequest& req, std::set<std::string> allowed) {
+std::optional<ApiResponse> CheckQuery(const ApiRequest& req,
+                                      std::set<std::string> allowed) {
   std::vector<FieldError> errors;
   std::set<std::string> seen;
   for (const auto& [k, v] : req.query) {
     if (!allowed.count(k)) {
       std::string valid;
       for (const auto& a : allowed) valid += (valid.empty() ? "" : ", ") + a;
-      errors.push_back({k, "unknown query parameter; valid: " + (valid.empty() ? "none" : valid)});
+      errors.push_back({k, "unknown query parameter; valid: " +
+                               (valid.empty() ? "none" : valid)});
     } else if (!seen.insert(k).second) {
       errors.push_back({k, "is given more than once"});
     }
@@ -80,8 +88,9 @@ std::optional<ApiResponse> CheckQuery(const ApiRequest& req, std::set<std::strin
 }
 
 // An integer query parameter in [lo, hi] (absent: `fallback`).
-bool QueryInt(const ApiRequest& req, const std::string& name, int64_t lo, int64_t hi,
-              int64_t fallback, int64_t* out, std::vector<FieldError>* errors) {
+bool QueryInt(const ApiRequest& req, const std::string& name, int64_t lo,
+              int64_t hi, int64_t fallback, int64_t* out,
+              std::vector<FieldError>* errors) {
   std::optional<std::string> v = req.Query(name);
   if (!v) {
     *out = fallback;
@@ -89,8 +98,9 @@ bool QueryInt(const ApiRequest& req, const std::string& name, int64_t lo, int64_
   }
   int64_t x = 0;
   if (!ParseInt(*v, &x) || x < lo || x > hi) {
-    errors->push_back({name, "'" + v->substr(0, 40) + "' is not an integer in [" +
-                                 std::to_string(lo) + ", " + std::to_string(hi) + "]"});
+    errors->push_back(
+        {name, "'" + v->substr(0, 40) + "' is not an integer in [" +
+                   std::to_string(lo) + ", " + std::to_string(hi) + "]"});
     return false;
   }
   *out = x;
@@ -98,28 +108,33 @@ bool QueryInt(const ApiRequest& req, const std::string& name, int64_t lo, int64_
 }
 
 // The study of path parameter 0, or the 400/404 answer.
-std::optional<ApiResponse> LoadStudy(store::ReadPool* reads, const ApiRequest& req,
+std::optional<ApiResponse> LoadStudy(store::ReadPool* reads,
+                                     const ApiRequest& req,
                                      store::StudyRow* row) {
   int64_t id = 0;
   const std::string& text = req.path_params.at(0);
   if (!ParseInt(text, &id) || id < 1) {
     return ValidationProblem(
-        {{"id", "'" + text.substr(0, 40) + "' is not a study id (a positive integer)"}});
+        {{"id", "'" + text.substr(0, 40) +
+                    "' is not a study id (a positive integer)"}});
   }
   std::optional<store::StudyRow> found;
-  Status s = reads->With([&](store::StudyStore& st) { return st.GetStudy(id, &found); });
+  Status s = reads->With(
+      [&](store::StudyStore& st) { return st.GetStudy(id, &found); });
   if (!s.ok()) return ServerError(s);
   if (!found) return Problem(404, "there is no study " + std::to_string(id));
   *row = std::move(*found);
   return std::nullopt;
 }
 
-// The index of `text` in the study's MPR list; false (error appended) otherwise.
+// The index of `text` in the study's MPR list; false (error appended)
+// otherwise.
 bool FindMpr(const StudyPlan& plan, const std::string& text, int* index,
              std::vector<FieldError>* errors) {
   double v = 0;
   std::string valid;
-  for (double m : plan.mprs) valid += (valid.empty() ? "" : ", ") + FormatNumber(m);
+  for (double m : plan.mprs)
+    valid += (valid.empty() ? "" : ", ") + FormatNumber(m);
   if (ParseReal(text, &v)) {
     for (size_t i = 0; i < plan.mprs.size(); ++i) {
       if (std::fabs(plan.mprs[i] - v) < 1e-9) {
@@ -128,23 +143,27 @@ bool FindMpr(const StudyPlan& plan, const std::string& text, int* index,
       }
     }
   }
-  errors->push_back({"mpr", "'" + text.substr(0, 40) + "' is not an MPR of this study; valid: " +
-                                valid});
+  errors->push_back(
+      {"mpr", "'" + text.substr(0, 40) +
+                  "' is not an MPR of this study; valid: " + valid});
   return false;
 }
 
-bool FindAlgorithm(const StudyPlan& plan, const std::string& text, simcore::Algorithm* out,
-                   std::vector<FieldError>* errors) {
+bool FindAlgorithm(const StudyPlan& plan, const std::string& text,
+                   simcore::Algorithm* out, std::vector<FieldError>* errors) {
   std::string valid;
   for (auto a : plan.algorithms) {
-    valid += (valid.empty() ? "" : ", ") + std::string(simcore::AlgorithmName(a));
+    valid +=
+        (valid.empty() ? "" : ", ") + std::string(simcore::AlgorithmName(a));
     if (text == simcore::AlgorithmName(a)) {
       *out = a;
       return true;
     }
   }
-  errors->push_back({"algorithm", "'" + text.substr(0, 40) +
-                                      "' is not an algorithm of this study; valid: " + valid});
+  errors->push_back(
+      {"algorithm",
+       "'" + text.substr(0, 40) +
+           "' is not an algorithm of this study; valid: " + valid});
   return false;
 }
 
@@ -155,13 +174,17 @@ Json JNum(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
 
 Handlers::Handlers(jobs::StudyService* service, store::ReadPool* reads,
                    SummaryCache* summaries, ApiOptions options)
-    : service_(service), reads_(reads), summaries_(summaries), options_(std::move(options)) {}
+    : service_(service),
+      reads_(reads),
+      summaries_(summaries),
+      options_(std::move(options)) {}
 
 void Handlers::Register(Router* router) {
   auto bind = [this](ApiResponse (Handlers::*fn)(ApiRequest&)) {
     return [this, fn](ApiRequest& req) { return (this->*fn)(req); };
   };
-  router->SetAuthenticator([this](ApiRequest& req) { return Authenticate(req); });
+  router->SetAuthenticator(
+      [this](ApiRequest& req) { return Authenticate(req); });
   router->Add({"GET", "/healthz", bind(&Handlers::Health), false});
   router->Add({"GET", "/metrics", bind(&Handlers::Metrics), false});
   router->Add({"GET", "/api/v1/openapi.json", bind(&Handlers::OpenApi), false});
@@ -169,11 +192,16 @@ void Handlers::Register(Router* router) {
   router->Add({"GET", "/api/v1/studies", bind(&Handlers::ListStudies), true});
   router->Add({"POST", "/api/v1/studies", bind(&Handlers::CreateStudy), true});
   router->Add({"GET", "/api/v1/studies/{id}", bind(&Handlers::GetStudy), true});
-  router->Add({"DELETE", "/api/v1/studies/{id}", bind(&Handlers::DeleteStudy), true});
-  router->Add({"GET", "/api/v1/studies/{id}/summary", bind(&Handlers::Summary), true});
-  router->Add({"GET", "/api/v1/studies/{id}/iterations", bind(&Handlers::Iterations), true});
-  router->Add({"GET", "/api/v1/studies/{id}/crashes", bind(&Handlers::Crashes), true});
-  router->Add({"GET", "/api/v1/studies/{id}/trajectory", bind(&Handlers::Trajectory), true});
+  router->Add(
+      {"DELETE", "/api/v1/studies/{id}", bind(&Handlers::DeleteStudy), true});
+  router->Add(
+      {"GET", "/api/v1/studies/{id}/summary", bind(&Handlers::Summary), true});
+  router->Add({"GET", "/api/v1/studies/{id}/iterations",
+               bind(&Handlers::Iterations), true});
+  router->Add(
+      {"GET", "/api/v1/studies/{id}/crashes", bind(&Handlers::Crashes), true});
+  router->Add({"GET", "/api/v1/studies/{id}/trajectory",
+               bind(&Handlers::Trajectory), true});
 }
 
 std::optional<ApiResponse> Handlers::Authenticate(ApiRequest& req) {
@@ -187,8 +215,10 @@ std::optional<ApiResponse> Handlers::Authenticate(ApiRequest& req) {
     return r;
   };
   std::optional<std::string> h = req.Header("authorization");
-  if (!h) return deny("an API token is required: Authorization: Bearer <token> "
-                      "(platoonlab token create --db FILE --user NAME)");
+  if (!h)
+    return deny(
+        "an API token is required: Authorization: Bearer <token> "
+        "(platoonlab token create --db FILE --user NAME)");
   if (h->size() < 8 || h->compare(0, 7, "Bearer ") != 0) {
     return deny("the Authorization header must be 'Bearer <token>'");
   }
@@ -204,7 +234,8 @@ std::optional<ApiResponse> Handlers::Authenticate(ApiRequest& req) {
 }
 
 ApiResponse Handlers::Health(ApiRequest&) {
-  return JsonResponse(200, {{"status", "ok"}, {"schema_version", store::SchemaVersion()}});
+  return JsonResponse(
+      200, {{"status", "ok"}, {"schema_version", store::SchemaVersion()}});
 }
 
 ApiResponse Handlers::Metrics(ApiRequest&) {
@@ -260,7 +291,8 @@ ApiResponse Handlers::CreateStudy(ApiRequest& req) {
   const std::string type = req.Header("content-type").value_or("");
   const std::string media = type.substr(0, type.find(';'));
   if (media != "application/json") {
-    return Problem(415, "the body must be application/json (got '" + type.substr(0, 60) + "')");
+    return Problem(415, "the body must be application/json (got '" +
+                            type.substr(0, 60) + "')");
   }
   if (auto bad = CheckQuery(req, {})) return *bad;
   std::string key = req.Header("idempotency-key").value_or("");
@@ -284,12 +316,14 @@ ApiResponse Handlers::CreateStudy(ApiRequest& req) {
   const auto& opt = service_->options();
   switch (result) {
     case jobs::SubmitResult::kTooManyIterations:
-      return Problem(429, "the study has " +
-                              std::to_string(spec.iterations * static_cast<int64_t>(
-                                                                   spec.algorithms.size() *
-                                                                   spec.mprs.size())) +
-                              " iterations over all algorithms and MPRs; the limit per study is " +
-                              std::to_string(opt.max_study_iterations));
+      return Problem(
+          429, "the study has " +
+                   std::to_string(spec.iterations *
+                                  static_cast<int64_t>(spec.algorithms.size() *
+                                                       spec.mprs.size())) +
+                   " iterations over all algorithms and MPRs; the limit per "
+                   "study is " +
+                   std::to_string(opt.max_study_iterations));
     case jobs::SubmitResult::kTooManyActive:
       return Problem(429, "user '" + req.principal.user + "' already has " +
                               std::to_string(opt.max_active_studies) +
@@ -297,44 +331,52 @@ ApiResponse Handlers::CreateStudy(ApiRequest& req) {
                               std::to_string(opt.max_active_studies) +
                               " (cancel one or wait for it to finish)");
     case jobs::SubmitResult::kKeyConflict:
-      return Problem(422, "Idempotency-Key '" + key + "' was used for a different request "
-                          "(study " + std::to_string(id) + ")");
+      return Problem(422, "Idempotency-Key '" + key +
+                              "' was used for a different request "
+                              "(study " +
+                              std::to_string(id) + ")");
     case jobs::SubmitResult::kCreated:
     case jobs::SubmitResult::kReplayed:
       break;
   }
   std::optional<store::StudyRow> row;
-  s = reads_->With([&](store::StudyStore& st) { return st.GetStudy(id, &row); });
+  s = reads_->With(
+      [&](store::StudyStore& st) { return st.GetStudy(id, &row); });
   if (!s.ok()) return ServerError(s);
   if (!row) return Problem(500, "study " + std::to_string(id) + " vanished");
-  ApiResponse r = JsonResponse(result == jobs::SubmitResult::kCreated ? 201 : 200,
-                               StudyToJson(*row));
+  ApiResponse r = JsonResponse(
+      result == jobs::SubmitResult::kCreated ? 201 : 200, StudyToJson(*row));
   r.SetHeader("Location", "/api/v1/studies/" + std::to_string(id));
-  if (result == jobs::SubmitResult::kReplayed) r.SetHeader("Idempotent-Replayed", "true");
+  if (result == jobs::SubmitResult::kReplayed)
+    r.SetHeader("Idempotent-Replayed", "true");
   return r;
 }
 
 ApiResponse Handlers::ListStudies(ApiRequest& req) {
-  if (auto bad = CheckQuery(req, {"status", "owner", "limit", "cursor"})) return *bad;
+  if (auto bad = CheckQuery(req, {"status", "owner", "limit", "cursor"}))
+    return *bad;
   std::vector<FieldError> errors;
   store::StudyFilter f;
   f.status = req.Query("status").value_or("");
-  static const std::set<std::string> kStatuses = {"accepted", "running", "successful", "failed",
-                                                  "dismissed"};
+  static const std::set<std::string> kStatuses = {
+      "accepted", "running", "successful", "failed", "dismissed"};
   if (req.Query("status") && !kStatuses.count(f.status)) {
-    errors.push_back({"status", "'" + f.status.substr(0, 40) +
-                                    "' is not one of accepted, running, successful, failed, "
-                                    "dismissed"});
+    errors.push_back(
+        {"status", "'" + f.status.substr(0, 40) +
+                       "' is not one of accepted, running, successful, failed, "
+                       "dismissed"});
   }
   f.owner = req.Query("owner").value_or("");
   int64_t limit = 0, cursor = 0;
   QueryInt(req, "limit", 1, kMaxPageSize, kDefaultPageSize, &limit, &errors);
   QueryInt(req, "cursor", 1, INT64_MAX, 0, &cursor, &errors);
   if (!errors.empty()) return ValidationProblem(errors);
-  f.limit = static_cast<int>(limit) + 1;  // one more tells whether a next page exists
+  f.limit =
+      static_cast<int>(limit) + 1;  // one more tells whether a next page exists
   f.before_id = cursor;
   std::vector<store::StudyRow> rows;
-  Status s = reads_->With([&](store::StudyStore& st) { return st.ListStudies(f, &rows); });
+  Status s = reads_->With(
+      [&](store::StudyStore& st) { return st.ListStudies(f, &rows); });
   if (!s.ok()) return ServerError(s);
   Json list = Json::array();
   Json next = nullptr;
@@ -342,10 +384,11 @@ ApiResponse Handlers::ListStudies(ApiRequest& req) {
     list.push_back(StudyToJson(rows[i]));
   }
   if (rows.size() > static_cast<size_t>(limit)) {
-    next = Link("/api/v1/studies", {{"status", f.status},
-                                    {"owner", f.owner},
-                                    {"limit", std::to_string(limit)},
-                                    {"cursor", std::to_string(rows[limit - 1].id)}});
+    next = Link("/api/v1/studies",
+                {{"status", f.status},
+                 {"owner", f.owner},
+                 {"limit", std::to_string(limit)},
+                 {"cursor", std::to_string(rows[limit - 1].id)}});
   }
   return JsonResponse(200, {{"studies", list}, {"next", next}});
 }
@@ -361,13 +404,14 @@ ApiResponse Handlers::DeleteStudy(ApiRequest& req) {
   if (auto bad = CheckQuery(req, {"purge"})) return *bad;
   const std::string purge_text = req.Query("purge").value_or("false");
   if (purge_text != "true" && purge_text != "false") {
-    return ValidationProblem({{"purge", "'" + purge_text.substr(0, 40) +
-                                            "' is not true or false"}});
+    return ValidationProblem(
+        {{"purge", "'" + purge_text.substr(0, 40) + "' is not true or false"}});
   }
   store::StudyRow row;
   if (auto err = LoadStudy(reads_, req, &row)) return *err;
   if (row.owner != req.principal.user && !req.principal.admin) {
-    return Problem(403, "study " + std::to_string(row.id) + " belongs to '" + row.owner +
+    return Problem(403, "study " + std::to_string(row.id) + " belongs to '" +
+                            row.owner +
                             "'; only its owner or an admin may cancel it");
   }
   jobs::CancelResult result;
@@ -377,12 +421,14 @@ ApiResponse Handlers::DeleteStudy(ApiRequest& req) {
     return Problem(404, "there is no study " + std::to_string(row.id));
   }
   if (result == jobs::CancelResult::kFinished) {
-    return Problem(409, "study " + std::to_string(row.id) + " is already " + row.status +
-                            "; nothing to cancel (?purge=true deletes its records)");
+    return Problem(
+        409, "study " + std::to_string(row.id) + " is already " + row.status +
+                 "; nothing to cancel (?purge=true deletes its records)");
   }
   summaries_->Forget(row.id);
   std::optional<store::StudyRow> now;
-  s = reads_->With([&](store::StudyStore& st) { return st.GetStudy(row.id, &now); });
+  s = reads_->With(
+      [&](store::StudyStore& st) { return st.GetStudy(row.id, &now); });
   if (!s.ok() || !now) return ServerError(s);
   return JsonResponse(200, StudyToJson(*now));
 }
@@ -400,11 +446,15 @@ ApiResponse Handlers::Summary(ApiRequest& req) {
   return r;
 }
 
-ApiResponse Handlers::Iterations(ApiRequest& req) { return Records(req, false); }
+ApiResponse Handlers::Iterations(ApiRequest& req) {
+  return Records(req, false);
+}
 ApiResponse Handlers::Crashes(ApiRequest& req) { return Records(req, true); }
 
 ApiResponse Handlers::Records(ApiRequest& req, bool crashes) {
-  if (auto bad = CheckQuery(req, {"algorithm", "mpr", "limit", "cursor", "format"})) return *bad;
+  if (auto bad =
+          CheckQuery(req, {"algorithm", "mpr", "limit", "cursor", "format"}))
+    return *bad;
   store::StudyRow row;
   if (auto err = LoadStudy(reads_, req, &row)) return *err;
   StudyPlan plan;
@@ -414,7 +464,8 @@ ApiResponse Handlers::Records(ApiRequest& req, bool crashes) {
   store::RecordFilter f;
   if (auto a = req.Query("algorithm")) {
     simcore::Algorithm alg;
-    if (FindAlgorithm(plan, *a, &alg, &errors)) f.algorithm = simcore::AlgorithmName(alg);
+    if (FindAlgorithm(plan, *a, &alg, &errors))
+      f.algorithm = simcore::AlgorithmName(alg);
   }
   if (auto m = req.Query("mpr")) {
     int index = 0;
@@ -422,29 +473,34 @@ ApiResponse Handlers::Records(ApiRequest& req, bool crashes) {
   }
   const std::string format = req.Query("format").value_or("json");
   if (format != "json" && format != "csv") {
-    errors.push_back({"format", "'" + format.substr(0, 40) + "' is not json or csv"});
+    errors.push_back(
+        {"format", "'" + format.substr(0, 40) + "' is not json or csv"});
   }
   const bool csv = format == "csv";
   int64_t limit = 0;
-  QueryInt(req, "limit", 1, csv ? INT64_MAX : kMaxRecordPage, csv ? INT64_MAX : kDefaultRecordPage,
-           &limit, &errors);
+  QueryInt(req, "limit", 1, csv ? INT64_MAX : kMaxRecordPage,
+           csv ? INT64_MAX : kDefaultRecordPage, &limit, &errors);
   if (auto c = req.Query("cursor")) {
     // "<algorithm>:<mpr_index>:<iteration>[:<car>]", as given in `next`.
     std::vector<std::string> parts;
     size_t start = 0;
     for (;;) {
       size_t pos = c->find(':', start);
-      parts.push_back(c->substr(start, pos == std::string::npos ? pos : pos - start));
+      parts.push_back(
+          c->substr(start, pos == std::string::npos ? pos : pos - start));
       if (pos == std::string::npos) break;
       start = pos + 1;
     }
     int64_t mi = 0, it = 0, car = 0;
-    const bool ok = parts.size() == (crashes ? 4u : 3u) && simcore::ParseAlgorithm(parts[0]) &&
+    const bool ok = parts.size() == (crashes ? 4u : 3u) &&
+                    simcore::ParseAlgorithm(parts[0]) &&
                     ParseInt(parts[1], &mi) && ParseInt(parts[2], &it) &&
-                    (!crashes || ParseInt(parts[3], &car)) && mi >= 0 && it >= 0;
+                    (!crashes || ParseInt(parts[3], &car)) && mi >= 0 &&
+                    it >= 0;
     if (!ok) {
-      errors.push_back({"cursor", "'" + c->substr(0, 40) + "' is not a cursor of this list "
-                                                           "(use the 'next' link)"});
+      errors.push_back({"cursor", "'" + c->substr(0, 40) +
+                                      "' is not a cursor of this list "
+                                      "(use the 'next' link)"});
     } else {
       f.after_algorithm = parts[0];
       f.after_mpr_index = static_cast<int>(mi);
@@ -460,15 +516,19 @@ ApiResponse Handlers::Records(ApiRequest& req, bool crashes) {
   if (csv) {
     ApiResponse r;
     r.content_type = "text/csv; charset=utf-8";
-    r.SetHeader("Content-Disposition", "attachment; filename=\"study-" +
-                                           std::to_string(study_id) +
-                                           (crashes ? "-crashes" : "-iterations") + ".csv\"");
+    r.SetHeader("Content-Disposition",
+                "attachment; filename=\"study-" + std::to_string(study_id) +
+                    (crashes ? "-crashes" : "-iterations") + ".csv\"");
     store::ReadPool* reads = reads_;
-    r.stream = [reads, f, limit, crashes, study_id](const ChunkSink& sink) mutable {
-      if (!sink(crashes ? "algorithm,mpr,mpr_index,iteration,car,time_s,impact_speed_mps,"
+    r.stream = [reads, f, limit, crashes,
+                study_id](const ChunkSink& sink) mutable {
+      if (!sink(crashes ? "algorithm,mpr,mpr_index,iteration,car,time_s,impact_"
+                          "speed_mps,"
                           "energy_loss_j,striker_type,struck_type\n"
-                        : "algorithm,mpr,mpr_index,iteration,stream_seed,layout,crashes,"
-                          "energy_loss_j,min_gap_m,min_ttc_s,steps,contacts,solver_solves,"
+                        : "algorithm,mpr,mpr_index,iteration,stream_seed,"
+                          "layout,crashes,"
+                          "energy_loss_j,min_gap_m,min_ttc_s,steps,contacts,"
+                          "solver_solves,"
                           "solver_fallbacks,solver_evaluations\n")) {
         return false;
       }
@@ -481,11 +541,15 @@ ApiResponse Handlers::Records(ApiRequest& req, bool crashes) {
         Status s;
         if (crashes) {
           std::vector<store::CrashRow> rows;
-          s = reads->With([&](store::StudyStore& st) { return st.ListCrashes(study_id, f, &rows); });
+          s = reads->With([&](store::StudyStore& st) {
+            return st.ListCrashes(study_id, f, &rows);
+          });
           for (const auto& c : rows) {
-            out += c.algorithm + "," + FormatNumber(c.mpr) + "," + std::to_string(c.mpr_index) +
-                   "," + std::to_string(c.iteration) + "," + std::to_string(c.crash.car) + "," +
-                   Num(c.crash.time_s) + "," + Num(c.crash.impact_speed_mps) + "," +
+            out += c.algorithm + "," + FormatNumber(c.mpr) + "," +
+                   std::to_string(c.mpr_index) + "," +
+                   std::to_string(c.iteration) + "," +
+                   std::to_string(c.crash.car) + "," + Num(c.crash.time_s) +
+                   "," + Num(c.crash.impact_speed_mps) + "," +
                    Num(c.crash.energy_loss_j) + "," +
                    simcore::VehicleTypeName(c.crash.striker_type) + "," +
                    simcore::VehicleTypeName(c.crash.struck_type) + "\n";
@@ -499,15 +563,19 @@ ApiResponse Handlers::Records(ApiRequest& req, bool crashes) {
           }
         } else {
           std::vector<store::IterationRow> rows;
-          s = reads->With(
-              [&](store::StudyStore& st) { return st.ListIterations(study_id, f, &rows); });
+          s = reads->With([&](store::StudyStore& st) {
+            return st.ListIterations(study_id, f, &rows);
+          });
           for (const auto& r : rows) {
             const auto& x = r.record;
-            out += r.algorithm + "," + FormatNumber(r.mpr) + "," + std::to_string(r.mpr_index) +
-                   "," + std::to_string(x.iteration) + "," + std::to_string(x.stream_seed) + "," +
-                   x.layout + "," + std::to_string(x.crashes) + "," + Num(x.energy_loss_j) + "," +
-                   Num(x.min_gap_m) + "," + Num(x.min_ttc_s) + "," + std::to_string(x.steps) +
-                   "," + std::to_string(x.contacts) + "," + std::to_string(x.solver_solves) + "," +
+            out += r.algorithm + "," + FormatNumber(r.mpr) + "," +
+                   std::to_string(r.mpr_index) + "," +
+                   std::to_string(x.iteration) + "," +
+                   std::to_string(x.stream_seed) + "," + x.layout + "," +
+                   std::to_string(x.crashes) + "," + Num(x.energy_loss_j) +
+                   "," + Num(x.min_gap_m) + "," + Num(x.min_ttc_s) + "," +
+                   std::to_string(x.steps) + "," + std::to_string(x.contacts) +
+                   "," + std::to_string(x.solver_solves) + "," +
                    std::to_string(x.solver_fallbacks) + "," +
                    std::to_string(x.solver_evaluations) + "\n";
           }
@@ -515,7 +583,8 @@ ApiResponse Handlers::Records(ApiRequest& req, bool crashes) {
           if (n) {
             f.after_algorithm = rows.back().algorithm;
             f.after_mpr_index = rows.back().mpr_index;
-            f.after_iteration = static_cast<int64_t>(rows.back().record.iteration);
+            f.after_iteration =
+                static_cast<int64_t>(rows.back().record.iteration);
           }
         }
         if (!s.ok()) return false;
@@ -534,20 +603,23 @@ ApiResponse Handlers::Records(ApiRequest& req, bool crashes) {
   std::string cursor;
   if (crashes) {
     std::vector<store::CrashRow> rows;
-    s = reads_->With([&](store::StudyStore& st) { return st.ListCrashes(study_id, f, &rows); });
+    s = reads_->With([&](store::StudyStore& st) {
+      return st.ListCrashes(study_id, f, &rows);
+    });
     if (!s.ok()) return ServerError(s);
     for (size_t i = 0; i < rows.size() && i < static_cast<size_t>(limit); ++i) {
       const auto& c = rows[i];
-      list.push_back({{"algorithm", c.algorithm},
-                      {"mpr", c.mpr},
-                      {"mpr_index", c.mpr_index},
-                      {"iteration", c.iteration},
-                      {"car", c.crash.car},
-                      {"time_s", JNum(c.crash.time_s)},
-                      {"impact_speed_mps", JNum(c.crash.impact_speed_mps)},
-                      {"energy_loss_j", JNum(c.crash.energy_loss_j)},
-                      {"striker_type", simcore::VehicleTypeName(c.crash.striker_type)},
-                      {"struck_type", simcore::VehicleTypeName(c.crash.struck_type)}});
+      list.push_back(
+          {{"algorithm", c.algorithm},
+           {"mpr", c.mpr},
+           {"mpr_index", c.mpr_index},
+           {"iteration", c.iteration},
+           {"car", c.crash.car},
+           {"time_s", JNum(c.crash.time_s)},
+           {"impact_speed_mps", JNum(c.crash.impact_speed_mps)},
+           {"energy_loss_j", JNum(c.crash.energy_loss_j)},
+           {"striker_type", simcore::VehicleTypeName(c.crash.striker_type)},
+           {"struck_type", simcore::VehicleTypeName(c.crash.struck_type)}});
     }
     if (rows.size() > static_cast<size_t>(limit)) {
       const auto& c = rows[limit - 1];
@@ -556,8 +628,9 @@ ApiResponse Handlers::Records(ApiRequest& req, bool crashes) {
     }
   } else {
     std::vector<store::IterationRow> rows;
-    s = reads_->With(
-        [&](store::StudyStore& st) { return st.ListIterations(study_id, f, &rows); });
+    s = reads_->With([&](store::StudyStore& st) {
+      return st.ListIterations(study_id, f, &rows);
+    });
     if (!s.ok()) return ServerError(s);
     for (size_t i = 0; i < rows.size() && i < static_cast<size_t>(limit); ++i) {
       const auto& r = rows[i];
@@ -590,11 +663,13 @@ ApiResponse Handlers::Records(ApiRequest& req, bool crashes) {
                        {"limit", std::to_string(limit)},
                        {"cursor", cursor}});
   }
-  return JsonResponse(200, {{crashes ? "crashes" : "iterations", list}, {"next", next}});
+  return JsonResponse(
+      200, {{crashes ? "crashes" : "iterations", list}, {"next", next}});
 }
 
 ApiResponse Handlers::Trajectory(ApiRequest& req) {
-  if (auto bad = CheckQuery(req, {"algorithm", "mpr", "iteration"})) return *bad;
+  if (auto bad = CheckQuery(req, {"algorithm", "mpr", "iteration"}))
+    return *bad;
   store::StudyRow row;
   if (auto err = LoadStudy(reads_, req, &row)) return *err;
   StudyPlan plan;
@@ -607,7 +682,8 @@ ApiResponse Handlers::Trajectory(ApiRequest& req) {
   if (auto a = req.Query("algorithm")) {
     FindAlgorithm(plan, *a, &alg, &errors);
   } else {
-    errors.push_back({"algorithm", "is required (one of the study's algorithms)"});
+    errors.push_back(
+        {"algorithm", "is required (one of the study's algorithms)"});
   }
   if (auto m = req.Query("mpr")) {
     FindMpr(plan, *m, &mpr_index, &errors);
@@ -616,7 +692,8 @@ ApiResponse Handlers::Trajectory(ApiRequest& req) {
   }
   if (!req.Query("iteration")) {
     errors.push_back({"iteration", "is required (an integer in [0, " +
-                                       std::to_string(plan.iterations - 1) + "])"});
+                                       std::to_string(plan.iterations - 1) +
+                                       "])"});
   } else {
     QueryInt(req, "iteration", 0, plan.iterations - 1, 0, &iteration, &errors);
   }
@@ -626,14 +703,15 @@ ApiResponse Handlers::Trajectory(ApiRequest& req) {
   simcore::Simulator sim(plan.params);
   simcore::IterationRecord record;
   std::vector<simcore::TraceSample> trace;
-  sim.Run(alg, mpr, static_cast<uint64_t>(plan.seed), static_cast<uint64_t>(iteration), &record,
-          &trace);
+  sim.Run(alg, mpr, static_cast<uint64_t>(plan.seed),
+          static_cast<uint64_t>(iteration), &record, &trace);
   Json cars = Json::array();
   Json samples = Json::array();
   std::set<int> seen;
   for (const simcore::TraceSample& t : trace) {
     if (seen.insert(t.car).second) {
-      cars.push_back({{"car", t.car}, {"type", simcore::VehicleTypeName(t.type)}});
+      cars.push_back(
+          {{"car", t.car}, {"type", simcore::VehicleTypeName(t.type)}});
     }
     samples.push_back({{"t", JNum(t.t_s)},
                        {"car", t.car},
@@ -647,12 +725,13 @@ ApiResponse Handlers::Trajectory(ApiRequest& req) {
   }
   Json crash_list = Json::array();
   for (const simcore::CrashRecord& c : record.crash_records) {
-    crash_list.push_back({{"car", c.car},
-                          {"time_s", JNum(c.time_s)},
-                          {"impact_speed_mps", JNum(c.impact_speed_mps)},
-                          {"energy_loss_j", JNum(c.energy_loss_j)},
-                          {"striker_type", simcore::VehicleTypeName(c.striker_type)},
-                          {"struck_type", simcore::VehicleTypeName(c.struck_type)}});
+    crash_list.push_back(
+        {{"car", c.car},
+         {"time_s", JNum(c.time_s)},
+         {"impact_speed_mps", JNum(c.impact_speed_mps)},
+         {"energy_loss_j", JNum(c.energy_loss_j)},
+         {"striker_type", simcore::VehicleTypeName(c.striker_type)},
+         {"struck_type", simcore::VehicleTypeName(c.struck_type)}});
   }
   Json doc = Json::object();
   doc["algorithm"] = simcore::AlgorithmName(alg);

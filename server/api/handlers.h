@@ -14,9 +14,10 @@
 
 namespace platoonlab::api {
 
-inline constexpr int kDefaultPageSize = 20;     // studies per page
+inline constexpr int kDefaultPageSize = 20;  // studies per page
 inline constexpr int kMaxPageSize = 100;
-inline constexpr int kDefaultRecordPage = 100;  // iterations/crashes per JSON page
+inline constexpr int kDefaultRecordPage =
+    100;  // iterations/crashes per JSON page
 inline constexpr int kMaxRecordPage = 1000;
 
 struct ApiOptions {
@@ -26,8 +27,8 @@ struct ApiOptions {
 
 class Handlers {
  public:
-  Handlers(jobs::StudyService* service, store::ReadPool* reads, SummaryCache* summaries,
-           ApiOptions options);
+  Handlers(jobs::StudyService* service, store::ReadPool* reads,
+           SummaryCache* summaries, ApiOptions options);
 
   // Registers every route of the API (and /healthz, /metrics) on `router`.
   void Register(Router* router);

@@ -14,21 +14,22 @@
 
 namespace platoonlab::api {
 
-// Who is asking (resolved from the bearer token, or the local user with auth off).
+// Who is asking (resolved from the bearer token, or the local user with auth
+// off).
 struct Principal {
   std::string user;
   bool admin = false;
 };
 
 struct ApiRequest {
-  std::string method;        // "GET", ...
-  std::string path;          // decoded, without the query
-  std::string remote_addr;   // from the socket, never from a header
+  std::string method;       // "GET", ...
+  std::string path;         // decoded, without the query
+  std::string remote_addr;  // from the socket, never from a header
   std::multimap<std::string, std::string> query;
   std::map<std::string, std::string> headers;  // names lower-cased
   std::string body;
   std::vector<std::string> path_params;  // captures of the route pattern
-  Principal principal;                   // set by the router after authentication
+  Principal principal;  // set by the router after authentication
 
   std::optional<std::string> Header(const std::string& lower_name) const {
     auto it = headers.find(lower_name);

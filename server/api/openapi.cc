@@ -261,7 +261,8 @@ constexpr const char* kDocument = R"json({
 }  // namespace
 
 const std::string& OpenApiDocument() {
-  // Parsed once so that a typo in the literal fails at start-up, not at a client.
+  // Parsed once so that a typo in the literal fails at start-up, not at a
+  // client.
   static const std::string doc = Json::parse(kDocument).dump() + "\n";
   return doc;
 }

@@ -6,27 +6,48 @@ namespace platoonlab::api {
 
 const char* StatusTitle(int status) {
   switch (status) {
-    case 400: return "Bad Request";
-    case 401: return "Unauthorized";
-    case 403: return "Forbidden";
-    case 404: return "Not Found";
-    case 405: return "Method Not Allowed";
-    case 406: return "Not Acceptable";
-    case 408: return "Request Timeout";
-    case 409: return "Conflict";
-    case 411: return "Length Required";
-    case 413: return "Content Too Large";
-    case 414: return "URI Too Long";
-    case 415: return "Unsupported Media Type";
-    case 416: return "Range Not Satisfiable";
-    case 417: return "Expectation Failed";
-    case 422: return "Unprocessable Content";
-    case 429: return "Too Many Requests";
-    case 431: return "Request Header Fields Too Large";
-    case 500: return "Internal Server Error";
-    case 501: return "Not Implemented";
-    case 503: return "Service Unavailable";
-    default: return status < 500 ? "Client Error" : "Server Error";
+    case 400:
+      return "Bad Request";
+    case 401:
+      return "Unauthorized";
+    case 403:
+      return "Forbidden";
+    case 404:
+      return "Not Found";
+    case 405:
+      return "Method Not Allowed";
+    case 406:
+      return "Not Acceptable";
+    case 408:
+      return "Request Timeout";
+    case 409:
+      return "Conflict";
+    case 411:
+      return "Length Required";
+    case 413:
+      return "Content Too Large";
+    case 414:
+      return "URI Too Long";
+    case 415:
+      return "Unsupported Media Type";
+    case 416:
+      return "Range Not Satisfiable";
+    case 417:
+      return "Expectation Failed";
+    case 422:
+      return "Unprocessable Content";
+    case 429:
+      return "Too Many Requests";
+    case 431:
+      return "Request Header Fields Too Large";
+    case 500:
+      return "Internal Server Error";
+    case 501:
+      return "Not Implemented";
+    case 503:
+      return "Service Unavailable";
+    default:
+      return status < 500 ? "Client Error" : "Server Error";
   }
 }
 
@@ -39,10 +60,12 @@ std::string ProblemBody(int status, const std::string& detail,
   j["detail"] = detail;
   if (!errors.empty()) {
     Json list = Json::array();
-    for (const FieldError& e : errors) list.push_back({{"field", e.field}, {"message", e.message}});
+    for (const FieldError& e : errors)
+      list.push_back({{"field", e.field}, {"message", e.message}});
     j["errors"] = std::move(list);
   }
-  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+  return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) +
+         "\n";
 }
 
 ApiResponse Problem(int status, const std::string& detail) {
@@ -57,9 +80,10 @@ ApiResponse ValidationProblem(const std::vector<FieldError>& errors) {
   ApiResponse r;
   r.status = 400;
   r.content_type = kProblemContentType;
-  std::string detail = "the request has " + std::to_string(errors.size()) + " invalid field" +
-                       (errors.size() == 1 ? "" : "s");
-  if (!errors.empty()) detail += ": " + errors[0].field + ": " + errors[0].message;
+  std::string detail = "the request has " + std::to_string(errors.size()) +
+                       " invalid field" + (errors.size() == 1 ? "" : "s");
+  if (!errors.empty())
+    detail += ": " + errors[0].field + ": " + errors[0].message;
   r.body = ProblemBody(400, detail, errors);
   return r;
 }

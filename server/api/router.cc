@@ -14,7 +14,8 @@ std::vector<std::string> Segments(const std::string& path) {
   size_t start = 1;  // after the leading '/'
   while (start <= path.size()) {
     const size_t end = path.find('/', start);
-    out.push_back(path.substr(start, end == std::string::npos ? end : end - start));
+    out.push_back(
+        path.substr(start, end == std::string::npos ? end : end - start));
     if (end == std::string::npos) break;
     start = end + 1;
   }
@@ -50,8 +51,9 @@ ApiResponse Router::Dispatch(ApiRequest& req, std::string* route_name) const {
   const Compiled* found = nullptr;
   std::vector<std::string> captures, match;
   std::string allow;
-  const std::vector<std::string> path =
-      req.path.empty() || req.path[0] != '/' ? std::vector<std::string>{} : Segments(req.path);
+  const std::vector<std::string> path = req.path.empty() || req.path[0] != '/'
+                                            ? std::vector<std::string>{}
+                                            : Segments(req.path);
   for (const Compiled& c : routes_) {
     if (!Match(c, path, &captures)) continue;
     if (c.route.method == method) {
@@ -68,7 +70,8 @@ ApiResponse Router::Dispatch(ApiRequest& req, std::string* route_name) const {
     if (!found) {
       if (!allow.empty()) {
         *route_name = "method_not_allowed";
-        res = Problem(405, req.method + " is not allowed on " + req.path + "; allowed: " + allow);
+        res = Problem(405, req.method + " is not allowed on " + req.path +
+                               "; allowed: " + allow);
         res.SetHeader("Allow", allow);
         return res;
       }
@@ -76,7 +79,8 @@ ApiResponse Router::Dispatch(ApiRequest& req, std::string* route_name) const {
         *route_name = "static";
         return fallback_(req);
       }
-      return Problem(404, "no resource at " + req.path + " (the API is under /api/v1)");
+      return Problem(
+          404, "no resource at " + req.path + " (the API is under /api/v1)");
     }
     *route_name = found->route.pattern;
     req.path_params = std::move(match);
@@ -99,7 +103,8 @@ ApiResponse Router::Dispatch(ApiRequest& req, std::string* route_name) const {
       res.SetHeader("ETag", etag);
     }
     std::optional<std::string> inm = req.Header("if-none-match");
-    if (inm && (*inm == etag || *inm == "*" || inm->find(etag) != std::string::npos)) {
+    if (inm &&
+        (*inm == etag || *inm == "*" || inm->find(etag) != std::string::npos)) {
       ApiResponse not_modified;
       not_modified.status = 304;
       not_modified.content_type.clear();

@@ -20,8 +20,9 @@ using Handler = std::function<ApiResponse(ApiRequest&)>;
 using Authenticator = std::function<std::optional<ApiResponse>(ApiRequest&)>;
 
 struct Route {
-  std::string method;   // GET, POST, DELETE
-  std::string pattern;  // "/api/v1/studies/{id}": the route's name in logs and metrics
+  std::string method;  // GET, POST, DELETE
+  std::string
+      pattern;  // "/api/v1/studies/{id}": the route's name in logs and metrics
   Handler handler;
   bool auth = true;
 };
@@ -39,7 +40,8 @@ class Router {
  private:
   struct Compiled {
     Route route;
-    std::vector<std::string> segments;  // "{...}" matches any one non-empty segment
+    std::vector<std::string>
+        segments;  // "{...}" matches any one non-empty segment
   };
   static bool Match(const Compiled& c, const std::vector<std::string>& path,
                     std::vector<std::string>* captures);

@@ -11,7 +11,8 @@ namespace {
 
 using nlohmann::json;
 
-constexpr const char* kFields[] = {"name", "algorithms", "mpr", "iterations", "seed", "params"};
+constexpr const char* kFields[] = {"name",       "algorithms", "mpr",
+                                   "iterations", "seed",       "params"};
 
 std::string Shown(const json& v) {
   std::string s = v.dump(-1, ' ', false, json::error_handler_t::replace);
@@ -20,37 +21,46 @@ std::string Shown(const json& v) {
 }
 
 // An integer in [lo, hi]; false (error appended) otherwise.
-bool ReadInteger(const json& v, const std::string& field, int64_t lo, int64_t hi,
-                 int64_t* out, std::vector<FieldError>* errors) {
-  const std::string range = "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+bool ReadInteger(const json& v, const std::string& field, int64_t lo,
+                 int64_t hi, int64_t* out, std::vector<FieldError>* errors) {
+  const std::string range =
+      "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
   if (!v.is_number_integer()) {
-    errors->push_back({field, Shown(v) + " is not an integer; valid range " + range});
+    errors->push_back(
+        {field, Shown(v) + " is not an integer; valid range " + range});
     return false;
   }
-  if (v.is_number_unsigned() && v.get<uint64_t>() > static_cast<uint64_t>(INT64_MAX)) {
-    errors->push_back({field, Shown(v) + " is outside the valid range " + range});
+  if (v.is_number_unsigned() &&
+      v.get<uint64_t>() > static_cast<uint64_t>(INT64_MAX)) {
+    errors->push_back(
+        {field, Shown(v) + " is outside the valid range " + range});
     return false;
   }
   const int64_t x = v.get<int64_t>();
   if (x < lo || x > hi) {
-    errors->push_back({field, std::to_string(x) + " is outside the valid range " + range});
+    errors->push_back(
+        {field, std::to_string(x) + " is outside the valid range " + range});
     return false;
   }
   *out = x;
   return true;
 }
 
-void ReadAlgorithms(const json& v, StudySpec* spec, std::vector<FieldError>* errors) {
+void ReadAlgorithms(const json& v, StudySpec* spec,
+                    std::vector<FieldError>* errors) {
   if (!v.is_array() || v.empty()) {
-    errors->push_back({"algorithms", Shown(v) + " is not a non-empty list of names "
-                                                "(e.g. [\"SD\", \"DB\"]); valid: DB, SD, SMC, TKED"});
+    errors->push_back(
+        {"algorithms",
+         Shown(v) + " is not a non-empty list of names "
+                    "(e.g. [\"SD\", \"DB\"]); valid: DB, SD, SMC, TKED"});
     return;
   }
   spec->algorithms.clear();
   for (const json& name : v) {
     if (!name.is_string()) {
-      errors->push_back({"algorithms", Shown(name) + " is not an algorithm name; valid: DB, "
-                                                     "SD, SMC, TKED"});
+      errors->push_back(
+          {"algorithms", Shown(name) + " is not an algorithm name; valid: DB, "
+                                       "SD, SMC, TKED"});
       return;
     }
     simcore::Algorithm a;
@@ -74,7 +84,8 @@ void ReadMpr(const json& v, StudySpec* spec, std::vector<FieldError>* errors) {
     std::vector<double> mprs;
     for (const json& x : v) {
       if (!x.is_number()) {
-        errors->push_back({"mpr", Shown(x) + " is not a number; MPRs are in [0, 1]"});
+        errors->push_back(
+            {"mpr", Shown(x) + " is not a number; MPRs are in [0, 1]"});
         return;
       }
       mprs.push_back(x.get<double>());
@@ -88,8 +99,10 @@ void ReadMpr(const json& v, StudySpec* spec, std::vector<FieldError>* errors) {
     return;
   }
   if (!v.is_object()) {
-    errors->push_back({"mpr", Shown(v) + " is neither {\"from\": 0, \"to\": 1, \"step\": 0.1} "
-                                         "nor a list of MPRs in [0, 1]"});
+    errors->push_back(
+        {"mpr", Shown(v) +
+                    " is neither {\"from\": 0, \"to\": 1, \"step\": 0.1} "
+                    "nor a list of MPRs in [0, 1]"});
     return;
   }
   double range[3] = {0, 0, 0};
@@ -107,7 +120,8 @@ void ReadMpr(const json& v, StudySpec* spec, std::vector<FieldError>* errors) {
       errors->push_back({field, "is required (a number in [0, 1])"});
       ok = false;
     } else if (!v[keys[i]].is_number()) {
-      errors->push_back({field, Shown(v[keys[i]]) + " is not a number in [0, 1]"});
+      errors->push_back(
+          {field, Shown(v[keys[i]]) + " is not a number in [0, 1]"});
       ok = false;
     } else {
       range[i] = v[keys[i]].get<double>();
@@ -143,9 +157,12 @@ void ParseStudyRequest(const std::string& body, StudySpec* spec,
     return;
   }
   for (const auto& [key, value] : doc.items()) {
-    if (std::find(std::begin(kFields), std::end(kFields), key) == std::end(kFields)) {
-      errors->push_back({key, "unknown field; valid: name, algorithms, mpr, iterations, seed, "
-                              "params"});
+    if (std::find(std::begin(kFields), std::end(kFields), key) ==
+        std::end(kFields)) {
+      errors->push_back(
+          {key,
+           "unknown field; valid: name, algorithms, mpr, iterations, seed, "
+           "params"});
     }
   }
   if (doc.contains("name")) {
@@ -154,29 +171,34 @@ void ParseStudyRequest(const std::string& body, StudySpec* spec,
       errors->push_back({"name", Shown(v) + " is not a string"});
     } else if (v.get<std::string>().size() > kMaxNameLength) {
       errors->push_back({"name", std::to_string(v.get<std::string>().size()) +
-                                     " bytes; at most " + std::to_string(kMaxNameLength)});
+                                     " bytes; at most " +
+                                     std::to_string(kMaxNameLength)});
     } else {
       spec->name = v.get<std::string>();
     }
   }
   if (!doc.contains("algorithms")) {
-    errors->push_back({"algorithms", "is required (e.g. [\"SD\", \"DB\"]); valid: DB, SD, "
-                                     "SMC, TKED"});
+    errors->push_back({"algorithms",
+                       "is required (e.g. [\"SD\", \"DB\"]); valid: DB, SD, "
+                       "SMC, TKED"});
   } else {
     ReadAlgorithms(doc["algorithms"], spec, errors);
   }
   if (!doc.contains("mpr")) {
-    errors->push_back({"mpr", "is required: {\"from\": 0, \"to\": 1, \"step\": 0.1} or a list "
-                              "of MPRs in [0, 1]"});
+    errors->push_back(
+        {"mpr",
+         "is required: {\"from\": 0, \"to\": 1, \"step\": 0.1} or a list "
+         "of MPRs in [0, 1]"});
   } else {
     ReadMpr(doc["mpr"], spec, errors);
   }
   if (!doc.contains("iterations")) {
-    errors->push_back({"iterations", "is required (an integer in [1, " +
-                                         std::to_string(kMaxIterationsPerPoint) + "])"});
+    errors->push_back(
+        {"iterations", "is required (an integer in [1, " +
+                           std::to_string(kMaxIterationsPerPoint) + "])"});
   } else {
-    ReadInteger(doc["iterations"], "iterations", 1, kMaxIterationsPerPoint, &spec->iterations,
-                errors);
+    ReadInteger(doc["iterations"], "iterations", 1, kMaxIterationsPerPoint,
+                &spec->iterations, errors);
   }
   if (doc.contains("seed")) {
     ReadInteger(doc["seed"], "seed", 0, kMaxSeed, &spec->seed, errors);
@@ -219,7 +241,8 @@ store::StudyRow NewStudyRow(const StudySpec& spec, const std::string& owner,
   r.iterations = spec.iterations;
   r.config_json = ConfigToJson(spec.params).dump();
   r.iterations_total =
-      spec.iterations * static_cast<int64_t>(spec.algorithms.size() * spec.mprs.size());
+      spec.iterations *
+      static_cast<int64_t>(spec.algorithms.size() * spec.mprs.size());
   r.created_at = now;
   return r;
 }
@@ -237,26 +260,31 @@ Status PlanFromRow(const store::StudyRow& row, StudyPlan* out) {
       if (!s.ok()) return s;
       p.algorithms.push_back(a);
     }
-    for (const auto& m : json::parse(row.mprs_json)) p.mprs.push_back(m.get<double>());
-    Status s = ApplyParamsJson(json::parse(row.config_json), "config", &p.params);
+    for (const auto& m : json::parse(row.mprs_json))
+      p.mprs.push_back(m.get<double>());
+    Status s =
+        ApplyParamsJson(json::parse(row.config_json), "config", &p.params);
     if (!s.ok()) return s;
   } catch (const json::exception& e) {
-    return Status::InvalidArgument("study", std::string("stored study is unreadable: ") +
-                                                e.what());
+    return Status::InvalidArgument(
+        "study", std::string("stored study is unreadable: ") + e.what());
   }
   *out = std::move(p);
   return Status::Ok();
 }
 
 Json StudyToJson(const store::StudyRow& r) {
-  auto opt = [](const std::optional<std::string>& s) { return s ? Json(*s) : Json(nullptr); };
+  auto opt = [](const std::optional<std::string>& s) {
+    return s ? Json(*s) : Json(nullptr);
+  };
   Json j = Json::object();
   j["id"] = r.id;
   j["name"] = r.name;
   j["owner"] = r.owner;
   j["status"] = r.status;
   const int64_t total = r.iterations_total;
-  j["progress"] = total > 0 ? static_cast<int>((100 * r.iterations_done) / total) : 0;
+  j["progress"] =
+      total > 0 ? static_cast<int>((100 * r.iterations_done) / total) : 0;
   j["iterations_done"] = r.iterations_done;
   j["iterations_total"] = total;
   j["created"] = r.created_at;

@@ -1,6 +1,7 @@
-// The study resource of the REST API: the POST body -> StudySpec (strict: unknown
-// fields, wrong types and out-of-range values are errors naming the field), the
-// stored row -> the resource JSON, and the row -> what the workers need.
+// The study resource of the REST API: the POST body -> StudySpec (strict:
+// unknown fields, wrong types and out-of-range values are errors naming the
+// field), the stored row -> the resource JSON, and the row -> what the workers
+// need.
 #ifndef PLATOONLAB_API_STUDY_RESOURCE_H_
 #define PLATOONLAB_API_STUDY_RESOURCE_H_
 
@@ -39,7 +40,9 @@ struct StudyPlan {
   std::vector<simcore::Algorithm> algorithms;
   std::vector<double> mprs;
   simcore::Params params;
-  int points() const { return static_cast<int>(algorithms.size() * mprs.size()); }
+  int points() const {
+    return static_cast<int>(algorithms.size() * mprs.size());
+  }
 };
 Status PlanFromRow(const store::StudyRow& row, StudyPlan* out);
 

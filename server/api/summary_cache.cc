@@ -13,8 +13,9 @@ struct SummaryCache::Aggregation {
   std::mutex mu;  // one builder at a time
   bool ready = false;
   StudyPlan plan;
-  std::vector<simcore::PointAggregator> points;  // algorithm-major, as the summary
-  std::vector<int64_t> next;                     // the next iteration each point takes
+  std::vector<simcore::PointAggregator>
+      points;                 // algorithm-major, as the summary
+  std::vector<int64_t> next;  // the next iteration each point takes
 };
 
 std::string BodyEtag(const std::string& body) {
@@ -24,7 +25,8 @@ std::string BodyEtag(const std::string& body) {
     h *= 1099511628211ull;
   }
   char buf[24];
-  std::snprintf(buf, sizeof buf, "\"%016llx\"", static_cast<unsigned long long>(h));
+  std::snprintf(buf, sizeof buf, "\"%016llx\"",
+                static_cast<unsigned long long>(h));
   return buf;
 }
 
@@ -60,9 +62,10 @@ Status SummaryCache::Get(const store::StudyRow& study,
     // A running study's partial summary may lag a little behind its progress:
     // the previous one is served while the next one is built in the background.
     if (e.doc && active) {
-      const auto refresh = std::max<std::chrono::steady_clock::duration>(kPartialRefresh,
-                                                                         5 * e.build_time);
-      if (!e.building && std::chrono::steady_clock::now() - e.built >= refresh) {
+      const auto refresh = std::max<std::chrono::steady_clock::duration>(
+          kPartialRefresh, 5 * e.build_time);
+      if (!e.building &&
+          std::chrono::steady_clock::now() - e.built >= refresh) {
         e.building = true;
         wanted_.push_back(study);
         cv_.notify_one();
@@ -126,7 +129,8 @@ Status SummaryCache::BuildFromScratch(const store::StudyRow& study,
     for (simcore::Algorithm a : plan.algorithms) {
       for (size_t m = 0; m < plan.mprs.size(); ++m) {
         simcore::PointAggregator agg(plan.params, a, plan.mprs[m]);
-        Status r = st.ForEachRecord(study.id, simcore::AlgorithmName(a), static_cast<int>(m), 0,
+        Status r = st.ForEachRecord(study.id, simcore::AlgorithmName(a),
+                                    static_cast<int>(m), 0,
                                     [&](const simcore::IterationRecord& rec) {
                                       agg.Add(rec);
                                       return true;
@@ -146,7 +150,8 @@ Status SummaryCache::Build(const store::StudyRow& study, Aggregation* g,
     Status s = PlanFromRow(study, &g->plan);
     if (!s.ok()) return s;
     for (simcore::Algorithm a : g->plan.algorithms) {
-      for (double mpr : g->plan.mprs) g->points.emplace_back(g->plan.params, a, mpr);
+      for (double mpr : g->plan.mprs)
+        g->points.emplace_back(g->plan.params, a, mpr);
     }
     g->next.assign(g->points.size(), 0);
     g->ready = true;
@@ -163,15 +168,16 @@ Status SummaryCache::Build(const store::StudyRow& study, Aggregation* g,
     s = reads_->With([&](store::StudyStore& st) {
       for (size_t p = 0; p < g->points.size(); ++p) {
         const char* alg = simcore::AlgorithmName(plan.algorithms[p / n_mprs]);
-        Status r = st.ForEachRecord(study.id, alg, static_cast<int>(p % n_mprs), g->next[p],
-                                    [&](const simcore::IterationRecord& rec) {
-                                      if (static_cast<int64_t>(rec.iteration) != g->next[p]) {
-                                        return false;
-                                      }
-                                      g->points[p].Add(rec);
-                                      ++g->next[p];
-                                      return true;
-                                    });
+        Status r = st.ForEachRecord(
+            study.id, alg, static_cast<int>(p % n_mprs), g->next[p],
+            [&](const simcore::IterationRecord& rec) {
+              if (static_cast<int64_t>(rec.iteration) != g->next[p]) {
+                return false;
+              }
+              g->points[p].Add(rec);
+              ++g->next[p];
+              return true;
+            });
         if (!r.ok()) return r;
       }
       return Status::Ok();
@@ -180,10 +186,12 @@ Status SummaryCache::Build(const store::StudyRow& study, Aggregation* g,
     bool complete = true;
     for (int64_t n : g->next) complete = complete && n == plan.iterations;
     if (successful && !complete) {
-      s = BuildFromScratch(study, &points);  // not expected: a successful study has no gaps
+      s = BuildFromScratch(
+          study, &points);  // not expected: a successful study has no gaps
     } else {
       for (size_t p = 0; p < g->points.size(); ++p) {
-        if (successful || g->next[p] > 0) points.push_back(g->points[p].Finish());
+        if (successful || g->next[p] > 0)
+          points.push_back(g->points[p].Finish());
       }
     }
   } else {

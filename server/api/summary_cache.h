@@ -1,11 +1,11 @@
 // The summary document of a study, aggregated from its stored records in
 // (algorithm, MPR, iteration) order - byte-identical to `platoonlab run --json`
 // once the study is successful. Cached per study and keyed by its progress, so
-// polling does not re-aggregate: a running study's partial summary is brought up
-// to date (reading only the records committed since) in
-// the background at most once per kPartialRefresh (or per 5 times its last build
-// time, whichever is longer) while requests get the previous one at once; a
-// finished study's summary is completed once, by the first request for it.
+// polling does not re-aggregate: a running study's partial summary is brought
+// up to date (reading only the records committed since) in the background at
+// most once per kPartialRefresh (or per 5 times its last build time, whichever
+// is longer) while requests get the previous one at once; a finished study's
+// summary is completed once, by the first request for it.
 #ifndef PLATOONLAB_API_SUMMARY_CACHE_H_
 #define PLATOONLAB_API_SUMMARY_CACHE_H_
 
@@ -47,7 +47,8 @@ class SummaryCache {
   SummaryCache& operator=(const SummaryCache&) = delete;
 
   // The document for `study` (as just read); builds it when stale.
-  Status Get(const store::StudyRow& study, std::shared_ptr<const SummaryDoc>* out);
+  Status Get(const store::StudyRow& study,
+             std::shared_ptr<const SummaryDoc>* out);
   void Forget(int64_t study_id);
 
  private:
@@ -64,9 +65,11 @@ class SummaryCache {
   Status Build(const store::StudyRow& study, Aggregation* aggregation,
                std::shared_ptr<const SummaryDoc>* out);
   // Every stored record from the start (studies that stopped with gaps).
-  Status BuildFromScratch(const store::StudyRow& study, std::vector<simcore::SummaryPoint>* out);
+  Status BuildFromScratch(const store::StudyRow& study,
+                          std::vector<simcore::SummaryPoint>* out);
   // Builds and stores; clears the entry's `building`.
-  Status Refresh(const store::StudyRow& study, std::shared_ptr<const SummaryDoc>* out);
+  Status Refresh(const store::StudyRow& study,
+                 std::shared_ptr<const SummaryDoc>* out);
   void RefreshLoop();
 
   store::ReadPool* reads_;

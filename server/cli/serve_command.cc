@@ -1,5 +1,5 @@
-// platoonlab serve: the study service (REST API, durable queue, workers) and the
-// dashboard.
+// platoonlab serve: the study service (REST API, durable queue, workers) and
+// the dashboard.
 #include <pthread.h>
 #include <signal.h>
 #include <unistd.h>
@@ -27,14 +27,16 @@ namespace platoonlab::cli {
 namespace {
 
 // Running chunks get this long after SIGINT/SIGTERM before they are abandoned
-// (not committed; a restart runs them again), so that the process exits in < 5 s.
+// (not committed; a restart runs them again), so that the process exits in < 5
+// s.
 constexpr auto kShutdownGrace = std::chrono::milliseconds(2500);
 
 std::mutex g_log_mu;
 
 void LogLine(const std::string& line) {
   std::lock_guard<std::mutex> lock(g_log_mu);
-  std::fprintf(stderr, "%s platoonlab: %s\n", api::NowUtc().c_str(), line.c_str());
+  std::fprintf(stderr, "%s platoonlab: %s\n", api::NowUtc().c_str(),
+               line.c_str());
   std::fflush(stderr);
 }
 
@@ -71,30 +73,40 @@ std::string MetricsText(jobs::StudyService* service, store::ReadPool* reads,
   const jobs::StudyService::Stats st = service->stats();
   std::string out;
   char buf[256];
-  auto gauge = [&](const char* name, const char* help, const char* type, double v) {
-    std::snprintf(buf, sizeof buf, "# HELP %s %s\n# TYPE %s %s\n%s %.10g\n", name, help, name,
-                  type, name, v);
+  auto gauge = [&](const char* name, const char* help, const char* type,
+                   double v) {
+    std::snprintf(buf, sizeof buf, "# HELP %s %s\n# TYPE %s %s\n%s %.10g\n",
+                  name, help, name, type, name, v);
     out += buf;
   };
   gauge("platoonlab_queue_depth", "Chunks waiting for a worker.", "gauge",
         static_cast<double>(st.pending_chunks));
-  gauge("platoonlab_chunks_in_flight", "Chunks being run or committed.", "gauge",
-        static_cast<double>(st.chunks_in_flight));
-  gauge("platoonlab_workers", "Simulation worker threads.", "gauge", st.workers);
-  gauge("platoonlab_iterations_per_second", "Iterations committed per second over the last 10 s.",
-        "gauge", st.iterations_per_second);
-  gauge("platoonlab_iterations_committed_total", "Iterations committed since start.", "counter",
+  gauge("platoonlab_chunks_in_flight", "Chunks being run or committed.",
+        "gauge", static_cast<double>(st.chunks_in_flight));
+  gauge("platoonlab_workers", "Simulation worker threads.", "gauge",
+        st.workers);
+  gauge("platoonlab_iterations_per_second",
+        "Iterations committed per second over the last 10 s.", "gauge",
+        st.iterations_per_second);
+  gauge("platoonlab_iterations_committed_total",
+        "Iterations committed since start.", "counter",
         static_cast<double>(st.iterations_committed));
-  gauge("platoonlab_writer_batches_total", "Write transactions of the writer connection.",
-        "counter", static_cast<double>(st.writer_batches));
-  gauge("platoonlab_writer_ops_total", "Write operations (chunks, studies, ...) committed.",
-        "counter", static_cast<double>(st.writer_ops));
+  gauge("platoonlab_writer_batches_total",
+        "Write transactions of the writer connection.", "counter",
+        static_cast<double>(st.writer_batches));
+  gauge("platoonlab_writer_ops_total",
+        "Write operations (chunks, studies, ...) committed.", "counter",
+        static_cast<double>(st.writer_ops));
   std::map<std::string, int64_t> by_status;
-  (void)reads->With([&](store::StudyStore& s) { return s.CountByStatus(&by_status); });
-  out += "# HELP platoonlab_studies Studies by status.\n# TYPE platoonlab_studies gauge\n";
-  for (const char* status : {"accepted", "running", "successful", "failed", "dismissed"}) {
-    std::snprintf(buf, sizeof buf, "platoonlab_studies{status=\"%s\"} %lld\n", status,
-                  static_cast<long long>(by_status[status]));
+  (void)reads->With(
+      [&](store::StudyStore& s) { return s.CountByStatus(&by_status); });
+  out +=
+      "# HELP platoonlab_studies Studies by status.\n# TYPE platoonlab_studies "
+      "gauge\n";
+  for (const char* status :
+       {"accepted", "running", "successful", "failed", "dismissed"}) {
+    std::snprintf(buf, sizeof buf, "platoonlab_studies{status=\"%s\"} %lld\n",
+                  status, static_cast<long long>(by_status[status]));
     out += buf;
   }
   return out + http->Text();
@@ -103,17 +115,20 @@ std::string MetricsText(jobs::StudyService* service, store::ReadPool* reads,
 }  // namespace
 
 int ServeCommand(int argc, char** argv) {
-  Args args({"--listen", "--db", "--workers", "--web", "--auth", "--http-threads",
-             "--max-study-iterations", "--max-active-studies"},
-            {});
+  Args args(
+      {"--listen", "--db", "--workers", "--web", "--auth", "--http-threads",
+       "--max-study-iterations", "--max-active-studies"},
+      {});
   if (!args.Parse(argc, argv, 2)) return UsageError("serve", args.error());
   http::HttpOptions http_options;
   if (!ParseListen(args.Get("--listen", "127.0.0.1:8080"), &http_options.host,
                    &http_options.port)) {
     std::string message = "'";
     message += args.Get("--listen");
-    message += "' is not HOST:PORT (e.g. 127.0.0.1:8080, 0.0.0.0:8080, [::1]:8080; port 0 "
-               "picks a free one)";
+    message +=
+        "' is not HOST:PORT (e.g. 127.0.0.1:8080, 0.0.0.0:8080, [::1]:8080; "
+        "port 0 "
+        "picks a free one)";
     return UsageError("--listen", message);
   }
   const std::string auth_mode = args.Get("--auth", "auto");
@@ -123,7 +138,8 @@ int ServeCommand(int argc, char** argv) {
     message += "' is not one of auto, on, off";
     return UsageError("--auth", message);
   }
-  const bool auth = auth_mode == "on" || (auth_mode == "auto" && !IsLoopback(http_options.host));
+  const bool auth = auth_mode == "on" ||
+                    (auth_mode == "auto" && !IsLoopback(http_options.host));
   long long workers = std::max(1u, std::thread::hardware_concurrency());
   long long http_threads = 32;
   jobs::ServiceOptions service_options;
@@ -131,8 +147,10 @@ int ServeCommand(int argc, char** argv) {
   long long max_active = service_options.max_active_studies;
   if (!ParseIntOption(args, "--workers", 1, 256, &workers) ||
       !ParseIntOption(args, "--http-threads", 2, 1024, &http_threads) ||
-      !ParseIntOption(args, "--max-study-iterations", 1, INT64_MAX, &max_iterations) ||
-      !ParseIntOption(args, "--max-active-studies", 1, 1'000'000, &max_active)) {
+      !ParseIntOption(args, "--max-study-iterations", 1, INT64_MAX,
+                      &max_iterations) ||
+      !ParseIntOption(args, "--max-active-studies", 1, 1'000'000,
+                      &max_active)) {
     return kExitUsage;
   }
   service_options.workers = static_cast<int>(workers);
@@ -163,13 +181,16 @@ int ServeCommand(int argc, char** argv) {
   http::HttpMetrics http_metrics;
   api::ApiOptions api_options;
   api_options.auth = auth;
-  api_options.metrics_text = [&] { return MetricsText(&service, &reads, &http_metrics); };
+  api_options.metrics_text = [&] {
+    return MetricsText(&service, &reads, &http_metrics);
+  };
   api::Handlers handlers(&service, &reads, &summaries, api_options);
   api::Router router;
   handlers.Register(&router);
   http::StaticFiles files(web);
   if (files.enabled()) {
-    router.SetFallback([&files](api::ApiRequest& req) { return files.Serve(req); });
+    router.SetFallback(
+        [&files](api::ApiRequest& req) { return files.Serve(req); });
   } else {
     LogLine("--web " + web + " is not a folder: serving the API only");
   }
@@ -185,20 +206,25 @@ int ServeCommand(int argc, char** argv) {
     std::cerr << "platoonlab: --db " << db_path << ": " << s.message() << "\n";
     return kExitFailure;
   }
-  LogLine("serving " + db_path + " with " + std::to_string(workers) + " workers, auth " +
-          (auth ? "on" : "off") + (files.enabled() ? ", dashboard from " + files.root() : ""));
+  LogLine("serving " + db_path + " with " + std::to_string(workers) +
+          " workers, auth " + (auth ? "on" : "off") +
+          (files.enabled() ? ", dashboard from " + files.root() : ""));
 
   std::thread waiter([&] {
     int sig = 0;
     sigwait(&signals, &sig);
-    LogLine(std::string("got ") + (sig == SIGINT ? "SIGINT" : "SIGTERM") + ", shutting down");
+    LogLine(std::string("got ") + (sig == SIGINT ? "SIGINT" : "SIGTERM") +
+            ", shutting down");
     server.Stop();
   });
-  const std::string shown = http_options.host == "0.0.0.0" || http_options.host == "::"
-                                ? "127.0.0.1"
-                                : http_options.host;
-  const std::string url_host = shown.find(':') != std::string::npos ? "[" + shown + "]" : shown;
-  std::printf("platoonlab: dashboard at http://%s:%d/\n", url_host.c_str(), port);
+  const std::string shown =
+      http_options.host == "0.0.0.0" || http_options.host == "::"
+          ? "127.0.0.1"
+          : http_options.host;
+  const std::string url_host =
+      shown.find(':') != std::string::npos ? "[" + shown + "]" : shown;
+  std::printf("platoonlab: dashboard at http://%s:%d/\n", url_host.c_str(),
+              port);
   std::fflush(stdout);
 
   server.Listen();

@@ -23,7 +23,8 @@ bool OpenDb(const std::string& path, store::Connection* db) {
 bool ValidUser(const std::string& user) {
   if (user.empty() || user.size() > 64) return false;
   for (unsigned char c : user) {
-    if (!std::isalnum(c) && c != '.' && c != '_' && c != '-' && c != '@') return false;
+    if (!std::isalnum(c) && c != '.' && c != '_' && c != '-' && c != '@')
+      return false;
   }
   return true;
 }
@@ -33,13 +34,17 @@ bool ValidUser(const std::string& user) {
 int TokenCommand(int argc, char** argv) {
   const std::string sub = argc > 2 ? argv[2] : "";
   if (sub != "create" && sub != "list" && sub != "revoke") {
-    return UsageError("token", "expected create, list or revoke: token create --db FILE --user "
-                               "NAME [--admin] | token list --db FILE | token revoke --db FILE "
-                               "--id N");
+    return UsageError(
+        "token",
+        "expected create, list or revoke: token create --db FILE --user "
+        "NAME [--admin] | token list --db FILE | token revoke --db FILE "
+        "--id N");
   }
   Args args({"--db", "--user", "--id"}, {"--admin"});
-  if (!args.Parse(argc, argv, 3)) return UsageError("token " + sub, args.error());
-  if (!args.Has("--db")) return UsageError("--db", "is required (the server's SQLite file)");
+  if (!args.Parse(argc, argv, 3))
+    return UsageError("token " + sub, args.error());
+  if (!args.Has("--db"))
+    return UsageError("--db", "is required (the server's SQLite file)");
   store::Connection db;
   if (!OpenDb(args.Get("--db"), &db)) return kExitFailure;
   const std::string now = api::NowUtc();
@@ -47,12 +52,14 @@ int TokenCommand(int argc, char** argv) {
   if (sub == "create") {
     const std::string user = args.Get("--user");
     if (!ValidUser(user)) {
-      return UsageError("--user", "'" + user + "' is not 1 to 64 of A-Z a-z 0-9 . _ - @");
+      return UsageError("--user",
+                        "'" + user + "' is not 1 to 64 of A-Z a-z 0-9 . _ - @");
     }
     std::string token;
     int64_t id = 0;
     simcore::Status s = store::NewTokenText(&token);
-    if (s.ok()) s = store::CreateToken(db, user, args.Has("--admin"), token, now, &id);
+    if (s.ok())
+      s = store::CreateToken(db, user, args.Has("--admin"), token, now, &id);
     if (!s.ok()) {
       std::cerr << "platoonlab: token create: " << s.message() << "\n";
       return kExitFailure;
@@ -72,13 +79,15 @@ int TokenCommand(int argc, char** argv) {
     }
     std::cout << "id\tuser\tadmin\tcreated\trevoked\n";
     for (const auto& r : rows) {
-      std::cout << r.id << "\t" << r.user << "\t" << (r.admin ? "yes" : "no") << "\t"
-                << r.created_at << "\t" << r.revoked_at.value_or("-") << "\n";
+      std::cout << r.id << "\t" << r.user << "\t" << (r.admin ? "yes" : "no")
+                << "\t" << r.created_at << "\t" << r.revoked_at.value_or("-")
+                << "\n";
     }
     return kExitOk;
   }
   long long id = 0;
-  if (!args.Has("--id")) return UsageError("--id", "is required (see token list)");
+  if (!args.Has("--id"))
+    return UsageError("--id", "is required (see token list)");
   if (!ParseIntOption(args, "--id", 1, INT64_MAX, &id)) return kExitUsage;
   bool found = false;
   simcore::Status s = store::RevokeToken(db, id, now, &found);

@@ -14,10 +14,12 @@ namespace platoonlab::http {
 class HttpMetrics {
  public:
   // Upper bounds of the latency histogram [s].
-  static constexpr std::array<double, 12> kBuckets = {0.0005, 0.001, 0.0025, 0.005, 0.01, 0.025,
-                                                      0.05,   0.1,   0.25,   0.5,   1.0,  5.0};
+  static constexpr std::array<double, 12> kBuckets = {
+      0.0005, 0.001, 0.0025, 0.005, 0.01, 0.025,
+      0.05,   0.1,   0.25,   0.5,   1.0,  5.0};
 
-  void Observe(const std::string& route, const std::string& method, int status, double seconds);
+  void Observe(const std::string& route, const std::string& method, int status,
+               double seconds);
   // The HTTP part of /metrics.
   std::string Text() const;
 
@@ -28,8 +30,9 @@ class HttpMetrics {
     double sum = 0;
   };
   mutable std::mutex mu_;
-  std::map<std::tuple<std::string, std::string, int>, uint64_t> requests_;  // mu_
-  std::map<std::string, Histogram> latency_;                                // mu_
+  std::map<std::tuple<std::string, std::string, int>, uint64_t>
+      requests_;                              // mu_
+  std::map<std::string, Histogram> latency_;  // mu_
 };
 
 // Escapes a Prometheus label value.

@@ -26,10 +26,12 @@ thread_local bool t_has_started = false;
 thread_local std::string t_route;
 
 // A fixed number of threads and a bounded queue: when every thread is busy and
-// the queue is full, the accept loop waits (the kernel's backlog holds the rest).
+// the queue is full, the accept loop waits (the kernel's backlog holds the
+// rest).
 class BoundedPool : public httplib::TaskQueue {
  public:
-  BoundedPool(int threads, int capacity) : capacity_(static_cast<size_t>(capacity)) {
+  BoundedPool(int threads, int capacity)
+      : capacity_(static_cast<size_t>(capacity)) {
     for (int i = 0; i < threads; ++i) threads_.emplace_back([this] { Work(); });
   }
   ~BoundedPool() override { shutdown(); }
@@ -80,8 +82,8 @@ class BoundedPool : public httplib::TaskQueue {
 };
 
 // httplib 0.11.4 listens with a backlog of 5 (compiled into the library): under
-// load, new connections' SYNs are dropped and retried by clients only after 1 s.
-// Calling listen() again on the bound socket raises the backlog (Linux).
+// load, new connections' SYNs are dropped and retried by clients only after 1
+// s. Calling listen() again on the bound socket raises the backlog (Linux).
 class BacklogServer : public httplib::Server {
  public:
   void RaiseBacklog(int backlog) {
@@ -97,20 +99,21 @@ void SetProblem(httplib::Response& res, int status, const std::string& detail) {
 
 // What httplib puts among the headers itself; a client's copies are ignored.
 bool IsPseudoHeader(const std::string& lower) {
-  return lower == "remote_addr" || lower == "remote_port" || lower == "local_addr" ||
-         lower == "local_port";
+  return lower == "remote_addr" || lower == "remote_port" ||
+         lower == "local_addr" || lower == "local_port";
 }
 
 std::string Lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) {
+    return static_cast<char>(std::tolower(c));
+  });
   return s;
 }
 
 }  // namespace
 
-HttpServer::HttpServer(const api::Router* router, HttpOptions options, HttpMetrics* metrics,
-                       LineLog log)
+HttpServer::HttpServer(const api::Router* router, HttpOptions options,
+                       HttpMetrics* metrics, LineLog log)
     : router_(router),
       options_(std::move(options)),
       metrics_(metrics),
@@ -124,7 +127,9 @@ HttpServer::~HttpServer() = default;
 void HttpServer::Configure() {
   httplib::Server& s = *server_;
   const HttpOptions o = options_;
-  s.new_task_queue = [o] { return new BoundedPool(o.threads, o.queued_connections); };
+  s.new_task_queue = [o] {
+    return new BoundedPool(o.threads, o.queued_connections);
+  };
   s.set_payload_max_length(o.max_body_bytes);
   s.set_read_timeout(o.read_timeout_s, 0);
   s.set_write_timeout(o.write_timeout_s, 0);
@@ -133,7 +138,8 @@ void HttpServer::Configure() {
   s.set_tcp_nodelay(true);
 
   // The guard: framing and size limits, before any body byte is read.
-  s.set_pre_routing_handler([o](const httplib::Request& req, httplib::Response& res) {
+  s.set_pre_routing_handler([o](const httplib::Request& req,
+                                httplib::Response& res) {
     t_started = Clock::now();
     t_has_started = true;
     t_route = "guard";
@@ -143,40 +149,53 @@ void HttpServer::Configure() {
       return httplib::Server::HandlerResponse::Handled;
     };
     size_t header_bytes = 0;
-    for (const auto& [k, v] : req.headers) header_bytes += k.size() + v.size() + 4;
-    if (req.headers.size() > o.max_headers + 4 || header_bytes > o.max_header_bytes) {
-      return reject(431, "the request's header section has " + std::to_string(header_bytes) +
-                             " bytes in " + std::to_string(req.headers.size()) +
-                             " fields; the limits are " + std::to_string(o.max_header_bytes) +
-                             " bytes and " + std::to_string(o.max_headers) + " fields");
+    for (const auto& [k, v] : req.headers)
+      header_bytes += k.size() + v.size() + 4;
+    if (req.headers.size() > o.max_headers + 4 ||
+        header_bytes > o.max_header_bytes) {
+      return reject(
+          431,
+          "the request's header section has " + std::to_string(header_bytes) +
+              " bytes in " + std::to_string(req.headers.size()) +
+              " fields; the limits are " + std::to_string(o.max_header_bytes) +
+              " bytes and " + std::to_string(o.max_headers) + " fields");
     }
     if (req.has_header("Transfer-Encoding")) {
-      return reject(411, "Transfer-Encoding request bodies are not accepted; send the body with "
-                         "Content-Length (at most " + std::to_string(o.max_body_bytes) +
-                         " bytes)");
+      return reject(411,
+                    "Transfer-Encoding request bodies are not accepted; send "
+                    "the body with "
+                    "Content-Length (at most " +
+                        std::to_string(o.max_body_bytes) + " bytes)");
     }
     if (req.has_header("Content-Encoding")) {
-      return reject(415, "Content-Encoding '" + req.get_header_value("Content-Encoding") +
+      return reject(415, "Content-Encoding '" +
+                             req.get_header_value("Content-Encoding") +
                              "' is not accepted; send the body uncompressed");
     }
     const size_t lengths = req.get_header_value_count("Content-Length");
-    if (lengths > 1) return reject(400, "Content-Length is given more than once");
+    if (lengths > 1)
+      return reject(400, "Content-Length is given more than once");
     if (lengths == 1) {
       const std::string v = req.get_header_value("Content-Length");
       if (v.empty() || v.size() > 18 ||
-          !std::all_of(v.begin(), v.end(), [](unsigned char c) { return std::isdigit(c); })) {
-        return reject(400, "Content-Length '" + v.substr(0, 40) + "' is not a byte count");
+          !std::all_of(v.begin(), v.end(),
+                       [](unsigned char c) { return std::isdigit(c); })) {
+        return reject(400, "Content-Length '" + v.substr(0, 40) +
+                               "' is not a byte count");
       }
       if (std::stoull(v) > o.max_body_bytes) {
         return reject(413, "the body has " + v + " bytes; the limit is " +
                                std::to_string(o.max_body_bytes) + " bytes");
       }
-    } else if (req.method == "POST" || req.method == "PUT" || req.method == "PATCH") {
+    } else if (req.method == "POST" || req.method == "PUT" ||
+               req.method == "PATCH") {
       return reject(411, req.method + " needs a Content-Length (at most " +
                              std::to_string(o.max_body_bytes) + " bytes)");
     }
-    if (req.has_header("Expect") && Lower(req.get_header_value("Expect")) != "100-continue") {
-      return reject(417, "Expect '" + req.get_header_value("Expect").substr(0, 40) +
+    if (req.has_header("Expect") &&
+        Lower(req.get_header_value("Expect")) != "100-continue") {
+      return reject(417, "Expect '" +
+                             req.get_header_value("Expect").substr(0, 40) +
                              "' is not supported");
     }
     return httplib::Server::HandlerResponse::Unhandled;
@@ -192,7 +211,8 @@ void HttpServer::Configure() {
     for (const auto& [k, v] : req.headers) {
       std::string lower = Lower(k);
       if (IsPseudoHeader(lower)) continue;
-      a.headers.emplace(std::move(lower), v);  // the first of repeated fields wins
+      a.headers.emplace(std::move(lower),
+                        v);  // the first of repeated fields wins
     }
     a.body = req.body;
     std::string route;
@@ -222,17 +242,19 @@ void HttpServer::Configure() {
   s.Delete(all, dispatch);
   s.Options(all, dispatch);
 
-  // httplib's own answers (400 for a bad request line, 413, 414 ...) get the envelope too.
-  s.set_error_handler(httplib::Server::HandlerWithResponse([](const httplib::Request&,
-                                                               httplib::Response& res) {
-    if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
-    SetProblem(res, res.status,
-               res.status == 400 ? "the request is not valid HTTP/1.1"
-               : res.status == 413 ? "the body is above the size limit"
-               : res.status == 414 ? "the request target is too long"
-                                   : api::StatusTitle(res.status));
-    return httplib::Server::HandlerResponse::Handled;
-  }));
+  // httplib's own answers (400 for a bad request line, 413, 414 ...) get the
+  // envelope too.
+  s.set_error_handler(httplib::Server::HandlerWithResponse(
+      [](const httplib::Request&, httplib::Response& res) {
+        if (!res.body.empty())
+          return httplib::Server::HandlerResponse::Unhandled;
+        SetProblem(res, res.status,
+                   res.status == 400   ? "the request is not valid HTTP/1.1"
+                   : res.status == 413 ? "the body is above the size limit"
+                   : res.status == 414 ? "the request target is too long"
+                                       : api::StatusTitle(res.status));
+        return httplib::Server::HandlerResponse::Handled;
+      }));
   s.set_exception_handler([](const httplib::Request&, httplib::Response& res,
                              std::exception_ptr ep) {
     std::string what = "internal error";
@@ -244,12 +266,16 @@ void HttpServer::Configure() {
     }
     SetProblem(res, 500, what);
   });
-  s.set_logger([this](const httplib::Request& req, const httplib::Response& res) {
+  s.set_logger([this](const httplib::Request& req,
+                      const httplib::Response& res) {
     const double seconds =
-        t_has_started ? std::chrono::duration<double>(Clock::now() - t_started).count() : 0.0;
+        t_has_started
+            ? std::chrono::duration<double>(Clock::now() - t_started).count()
+            : 0.0;
     const std::string route = t_has_started ? t_route : "invalid";
     t_has_started = false;
-    metrics_->Observe(route, req.method.empty() ? "-" : req.method, res.status, seconds);
+    metrics_->Observe(route, req.method.empty() ? "-" : req.method, res.status,
+                      seconds);
     std::string target = req.target.empty() ? req.path : req.target;
     if (target.size() > 200) target = target.substr(0, 200) + "...";
     char ms[32];
@@ -264,22 +290,25 @@ Status HttpServer::Bind(int* bound_port) {
   if (options_.port == 0) {
     const int port = server_->bind_to_any_port(options_.host);
     if (port <= 0) {
-      return Status::InvalidArgument("--listen", "cannot bind " + options_.host + ":0");
+      return Status::InvalidArgument("--listen",
+                                     "cannot bind " + options_.host + ":0");
     }
     *bound_port = port;
     return Status::Ok();
   }
   if (!server_->bind_to_port(options_.host, options_.port)) {
-    return Status::InvalidArgument("--listen", "cannot bind " + options_.host + ":" +
-                                                   std::to_string(options_.port) +
-                                                   " (in use, or not an address of this host)");
+    return Status::InvalidArgument(
+        "--listen", "cannot bind " + options_.host + ":" +
+                        std::to_string(options_.port) +
+                        " (in use, or not an address of this host)");
   }
   *bound_port = options_.port;
   return Status::Ok();
 }
 
 void HttpServer::Listen() {
-  static_cast<BacklogServer*>(server_.get())->RaiseBacklog(options_.listen_backlog);
+  static_cast<BacklogServer*>(server_.get())
+      ->RaiseBacklog(options_.listen_backlog);
   server_->listen_after_bind();
 }
 

@@ -26,16 +26,18 @@ using simcore::Status;
 
 struct HttpOptions {
   std::string host = "127.0.0.1";
-  int port = 8080;                     // 0: any free port
-  int threads = 32;                    // [-] connection threads (a fixed pool)
-  int queued_connections = 256;        // [-] accepted connections waiting for a thread
-  int listen_backlog = 512;            // [-] connections the kernel holds before accept
+  int port = 8080;   // 0: any free port
+  int threads = 32;  // [-] connection threads (a fixed pool)
+  int queued_connections =
+      256;                   // [-] accepted connections waiting for a thread
+  int listen_backlog = 512;  // [-] connections the kernel holds before accept
   size_t max_body_bytes = 1 << 20;     // [bytes] 1 MiB
   size_t max_header_bytes = 16 << 10;  // [bytes] the whole header section
   size_t max_headers = 100;            // [-] header fields per request
   int read_timeout_s = 5;              // [s]
   int write_timeout_s = 5;             // [s]
-  int keep_alive_timeout_s = 2;        // [s] idle time before a kept-alive connection closes
+  int keep_alive_timeout_s =
+      2;  // [s] idle time before a kept-alive connection closes
   int keep_alive_max_requests = 1000;  // [-] requests per connection
 };
 
@@ -43,7 +45,8 @@ using LineLog = std::function<void(const std::string&)>;
 
 class HttpServer {
  public:
-  HttpServer(const api::Router* router, HttpOptions options, HttpMetrics* metrics, LineLog log);
+  HttpServer(const api::Router* router, HttpOptions options,
+             HttpMetrics* metrics, LineLog log);
   ~HttpServer();
   HttpServer(const HttpServer&) = delete;
   HttpServer& operator=(const HttpServer&) = delete;

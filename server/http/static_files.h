@@ -23,7 +23,8 @@ class StaticFiles {
   std::string root_;  // canonical, no trailing slash
 };
 
-// "text/javascript; charset=utf-8" for "app.js"; application/octet-stream when unknown.
+// "text/javascript; charset=utf-8" for "app.js"; application/octet-stream when
+// unknown.
 std::string MimeTypeFor(const std::string& path);
 
 }  // namespace platoonlab::http

@@ -5,7 +5,8 @@
 namespace platoonlab::jobs {
 
 int64_t ChunkSizeFor(simcore::Algorithm algorithm) {
-  return algorithm == simcore::Algorithm::kTKED ? kTkedChunkIterations : kChunkIterations;
+  return algorithm == simcore::Algorithm::kTKED ? kTkedChunkIterations
+                                                : kChunkIterations;
 }
 
 void FairScheduler::Add(std::shared_ptr<const api::StudyPlan> plan,
@@ -13,14 +14,16 @@ void FairScheduler::Add(std::shared_ptr<const api::StudyPlan> plan,
   const int64_t id = plan->id;
   Pending p;
   for (int point = 0; point < plan->points(); ++point) {
-    // The ledger is ordered by (point, first); walk the gaps between its entries.
+    // The ledger is ordered by (point, first); walk the gaps between its
+    // entries.
     int64_t at = 0;
     for (const store::LedgerEntry& e : done) {
       if (e.point_index != point) continue;
       if (e.first > at) p.ranges.push_back({point, at, e.first});
       at = std::max(at, e.first + e.count);
     }
-    if (at < plan->iterations) p.ranges.push_back({point, at, plan->iterations});
+    if (at < plan->iterations)
+      p.ranges.push_back({point, at, plan->iterations});
   }
   if (p.ranges.empty()) return;
   p.plan = std::move(plan);
@@ -76,7 +79,8 @@ std::optional<Chunk> FairScheduler::Next() {
     } else {
       ids.push_back(id);  // this owner's next turn goes to its next study
     }
-    if (!ids.empty()) owners_.push_back(std::move(owner));  // the next owner's turn
+    if (!ids.empty())
+      owners_.push_back(std::move(owner));  // the next owner's turn
     return c;
   }
   return std::nullopt;
@@ -87,7 +91,8 @@ int64_t FairScheduler::pending_chunks() const {
   for (const auto& [id, p] : studies_) {
     const int n_mprs = static_cast<int>(p.plan->mprs.size());
     for (const Range& r : p.ranges) {
-      const int64_t size = ChunkSizeFor(p.plan->algorithms[r.point_index / n_mprs]);
+      const int64_t size =
+          ChunkSizeFor(p.plan->algorithms[r.point_index / n_mprs]);
       n += (r.to - r.from + size - 1) / size;
     }
   }

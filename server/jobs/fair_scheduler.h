@@ -1,7 +1,7 @@
-// Which chunk runs next: owners take turns (round robin), and so do the studies of
-// one owner, so a small study submitted behind a huge one starts at once. Work is
-// what the ledger does not cover, cut into chunks of one (algorithm, MPR) point.
-// Not thread-safe: the StudyService guards it.
+// Which chunk runs next: owners take turns (round robin), and so do the studies
+// of one owner, so a small study submitted behind a huge one starts at once.
+// Work is what the ledger does not cover, cut into chunks of one (algorithm,
+// MPR) point. Not thread-safe: the StudyService guards it.
 #ifndef PLATOONLAB_JOBS_FAIR_SCHEDULER_H_
 #define PLATOONLAB_JOBS_FAIR_SCHEDULER_H_
 

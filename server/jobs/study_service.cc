@@ -25,7 +25,8 @@ StudyService::~StudyService() { Shutdown(std::chrono::milliseconds(0)); }
 
 Status StudyService::Start() {
   std::vector<store::StudyRow> active;
-  Status s = reads_->With([&](store::StudyStore& st) { return st.ActiveStudies(&active); });
+  Status s = reads_->With(
+      [&](store::StudyStore& st) { return st.ActiveStudies(&active); });
   if (!s.ok()) return s;
   for (const store::StudyRow& row : active) {
     auto plan = std::make_shared<api::StudyPlan>();
@@ -39,19 +40,21 @@ Status StudyService::Start() {
       continue;
     }
     std::vector<store::LedgerEntry> done;
-    s = reads_->With([&](store::StudyStore& st) { return st.Ledger(row.id, &done); });
+    s = reads_->With(
+        [&](store::StudyStore& st) { return st.Ledger(row.id, &done); });
     if (!s.ok()) return s;
     {
       std::lock_guard<std::mutex> lock(mu_);
       if (row.status == "running") started_[row.id] = true;
     }
     log_("study " + std::to_string(row.id) + " resumed (" + row.status + ", " +
-         std::to_string(row.iterations_done) + "/" + std::to_string(row.iterations_total) +
-         " iterations stored)");
+         std::to_string(row.iterations_done) + "/" +
+         std::to_string(row.iterations_total) + " iterations stored)");
     Queue(plan, done);
   }
   const int n = std::max(1, options_.workers);
-  for (int i = 0; i < n; ++i) workers_.emplace_back([this, i] { WorkerLoop(i); });
+  for (int i = 0; i < n; ++i)
+    workers_.emplace_back([this, i] { WorkerLoop(i); });
   return Status::Ok();
 }
 
@@ -82,7 +85,8 @@ void StudyService::Shutdown(std::chrono::milliseconds grace) {
 void StudyService::WorkerLoop(int /*index*/) {
   // Simulation yields the CPU to the request threads: the API stays responsive
   // with every core busy (Linux: a thread's own nice value).
-  (void)setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), kWorkerNice);
+  (void)setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)),
+                    kWorkerNice);
   std::shared_ptr<const api::StudyPlan> sim_plan;
   std::unique_ptr<simcore::Simulator> sim;
   const int64_t max_in_flight = 4 * std::max(1, options_.workers);
@@ -93,7 +97,8 @@ void StudyService::WorkerLoop(int /*index*/) {
       std::unique_lock<std::mutex> lock(mu_);
       work_cv_.wait(lock, [&] {
         if (stopping_) return true;
-        if (chunks_in_flight_ >= max_in_flight) return false;  // the writer is behind
+        if (chunks_in_flight_ >= max_in_flight)
+          return false;  // the writer is behind
         chunk = scheduler_.Next();
         return chunk.has_value();
       });
@@ -132,7 +137,8 @@ void StudyService::WorkerLoop(int /*index*/) {
         abandoned = true;
         break;
       }
-      sim->Run(chunk->algorithm, chunk->mpr, static_cast<uint64_t>(chunk->plan->seed),
+      sim->Run(chunk->algorithm, chunk->mpr,
+               static_cast<uint64_t>(chunk->plan->seed),
                static_cast<uint64_t>(chunk->first + i), &write->records[i]);
     }
     if (abandoned) {
@@ -147,7 +153,9 @@ void StudyService::WorkerLoop(int /*index*/) {
         [write, outcome](store::StudyStore& st) {
           return st.CommitChunk(*write, api::NowUtc(), outcome.get());
         },
-        [this, c = *chunk, outcome](const Status& s) { OnCommitted(c, s, *outcome); });
+        [this, c = *chunk, outcome](const Status& s) {
+          OnCommitted(c, s, *outcome);
+        });
   }
 }
 
@@ -179,21 +187,25 @@ void StudyService::OnCommitted(const Chunk& chunk, const Status& s,
     const std::string error = "storing chunk failed: " + s.message();
     log_("study " + std::to_string(id) + " failed: " + error);
     writer_->Submit(
-        [id, error](store::StudyStore& st) { return st.MarkFailed(id, error, api::NowUtc()); },
+        [id, error](store::StudyStore& st) {
+          return st.MarkFailed(id, error, api::NowUtc());
+        },
         nullptr);
   }
 }
 
-Status StudyService::Submit(const api::StudySpec& spec, const std::string& owner,
-                            const std::string& idempotency_key, SubmitResult* result,
-                            int64_t* id) {
+Status StudyService::Submit(const api::StudySpec& spec,
+                            const std::string& owner,
+                            const std::string& idempotency_key,
+                            SubmitResult* result, int64_t* id) {
   const std::string now = api::NowUtc();
   store::StudyRow row = api::NewStudyRow(spec, owner, now);
   if (row.iterations_total > options_.max_study_iterations) {
     *result = SubmitResult::kTooManyIterations;
     return Status::Ok();
   }
-  const std::string hash = idempotency_key.empty() ? "" : api::RequestHash(spec);
+  const std::string hash =
+      idempotency_key.empty() ? "" : api::RequestHash(spec);
   const int64_t max_active = options_.max_active_studies;
   Status s = writer_->Run([&](store::StudyStore& st) {
     if (!idempotency_key.empty()) {
@@ -201,7 +213,8 @@ Status StudyService::Submit(const api::StudySpec& spec, const std::string& owner
       Status r = st.FindIdempotencyKey(owner, idempotency_key, &seen);
       if (!r.ok()) return r;
       if (seen) {
-        *result = seen->first == hash ? SubmitResult::kReplayed : SubmitResult::kKeyConflict;
+        *result = seen->first == hash ? SubmitResult::kReplayed
+                                      : SubmitResult::kKeyConflict;
         *id = seen->second;
         return Status::Ok();
       }
@@ -250,7 +263,8 @@ Status StudyService::Cancel(int64_t id, bool purge, CancelResult* result) {
     } else if (row->status == "dismissed") {
       *result = CancelResult::kAlreadyDismissed;
     } else if (!purge) {
-      *result = CancelResult::kFinished;  // successful or failed: nothing to stop
+      *result =
+          CancelResult::kFinished;  // successful or failed: nothing to stop
       return Status::Ok();
     } else {
       *result = CancelResult::kAlreadyDismissed;
@@ -264,7 +278,8 @@ Status StudyService::Cancel(int64_t id, bool purge, CancelResult* result) {
       scheduler_.Remove(id);
       started_.erase(id);
     }
-    log_("study " + std::to_string(id) + " dismissed" + (purge ? " and purged" : ""));
+    log_("study " + std::to_string(id) + " dismissed" +
+         (purge ? " and purged" : ""));
   } else if (purge && *result == CancelResult::kAlreadyDismissed) {
     log_("study " + std::to_string(id) + " purged");
   }
@@ -275,14 +290,16 @@ StudyService::Stats StudyService::stats() {
   Stats out;
   std::lock_guard<std::mutex> lock(mu_);
   const auto now = Clock::now();
-  while (!recent_.empty() && now - recent_.front().first > kRateWindow) recent_.pop_front();
+  while (!recent_.empty() && now - recent_.front().first > kRateWindow)
+    recent_.pop_front();
   int64_t sum = 0;
   for (const auto& [t, n] : recent_) sum += n;
   out.pending_chunks = scheduler_.pending_chunks();
   out.chunks_in_flight = chunks_in_flight_;
   out.iterations_committed = committed_;
   out.iterations_per_second =
-      static_cast<double>(sum) / std::chrono::duration<double>(kRateWindow).count();
+      static_cast<double>(sum) /
+      std::chrono::duration<double>(kRateWindow).count();
   out.workers = std::max(1, options_.workers);
   out.writer_batches = writer_->batches();
   out.writer_ops = writer_->ops();

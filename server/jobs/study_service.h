@@ -1,6 +1,7 @@
-// The study service: durable submission, cancellation and resumption of studies,
-// a worker pool running chunks through simcore, and the hand-off of each finished
-// chunk to the one writer (records + ledger row + progress in one transaction).
+// The study service: durable submission, cancellation and resumption of
+// studies, a worker pool running chunks through simcore, and the hand-off of
+// each finished chunk to the one writer (records + ledger row + progress in one
+// transaction).
 #ifndef PLATOONLAB_JOBS_STUDY_SERVICE_H_
 #define PLATOONLAB_JOBS_STUDY_SERVICE_H_
 
@@ -26,17 +27,17 @@ namespace platoonlab::jobs {
 using simcore::Status;
 
 struct ServiceOptions {
-  int workers = 1;                       // [-] simulation threads, >= 1
+  int workers = 1;                           // [-] simulation threads, >= 1
   int64_t max_study_iterations = 1'000'000;  // [-] over all points of one study
-  int64_t max_active_studies = 4;        // [-] accepted or running, per owner
+  int64_t max_active_studies = 4;  // [-] accepted or running, per owner
 };
 
 enum class SubmitResult {
   kCreated,
-  kReplayed,            // Idempotency-Key seen before with the same request
-  kKeyConflict,         // Idempotency-Key seen before with another request
-  kTooManyIterations,   // quota
-  kTooManyActive,       // quota
+  kReplayed,           // Idempotency-Key seen before with the same request
+  kKeyConflict,        // Idempotency-Key seen before with another request
+  kTooManyIterations,  // quota
+  kTooManyActive,      // quota
 };
 
 enum class CancelResult { kDismissed, kAlreadyDismissed, kFinished, kNotFound };
@@ -46,8 +47,8 @@ using EventLog = std::function<void(const std::string&)>;
 
 class StudyService {
  public:
-  StudyService(store::Writer* writer, store::ReadPool* reads, ServiceOptions options,
-               EventLog log);
+  StudyService(store::Writer* writer, store::ReadPool* reads,
+               ServiceOptions options, EventLog log);
   ~StudyService();
   StudyService(const StudyService&) = delete;
   StudyService& operator=(const StudyService&) = delete;
@@ -60,7 +61,8 @@ class StudyService {
 
   // Stores the study (the answer comes after the commit) and queues it.
   Status Submit(const api::StudySpec& spec, const std::string& owner,
-                const std::string& idempotency_key, SubmitResult* result, int64_t* id);
+                const std::string& idempotency_key, SubmitResult* result,
+                int64_t* id);
   Status Cancel(int64_t id, bool purge, CancelResult* result);
 
   const ServiceOptions& options() const { return options_; }
@@ -81,7 +83,8 @@ class StudyService {
   void WorkerLoop(int index);
   void Queue(std::shared_ptr<const api::StudyPlan> plan,
              const std::vector<store::LedgerEntry>& done);
-  void OnCommitted(const Chunk& chunk, const Status& s, const store::ChunkOutcome& outcome);
+  void OnCommitted(const Chunk& chunk, const Status& s,
+                   const store::ChunkOutcome& outcome);
 
   store::Writer* writer_;
   store::ReadPool* reads_;
@@ -89,16 +92,18 @@ class StudyService {
   EventLog log_;
 
   std::mutex mu_;
-  std::condition_variable work_cv_;   // a chunk may be ready, or stopping
-  std::condition_variable idle_cv_;   // a chunk left the workers
-  FairScheduler scheduler_;           // guarded by mu_
-  std::map<int64_t, int> in_flight_;  // study -> chunks being run or committed; mu_
-  std::map<int64_t, bool> started_;   // studies already marked running; mu_
-  int64_t chunks_in_flight_ = 0;      // mu_
-  bool stopping_ = false;             // mu_
-  std::deque<std::pair<std::chrono::steady_clock::time_point, int64_t>> recent_;  // mu_
-  int64_t committed_ = 0;             // mu_
-  std::atomic<bool> abort_{false};    // abandon running chunks now
+  std::condition_variable work_cv_;  // a chunk may be ready, or stopping
+  std::condition_variable idle_cv_;  // a chunk left the workers
+  FairScheduler scheduler_;          // guarded by mu_
+  std::map<int64_t, int>
+      in_flight_;  // study -> chunks being run or committed; mu_
+  std::map<int64_t, bool> started_;  // studies already marked running; mu_
+  int64_t chunks_in_flight_ = 0;     // mu_
+  bool stopping_ = false;            // mu_
+  std::deque<std::pair<std::chrono::steady_clock::time_point, int64_t>>
+      recent_;                      // mu_
+  int64_t committed_ = 0;           // mu_
+  std::atomic<bool> abort_{false};  // abandon running chunks now
   std::vector<std::thread> workers_;
 };
 

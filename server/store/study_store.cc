@@ -9,8 +9,10 @@ namespace {
 using simcore::IterationRecord;
 
 constexpr const char* kStudyColumns =
-    "id, name, owner, status, seed, algorithms_json, mprs_json, iterations, config_json, "
-    "iterations_done, iterations_total, created_at, started_at, finished_at, error";
+    "id, name, owner, status, seed, algorithms_json, mprs_json, iterations, "
+    "config_json, "
+    "iterations_done, iterations_total, created_at, started_at, finished_at, "
+    "error";
 
 std::optional<std::string> OptText(const Statement& st, int col) {
   if (st.IsNull(col)) return std::nullopt;
@@ -43,7 +45,8 @@ simcore::VehicleType ParseType(const std::string& name) {
   return simcore::VehicleType::kHV;
 }
 
-// Columns 0..10 of an iterations row (after the key columns the caller selects).
+// Columns 0..10 of an iterations row (after the key columns the caller
+// selects).
 void ReadRecord(const Statement& st, int c, IterationRecord* r) {
   r->iteration = static_cast<uint64_t>(st.Int(c + 0));
   r->stream_seed = st.Int(c + 1);
@@ -60,7 +63,8 @@ void ReadRecord(const Statement& st, int c, IterationRecord* r) {
 }
 
 constexpr const char* kRecordColumns =
-    "iteration, stream_seed, layout, crashes, energy_loss_j, min_gap_m, min_ttc_s, steps, "
+    "iteration, stream_seed, layout, crashes, energy_loss_j, min_gap_m, "
+    "min_ttc_s, steps, "
     "contacts, solver_solves, solver_fallbacks, solver_evaluations";
 
 void ReadCrash(const Statement& st, int c, simcore::CrashRecord* r) {
@@ -87,18 +91,21 @@ std::string RecordWhere(const RecordFilter& f, bool with_car) {
   if (f.algorithm) w += " AND algorithm = ?2";
   if (f.mpr_index) w += " AND mpr_index = ?3";
   if (!f.after_algorithm.empty()) {
-    w += with_car ? " AND (algorithm, mpr_index, iteration, car) > (?4, ?5, ?6, ?7)"
-                  : " AND (algorithm, mpr_index, iteration) > (?4, ?5, ?6)";
+    w += with_car
+             ? " AND (algorithm, mpr_index, iteration, car) > (?4, ?5, ?6, ?7)"
+             : " AND (algorithm, mpr_index, iteration) > (?4, ?5, ?6)";
   }
   return w;
 }
 
-void BindRecordFilter(Statement& st, int64_t study_id, const RecordFilter& f, bool with_car) {
+void BindRecordFilter(Statement& st, int64_t study_id, const RecordFilter& f,
+                      bool with_car) {
   st.Bind(1, study_id);
   if (f.algorithm) st.Bind(2, std::string_view(*f.algorithm));
   if (f.mpr_index) st.Bind(3, int64_t{*f.mpr_index});
   if (!f.after_algorithm.empty()) {
-    st.Bind(4, std::string_view(f.after_algorithm)).Bind(5, int64_t{f.after_mpr_index});
+    st.Bind(4, std::string_view(f.after_algorithm))
+        .Bind(5, int64_t{f.after_mpr_index});
     st.Bind(6, f.after_iteration);
     if (with_car) st.Bind(7, int64_t{f.after_car});
   }
@@ -118,16 +125,19 @@ Statement* StudyStore::Cached(const char* sql, Status* status) {
 
 Status StudyStore::GetStudy(int64_t id, std::optional<StudyRow>* out) {
   Statement st;
-  Status s = db_.Prepare(std::string("SELECT ") + kStudyColumns + " FROM studies WHERE id = ?1",
-                         &st);
+  Status s = db_.Prepare(
+      std::string("SELECT ") + kStudyColumns + " FROM studies WHERE id = ?1",
+      &st);
   if (!s.ok()) return s;
   st.Bind(1, id);
   out->reset();
   return Drain(st, [&](const Statement& row) { *out = ReadStudy(row); });
 }
 
-Status StudyStore::ListStudies(const StudyFilter& f, std::vector<StudyRow>* out) {
-  std::string sql = std::string("SELECT ") + kStudyColumns + " FROM studies WHERE 1";
+Status StudyStore::ListStudies(const StudyFilter& f,
+                               std::vector<StudyRow>* out) {
+  std::string sql =
+      std::string("SELECT ") + kStudyColumns + " FROM studies WHERE 1";
   if (!f.status.empty()) sql += " AND status = ?1";
   if (!f.owner.empty()) sql += " AND owner = ?2";
   if (f.before_id > 0) sql += " AND id < ?3";
@@ -140,23 +150,28 @@ Status StudyStore::ListStudies(const StudyFilter& f, std::vector<StudyRow>* out)
   if (f.before_id > 0) st.Bind(3, f.before_id);
   st.Bind(4, int64_t{f.limit});
   out->clear();
-  return Drain(st, [&](const Statement& row) { out->push_back(ReadStudy(row)); });
+  return Drain(st,
+               [&](const Statement& row) { out->push_back(ReadStudy(row)); });
 }
 
 Status StudyStore::ActiveStudies(std::vector<StudyRow>* out) {
   Statement st;
-  Status s = db_.Prepare(std::string("SELECT ") + kStudyColumns +
-                             " FROM studies WHERE status IN ('accepted', 'running') ORDER BY id",
-                         &st);
+  Status s = db_.Prepare(
+      std::string("SELECT ") + kStudyColumns +
+          " FROM studies WHERE status IN ('accepted', 'running') ORDER BY id",
+      &st);
   if (!s.ok()) return s;
   out->clear();
-  return Drain(st, [&](const Statement& row) { out->push_back(ReadStudy(row)); });
+  return Drain(st,
+               [&](const Statement& row) { out->push_back(ReadStudy(row)); });
 }
 
 Status StudyStore::CountActive(const std::string& owner, int64_t* out) {
   Statement st;
   Status s = db_.Prepare(
-      "SELECT COUNT(*) FROM studies WHERE owner = ?1 AND status IN ('accepted', 'running')", &st);
+      "SELECT COUNT(*) FROM studies WHERE owner = ?1 AND status IN "
+      "('accepted', 'running')",
+      &st);
   if (!s.ok()) return s;
   st.Bind(1, std::string_view(owner));
   *out = 0;
@@ -165,16 +180,19 @@ Status StudyStore::CountActive(const std::string& owner, int64_t* out) {
 
 Status StudyStore::CountByStatus(std::map<std::string, int64_t>* out) {
   Statement st;
-  Status s = db_.Prepare("SELECT status, COUNT(*) FROM studies GROUP BY status", &st);
+  Status s =
+      db_.Prepare("SELECT status, COUNT(*) FROM studies GROUP BY status", &st);
   if (!s.ok()) return s;
   out->clear();
-  return Drain(st, [&](const Statement& row) { (*out)[row.Text(0)] = row.Int(1); });
+  return Drain(st,
+               [&](const Statement& row) { (*out)[row.Text(0)] = row.Int(1); });
 }
 
 Status StudyStore::Ledger(int64_t study_id, std::vector<LedgerEntry>* out) {
   Statement st;
   Status s = db_.Prepare(
-      "SELECT point_index, first_iteration, count FROM chunks WHERE study_id = ?1 "
+      "SELECT point_index, first_iteration, count FROM chunks WHERE study_id = "
+      "?1 "
       "ORDER BY point_index, first_iteration",
       &st);
   if (!s.ok()) return s;
@@ -185,31 +203,37 @@ Status StudyStore::Ledger(int64_t study_id, std::vector<LedgerEntry>* out) {
   });
 }
 
-Status StudyStore::ForEachRecord(int64_t study_id, const std::string& algorithm, int mpr_index,
-                                 int64_t from,
-                                 const std::function<bool(const IterationRecord&)>& fn) {
+Status StudyStore::ForEachRecord(
+    int64_t study_id, const std::string& algorithm, int mpr_index, int64_t from,
+    const std::function<bool(const IterationRecord&)>& fn) {
   Statement it, cr;
-  Status s = db_.Prepare(std::string("SELECT ") + kRecordColumns +
-                             " FROM iterations WHERE study_id = ?1 AND algorithm = ?2 AND "
-                             "mpr_index = ?3 AND iteration >= ?4 ORDER BY iteration",
-                         &it);
+  Status s = db_.Prepare(
+      std::string("SELECT ") + kRecordColumns +
+          " FROM iterations WHERE study_id = ?1 AND algorithm = ?2 AND "
+          "mpr_index = ?3 AND iteration >= ?4 ORDER BY iteration",
+      &it);
   if (!s.ok()) return s;
   s = db_.Prepare(std::string("SELECT iteration, ") + kCrashColumns +
-                      " FROM crashes WHERE study_id = ?1 AND algorithm = ?2 AND mpr_index = ?3 "
+                      " FROM crashes WHERE study_id = ?1 AND algorithm = ?2 "
+                      "AND mpr_index = ?3 "
                       "AND iteration >= ?4 ORDER BY iteration, time_s, car",
                   &cr);
   if (!s.ok()) return s;
   for (Statement* st : {&it, &cr}) {
-    st->Bind(1, study_id).Bind(2, std::string_view(algorithm)).Bind(3, int64_t{mpr_index});
+    st->Bind(1, study_id)
+        .Bind(2, std::string_view(algorithm))
+        .Bind(3, int64_t{mpr_index});
     st->Bind(4, from);
   }
-  // Merge the two ordered streams: crashes belong to the iteration of equal index.
+  // Merge the two ordered streams: crashes belong to the iteration of equal
+  // index.
   bool have_crash = cr.Step();
   IterationRecord r;
   while (it.Step()) {
     ReadRecord(it, 0, &r);
     r.crash_records.clear();
-    while (have_crash && cr.Int(0) < static_cast<int64_t>(r.iteration)) have_crash = cr.Step();
+    while (have_crash && cr.Int(0) < static_cast<int64_t>(r.iteration))
+      have_crash = cr.Step();
     while (have_crash && cr.Int(0) == static_cast<int64_t>(r.iteration)) {
       r.crash_records.emplace_back();
       ReadCrash(cr, 1, &r.crash_records.back());
@@ -224,10 +248,11 @@ Status StudyStore::ForEachRecord(int64_t study_id, const std::string& algorithm,
 Status StudyStore::ListIterations(int64_t study_id, const RecordFilter& f,
                                   std::vector<IterationRow>* out) {
   Statement st;
-  Status s = db_.Prepare(std::string("SELECT algorithm, mpr_index, mpr, ") + kRecordColumns +
-                             " FROM iterations" + RecordWhere(f, false) +
-                             " ORDER BY algorithm, mpr_index, iteration LIMIT ?8",
-                         &st);
+  Status s = db_.Prepare(
+      std::string("SELECT algorithm, mpr_index, mpr, ") + kRecordColumns +
+          " FROM iterations" + RecordWhere(f, false) +
+          " ORDER BY algorithm, mpr_index, iteration LIMIT ?8",
+      &st);
   if (!s.ok()) return s;
   BindRecordFilter(st, study_id, f, false);
   out->clear();
@@ -244,14 +269,17 @@ Status StudyStore::ListIterations(int64_t study_id, const RecordFilter& f,
 Status StudyStore::ListCrashes(int64_t study_id, const RecordFilter& f,
                                std::vector<CrashRow>* out) {
   Statement st;
-  Status s = db_.Prepare(
-      std::string("SELECT c.algorithm, c.mpr_index, i.mpr, c.iteration, c.car, c.time_s, "
-                  "c.impact_speed_mps, c.energy_loss_j, c.striker_type, c.struck_type FROM ") +
-          "(SELECT * FROM crashes" + RecordWhere(f, true) +
-          " ORDER BY algorithm, mpr_index, iteration, car LIMIT ?8) c JOIN iterations i USING "
-          "(study_id, algorithm, mpr_index, iteration) ORDER BY c.algorithm, c.mpr_index, "
-          "c.iteration, c.car",
-      &st);
+  Status s = db_.Prepare(std::string("SELECT c.algorithm, c.mpr_index, i.mpr, "
+                                     "c.iteration, c.car, c.time_s, "
+                                     "c.impact_speed_mps, c.energy_loss_j, "
+                                     "c.striker_type, c.struck_type FROM ") +
+                             "(SELECT * FROM crashes" + RecordWhere(f, true) +
+                             " ORDER BY algorithm, mpr_index, iteration, car "
+                             "LIMIT ?8) c JOIN iterations i USING "
+                             "(study_id, algorithm, mpr_index, iteration) "
+                             "ORDER BY c.algorithm, c.mpr_index, "
+                             "c.iteration, c.car",
+                         &st);
   if (!s.ok()) return s;
   BindRecordFilter(st, study_id, f, true);
   out->clear();
@@ -266,27 +294,36 @@ Status StudyStore::ListCrashes(int64_t study_id, const RecordFilter& f,
   });
 }
 
-Status StudyStore::FindIdempotencyKey(const std::string& owner, const std::string& key,
-                                      std::optional<std::pair<std::string, int64_t>>* out) {
+Status StudyStore::FindIdempotencyKey(
+    const std::string& owner, const std::string& key,
+    std::optional<std::pair<std::string, int64_t>>* out) {
   Statement st;
   Status s = db_.Prepare(
-      "SELECT request_hash, study_id FROM idempotency_keys WHERE owner = ?1 AND key = ?2", &st);
+      "SELECT request_hash, study_id FROM idempotency_keys WHERE owner = ?1 "
+      "AND key = ?2",
+      &st);
   if (!s.ok()) return s;
   st.Bind(1, std::string_view(owner)).Bind(2, std::string_view(key));
   out->reset();
-  return Drain(st, [&](const Statement& row) { *out = std::make_pair(row.Text(0), row.Int(1)); });
+  return Drain(st, [&](const Statement& row) {
+    *out = std::make_pair(row.Text(0), row.Int(1));
+  });
 }
 
 Status StudyStore::InsertStudy(const StudyRow& r, int64_t* id) {
   Status s;
   Statement* st = Cached(
-      "INSERT INTO studies (name, owner, status, seed, algorithms_json, mprs_json, iterations, "
+      "INSERT INTO studies (name, owner, status, seed, algorithms_json, "
+      "mprs_json, iterations, "
       "config_json, iterations_done, iterations_total, created_at) "
       "VALUES (?1, ?2, 'accepted', ?3, ?4, ?5, ?6, ?7, 0, ?8, ?9)",
       &s);
   if (!st) return s;
-  st->Bind(1, std::string_view(r.name)).Bind(2, std::string_view(r.owner)).Bind(3, r.seed);
-  st->Bind(4, std::string_view(r.algorithms_json)).Bind(5, std::string_view(r.mprs_json));
+  st->Bind(1, std::string_view(r.name))
+      .Bind(2, std::string_view(r.owner))
+      .Bind(3, r.seed);
+  st->Bind(4, std::string_view(r.algorithms_json))
+      .Bind(5, std::string_view(r.mprs_json));
   st->Bind(6, r.iterations).Bind(7, std::string_view(r.config_json));
   st->Bind(8, r.iterations_total).Bind(9, std::string_view(r.created_at));
   s = st->Run();
@@ -295,28 +332,36 @@ Status StudyStore::InsertStudy(const StudyRow& r, int64_t* id) {
   return Status::Ok();
 }
 
-Status StudyStore::InsertIdempotencyKey(const std::string& owner, const std::string& key,
-                                        const std::string& request_hash, int64_t study_id,
+Status StudyStore::InsertIdempotencyKey(const std::string& owner,
+                                        const std::string& key,
+                                        const std::string& request_hash,
+                                        int64_t study_id,
                                         const std::string& now) {
   Status s;
   Statement* st = Cached(
-      "INSERT INTO idempotency_keys (owner, key, request_hash, study_id, created_at) "
+      "INSERT INTO idempotency_keys (owner, key, request_hash, study_id, "
+      "created_at) "
       "VALUES (?1, ?2, ?3, ?4, ?5)",
       &s);
   if (!st) return s;
   st->Bind(1, std::string_view(owner)).Bind(2, std::string_view(key));
-  st->Bind(3, std::string_view(request_hash)).Bind(4, study_id).Bind(5, std::string_view(now));
+  st->Bind(3, std::string_view(request_hash))
+      .Bind(4, study_id)
+      .Bind(5, std::string_view(now));
   return st->Run();
 }
 
-Status StudyStore::CommitChunk(const ChunkWrite& c, const std::string& now, ChunkOutcome* out) {
+Status StudyStore::CommitChunk(const ChunkWrite& c, const std::string& now,
+                               ChunkOutcome* out) {
   *out = ChunkOutcome();
   Status s;
-  // The ledger row first: only an active study takes records, and a chunk that is
-  // already in the ledger (a re-run) changes nothing.
+  // The ledger row first: only an active study takes records, and a chunk that
+  // is already in the ledger (a re-run) changes nothing.
   Statement* ledger = Cached(
-      "INSERT OR IGNORE INTO chunks (study_id, point_index, first_iteration, count, "
-      "committed_at) SELECT ?1, ?2, ?3, ?4, ?5 FROM studies WHERE id = ?1 AND status IN "
+      "INSERT OR IGNORE INTO chunks (study_id, point_index, first_iteration, "
+      "count, "
+      "committed_at) SELECT ?1, ?2, ?3, ?4, ?5 FROM studies WHERE id = ?1 AND "
+      "status IN "
       "('accepted', 'running')",
       &s);
   if (!ledger) return s;
@@ -328,14 +373,18 @@ Status StudyStore::CommitChunk(const ChunkWrite& c, const std::string& now, Chun
   if (db_.Changes() == 0) return Status::Ok();
 
   Statement* ins = Cached(
-      "INSERT OR REPLACE INTO iterations (study_id, algorithm, mpr_index, iteration, mpr, "
-      "stream_seed, layout, crashes, energy_loss_j, min_gap_m, min_ttc_s, steps, contacts, "
+      "INSERT OR REPLACE INTO iterations (study_id, algorithm, mpr_index, "
+      "iteration, mpr, "
+      "stream_seed, layout, crashes, energy_loss_j, min_gap_m, min_ttc_s, "
+      "steps, contacts, "
       "solver_solves, solver_fallbacks, solver_evaluations) "
-      "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16)",
+      "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, "
+      "?15, ?16)",
       &s);
   if (!ins) return s;
   Statement* crash = Cached(
-      "INSERT OR REPLACE INTO crashes (study_id, algorithm, mpr_index, iteration, car, "
+      "INSERT OR REPLACE INTO crashes (study_id, algorithm, mpr_index, "
+      "iteration, car, "
       "time_s, impact_speed_mps, energy_loss_j, striker_type, struck_type) "
       "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)",
       &s);
@@ -344,10 +393,17 @@ Status StudyStore::CommitChunk(const ChunkWrite& c, const std::string& now, Chun
   for (const IterationRecord& r : c.records) {
     const int64_t it = static_cast<int64_t>(r.iteration);
     Statement& q = *ins;
-    q.Bind(1, c.study_id).Bind(2, alg).Bind(3, int64_t{c.mpr_index}).Bind(4, it).Bind(5, c.mpr);
-    q.Bind(6, r.stream_seed).Bind(7, std::string_view(r.layout)).Bind(8, int64_t{r.crashes});
+    q.Bind(1, c.study_id)
+        .Bind(2, alg)
+        .Bind(3, int64_t{c.mpr_index})
+        .Bind(4, it)
+        .Bind(5, c.mpr);
+    q.Bind(6, r.stream_seed)
+        .Bind(7, std::string_view(r.layout))
+        .Bind(8, int64_t{r.crashes});
     q.Bind(9, r.energy_loss_j).Bind(10, r.min_gap_m);
-    q.Bind(11, std::isfinite(r.min_ttc_s) ? std::optional<double>(r.min_ttc_s) : std::nullopt);
+    q.Bind(11, std::isfinite(r.min_ttc_s) ? std::optional<double>(r.min_ttc_s)
+                                          : std::nullopt);
     q.Bind(12, int64_t{r.steps}).Bind(13, int64_t{r.contacts});
     q.Bind(14, int64_t{r.solver_solves}).Bind(15, int64_t{r.solver_fallbacks});
     q.Bind(16, r.solver_evaluations);
@@ -355,9 +411,13 @@ Status StudyStore::CommitChunk(const ChunkWrite& c, const std::string& now, Chun
     if (!s.ok()) return s;
     for (const simcore::CrashRecord& k : r.crash_records) {
       Statement& cq = *crash;
-      cq.Bind(1, c.study_id).Bind(2, alg).Bind(3, int64_t{c.mpr_index}).Bind(4, it);
+      cq.Bind(1, c.study_id)
+          .Bind(2, alg)
+          .Bind(3, int64_t{c.mpr_index})
+          .Bind(4, it);
       cq.Bind(5, int64_t{k.car}).Bind(6, k.time_s).Bind(7, k.impact_speed_mps);
-      cq.Bind(8, k.energy_loss_j).Bind(9, std::string_view(simcore::VehicleTypeName(k.striker_type)));
+      cq.Bind(8, k.energy_loss_j)
+          .Bind(9, std::string_view(simcore::VehicleTypeName(k.striker_type)));
       cq.Bind(10, std::string_view(simcore::VehicleTypeName(k.struck_type)));
       s = cq.Run();
       if (!s.ok()) return s;
@@ -365,10 +425,12 @@ Status StudyStore::CommitChunk(const ChunkWrite& c, const std::string& now, Chun
   }
   Statement* progress = Cached(
       "UPDATE studies SET iterations_done = iterations_done + ?2, "
-      "status = CASE WHEN iterations_done + ?2 >= iterations_total THEN 'successful' "
+      "status = CASE WHEN iterations_done + ?2 >= iterations_total THEN "
+      "'successful' "
       "ELSE 'running' END, "
       "started_at = COALESCE(started_at, ?3), "
-      "finished_at = CASE WHEN iterations_done + ?2 >= iterations_total THEN ?3 "
+      "finished_at = CASE WHEN iterations_done + ?2 >= iterations_total THEN "
+      "?3 "
       "ELSE finished_at END "
       "WHERE id = ?1 RETURNING iterations_done, status",
       &s);
@@ -388,10 +450,12 @@ Status StudyStore::CommitChunk(const ChunkWrite& c, const std::string& now, Chun
   return Status::Ok();
 }
 
-Status StudyStore::MarkRunning(int64_t study_id, const std::string& now, bool* changed) {
+Status StudyStore::MarkRunning(int64_t study_id, const std::string& now,
+                               bool* changed) {
   Status s;
   Statement* st = Cached(
-      "UPDATE studies SET status = 'running', started_at = COALESCE(started_at, ?2) "
+      "UPDATE studies SET status = 'running', started_at = "
+      "COALESCE(started_at, ?2) "
       "WHERE id = ?1 AND status = 'accepted'",
       &s);
   if (!st) return s;
@@ -401,7 +465,8 @@ Status StudyStore::MarkRunning(int64_t study_id, const std::string& now, bool* c
   return s;
 }
 
-Status StudyStore::Dismiss(int64_t study_id, const std::string& now, bool* changed) {
+Status StudyStore::Dismiss(int64_t study_id, const std::string& now,
+                           bool* changed) {
   Status s;
   Statement* st = Cached(
       "UPDATE studies SET status = 'dismissed', finished_at = ?2 "
@@ -416,12 +481,14 @@ Status StudyStore::Dismiss(int64_t study_id, const std::string& now, bool* chang
 
 Status StudyStore::PurgeRecords(int64_t study_id) {
   Status s;
-  for (const char* sql : {"DELETE FROM crashes WHERE study_id = ?1",
-                          "DELETE FROM iterations WHERE study_id = ?1",
-                          "DELETE FROM chunks WHERE study_id = ?1",
-                          "UPDATE studies SET iterations_done = 0, status = 'dismissed', finished_at = "
-                          "COALESCE(finished_at, strftime('%Y-%m-%dT%H:%M:%SZ', 'now')) "
-                          "WHERE id = ?1"}) {
+  for (const char* sql :
+       {"DELETE FROM crashes WHERE study_id = ?1",
+        "DELETE FROM iterations WHERE study_id = ?1",
+        "DELETE FROM chunks WHERE study_id = ?1",
+        "UPDATE studies SET iterations_done = 0, status = 'dismissed', "
+        "finished_at = "
+        "COALESCE(finished_at, strftime('%Y-%m-%dT%H:%M:%SZ', 'now')) "
+        "WHERE id = ?1"}) {
     Statement* st = Cached(sql, &s);
     if (!st) return s;
     st->Bind(1, study_id);
@@ -439,7 +506,9 @@ Status StudyStore::MarkFailed(int64_t study_id, const std::string& error,
       "WHERE id = ?1 AND status IN ('accepted', 'running')",
       &s);
   if (!st) return s;
-  st->Bind(1, study_id).Bind(2, std::string_view(error)).Bind(3, std::string_view(now));
+  st->Bind(1, study_id)
+      .Bind(2, std::string_view(error))
+      .Bind(3, std::string_view(now));
   return st->Run();
 }
 

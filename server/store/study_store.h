@@ -56,12 +56,13 @@ struct ChunkWrite {
   int mpr_index = 0;
   double mpr = 0.0;
   int64_t first = 0;
-  std::vector<simcore::IterationRecord> records;  // iterations first, first + 1, ...
+  std::vector<simcore::IterationRecord>
+      records;  // iterations first, first + 1, ...
 };
 
 // What committing a chunk did.
 struct ChunkOutcome {
-  bool written = false;    // false: the study is no longer active (chunk dropped)
+  bool written = false;  // false: the study is no longer active (chunk dropped)
   bool completed = false;  // this chunk was the study's last: now 'successful'
   int64_t iterations_done = 0;
 };
@@ -106,35 +107,41 @@ class StudyStore {
   // ---- reads
   Status GetStudy(int64_t id, std::optional<StudyRow>* out);
   Status ListStudies(const StudyFilter& filter, std::vector<StudyRow>* out);
-  Status ActiveStudies(std::vector<StudyRow>* out);  // accepted or running, oldest first
+  Status ActiveStudies(
+      std::vector<StudyRow>* out);  // accepted or running, oldest first
   Status CountActive(const std::string& owner, int64_t* out);
   Status CountByStatus(std::map<std::string, int64_t>* out);
   Status Ledger(int64_t study_id, std::vector<LedgerEntry>* out);
   // The records of one point from iteration `from` on, in iteration order, with
   // their crash records, until `fn` returns false.
-  Status ForEachRecord(int64_t study_id, const std::string& algorithm, int mpr_index,
-                       int64_t from,
-                       const std::function<bool(const simcore::IterationRecord&)>& fn);
+  Status ForEachRecord(
+      int64_t study_id, const std::string& algorithm, int mpr_index,
+      int64_t from,
+      const std::function<bool(const simcore::IterationRecord&)>& fn);
   Status ListIterations(int64_t study_id, const RecordFilter& filter,
                         std::vector<IterationRow>* out);
-  Status ListCrashes(int64_t study_id, const RecordFilter& filter, std::vector<CrashRow>* out);
+  Status ListCrashes(int64_t study_id, const RecordFilter& filter,
+                     std::vector<CrashRow>* out);
   // The study of (owner, key) and the hash of the request that created it.
-  Status FindIdempotencyKey(const std::string& owner, const std::string& key,
-                            std::optional<std::pair<std::string, int64_t>>* out);
+  Status FindIdempotencyKey(
+      const std::string& owner, const std::string& key,
+      std::optional<std::pair<std::string, int64_t>>* out);
 
   // ---- writes (the writer thread's store only; each inside its transaction)
   Status InsertStudy(const StudyRow& study, int64_t* id);
   Status InsertIdempotencyKey(const std::string& owner, const std::string& key,
                               const std::string& request_hash, int64_t study_id,
                               const std::string& now);
-  Status CommitChunk(const ChunkWrite& chunk, const std::string& now, ChunkOutcome* out);
+  Status CommitChunk(const ChunkWrite& chunk, const std::string& now,
+                     ChunkOutcome* out);
   // accepted -> running (started_at = now); no-op otherwise.
   Status MarkRunning(int64_t study_id, const std::string& now, bool* changed);
   // accepted/running -> dismissed; `changed` false when already terminal.
   Status Dismiss(int64_t study_id, const std::string& now, bool* changed);
   // Deletes the records and the ledger of a study; its row stays, dismissed.
   Status PurgeRecords(int64_t study_id);
-  Status MarkFailed(int64_t study_id, const std::string& error, const std::string& now);
+  Status MarkFailed(int64_t study_id, const std::string& error,
+                    const std::string& now);
 
  private:
   // One prepared statement per SQL text, reused.

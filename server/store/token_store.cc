@@ -36,12 +36,16 @@ Status NewTokenText(std::string* token) {
 }
 
 Status CreateToken(Connection& db, const std::string& user, bool admin,
-                   const std::string& token, const std::string& now, int64_t* id) {
+                   const std::string& token, const std::string& now,
+                   int64_t* id) {
   Statement st;
   Status s = db.Prepare(
-      "INSERT INTO tokens (user, sha256_hex, admin, created_at) VALUES (?1, ?2, ?3, ?4)", &st);
+      "INSERT INTO tokens (user, sha256_hex, admin, created_at) VALUES (?1, "
+      "?2, ?3, ?4)",
+      &st);
   if (!s.ok()) return s;
-  st.Bind(1, std::string_view(user)).Bind(2, std::string_view(Sha256Hex(token)));
+  st.Bind(1, std::string_view(user))
+      .Bind(2, std::string_view(Sha256Hex(token)));
   st.Bind(3, int64_t{admin ? 1 : 0}).Bind(4, std::string_view(now));
   s = st.Run();
   if (!s.ok()) return s;
@@ -52,7 +56,8 @@ Status CreateToken(Connection& db, const std::string& user, bool admin,
 Status ListTokens(Connection& db, std::vector<TokenRow>* out) {
   Statement st;
   Status s = db.Prepare(
-      "SELECT id, user, admin, created_at, revoked_at FROM tokens ORDER BY id", &st);
+      "SELECT id, user, admin, created_at, revoked_at FROM tokens ORDER BY id",
+      &st);
   if (!s.ok()) return s;
   out->clear();
   while (st.Step()) {
@@ -67,10 +72,12 @@ Status ListTokens(Connection& db, std::vector<TokenRow>* out) {
   return st.status();
 }
 
-Status RevokeToken(Connection& db, int64_t id, const std::string& now, bool* found) {
+Status RevokeToken(Connection& db, int64_t id, const std::string& now,
+                   bool* found) {
   Statement st;
   Status s = db.Prepare(
-      "UPDATE tokens SET revoked_at = ?2 WHERE id = ?1 AND revoked_at IS NULL", &st);
+      "UPDATE tokens SET revoked_at = ?2 WHERE id = ?1 AND revoked_at IS NULL",
+      &st);
   if (!s.ok()) return s;
   st.Bind(1, id).Bind(2, std::string_view(now));
   s = st.Run();
@@ -78,10 +85,12 @@ Status RevokeToken(Connection& db, int64_t id, const std::string& now, bool* fou
   return s;
 }
 
-Status FindToken(Connection& db, std::string_view token, std::optional<TokenRow>* out) {
+Status FindToken(Connection& db, std::string_view token,
+                 std::optional<TokenRow>* out) {
   Statement st;
   Status s = db.Prepare(
-      "SELECT id, user, admin, created_at FROM tokens WHERE sha256_hex = ?1 AND "
+      "SELECT id, user, admin, created_at FROM tokens WHERE sha256_hex = ?1 "
+      "AND "
       "revoked_at IS NULL",
       &st);
   if (!s.ok()) return s;

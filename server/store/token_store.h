@@ -1,4 +1,5 @@
-// API tokens: created with `platoonlab token create`, stored as their SHA-256 only.
+// API tokens: created with `platoonlab token create`, stored as their SHA-256
+// only.
 #ifndef PLATOONLAB_STORE_TOKEN_STORE_H_
 #define PLATOONLAB_STORE_TOKEN_STORE_H_
 
@@ -28,12 +29,15 @@ Status NewTokenText(std::string* token);
 
 // Stores the hash of `token` for `user`.
 Status CreateToken(Connection& db, const std::string& user, bool admin,
-                   const std::string& token, const std::string& now, int64_t* id);
+                   const std::string& token, const std::string& now,
+                   int64_t* id);
 Status ListTokens(Connection& db, std::vector<TokenRow>* out);
 // Marks token `id` revoked; `found` false when there is no such active token.
-Status RevokeToken(Connection& db, int64_t id, const std::string& now, bool* found);
+Status RevokeToken(Connection& db, int64_t id, const std::string& now,
+                   bool* found);
 // The active token whose hash matches, if any.
-Status FindToken(Connection& db, std::string_view token, std::optional<TokenRow>* out);
+Status FindToken(Connection& db, std::string_view token,
+                 std::optional<TokenRow>* out);
 
 }  // namespace platoonlab::store
 

@@ -1,7 +1,8 @@
 // The one writer connection. Every write of the service is an Op handed to this
 // thread; it takes whatever has queued up (a batch) and runs it in one
-// BEGIN IMMEDIATE transaction, each op inside its own savepoint so that a failing
-// op does not take the others down. `done` callbacks run after the commit.
+// BEGIN IMMEDIATE transaction, each op inside its own savepoint so that a
+// failing op does not take the others down. `done` callbacks run after the
+// commit.
 #ifndef PLATOONLAB_STORE_WRITER_H_
 #define PLATOONLAB_STORE_WRITER_H_
 
@@ -30,7 +31,8 @@ class Writer {
   Writer(const Writer&) = delete;
   Writer& operator=(const Writer&) = delete;
 
-  // Queues `op`; `done` (may be empty) gets its status once the batch committed.
+  // Queues `op`; `done` (may be empty) gets its status once the batch
+  // committed.
   void Submit(Op op, Done done);
   // Queues `op` and waits for its committed status.
   Status Run(Op op);
@@ -48,7 +50,8 @@ class Writer {
     Op op;
     Done done;
   };
-  StudyStore store_;  // touched by the writer thread only (and Open before it starts)
+  StudyStore
+      store_;  // touched by the writer thread only (and Open before it starts)
   std::mutex mu_;
   std::condition_variable cv_;
   std::deque<Item> queue_;  // guarded by mu_
@@ -64,8 +67,8 @@ class ReadPool {
   ReadPool(const ReadPool&) = delete;
   ReadPool& operator=(const ReadPool&) = delete;
 
-  // Runs `fn` on a free read connection inside one read transaction (a consistent
-  // snapshot).
+  // Runs `fn` on a free read connection inside one read transaction (a
+  // consistent snapshot).
   Status With(const std::function<Status(StudyStore&)>& fn);
 
  private:

@@ -1,5 +1,5 @@
-// The REST API against a real server process: submit -> poll -> summary equal to
-// the CLI's, cancel, idempotency, pagination, CSV, trajectory, static files,
+// The REST API against a real server process: submit -> poll -> summary equal
+// to the CLI's, cancel, idempotency, pagination, CSV, trajectory, static files,
 // metrics, and every answer checked against openapi.json.
 #include <gtest/gtest.h>
 
@@ -18,8 +18,8 @@ constexpr const char* kJson = "application/json";
 class ApiTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    server_ = std::make_unique<ServerProcess>(dir_.path(), std::vector<std::string>{
-                                                               "--max-active-studies", "50"});
+    server_ = std::make_unique<ServerProcess>(
+        dir_.path(), std::vector<std::string>{"--max-active-studies", "50"});
     ASSERT_TRUE(server_->Start()) << server_->Log();
     cli_ = server_->Client();
     auto res = cli_->Get("/api/v1/openapi.json");
@@ -29,7 +29,8 @@ class ApiTest : public ::testing::Test {
 
   int64_t Submit(const json& body, int expect = 201) {
     auto res = cli_->Post("/api/v1/studies", body.dump(), kJson);
-    EXPECT_TRUE(res && res->status == expect) << (res ? res->body : "no answer");
+    EXPECT_TRUE(res && res->status == expect)
+        << (res ? res->body : "no answer");
     if (!res || res->status != expect) return 0;
     json study = json::parse(res->body);
     ExpectValid("Study", study);
@@ -38,7 +39,8 @@ class ApiTest : public ::testing::Test {
 
   void ExpectValid(const std::string& schema, const json& value) {
     auto errors = ValidateSchema(openapi_, SchemaRef(schema), value);
-    EXPECT_TRUE(errors.empty()) << schema << ": " << (errors.empty() ? "" : errors[0]);
+    EXPECT_TRUE(errors.empty())
+        << schema << ": " << (errors.empty() ? "" : errors[0]);
   }
 
   TempDir dir_;
@@ -59,7 +61,8 @@ TEST_F(ApiTest, SubmitPollSummaryIsByteIdenticalToTheCli) {
   ASSERT_EQ(res->status, 201) << res->body;
   json created = json::parse(res->body);
   const int64_t id = created["id"];
-  EXPECT_EQ(res->get_header_value("Location"), "/api/v1/studies/" + std::to_string(id));
+  EXPECT_EQ(res->get_header_value("Location"),
+            "/api/v1/studies/" + std::to_string(id));
   EXPECT_EQ(created["iterations_total"], 1800);
   EXPECT_EQ(created["config"]["sd.time_headway_s"], 1.2);
 
@@ -71,15 +74,20 @@ TEST_F(ApiTest, SubmitPollSummaryIsByteIdenticalToTheCli) {
   EXPECT_TRUE(done["finished"].is_string());
   ExpectValid("Study", done);
 
-  auto summary = cli_->Get(("/api/v1/studies/" + std::to_string(id) + "/summary").c_str());
+  auto summary =
+      cli_->Get(("/api/v1/studies/" + std::to_string(id) + "/summary").c_str());
   ASSERT_TRUE(summary && summary->status == 200);
   ExpectValid("Summary", json::parse(summary->body));
 
   std::string out;
   const std::string cli_json = dir_.File("cli.json");
-  ASSERT_EQ(RunCli("run --algorithms SD,DB,SMC --mpr 0:1:0.5 --iterations 200 --seed 11 "
-                   "--set sd.time_headway_s=1.2 --threads 2 --json " + cli_json, &out),
-            0)
+  ASSERT_EQ(
+      RunCli(
+          "run --algorithms SD,DB,SMC --mpr 0:1:0.5 --iterations 200 --seed 11 "
+          "--set sd.time_headway_s=1.2 --threads 2 --json " +
+              cli_json,
+          &out),
+      0)
       << out;
   EXPECT_EQ(summary->body, ReadFile(cli_json));
 
@@ -87,7 +95,8 @@ TEST_F(ApiTest, SubmitPollSummaryIsByteIdenticalToTheCli) {
   const std::string etag = summary->get_header_value("ETag");
   ASSERT_FALSE(etag.empty());
   httplib::Headers h = {{"If-None-Match", etag}};
-  auto again = cli_->Get(("/api/v1/studies/" + std::to_string(id) + "/summary").c_str(), h);
+  auto again = cli_->Get(
+      ("/api/v1/studies/" + std::to_string(id) + "/summary").c_str(), h);
   ASSERT_TRUE(again);
   EXPECT_EQ(again->status, 304);
   EXPECT_TRUE(again->body.empty());
@@ -95,20 +104,25 @@ TEST_F(ApiTest, SubmitPollSummaryIsByteIdenticalToTheCli) {
 
 TEST_F(ApiTest, SummaryOfARunningStudyIsPartial) {
   // TKED iterations take tens of milliseconds: this study runs for a while.
-  const int64_t id = Submit({{"algorithms", {"TKED"}}, {"mpr", {0.5}}, {"iterations", 400}});
+  const int64_t id =
+      Submit({{"algorithms", {"TKED"}}, {"mpr", {0.5}}, {"iterations", 400}});
   json study;
   for (int i = 0; i < 400; ++i) {
-    study = json::parse(cli_->Get(("/api/v1/studies/" + std::to_string(id)).c_str())->body);
+    study = json::parse(
+        cli_->Get(("/api/v1/studies/" + std::to_string(id)).c_str())->body);
     if (study["iterations_done"] > 0) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(25));
   }
   ASSERT_EQ(study["status"], "running");
-  auto summary = cli_->Get(("/api/v1/studies/" + std::to_string(id) + "/summary").c_str());
+  auto summary =
+      cli_->Get(("/api/v1/studies/" + std::to_string(id) + "/summary").c_str());
   ASSERT_TRUE(summary && summary->status == 200);
   json doc = json::parse(summary->body);
   EXPECT_EQ(doc["partial"], true);
   ExpectValid("Summary", doc);
-  ASSERT_EQ(cli_->Delete(("/api/v1/studies/" + std::to_string(id)).c_str())->status, 200);
+  ASSERT_EQ(
+      cli_->Delete(("/api/v1/studies/" + std::to_string(id)).c_str())->status,
+      200);
 }
 
 TEST_F(ApiTest, PartialSummariesGrowIntoTheCliDocument) {
@@ -118,7 +132,8 @@ TEST_F(ApiTest, PartialSummariesGrowIntoTheCliDocument) {
                              {"iterations", 12000},
                              {"seed", 99}});
   const std::string path = "/api/v1/studies/" + std::to_string(id);
-  std::map<std::string, int64_t> seen;  // point -> iterations in the last partial summary
+  std::map<std::string, int64_t>
+      seen;  // point -> iterations in the last partial summary
   int partials = 0, grew = 0;
   for (int i = 0; i < 600; ++i) {
     json study = json::parse(cli_->Get(path.c_str())->body);
@@ -130,7 +145,8 @@ TEST_F(ApiTest, PartialSummariesGrowIntoTheCliDocument) {
       ++partials;
       bool more = false;
       for (const auto& p : doc["points"]) {
-        const std::string key = p["algorithm"].get<std::string>() + p["mpr"].dump();
+        const std::string key =
+            p["algorithm"].get<std::string>() + p["mpr"].dump();
         EXPECT_GE(p["iterations"].get<int64_t>(), seen[key]) << key;
         more = more || p["iterations"].get<int64_t>() > seen[key];
         seen[key] = p["iterations"];
@@ -144,16 +160,20 @@ TEST_F(ApiTest, PartialSummariesGrowIntoTheCliDocument) {
   EXPECT_GE(grew, 2) << "the partial summary was never refreshed";
   auto summary = cli_->Get((path + "/summary").c_str());
   std::string out;
-  ASSERT_EQ(RunCli("run --algorithms SMC,SD --mpr 0,0.5,1 --iterations 12000 --seed 99 "
-                   "--threads 2 --json " + dir_.File("cli.json"), &out),
-            0)
+  ASSERT_EQ(
+      RunCli(
+          "run --algorithms SMC,SD --mpr 0,0.5,1 --iterations 12000 --seed 99 "
+          "--threads 2 --json " +
+              dir_.File("cli.json"),
+          &out),
+      0)
       << out;
   EXPECT_EQ(summary->body, ReadFile(dir_.File("cli.json")));
 }
 
 TEST_F(ApiTest, CancelStopsWithinAChunkAndKeepsWhatWasComputed) {
-  const std::string path = "/api/v1/studies/" +
-                           std::to_string(Submit({{"algorithms", {"TKED"}},
+  const std::string path =
+      "/api/v1/studies/" + std::to_string(Submit({{"algorithms", {"TKED"}},
                                                   {"mpr", {0.3, 0.7}},
                                                   {"iterations", 2000}}));
   json study;
@@ -171,7 +191,8 @@ TEST_F(ApiTest, CancelStopsWithinAChunkAndKeepsWhatWasComputed) {
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));
   json later = json::parse(cli_->Get(path.c_str())->body);
   EXPECT_EQ(later["status"], "dismissed");
-  EXPECT_EQ(later["iterations_done"], dismissed["iterations_done"]) << "work went on";
+  EXPECT_EQ(later["iterations_done"], dismissed["iterations_done"])
+      << "work went on";
   EXPECT_LT(later["iterations_done"], 4000);
   // The records computed before the cancel are kept: one CSV row each.
   auto csv = cli_->Get((path + "/iterations?format=csv").c_str());
@@ -188,7 +209,8 @@ TEST_F(ApiTest, CancelStopsWithinAChunkAndKeepsWhatWasComputed) {
 }
 
 TEST_F(ApiTest, CancelOfAFinishedStudyIsAConflict) {
-  const int64_t id = Submit({{"algorithms", {"SD"}}, {"mpr", {0}}, {"iterations", 10}});
+  const int64_t id =
+      Submit({{"algorithms", {"SD"}}, {"mpr", {0}}, {"iterations", 10}});
   ASSERT_EQ(WaitForStudy(*cli_, id)["status"], "successful");
   auto res = cli_->Delete(("/api/v1/studies/" + std::to_string(id)).c_str());
   std::string why;
@@ -196,7 +218,8 @@ TEST_F(ApiTest, CancelOfAFinishedStudyIsAConflict) {
 }
 
 TEST_F(ApiTest, IdempotencyKeyReturnsTheSameStudy) {
-  const json body = {{"algorithms", {"SD"}}, {"mpr", {0.5}}, {"iterations", 20}};
+  const json body = {
+      {"algorithms", {"SD"}}, {"mpr", {0.5}}, {"iterations", 20}};
   httplib::Headers key = {{"Idempotency-Key", "paper-fig-3"}};
   auto first = cli_->Post("/api/v1/studies", key, body.dump(), kJson);
   auto second = cli_->Post("/api/v1/studies", key, body.dump(), kJson);
@@ -205,12 +228,14 @@ TEST_F(ApiTest, IdempotencyKeyReturnsTheSameStudy) {
   ASSERT_EQ(second->status, 200) << second->body;
   EXPECT_EQ(second->get_header_value("Idempotent-Replayed"), "true");
   EXPECT_EQ(json::parse(first->body)["id"], json::parse(second->body)["id"]);
-  EXPECT_EQ(first->get_header_value("Location"), second->get_header_value("Location"));
+  EXPECT_EQ(first->get_header_value("Location"),
+            second->get_header_value("Location"));
   // The same key with another request is refused.
   json other = body;
   other["iterations"] = 21;
   std::string why;
-  EXPECT_TRUE(IsProblem(cli_->Post("/api/v1/studies", key, other.dump(), kJson), 422, &why))
+  EXPECT_TRUE(IsProblem(cli_->Post("/api/v1/studies", key, other.dump(), kJson),
+                        422, &why))
       << why;
   // Without the key, the same body makes a new study.
   auto third = cli_->Post("/api/v1/studies", body.dump(), kJson);
@@ -245,7 +270,8 @@ TEST_F(ApiTest, StudiesArePaginatedNewestFirst) {
   }
   EXPECT_EQ(pages, 3);
   EXPECT_EQ(seen, std::vector<int64_t>(ids.rbegin(), ids.rend()));
-  auto filtered = json::parse(cli_->Get("/api/v1/studies?status=successful&owner=local")->body);
+  auto filtered = json::parse(
+      cli_->Get("/api/v1/studies?status=successful&owner=local")->body);
   EXPECT_EQ(filtered["studies"].size(), 5u);
   auto none = json::parse(cli_->Get("/api/v1/studies?status=failed")->body);
   EXPECT_TRUE(none["studies"].empty());
@@ -253,8 +279,10 @@ TEST_F(ApiTest, StudiesArePaginatedNewestFirst) {
 }
 
 TEST_F(ApiTest, IterationsAndCrashesAsJsonPagesAndCsv) {
-  const int64_t id =
-      Submit({{"algorithms", {"DB", "SD"}}, {"mpr", {0, 1}}, {"iterations", 150}, {"seed", 3}});
+  const int64_t id = Submit({{"algorithms", {"DB", "SD"}},
+                             {"mpr", {0, 1}},
+                             {"iterations", 150},
+                             {"seed", 3}});
   ASSERT_EQ(WaitForStudy(*cli_, id)["status"], "successful");
   const std::string base = "/api/v1/studies/" + std::to_string(id);
 
@@ -266,8 +294,8 @@ TEST_F(ApiTest, IterationsAndCrashesAsJsonPagesAndCsv) {
     json page = json::parse(cli_->Get(url.c_str())->body);
     ExpectValid("IterationList", page);
     for (const auto& r : page["iterations"]) {
-      keys.insert(r["algorithm"].get<std::string>() + "/" + r["mpr_index"].dump() + "/" +
-                  r["iteration"].dump());
+      keys.insert(r["algorithm"].get<std::string>() + "/" +
+                  r["mpr_index"].dump() + "/" + r["iteration"].dump());
       ++rows;
     }
     url = page["next"].is_null() ? "" : page["next"].get<std::string>();
@@ -276,13 +304,17 @@ TEST_F(ApiTest, IterationsAndCrashesAsJsonPagesAndCsv) {
   EXPECT_EQ(keys.size(), 600u);
 
   // One point, as CSV: a header row, then 150 rows with the point's values.
-  auto csv = cli_->Get((base + "/iterations?algorithm=SD&mpr=1&format=csv").c_str());
+  auto csv =
+      cli_->Get((base + "/iterations?algorithm=SD&mpr=1&format=csv").c_str());
   ASSERT_TRUE(csv && csv->status == 200);
   EXPECT_EQ(csv->get_header_value("Content-Type"), "text/csv; charset=utf-8");
   std::istringstream lines(csv->body);
   std::string line;
   std::getline(lines, line);
-  EXPECT_EQ(line.rfind("algorithm,mpr,mpr_index,iteration,stream_seed,layout,crashes,", 0), 0u);
+  EXPECT_EQ(
+      line.rfind(
+          "algorithm,mpr,mpr_index,iteration,stream_seed,layout,crashes,", 0),
+      0u);
   int n = 0;
   while (std::getline(lines, line)) {
     EXPECT_EQ(line.rfind("SD,1,1," + std::to_string(n) + ",", 0), 0u) << line;
@@ -293,22 +325,28 @@ TEST_F(ApiTest, IterationsAndCrashesAsJsonPagesAndCsv) {
   // Crashes: as many rows as the summary counts.
   json summary = json::parse(cli_->Get((base + "/summary").c_str())->body);
   int64_t crashes = 0;
-  for (const auto& p : summary["points"]) crashes += p["crashes"].get<int64_t>();
+  for (const auto& p : summary["points"])
+    crashes += p["crashes"].get<int64_t>();
   ASSERT_GT(crashes, 0);
   auto ccsv = cli_->Get((base + "/crashes?format=csv").c_str());
-  EXPECT_EQ(std::count(ccsv->body.begin(), ccsv->body.end(), '\n') - 1, crashes);
-  json cpage = json::parse(cli_->Get((base + "/crashes?limit=5").c_str())->body);
+  EXPECT_EQ(std::count(ccsv->body.begin(), ccsv->body.end(), '\n') - 1,
+            crashes);
+  json cpage =
+      json::parse(cli_->Get((base + "/crashes?limit=5").c_str())->body);
   ExpectValid("CrashList", cpage);
   EXPECT_EQ(cpage["crashes"].size(), std::min<int64_t>(5, crashes));
   if (crashes > 5) {
-    json next = json::parse(cli_->Get(cpage["next"].get<std::string>().c_str())->body);
+    json next =
+        json::parse(cli_->Get(cpage["next"].get<std::string>().c_str())->body);
     EXPECT_NE(next["crashes"][0], cpage["crashes"][4]);
   }
 }
 
 TEST_F(ApiTest, TrajectoryIsTheTraceRecomputed) {
-  const int64_t id =
-      Submit({{"algorithms", {"SMC"}}, {"mpr", {0.5}}, {"iterations", 30}, {"seed", 5}});
+  const int64_t id = Submit({{"algorithms", {"SMC"}},
+                             {"mpr", {0.5}},
+                             {"iterations", 30},
+                             {"seed", 5}});
   ASSERT_EQ(WaitForStudy(*cli_, id)["status"], "successful");
   auto res = cli_->Get(("/api/v1/studies/" + std::to_string(id) +
                         "/trajectory?algorithm=SMC&mpr=0.5&iteration=17")
@@ -321,10 +359,11 @@ TEST_F(ApiTest, TrajectoryIsTheTraceRecomputed) {
   EXPECT_DOUBLE_EQ(t["dt_s"].get<double>(), 0.1);
 
   std::string csv;
-  ASSERT_EQ(RunCli("trace --algorithm SMC --mpr 0.5 --iteration 17 --seed 5 --csv " +
-                       dir_.File("trace.csv"),
-                   &csv),
-            0);
+  ASSERT_EQ(
+      RunCli("trace --algorithm SMC --mpr 0.5 --iteration 17 --seed 5 --csv " +
+                 dir_.File("trace.csv"),
+             &csv),
+      0);
   std::istringstream lines(ReadFile(dir_.File("trace.csv")));
   std::string line;
   std::getline(lines, line);  // header
@@ -334,7 +373,10 @@ TEST_F(ApiTest, TrajectoryIsTheTraceRecomputed) {
     const json& s = t["samples"][i++];
     double ts, x, v;
     int car;
-    ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%d,%*[^,],%lf,%lf", &ts, &car, &x, &v), 4) << line;
+    ASSERT_EQ(
+        std::sscanf(line.c_str(), "%lf,%d,%*[^,],%lf,%lf", &ts, &car, &x, &v),
+        4)
+        << line;
     EXPECT_EQ(s["car"], car);
     EXPECT_NEAR(s["x"].get<double>(), x, 1e-6);
     EXPECT_NEAR(s["v"].get<double>(), v, 1e-6);
@@ -345,15 +387,17 @@ TEST_F(ApiTest, TrajectoryIsTheTraceRecomputed) {
   EXPECT_EQ(i, t["samples"].size());
 
   std::string why;
-  EXPECT_TRUE(IsProblem(cli_->Get(("/api/v1/studies/" + std::to_string(id) +
-                                   "/trajectory?algorithm=SMC&mpr=0.5&iteration=30")
-                                      .c_str()),
-                        400, &why))
+  EXPECT_TRUE(
+      IsProblem(cli_->Get(("/api/v1/studies/" + std::to_string(id) +
+                           "/trajectory?algorithm=SMC&mpr=0.5&iteration=30")
+                              .c_str()),
+                400, &why))
       << why;
-  EXPECT_TRUE(IsProblem(cli_->Get(("/api/v1/studies/" + std::to_string(id) +
-                                   "/trajectory?algorithm=SD&mpr=0.5&iteration=1")
-                                      .c_str()),
-                        400, &why))
+  EXPECT_TRUE(
+      IsProblem(cli_->Get(("/api/v1/studies/" + std::to_string(id) +
+                           "/trajectory?algorithm=SD&mpr=0.5&iteration=1")
+                              .c_str()),
+                400, &why))
       << why;
 }
 
@@ -368,7 +412,8 @@ TEST_F(ApiTest, AlgorithmsListEveryParameter) {
   std::string params;
   ASSERT_EQ(RunCli("params", &params), 0);
   for (const auto& p : doc["parameters"]) {
-    EXPECT_NE(params.find(p["key"].get<std::string>()), std::string::npos) << p["key"];
+    EXPECT_NE(params.find(p["key"].get<std::string>()), std::string::npos)
+        << p["key"];
     if (p["kind"] == "choice") {
       EXPECT_FALSE(p["choices"].empty());
     }
@@ -381,23 +426,29 @@ TEST_F(ApiTest, HealthMetricsAndOpenApi) {
   ASSERT_TRUE(health && health->status == 200);
   ExpectValid("Health", json::parse(health->body));
   EXPECT_EQ(openapi_["openapi"], "3.1.0");
-  for (const char* p : {"/api/v1/studies", "/api/v1/studies/{id}", "/api/v1/studies/{id}/summary",
-                        "/api/v1/studies/{id}/iterations", "/api/v1/studies/{id}/crashes",
-                        "/api/v1/studies/{id}/trajectory", "/api/v1/algorithms", "/healthz",
-                        "/metrics"}) {
+  for (const char* p :
+       {"/api/v1/studies", "/api/v1/studies/{id}",
+        "/api/v1/studies/{id}/summary", "/api/v1/studies/{id}/iterations",
+        "/api/v1/studies/{id}/crashes", "/api/v1/studies/{id}/trajectory",
+        "/api/v1/algorithms", "/healthz", "/metrics"}) {
     EXPECT_TRUE(openapi_["paths"].contains(p)) << p;
   }
-  const int64_t id = Submit({{"algorithms", {"SD"}}, {"mpr", {0}}, {"iterations", 64}});
+  const int64_t id =
+      Submit({{"algorithms", {"SD"}}, {"mpr", {0}}, {"iterations", 64}});
   WaitForStudy(*cli_, id);
   auto metrics = cli_->Get("/metrics");
   ASSERT_TRUE(metrics && metrics->status == 200);
   const std::string& m = metrics->body;
-  EXPECT_EQ(metrics->get_header_value("Content-Type"), "text/plain; version=0.0.4");
-  for (const char* want :
-       {"platoonlab_queue_depth ", "platoonlab_studies{status=\"successful\"} 1",
-        "platoonlab_iterations_per_second ", "platoonlab_iterations_committed_total 64",
-        "platoonlab_http_requests_total{route=\"/api/v1/studies\",method=\"POST\",status=\"201\"} 1",
-        "platoonlab_http_request_duration_seconds_bucket{route=\"/healthz\",le=\"+Inf\"} 1"}) {
+  EXPECT_EQ(metrics->get_header_value("Content-Type"),
+            "text/plain; version=0.0.4");
+  for (const char* want : {"platoonlab_queue_depth ",
+                           "platoonlab_studies{status=\"successful\"} 1",
+                           "platoonlab_iterations_per_second ",
+                           "platoonlab_iterations_committed_total 64",
+                           "platoonlab_http_requests_total{route=\"/api/v1/"
+                           "studies\",method=\"POST\",status=\"201\"} 1",
+                           "platoonlab_http_request_duration_seconds_bucket{"
+                           "route=\"/healthz\",le=\"+Inf\"} 1"}) {
     EXPECT_NE(m.find(want), std::string::npos) << want << "\n" << m;
   }
 }
@@ -405,19 +456,23 @@ TEST_F(ApiTest, HealthMetricsAndOpenApi) {
 TEST_F(ApiTest, DashboardFilesWithTypesAndNoEscape) {
   auto index = cli_->Get("/");
   ASSERT_TRUE(index && index->status == 200);
-  EXPECT_EQ(index->get_header_value("Content-Type"), "text/html; charset=utf-8");
+  EXPECT_EQ(index->get_header_value("Content-Type"),
+            "text/html; charset=utf-8");
   EXPECT_EQ(index->body, ReadFile(WebDir() + "/index.html"));
   auto js = cli_->Get("/js/api.js");
   ASSERT_TRUE(js && js->status == 200);
-  EXPECT_EQ(js->get_header_value("Content-Type"), "text/javascript; charset=utf-8");
+  EXPECT_EQ(js->get_header_value("Content-Type"),
+            "text/javascript; charset=utf-8");
   auto css = cli_->Get("/css/app.css");
   EXPECT_EQ(css->get_header_value("Content-Type"), "text/css; charset=utf-8");
-  // The npm-installed libraries, as index.html loads them (present after npm ci).
+  // The npm-installed libraries, as index.html loads them (present after npm
+  // ci).
   const std::string lib = "/node_modules/vega/build/vega.min.js";
   if (!ReadFile(WebDir() + lib).empty()) {
     auto vega = cli_->Get(lib.c_str());
     ASSERT_TRUE(vega && vega->status == 200);
-    EXPECT_EQ(vega->get_header_value("Content-Type"), "text/javascript; charset=utf-8");
+    EXPECT_EQ(vega->get_header_value("Content-Type"),
+              "text/javascript; charset=utf-8");
     EXPECT_EQ(vega->body, ReadFile(WebDir() + lib));
     auto map = cli_->Get("/node_modules/vega/build/vega.module.js.map");
     EXPECT_EQ(map->get_header_value("Content-Type"), "application/json");
@@ -425,14 +480,16 @@ TEST_F(ApiTest, DashboardFilesWithTypesAndNoEscape) {
     EXPECT_EQ(schema->get_header_value("Content-Type"), "application/json");
   }
   std::string why;
-  for (const char* bad : {"/js/", "/js", "/nope.js", "/../CMakeLists.txt", "/js/../../README.md",
-                          "/%2e%2e/CMakeLists.txt", "/js/..%2f..%2fCMakeLists.txt"}) {
+  for (const char* bad :
+       {"/js/", "/js", "/nope.js", "/../CMakeLists.txt", "/js/../../README.md",
+        "/%2e%2e/CMakeLists.txt", "/js/..%2f..%2fCMakeLists.txt"}) {
     EXPECT_TRUE(IsProblem(cli_->Get(bad), 404, &why)) << bad << ": " << why;
   }
   // The raw form of ".." (clients normalise it away).
-  std::string raw = RawExchange(server_->port(),
-                                "GET /../../etc/passwd HTTP/1.1\r\nHost: x\r\nConnection: "
-                                "close\r\n\r\n");
+  std::string raw =
+      RawExchange(server_->port(),
+                  "GET /../../etc/passwd HTTP/1.1\r\nHost: x\r\nConnection: "
+                  "close\r\n\r\n");
   EXPECT_EQ(RawStatus(raw), 404) << raw.substr(0, 200);
   EXPECT_EQ(raw.find("root:"), std::string::npos);
 }

@@ -12,16 +12,20 @@ namespace {
 constexpr const char* kJson = "application/json";
 
 // `platoonlab token create` prints the token alone on its last line.
-std::string CreateToken(const std::string& db, const std::string& user, bool admin = false) {
+std::string CreateToken(const std::string& db, const std::string& user,
+                        bool admin = false) {
   std::string out;
-  EXPECT_EQ(RunCli("token create --db " + db + " --user " + user + (admin ? " --admin" : ""), &out),
+  EXPECT_EQ(RunCli("token create --db " + db + " --user " + user +
+                       (admin ? " --admin" : ""),
+                   &out),
             0)
       << out;
   while (!out.empty() && out.back() == '\n') out.pop_back();
   return out.substr(out.rfind('\n') + 1);
 }
 
-const json kSmall = {{"algorithms", {"SD"}}, {"mpr", {0.5}}, {"iterations", 10}};
+const json kSmall = {
+    {"algorithms", {"SD"}}, {"mpr", {0.5}}, {"iterations", 10}};
 
 TEST(AuthTest, TokensOwnershipAndRevocation) {
   TempDir dir;
@@ -38,11 +42,15 @@ TEST(AuthTest, TokensOwnershipAndRevocation) {
   auto anonymous = server.Client();
   auto res = anonymous->Get("/api/v1/studies");
   EXPECT_TRUE(IsProblem(res, 401, &why)) << why;
-  EXPECT_EQ(res->get_header_value("WWW-Authenticate"), "Bearer realm=\"platoonlab\"");
-  EXPECT_TRUE(IsProblem(anonymous->Post("/api/v1/studies", kSmall.dump(), kJson), 401, &why));
-  EXPECT_TRUE(IsProblem(server.Client("plt_not_a_token")->Get("/api/v1/algorithms"), 401, &why));
+  EXPECT_EQ(res->get_header_value("WWW-Authenticate"),
+            "Bearer realm=\"platoonlab\"");
+  EXPECT_TRUE(IsProblem(
+      anonymous->Post("/api/v1/studies", kSmall.dump(), kJson), 401, &why));
+  EXPECT_TRUE(IsProblem(
+      server.Client("plt_not_a_token")->Get("/api/v1/algorithms"), 401, &why));
   httplib::Headers basic = {{"Authorization", "Basic YWxpY2U6eA=="}};
-  EXPECT_TRUE(IsProblem(anonymous->Get("/api/v1/algorithms", basic), 401, &why));
+  EXPECT_TRUE(
+      IsProblem(anonymous->Get("/api/v1/algorithms", basic), 401, &why));
   // Health, metrics, the OpenAPI document and the dashboard need no token.
   EXPECT_EQ(anonymous->Get("/healthz")->status, 200);
   EXPECT_EQ(anonymous->Get("/api/v1/openapi.json")->status, 200);
@@ -56,13 +64,18 @@ TEST(AuthTest, TokensOwnershipAndRevocation) {
   EXPECT_EQ(study["owner"], "alice");
   const std::string path = "/api/v1/studies/" + study["id"].dump();
   WaitForStudy(*a, study["id"]);
-  // Anyone authenticated reads every study; only the owner or an admin may purge it.
+  // Anyone authenticated reads every study; only the owner or an admin may
+  // purge it.
   EXPECT_EQ(b->Get(path.c_str())->status, 200);
-  EXPECT_TRUE(IsProblem(b->Delete((path + "?purge=true").c_str()), 403, &why)) << why;
+  EXPECT_TRUE(IsProblem(b->Delete((path + "?purge=true").c_str()), 403, &why))
+      << why;
   EXPECT_EQ(a->Delete((path + "?purge=true").c_str())->status, 200);
   res = b->Post("/api/v1/studies", kSmall.dump(), kJson);
-  const std::string bobs = "/api/v1/studies/" + json::parse(res->body)["id"].dump();
-  EXPECT_EQ(server.Client(admin)->Delete((bobs + "?purge=true").c_str())->status, 200);
+  const std::string bobs =
+      "/api/v1/studies/" + json::parse(res->body)["id"].dump();
+  EXPECT_EQ(
+      server.Client(admin)->Delete((bobs + "?purge=true").c_str())->status,
+      200);
 
   // Only hashes are stored: the token text is nowhere in the database file.
   server.Stop();
@@ -77,7 +90,9 @@ TEST(AuthTest, TokensOwnershipAndRevocation) {
   std::string out;
   ASSERT_EQ(RunCli("token revoke --db " + db + " --id 1", &out), 0) << out;
   ASSERT_TRUE(server.Start());
-  EXPECT_TRUE(IsProblem(server.Client(alice)->Get("/api/v1/studies"), 401, &why)) << why;
+  EXPECT_TRUE(
+      IsProblem(server.Client(alice)->Get("/api/v1/studies"), 401, &why))
+      << why;
   EXPECT_EQ(server.Client(bob)->Get("/api/v1/studies")->status, 200);
 }
 
@@ -89,7 +104,9 @@ TEST(AuthTest, AutoIsOffOnLoopbackAndTokenCommandChecksItsArguments) {
   ASSERT_EQ(res->status, 201);
   EXPECT_EQ(json::parse(res->body)["owner"], "local");
   std::string out;
-  EXPECT_EQ(RunCli("token create --db " + server.db() + " --user 'bad user'", &out), 2);
+  EXPECT_EQ(
+      RunCli("token create --db " + server.db() + " --user 'bad user'", &out),
+      2);
   EXPECT_EQ(RunCli("token create --user x", &out), 2);
   EXPECT_EQ(RunCli("token revoke --db " + server.db() + " --id 99", &out), 1);
   EXPECT_EQ(RunCli("serve --auth maybe", &out), 2);
@@ -98,23 +115,27 @@ TEST(AuthTest, AutoIsOffOnLoopbackAndTokenCommandChecksItsArguments) {
 
 TEST(QuotaTest, IterationsPerStudyAndActiveStudiesPerUser) {
   TempDir dir;
-  ServerProcess server(dir.path(), {"--max-study-iterations", "1000", "--max-active-studies", "2",
-                                    "--workers", "1"});
+  ServerProcess server(
+      dir.path(), {"--max-study-iterations", "1000", "--max-active-studies",
+                   "2", "--workers", "1"});
   ASSERT_TRUE(server.Start());
   auto cli = server.Client();
   std::string why;
   // 2 algorithms x 2 MPRs x 251 iterations = 1004 > 1000.
-  json big = {{"algorithms", {"SD", "DB"}}, {"mpr", {0, 1}}, {"iterations", 251}};
+  json big = {
+      {"algorithms", {"SD", "DB"}}, {"mpr", {0, 1}}, {"iterations", 251}};
   auto res = cli->Post("/api/v1/studies", big.dump(), kJson);
   ASSERT_TRUE(IsProblem(res, 429, &why)) << why;
-  EXPECT_NE(json::parse(res->body)["detail"].get<std::string>().find("1000"), std::string::npos);
+  EXPECT_NE(json::parse(res->body)["detail"].get<std::string>().find("1000"),
+            std::string::npos);
   big["iterations"] = 250;
   res = cli->Post("/api/v1/studies", big.dump(), kJson);
   ASSERT_EQ(res->status, 201) << res->body;
   WaitForStudy(*cli, json::parse(res->body)["id"]);
 
   // Two long studies are active; a third is refused until one ends.
-  const json slow = {{"algorithms", {"TKED"}}, {"mpr", {0.5}}, {"iterations", 1000}};
+  const json slow = {
+      {"algorithms", {"TKED"}}, {"mpr", {0.5}}, {"iterations", 1000}};
   std::vector<int64_t> ids;
   for (int i = 0; i < 2; ++i) {
     res = cli->Post("/api/v1/studies", slow.dump(), kJson);
@@ -123,11 +144,16 @@ TEST(QuotaTest, IterationsPerStudyAndActiveStudiesPerUser) {
   }
   res = cli->Post("/api/v1/studies", kSmall.dump(), kJson);
   ASSERT_TRUE(IsProblem(res, 429, &why)) << why;
-  EXPECT_NE(json::parse(res->body)["detail"].get<std::string>().find("limit is 2"),
-            std::string::npos);
-  ASSERT_EQ(cli->Delete(("/api/v1/studies/" + std::to_string(ids[0])).c_str())->status, 200);
+  EXPECT_NE(
+      json::parse(res->body)["detail"].get<std::string>().find("limit is 2"),
+      std::string::npos);
+  ASSERT_EQ(cli->Delete(("/api/v1/studies/" + std::to_string(ids[0])).c_str())
+                ->status,
+            200);
   EXPECT_EQ(cli->Post("/api/v1/studies", kSmall.dump(), kJson)->status, 201);
-  ASSERT_EQ(cli->Delete(("/api/v1/studies/" + std::to_string(ids[1])).c_str())->status, 200);
+  ASSERT_EQ(cli->Delete(("/api/v1/studies/" + std::to_string(ids[1])).c_str())
+                ->status,
+            200);
 }
 
 TEST(FairShareTest, ASmallStudyStartsAtOnceBehindAHugeOne) {
@@ -139,24 +165,34 @@ TEST(FairShareTest, ASmallStudyStartsAtOnceBehindAHugeOne) {
   auto a = server.Client(alice);
   auto b = server.Client(bob);
   // ~30 s of work for one worker.
-  const json huge = {{"algorithms", {"SMC", "SD"}}, {"mpr", {0, 0.5, 1}}, {"iterations", 150000}};
+  const json huge = {{"algorithms", {"SMC", "SD"}},
+                     {"mpr", {0, 0.5, 1}},
+                     {"iterations", 150000}};
   auto res = a->Post("/api/v1/studies", huge.dump(), kJson);
   ASSERT_EQ(res->status, 201) << res->body;
   const int64_t huge_id = json::parse(res->body)["id"];
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   const auto t0 = std::chrono::steady_clock::now();
-  res = b->Post("/api/v1/studies",
-                json({{"algorithms", {"DB"}}, {"mpr", {0.5}}, {"iterations", 640}}).dump(), kJson);
+  res = b->Post(
+      "/api/v1/studies",
+      json({{"algorithms", {"DB"}}, {"mpr", {0.5}}, {"iterations", 640}})
+          .dump(),
+      kJson);
   ASSERT_EQ(res->status, 201);
-  json small = WaitForStudy(*b, json::parse(res->body)["id"], std::chrono::seconds(20));
+  json small =
+      WaitForStudy(*b, json::parse(res->body)["id"], std::chrono::seconds(20));
   const double waited =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
+          .count();
   EXPECT_EQ(small["status"], "successful");
   EXPECT_LT(waited, 5.0);
-  json big = json::parse(a->Get(("/api/v1/studies/" + std::to_string(huge_id)).c_str())->body);
+  json big = json::parse(
+      a->Get(("/api/v1/studies/" + std::to_string(huge_id)).c_str())->body);
   EXPECT_EQ(big["status"], "running");
   EXPECT_LT(big["progress"], 50);
-  EXPECT_EQ(a->Delete(("/api/v1/studies/" + std::to_string(huge_id)).c_str())->status, 200);
+  EXPECT_EQ(
+      a->Delete(("/api/v1/studies/" + std::to_string(huge_id)).c_str())->status,
+      200);
 }
 
 }  // namespace

@@ -33,7 +33,8 @@ const bool kIgnoreSigpipe = [] {
 
 TempDir::TempDir() {
   const char* base = std::getenv("TMPDIR");
-  std::string tmpl = std::string(base && *base ? base : "/tmp") + "/platoonlab_server_XXXXXX";
+  std::string tmpl =
+      std::string(base && *base ? base : "/tmp") + "/platoonlab_server_XXXXXX";
   std::vector<char> buf(tmpl.begin(), tmpl.end());
   buf.push_back('\0');
   path_ = mkdtemp(buf.data()) ? buf.data() : "";
@@ -49,7 +50,8 @@ std::string WebDir() { return PLATOONLAB_WEB_DIR; }
 
 std::string ReadFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  return std::string(std::istreambuf_iterator<char>(in),
+                     std::istreambuf_iterator<char>());
 }
 
 int RunCli(const std::string& args, std::string* output) {
@@ -65,7 +67,8 @@ int RunCli(const std::string& args, std::string* output) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
-ServerProcess::ServerProcess(std::string dir, std::vector<std::string> extra_args)
+ServerProcess::ServerProcess(std::string dir,
+                             std::vector<std::string> extra_args)
     : dir_(std::move(dir)), extra_(std::move(extra_args)) {}
 
 ServerProcess::~ServerProcess() { Kill9(); }
@@ -77,8 +80,14 @@ std::string ServerProcess::Log() const {
 
 bool ServerProcess::Start() {
   log_offset_ = ReadFile(dir_ + "/server.log").size();
-  std::vector<std::string> args = {PlatoonlabBinary(), "serve", "--listen", "127.0.0.1:0",
-                                   "--db", db(), "--web", WebDir()};
+  std::vector<std::string> args = {PlatoonlabBinary(),
+                                   "serve",
+                                   "--listen",
+                                   "127.0.0.1:0",
+                                   "--db",
+                                   db(),
+                                   "--web",
+                                   WebDir()};
   bool has_workers = false;
   for (const auto& a : extra_) has_workers = has_workers || a == "--workers";
   if (!has_workers) args.insert(args.end(), {"--workers", "2"});
@@ -86,7 +95,8 @@ bool ServerProcess::Start() {
   pid_ = fork();
   if (pid_ == 0) {
     prctl(PR_SET_PDEATHSIG, SIGKILL);  // no orphan server if the test dies
-    const int fd = open((dir_ + "/server.log").c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+    const int fd = open((dir_ + "/server.log").c_str(),
+                        O_WRONLY | O_CREAT | O_APPEND, 0644);
     dup2(fd, 1);
     dup2(fd, 2);
     std::vector<char*> argv;
@@ -124,7 +134,8 @@ int ServerProcess::Stop(std::chrono::milliseconds* took) {
     if (waitpid(pid_, &status, WNOHANG) == pid_) {
       pid_ = -1;
       if (took) {
-        *took = std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - start);
+        *took = std::chrono::duration_cast<std::chrono::milliseconds>(
+            Clock::now() - start);
       }
       return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
     }
@@ -142,7 +153,8 @@ void ServerProcess::Kill9() {
   pid_ = -1;
 }
 
-std::unique_ptr<httplib::Client> ServerProcess::Client(const std::string& token) const {
+std::unique_ptr<httplib::Client> ServerProcess::Client(
+    const std::string& token) const {
   auto cli = std::make_unique<httplib::Client>("127.0.0.1", port_);
   cli->set_connection_timeout(5, 0);
   cli->set_read_timeout(30, 0);
@@ -156,14 +168,17 @@ bool CompleteResponse(const std::string& out) {
   if (end == std::string::npos) return false;
   std::smatch m;
   const std::string headers = out.substr(0, end);
-  if (!std::regex_search(headers, m, std::regex(R"(Content-Length: (\d+))", std::regex::icase))) {
+  if (!std::regex_search(
+          headers, m,
+          std::regex(R"(Content-Length: (\d+))", std::regex::icase))) {
     return false;
   }
   return out.size() >= end + 4 + std::stoul(m[1]);
 }
 
-std::string RawExchange(int port, const std::string& request, std::chrono::milliseconds timeout,
-                        bool* closed, bool first_only) {
+std::string RawExchange(int port, const std::string& request,
+                        std::chrono::milliseconds timeout, bool* closed,
+                        bool first_only) {
   if (closed) *closed = false;
   const int fd = socket(AF_INET, SOCK_STREAM, 0);
   sockaddr_in addr{};
@@ -184,9 +199,11 @@ std::string RawExchange(int port, const std::string& request, std::chrono::milli
     if (sent < request.size()) p.events |= POLLOUT;
     if (poll(&p, 1, 20) < 0) break;
     if ((p.revents & POLLOUT) && sent < request.size()) {
-      const ssize_t n = send(fd, request.data() + sent, request.size() - sent, MSG_NOSIGNAL);
+      const ssize_t n =
+          send(fd, request.data() + sent, request.size() - sent, MSG_NOSIGNAL);
       if (n > 0) sent += static_cast<size_t>(n);
-      if (n < 0 && errno != EAGAIN) sent = request.size();  // the server closed: stop sending
+      if (n < 0 && errno != EAGAIN)
+        sent = request.size();  // the server closed: stop sending
     }
     if (p.revents & (POLLIN | POLLHUP | POLLERR)) {
       const ssize_t n = recv(fd, buf, sizeof buf, 0);
@@ -204,7 +221,8 @@ std::string RawExchange(int port, const std::string& request, std::chrono::milli
 }
 
 int RawStatus(const std::string& response) {
-  if (response.compare(0, 9, "HTTP/1.1 ") != 0 || response.size() < 12) return 0;
+  if (response.compare(0, 9, "HTTP/1.1 ") != 0 || response.size() < 12)
+    return 0;
   return std::atoi(response.substr(9, 3).c_str());
 }
 
@@ -214,13 +232,16 @@ std::string RawBody(const std::string& response) {
   std::string headers = response.substr(0, end);
   std::smatch m;
   std::string body = response.substr(end + 4);
-  if (std::regex_search(headers, m, std::regex(R"(Content-Length: (\d+))", std::regex::icase))) {
+  if (std::regex_search(
+          headers, m,
+          std::regex(R"(Content-Length: (\d+))", std::regex::icase))) {
     body = body.substr(0, std::stoul(m[1]));
   }
   return body;
 }
 
-json WaitForStudy(httplib::Client& cli, int64_t id, std::chrono::milliseconds timeout) {
+json WaitForStudy(httplib::Client& cli, int64_t id,
+                  std::chrono::milliseconds timeout) {
   const auto deadline = Clock::now() + timeout;
   json study;
   while (Clock::now() < deadline) {
@@ -265,16 +286,19 @@ json SchemaRef(const std::string& name) {
   return {{"$ref", "#/components/schemas/" + name}};
 }
 
-std::vector<std::string> ValidateSchema(const json& doc, const json& raw, const json& v,
+std::vector<std::string> ValidateSchema(const json& doc, const json& raw,
+                                        const json& v,
                                         const std::string& where) {
   std::vector<std::string> errs;
   const json& s = Resolve(doc, raw);
   if (!s.is_object()) return errs;
   if (s.contains("oneOf")) {
     int matches = 0;
-    for (const json& alt : s["oneOf"]) matches += ValidateSchema(doc, alt, v, where).empty();
-    if (matches != 1) errs.push_back(where + ": matches " + std::to_string(matches) +
-                                     " of oneOf's schemas");
+    for (const json& alt : s["oneOf"])
+      matches += ValidateSchema(doc, alt, v, where).empty();
+    if (matches != 1)
+      errs.push_back(where + ": matches " + std::to_string(matches) +
+                     " of oneOf's schemas");
     return errs;
   }
   if (s.contains("type")) {
@@ -285,14 +309,17 @@ std::vector<std::string> ValidateSchema(const json& doc, const json& raw, const 
       ok = HasType(v, s["type"]);
     }
     if (!ok) {
-      errs.push_back(where + ": " + v.dump().substr(0, 60) + " is not of type " + s["type"].dump());
+      errs.push_back(where + ": " + v.dump().substr(0, 60) +
+                     " is not of type " + s["type"].dump());
       return errs;
     }
   }
   if (s.contains("enum")) {
     bool ok = false;
     for (const auto& e : s["enum"]) ok = ok || e == v;
-    if (!ok) errs.push_back(where + ": " + v.dump() + " is not in " + s["enum"].dump());
+    if (!ok)
+      errs.push_back(where + ": " + v.dump() + " is not in " +
+                     s["enum"].dump());
   }
   if (v.is_number()) {
     if (s.contains("minimum") && v.get<double>() < s["minimum"].get<double>()) {
@@ -309,12 +336,14 @@ std::vector<std::string> ValidateSchema(const json& doc, const json& raw, const 
   if (v.is_object()) {
     if (s.contains("required")) {
       for (const auto& r : s["required"]) {
-        if (!v.contains(r.get<std::string>())) errs.push_back(where + ": missing " + r.dump());
+        if (!v.contains(r.get<std::string>()))
+          errs.push_back(where + ": missing " + r.dump());
       }
     }
     for (const auto& [k, item] : v.items()) {
       if (s.contains("properties") && s["properties"].contains(k)) {
-        auto sub = ValidateSchema(doc, s["properties"][k], item, where + "." + k);
+        auto sub =
+            ValidateSchema(doc, s["properties"][k], item, where + "." + k);
         errs.insert(errs.end(), sub.begin(), sub.end());
       } else if (s.contains("additionalProperties")) {
         const json& ap = s["additionalProperties"];
@@ -333,7 +362,8 @@ std::vector<std::string> ValidateSchema(const json& doc, const json& raw, const 
     }
     if (s.contains("items")) {
       for (size_t i = 0; i < v.size(); ++i) {
-        auto sub = ValidateSchema(doc, s["items"], v[i], where + "[" + std::to_string(i) + "]");
+        auto sub = ValidateSchema(doc, s["items"], v[i],
+                                  where + "[" + std::to_string(i) + "]");
         errs.insert(errs.end(), sub.begin(), sub.end());
         if (errs.size() > 20) break;
       }
@@ -349,15 +379,15 @@ bool IsProblem(const httplib::Result& res, int status, std::string* why) {
   };
   if (!res) return fail("no answer");
   if (res->status != status) {
-    return fail("status " + std::to_string(res->status) + " (want " + std::to_string(status) +
-                "): " + res->body.substr(0, 300));
+    return fail("status " + std::to_string(res->status) + " (want " +
+                std::to_string(status) + "): " + res->body.substr(0, 300));
   }
   if (res->get_header_value("Content-Type") != "application/problem+json") {
     return fail("Content-Type '" + res->get_header_value("Content-Type") + "'");
   }
   json j = json::parse(res->body, nullptr, false);
-  if (!j.is_object() || !j.contains("type") || !j.contains("title") || !j.contains("detail") ||
-      j.value("status", 0) != status) {
+  if (!j.is_object() || !j.contains("type") || !j.contains("title") ||
+      !j.contains("detail") || j.value("status", 0) != status) {
     return fail("not a problem document: " + res->body.substr(0, 300));
   }
   return true;

@@ -67,9 +67,10 @@ std::string ReadFile(const std::string& path);
 // Writes `request` to a new connection and reads until the server closes it,
 // `timeout` passes or (with `first_only`) one whole response has arrived.
 // `closed` (optional) tells whether the server closed the connection.
-std::string RawExchange(int port, const std::string& request,
-                        std::chrono::milliseconds timeout = std::chrono::milliseconds(3000),
-                        bool* closed = nullptr, bool first_only = true);
+std::string RawExchange(
+    int port, const std::string& request,
+    std::chrono::milliseconds timeout = std::chrono::milliseconds(3000),
+    bool* closed = nullptr, bool first_only = true);
 bool CompleteResponse(const std::string& raw);
 
 // The status code of the first response in raw bytes (0 if none).
@@ -84,13 +85,16 @@ json WaitForStudy(httplib::Client& cli, int64_t id,
 // Checks `value` against schema `schema` of the OpenAPI document `doc`
 // (type, enum, required, properties, additionalProperties, items, $ref, oneOf,
 // minimum, maximum, minItems, maxLength). Returns the problems found.
-std::vector<std::string> ValidateSchema(const json& doc, const json& schema, const json& value,
+std::vector<std::string> ValidateSchema(const json& doc, const json& schema,
+                                        const json& value,
                                         const std::string& where = "$");
 // The schema of `name` in components/schemas.
 json SchemaRef(const std::string& name);
 
-// True when the answer is problem+json with the given status and the members RFC 9457 asks for.
-bool IsProblem(const httplib::Result& res, int status, std::string* why = nullptr);
+// True when the answer is problem+json with the given status and the members
+// RFC 9457 asks for.
+bool IsProblem(const httplib::Result& res, int status,
+               std::string* why = nullptr);
 
 }  // namespace platoonlab::testing
 

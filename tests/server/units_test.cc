@@ -33,18 +33,21 @@ TEST(FairSchedulerTest, OwnersTakeTurnsAndTheLedgerIsSkipped) {
   s.Add(Plan(3, "bob", 64 * 2), {});
   std::vector<int64_t> order;
   for (int i = 0; i < 6; ++i) order.push_back(s.Next()->plan->id);
-  // alice, bob, alice (her other study), bob, alice, alice: bob is done after 2 turns.
+  // alice, bob, alice (her other study), bob, alice, alice: bob is done after 2
+  // turns.
   EXPECT_EQ(order, (std::vector<int64_t>{1, 3, 2, 3, 1, 2}));
   EXPECT_EQ(s.pending_chunks(), 200 - 4);
   s.Remove(1);
   EXPECT_EQ(s.Next()->plan->id, 2);
 
-  // Resuming: committed ranges are not handed out again; chunks stop at their edges.
+  // Resuming: committed ranges are not handed out again; chunks stop at their
+  // edges.
   jobs::FairScheduler r;
   r.Add(Plan(7, "carol", 200, 2), {{0, 0, 64}, {0, 128, 64}, {1, 0, 200}});
   std::vector<std::pair<int64_t, int64_t>> chunks;
   while (auto c = r.Next()) chunks.push_back({c->first, c->count});
-  EXPECT_EQ(chunks, (std::vector<std::pair<int64_t, int64_t>>{{64, 64}, {192, 8}}));
+  EXPECT_EQ(chunks,
+            (std::vector<std::pair<int64_t, int64_t>>{{64, 64}, {192, 8}}));
   EXPECT_FALSE(r.Contains(7));
 }
 
@@ -57,7 +60,8 @@ TEST(RouterTest, NotFoundMethodNotAllowedEtagAndExceptions) {
                 return r;
               },
               false});
-  router.Add({"POST", "/boom", [](api::ApiRequest&) -> api::ApiResponse { throw 42; }, false});
+  router.Add({"POST", "/boom",
+              [](api::ApiRequest&) -> api::ApiResponse { throw 42; }, false});
   std::string route;
   api::ApiRequest req;
   req.method = "GET";
@@ -92,9 +96,10 @@ TEST(RouterTest, NotFoundMethodNotAllowedEtagAndExceptions) {
 TEST(StudyRequestTest, ValidatesEveryFieldAndRoundTripsThroughTheRow) {
   api::StudySpec spec;
   std::vector<api::FieldError> errors;
-  api::ParseStudyRequest(R"({"algorithms":["SMC","DB"],"mpr":{"from":0,"to":1,"step":0.25},
+  api::ParseStudyRequest(
+      R"({"algorithms":["SMC","DB"],"mpr":{"from":0,"to":1,"step":0.25},
                              "iterations":9,"seed":5,"params":{"hv.reaction":"delayed"}})",
-                         &spec, &errors);
+      &spec, &errors);
   ASSERT_TRUE(errors.empty()) << errors[0].field << ": " << errors[0].message;
   EXPECT_EQ(spec.mprs, (std::vector<double>{0, 0.25, 0.5, 0.75, 1}));
   store::StudyRow row = api::NewStudyRow(spec, "dana", "2026-01-01T00:00:00Z");
@@ -113,13 +118,16 @@ TEST(StudyRequestTest, ValidatesEveryFieldAndRoundTripsThroughTheRow) {
 
   errors.clear();
   api::StudySpec bad;
-  api::ParseStudyRequest(R"({"algorithms":[],"mpr":{"from":0},"iterations":1.0,"x":1})", &bad,
-                         &errors);
+  api::ParseStudyRequest(
+      R"({"algorithms":[],"mpr":{"from":0},"iterations":1.0,"x":1})", &bad,
+      &errors);
   std::map<std::string, int> fields;
   for (const auto& e : errors) ++fields[e.field];
-  EXPECT_EQ(fields, (std::map<std::string, int>{
-                        {"algorithms", 1}, {"iterations", 1}, {"mpr.step", 1}, {"mpr.to", 1},
-                        {"x", 1}}));
+  EXPECT_EQ(fields, (std::map<std::string, int>{{"algorithms", 1},
+                                                {"iterations", 1},
+                                                {"mpr.step", 1},
+                                                {"mpr.to", 1},
+                                                {"x", 1}}));
 }
 
 TEST(StoreTest, WriterBatchesAndMigratorRefusesANewerDatabase) {
@@ -136,12 +144,15 @@ TEST(StoreTest, WriterBatchesAndMigratorRefusesANewerDatabase) {
     writer->Submit(
         [i](store::StudyStore& st) {
           if (i == 1) {
-            (void)st.connection().Exec("INSERT INTO tokens (user, sha256_hex, created_at) "
-                                       "VALUES ('x', 'h1', 'now')");
+            (void)st.connection().Exec(
+                "INSERT INTO tokens (user, sha256_hex, created_at) "
+                "VALUES ('x', 'h1', 'now')");
             return simcore::Status::InvalidArgument("op", "fails");
           }
-          return st.connection().Exec("INSERT INTO tokens (user, sha256_hex, created_at) VALUES "
-                                      "('u', 'h" + std::to_string(i + 10) + "', 'now')");
+          return st.connection().Exec(
+              "INSERT INTO tokens (user, sha256_hex, created_at) VALUES "
+              "('u', 'h" +
+              std::to_string(i + 10) + "', 'now')");
         },
         [&, i](const simcore::Status& s) {
           std::lock_guard<std::mutex> lock(m);
@@ -166,9 +177,12 @@ TEST(StoreTest, WriterBatchesAndMigratorRefusesANewerDatabase) {
   EXPECT_EQ(st.Int(0), 2);
   st = store::Statement();
 
-  ASSERT_TRUE(db.Exec("PRAGMA user_version = " + std::to_string(store::SchemaVersion() + 1)).ok());
+  ASSERT_TRUE(db.Exec("PRAGMA user_version = " +
+                      std::to_string(store::SchemaVersion() + 1))
+                  .ok());
   std::string out;
-  EXPECT_EQ(testing::RunCli("serve --listen 127.0.0.1:0 --db " + path, &out), 1);
+  EXPECT_EQ(testing::RunCli("serve --listen 127.0.0.1:0 --db " + path, &out),
+            1);
   EXPECT_NE(out.find("newer than this binary's"), std::string::npos) << out;
 }
 
