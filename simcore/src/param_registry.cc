@@ -98,7 +98,7 @@ std::vector<ParamInfo> BuildRegistry() {
              "TKED: move-blocking segments per ICV over the horizon (at most H)"),
       PL_REAL("tked.s_min_m", "m", tked.s_min_m, 0, 1, true, false,
               "TKED: floor of the gap s in F = m / (2 max(s, s_min)) dv^2"),
-      PL_REAL("tked.regularization", "kg/m", tked.regularization, 0, 1000, false, false,
+      PL_REAL("tked.regularization", "kg s^2/m", tked.regularization, 0, 1000, false, false,
               "TKED: weight of the squared desired accelerations (summed over the steps)"),
       PL_INT("tked.max_evaluations", "-", tked.max_evaluations, 1, 100000,
              "TKED: cap on cost evaluations per solve (then: fallback to SD)"),

@@ -77,7 +77,7 @@ struct TkedParams {
   double horizon_s = 2.0;        // [s] prediction horizon, (0, 10]; H = round(horizon / dt)
   int blocks = 4;                // [-] move-blocking segments per ICV, [1, 50] (at most H)
   double s_min_m = 0.05;         // [m] floor of the gap in F = m/(2s) dv^2, (0, 1]
-  double regularization = 1e-3;  // [m^-1 kg] weight of the sum of a_des^2 over the steps
+  double regularization = 1e-2;  // [kg s^2/m] weight of the sum of a_des^2, [0, 1000]
   int max_evaluations = 200;     // [-] NLopt evaluation cap per solve (then: SD fallback)
   double xtol_rel = 1e-2;        // [-] NLopt relative tolerance on the plan, (0, 1)
   double ftol_rel = 1e-4;        // [-] NLopt relative tolerance on the cost, [0, 1)
