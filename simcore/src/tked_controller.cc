@@ -125,10 +125,6 @@ void TkedProblem::Bounds(std::vector<double>* lower,
   }
 }
 
-double TkedProblem::Cost(const double* z, double* grad) const {
-  return Evaluate(z, grad, true);
-}
-
 bool TkedProblem::ZeroPlanIsOptimal() const {
   // F > 0 exactly when v_f > v_p (1 / max(s, s_min) > 0), so only the speeds of
   // the zero plan matter: the ICVs' free response (clipped at 0) and the
@@ -146,8 +142,7 @@ bool TkedProblem::ZeroPlanIsOptimal() const {
   return true;
 }
 
-double TkedProblem::Evaluate(const double* z, double* grad,
-                             bool with_regularization) const {
+double TkedProblem::Cost(const double* z, double* grad) const {
   // Plain loops over column-major tables: the matrices are small (H = 20 rows),
   // where Eigen's blocked products cost more than they save.
   const int m = static_cast<int>(group_.size());
@@ -209,7 +204,7 @@ double TkedProblem::Evaluate(const double* z, double* grad,
     }
   }
 
-  const double reg = with_regularization ? params_.tked.regularization : 0.0;
+  const double reg = params_.tked.regularization;
   for (int r = 0; reg > 0.0 && r < m; ++r) {
     for (int b = 0; b < blocks_; ++b) {
       const double u = z[r * blocks_ + b];

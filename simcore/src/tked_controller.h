@@ -69,8 +69,6 @@ class TkedProblem {
     double pred_length_m;
   };
 
-  double Evaluate(const double* z, double* grad,
-                  bool with_regularization) const;
   int Column(int car) const;
 
   // Fixed by the parameters.
@@ -94,7 +92,7 @@ class TkedProblem {
   Eigen::MatrixXd
       fixed_speed_;            // (H + 1) x cols, clipped (ICV columns: scratch)
   Eigen::MatrixXd fixed_pos_;  // (H + 1) x cols (ICV columns: scratch)
-  // Scratch of Evaluate (mutable: Cost is logically const).
+  // Scratch of Cost (mutable: Cost is logically const).
   mutable Eigen::MatrixXd speed_, pos_, grad_v_, grad_x_;  // (H + 1) x cols
   mutable Eigen::MatrixXd lin_speed_, grad_lin_;           // H x m
 };
