@@ -11,11 +11,11 @@ namespace platoonlab::cli {
 int ParamsCommand(int argc, char** argv) {
   Args args({}, {});
   if (!args.Parse(argc, argv, 2)) return UsageError("params", args.error());
-  std::cout << std::left << std::setw(34) << "key" << std::setw(8) << "unit" << std::setw(10)
+  std::cout << std::left << std::setw(34) << "key" << std::setw(11) << "unit" << std::setw(10)
             << "default" << std::setw(28) << "range"
             << "description\n";
   for (const simcore::ParamInfo& p : simcore::ParamRegistry()) {
-    std::cout << std::setw(34) << p.key << std::setw(8) << p.unit << std::setw(10)
+    std::cout << std::setw(34) << p.key << std::setw(11) << p.unit << std::setw(10)
               << p.FormatValue(p.DefaultValue()) << std::setw(28) << p.RangeText()
               << p.description << "\n";
   }

@@ -262,6 +262,17 @@ Status ValidateParams(const Params& params) {
     return Status::InvalidArgument("stats.energy_bin_kj",
                                    "gives more than 10000 histogram bins");
   }
+  const long horizon_steps = std::lround(params.tked.horizon_s / params.time.dt_s);
+  if (horizon_steps < 1) {
+    return Status::InvalidArgument("tked.horizon_s", FormatNumber(params.tked.horizon_s) +
+                                                         " is shorter than one step (time.dt_s)");
+  }
+  if (params.tked.blocks > horizon_steps) {
+    return Status::InvalidArgument(
+        "tked.blocks", std::to_string(params.tked.blocks) + " exceeds the " +
+                           std::to_string(horizon_steps) +
+                           " steps of the horizon (tked.horizon_s / time.dt_s)");
+  }
   if (params.time.t_max_s / params.time.dt_s > 1e6) {
     return Status::InvalidArgument("time.t_max_s", "gives more than 10^6 steps");
   }

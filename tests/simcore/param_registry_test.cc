@@ -72,6 +72,11 @@ TEST(ParamRegistryTest, CrossFieldValidation) {
   ASSERT_FALSE(s.ok());
   EXPECT_EQ(s.field(), "hv.reaction_time_s.max");
   p = Params{};
+  p.tked.blocks = 21;  // the 2 s horizon has 20 steps
+  EXPECT_EQ(ValidateParams(p).field(), "tked.blocks");
+  p.tked.blocks = 20;
+  EXPECT_TRUE(ValidateParams(p).ok());
+  p = Params{};
   p.sd.eps_m = -3;
   EXPECT_EQ(ValidateParams(p).field(), "sd.eps_m");
 }
