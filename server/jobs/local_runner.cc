@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <future>
 #include <memory>
 #include <thread>
 
@@ -35,7 +36,15 @@ Status RunStudyLocally(const api::StudySpec& spec, const LocalRunOptions& option
   for (int t = 0; t < threads; ++t) {
     sims.push_back(std::make_unique<simcore::Simulator>(spec.params));
   }
-  std::vector<IterationRecord> records(std::min(window, n));
+  // Two buffers: the sink writes one window while the threads compute the next.
+  std::vector<IterationRecord> buffers[2];
+  buffers[0].resize(std::min(window, n));
+  if (options.sink) buffers[1].resize(std::min(window, n));
+  int current = 0;
+  std::future<Status> pending;
+  auto wait_pending = [&]() -> Status {
+    return pending.valid() ? pending.get() : Status::Ok();
+  };
   points->clear();
 
   for (simcore::Algorithm algorithm : spec.algorithms) {
@@ -44,6 +53,7 @@ Status RunStudyLocally(const api::StudySpec& spec, const LocalRunOptions& option
       simcore::PointAggregator agg(spec.params, algorithm, mpr);
       for (uint64_t start = 0; start < n; start += window) {
         const uint64_t len = std::min(window, n - start);
+        std::vector<IterationRecord>& records = buffers[current];
         const uint64_t chunks = (len + chunk - 1) / chunk;
         std::atomic<uint64_t> next{0};
         auto work = [&](simcore::Simulator* sim) {
@@ -65,9 +75,13 @@ Status RunStudyLocally(const api::StudySpec& spec, const LocalRunOptions& option
         }
         for (uint64_t i = 0; i < len; ++i) agg.Add(records[i]);
         if (options.sink) {
-          Status s = options.sink(algorithm, static_cast<int>(m), mpr,
-                                  std::span<const IterationRecord>(records.data(), len));
+          Status s = wait_pending();
           if (!s.ok()) return s;
+          pending = std::async(std::launch::async, [&options, &records, algorithm, m, mpr, len] {
+            return options.sink(algorithm, static_cast<int>(m), mpr,
+                                std::span<const IterationRecord>(records.data(), len));
+          });
+          current ^= 1;
         }
         done += static_cast<int64_t>(len);
         if (options.progress) options.progress(done, total);
@@ -75,7 +89,7 @@ Status RunStudyLocally(const api::StudySpec& spec, const LocalRunOptions& option
       points->push_back(agg.Finish());
     }
   }
-  return Status::Ok();
+  return wait_pending();
 }
 
 }  // namespace platoonlab::jobs

@@ -28,7 +28,8 @@ struct LocalRunOptions {
   int chunk_size = 64;   // iterations a thread takes at a time
   int window = 4096;     // iterations held in memory (and handed to the sink) at once
   // Called in iteration order with consecutive runs of records of one point (a
-  // window of up to `window` iterations); an error stops the run.
+  // window of up to `window` iterations), on a thread of its own while the next
+  // window is computed (one call at a time); an error stops the run.
   std::function<Status(simcore::Algorithm, int mpr_index, double mpr,
                        std::span<const simcore::IterationRecord>)>
       sink;
