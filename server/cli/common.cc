@@ -1,6 +1,5 @@
 #include "cli/common.h"
 
-#include <ctime>
 #include <fstream>
 #include <iostream>
 
@@ -49,15 +48,6 @@ bool WriteOutput(const std::string& path, const std::string& text, const std::st
     return false;
   }
   return true;
-}
-
-std::string NowRfc3339() {
-  std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
 }
 
 }  // namespace platoonlab::cli

@@ -16,8 +16,6 @@ bool ApplySets(const Args& args, simcore::Params* params);
 // Writes `text` to FILE, or to stdout for "-". False (message printed) on error.
 bool WriteOutput(const std::string& path, const std::string& text, const std::string& option);
 
-// Current UTC time as RFC 3339 ("2026-12-14T23:59:59Z").
-std::string NowRfc3339();
 
 }  // namespace platoonlab::cli
 

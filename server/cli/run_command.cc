@@ -9,6 +9,7 @@
 #include <sstream>
 #include <thread>
 
+#include "api/study_resource.h"
 #include "api/study_spec.h"
 #include "api/summary_json.h"
 #include "cli/args.h"
@@ -127,7 +128,7 @@ int RunCommand(int argc, char** argv) {
     st.mprs_json = api::Json(spec.mprs).dump();
     st.iterations = spec.iterations;
     st.config_json = config.dump();
-    st.created_at = NowRfc3339();
+    st.created_at = api::NowUtc();
     s = db->CreateStudy(st, &study_id);
     if (!s.ok()) {
       std::cerr << "platoonlab: --db: " << s.message() << "\n";
@@ -152,12 +153,12 @@ int RunCommand(int argc, char** argv) {
       spec.iterations * static_cast<int64_t>(spec.algorithms.size() * spec.mprs.size());
   if (!s.ok()) {
     std::cerr << "\nplatoonlab: " << s.ToString() << "\n";
-    if (db) (void)db->SetStatus(study_id, "failed", NowRfc3339(), 0);
+    if (db) (void)db->SetStatus(study_id, "failed", api::NowUtc(), 0);
     return kExitFailure;
   }
   progress.Finish(total);
   if (db) {
-    s = db->SetStatus(study_id, "successful", NowRfc3339(), total);
+    s = db->SetStatus(study_id, "successful", api::NowUtc(), total);
     if (!s.ok()) {
       std::cerr << "platoonlab: --db: " << s.message() << "\n";
       return kExitFailure;
