@@ -126,10 +126,11 @@ TEST_F(ApiTest, SummaryOfARunningStudyIsPartial) {
 }
 
 TEST_F(ApiTest, PartialSummariesGrowIntoTheCliDocument) {
-  // Long enough for several background refreshes of the partial summary.
+  // Long enough for several background refreshes of the partial summary
+  // (at most one a second): 216,000 iterations, ~4 s on two quiet cores.
   const int64_t id = Submit({{"algorithms", {"SMC", "SD"}},
                              {"mpr", {0, 0.5, 1}},
-                             {"iterations", 12000},
+                             {"iterations", 36000},
                              {"seed", 99}});
   const std::string path = "/api/v1/studies/" + std::to_string(id);
   std::map<std::string, int64_t>
@@ -162,7 +163,7 @@ TEST_F(ApiTest, PartialSummariesGrowIntoTheCliDocument) {
   std::string out;
   ASSERT_EQ(
       RunCli(
-          "run --algorithms SMC,SD --mpr 0,0.5,1 --iterations 12000 --seed 99 "
+          "run --algorithms SMC,SD --mpr 0,0.5,1 --iterations 36000 --seed 99 "
           "--threads 2 --json " +
               dir_.File("cli.json"),
           &out),
