@@ -103,9 +103,9 @@ TEST_F(ApiTest, SubmitPollSummaryIsByteIdenticalToTheCli) {
 }
 
 TEST_F(ApiTest, SummaryOfARunningStudyIsPartial) {
-  // TKED iterations take tens of milliseconds: this study runs for a while.
+  // TKED iterations take milliseconds: this study runs for seconds.
   const int64_t id =
-      Submit({{"algorithms", {"TKED"}}, {"mpr", {0.5}}, {"iterations", 400}});
+      Submit({{"algorithms", {"TKED"}}, {"mpr", {0.5}}, {"iterations", 2000}});
   json study;
   for (int i = 0; i < 400; ++i) {
     study = json::parse(

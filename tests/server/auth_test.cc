@@ -133,7 +133,8 @@ TEST(QuotaTest, IterationsPerStudyAndActiveStudiesPerUser) {
   ASSERT_EQ(res->status, 201) << res->body;
   WaitForStudy(*cli, json::parse(res->body)["id"]);
 
-  // Two long studies are active; a third is refused until one ends.
+  // Two long studies are active (TKED, ~2 s each on the one worker); a third
+  // is refused until one ends.
   const json slow = {
       {"algorithms", {"TKED"}}, {"mpr", {0.5}}, {"iterations", 1000}};
   std::vector<int64_t> ids;

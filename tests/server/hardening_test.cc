@@ -277,11 +277,16 @@ TEST_F(HardeningTest, ClientAddressComesFromTheSocketOnly) {
 TEST_F(HardeningTest, SigtermStopsWithin5sAndTheStudyResumes) {
   auto cli = server_->Client();
   const json body = {
-      {"algorithms", {"TKED"}}, {"mpr", {0.5}}, {"iterations", 120}};
+      {"algorithms", {"TKED"}}, {"mpr", {0.5}}, {"iterations", 1500}};
   auto res = cli->Post("/api/v1/studies", body.dump(), "application/json");
   ASSERT_EQ(res->status, 201);
   const int64_t id = json::parse(res->body)["id"];
   std::this_thread::sleep_for(milliseconds(300));
+  // ~3 s of work on two workers: the signal must catch the study running.
+  ASSERT_EQ(
+      json::parse(cli->Get(("/api/v1/studies/" + std::to_string(id)).c_str())
+                      ->body)["status"],
+      "running");
   milliseconds took{};
   EXPECT_EQ(server_->Stop(&took), 0) << server_->Log();
   EXPECT_LT(took.count(), 5000);
@@ -291,7 +296,7 @@ TEST_F(HardeningTest, SigtermStopsWithin5sAndTheStudyResumes) {
   ASSERT_TRUE(server_->Start());
   json done = WaitForStudy(*server_->Client(), id);
   EXPECT_EQ(done["status"], "successful");
-  EXPECT_EQ(done["iterations_done"], 120);
+  EXPECT_EQ(done["iterations_done"], 1500);
   EXPECT_NE(server_->Log().find("study " + std::to_string(id) + " resumed"),
             std::string::npos);
 }
