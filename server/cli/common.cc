@@ -1,5 +1,7 @@
 #include "cli/common.h"
 
+#include <sys/stat.h>
+
 #include <fstream>
 #include <iostream>
 
@@ -33,6 +35,21 @@ bool WriteOutput(const std::string& path, const std::string& text, const std::st
     std::cout << text;
     std::cout.flush();
     return static_cast<bool>(std::cout);
+  }
+  // A device, pipe, symbolic link or other special file (/dev/null,
+  // /dev/stdout) is written in place, never renamed over; a regular file is
+  // replaced atomically (write aside, then rename), so a reader never sees half
+  // a document.
+  struct stat st;
+  if (lstat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode)) {
+    std::ofstream out(path, std::ios::binary);
+    out << text;
+    out.flush();
+    if (!out) {
+      std::cerr << "platoonlab: " << option << ": cannot write '" << path << "'\n";
+      return false;
+    }
+    return true;
   }
   const std::string tmp = path + ".tmp";
   {

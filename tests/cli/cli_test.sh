@@ -40,6 +40,19 @@ assert d['config']['sd.time_headway_s']==1.0 and d['config']['hv.reaction']=='on
 "$BIN" run --algorithms SD --mpr 0.5 --iterations 5 --json - > "$T/stdout.json" 2>/dev/null
 check "--json - writes only JSON to stdout" python3 -c "import json; json.load(open('$T/stdout.json'))"
 
+# A special file or a link is written in place, never replaced (as root, a
+# rename over /dev/null would turn it into a regular file).
+ln -s "$T/target.json" "$T/link.json"
+"$BIN" run --algorithms SD --mpr 0 --iterations 5 --json "$T/link.json" > /dev/null 2>&1
+check "--json to a link keeps the link and writes its target" \
+  bash -c "test -L '$T/link.json' && python3 -c \"import json; json.load(open('$T/target.json'))\""
+if mknod "$T/null" c 1 3 2> /dev/null; then
+  "$BIN" run --algorithms SD --mpr 0 --iterations 5 --json "$T/null" > /dev/null 2>&1
+  check "--json to a device keeps the device" test -c "$T/null"
+  "$BIN" trace --algorithm SD --mpr 0 --iteration 1 --csv "$T/null" 2> /dev/null
+  check "--csv to a device keeps the device" test -c "$T/null"
+fi
+
 # --db: every record, keyed by (algorithm, MPR, iteration).
 "$BIN" run --algorithms SD,SMC --mpr 0,0.5 --iterations 200 --seed 3 --db "$T/r.sqlite" \
   --json "$T/r.json" > /dev/null 2>&1
