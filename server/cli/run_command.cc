@@ -1,6 +1,7 @@
 // platoonlab run: a study on the command line.
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <iomanip>
@@ -16,7 +17,8 @@
 #include "cli/commands.h"
 #include "cli/common.h"
 #include "jobs/local_runner.h"
-#include "store/record_store.h"
+#include "store/migrations.h"
+#include "store/study_store.h"
 
 namespace platoonlab::cli {
 namespace {
@@ -106,34 +108,28 @@ int RunCommand(int argc, char** argv) {
   spec.seed = seed;
   if (!ApplySets(args, &spec.params)) return kExitUsage;
 
-  // Everything is valid: only now is anything written.
-  std::unique_ptr<store::RecordStore> db;
+  // Everything is valid: only now is anything written. The records go through
+  // the server's own store, so a CLI study is a study like any other: rows,
+  // chunk ledger and progress (a server opened on the file would resume it).
+  std::unique_ptr<store::StudyStore> db;
   int64_t study_id = 0;
-  const api::Json config = api::ConfigToJson(spec.params);
+  auto db_error = [](const simcore::Status& status) {
+    std::cerr << "platoonlab: --db: " << status.message() << "\n";
+    return kExitFailure;
+  };
   if (args.Has("--db")) {
-    db = std::make_unique<store::RecordStore>();
-    s = store::RecordStore::Open(args.Get("--db"), db.get());
-    if (!s.ok()) {
-      std::cerr << "platoonlab: --db: " << s.message() << "\n";
-      return kExitFailure;
-    }
-    api::Json algs = api::Json::array();
-    for (auto a : spec.algorithms) algs.push_back(simcore::AlgorithmName(a));
-    store::NewStudy st;
-    st.name = spec.name;
-    st.owner = "cli";
-    st.status = "running";
-    st.seed = spec.seed;
-    st.algorithms_json = algs.dump();
-    st.mprs_json = api::Json(spec.mprs).dump();
-    st.iterations = spec.iterations;
-    st.config_json = config.dump();
-    st.created_at = api::NowUtc();
-    s = db->CreateStudy(st, &study_id);
-    if (!s.ok()) {
-      std::cerr << "platoonlab: --db: " << s.message() << "\n";
-      return kExitFailure;
-    }
+    store::Connection conn;
+    s = store::Connection::Open(args.Get("--db"), /*create=*/true, &conn);
+    if (s.ok()) s = store::Migrate(conn);
+    if (!s.ok()) return db_error(s);
+    db = std::make_unique<store::StudyStore>(std::move(conn));
+    store::Transaction tx(db->connection());
+    bool changed = false;
+    s = tx.Begin();
+    if (s.ok()) s = db->InsertStudy(api::NewStudyRow(spec, "cli", api::NowUtc()), &study_id);
+    if (s.ok()) s = db->MarkRunning(study_id, api::NowUtc(), &changed);
+    if (s.ok()) s = tx.Commit();
+    if (!s.ok()) return db_error(s);
   }
 
   Progress progress;
@@ -144,7 +140,21 @@ int RunCommand(int argc, char** argv) {
   if (db) {
     options.sink = [&](simcore::Algorithm a, int mpr_index, double mpr,
                        std::span<const simcore::IterationRecord> recs) {
-      return db->WriteRecords(study_id, a, mpr_index, mpr, recs);
+      store::ChunkWrite write;
+      write.study_id = study_id;
+      const auto alg_index =
+          std::find(spec.algorithms.begin(), spec.algorithms.end(), a) - spec.algorithms.begin();
+      write.point_index = static_cast<int>(alg_index * spec.mprs.size()) + mpr_index;
+      write.algorithm = a;
+      write.mpr_index = mpr_index;
+      write.mpr = mpr;
+      write.first = static_cast<int64_t>(recs.front().iteration);
+      write.records.assign(recs.begin(), recs.end());
+      store::ChunkOutcome outcome;
+      store::Transaction tx(db->connection());
+      simcore::Status st = tx.Begin();
+      if (st.ok()) st = db->CommitChunk(write, api::NowUtc(), &outcome);
+      return st.ok() ? tx.Commit() : st;
     };
   }
   std::vector<simcore::SummaryPoint> points;
@@ -153,16 +163,12 @@ int RunCommand(int argc, char** argv) {
       spec.iterations * static_cast<int64_t>(spec.algorithms.size() * spec.mprs.size());
   if (!s.ok()) {
     std::cerr << "\nplatoonlab: " << s.ToString() << "\n";
-    if (db) (void)db->SetStatus(study_id, "failed", api::NowUtc(), 0);
+    if (db) (void)db->MarkFailed(study_id, s.ToString(), api::NowUtc());
     return kExitFailure;
   }
   progress.Finish(total);
   if (db) {
-    s = db->SetStatus(study_id, "successful", api::NowUtc(), total);
-    if (!s.ok()) {
-      std::cerr << "platoonlab: --db: " << s.message() << "\n";
-      return kExitFailure;
-    }
+    // The last chunk's commit marked the study successful.
     std::cerr << "platoonlab: records of study " << study_id << " in " << args.Get("--db")
               << "\n";
   }
