@@ -53,6 +53,20 @@ Status CreateToken(Connection& db, const std::string& user, bool admin,
   return Status::Ok();
 }
 
+namespace {
+
+// Columns id, user, admin, created_at (0..3) of a tokens row.
+TokenRow ReadToken(const Statement& st) {
+  TokenRow r;
+  r.id = st.Int(0);
+  r.user = st.Text(1);
+  r.admin = st.Int(2) != 0;
+  r.created_at = st.Text(3);
+  return r;
+}
+
+}  // namespace
+
 Status ListTokens(Connection& db, std::vector<TokenRow>* out) {
   Statement st;
   Status s = db.Prepare(
@@ -61,11 +75,7 @@ Status ListTokens(Connection& db, std::vector<TokenRow>* out) {
   if (!s.ok()) return s;
   out->clear();
   while (st.Step()) {
-    TokenRow r;
-    r.id = st.Int(0);
-    r.user = st.Text(1);
-    r.admin = st.Int(2) != 0;
-    r.created_at = st.Text(3);
+    TokenRow r = ReadToken(st);
     if (!st.IsNull(4)) r.revoked_at = st.Text(4);
     out->push_back(std::move(r));
   }
@@ -96,14 +106,7 @@ Status FindToken(Connection& db, std::string_view token,
   if (!s.ok()) return s;
   st.Bind(1, std::string_view(Sha256Hex(token)));
   out->reset();
-  while (st.Step()) {
-    TokenRow r;
-    r.id = st.Int(0);
-    r.user = st.Text(1);
-    r.admin = st.Int(2) != 0;
-    r.created_at = st.Text(3);
-    *out = std::move(r);
-  }
+  while (st.Step()) *out = ReadToken(st);
   return st.status();
 }
 
