@@ -1,5 +1,39 @@
-# server: the CLI and (later) the HTTP service around simcore.
-#   cli/ -> api/ (JSON <-> config) -> jobs/ -> store/ (the only SQL).
+# server: one library per layer, each linking only the layers below it:
+#
+#   simcore < study < store < jobs < api < http < cli
+#
+# Every layer's headers are included as "<layer>/<file>.h". A layer's include
+# directory exposes that layer alone (build/layers/<layer>/<layer> is a link
+# to server/<layer>), so a library sees the headers of the layers it links and
+# no others: an include that points up the layers fails to compile.
+# tests/check_layers.sh checks the same rule over the sources.
+
+set(PLATOONLAB_LAYER_ROOT ${CMAKE_BINARY_DIR}/layers)
+
+# platoonlab_layer(NAME SOURCES... LINKS libs...): library platoonlab_NAME of
+# server/NAME/*.cc, exposing server/NAME/ as "NAME/...".
+function(platoonlab_layer name)
+  cmake_parse_arguments(L "" "" "SOURCES;PUBLIC;PRIVATE" ${ARGN})
+  file(MAKE_DIRECTORY ${PLATOONLAB_LAYER_ROOT}/${name})
+  file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR}/${name}
+       ${PLATOONLAB_LAYER_ROOT}/${name}/${name} SYMBOLIC)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/*.cc)
+  add_library(platoonlab_${name} STATIC ${sources} ${L_SOURCES})
+  target_include_directories(platoonlab_${name} PUBLIC ${PLATOONLAB_LAYER_ROOT}/${name})
+  target_link_libraries(platoonlab_${name} PUBLIC ${L_PUBLIC} PRIVATE ${L_PRIVATE})
+endfunction()
+
+find_package(PkgConfig REQUIRED)
+# Debian's cpp-httplib is a compiled library; its pkg-config flags (OpenSSL, zlib,
+# Brotli support) must match the header's ABI. Only server/http/ includes it.
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
+find_package(OpenSSL REQUIRED)
+
+# study/: the domain (spec, plan, status, stored row, request hash, clock).
+platoonlab_layer(study PUBLIC simcore nlohmann_json::nlohmann_json
+                 PRIVATE OpenSSL::Crypto)
+
+# store/: the only SQL; migrations embedded from migrations/NNNN_*.sql.
 file(GLOB MIGRATION_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/migrations/*.sql)
 set(EMBEDDED_MIGRATIONS ${CMAKE_CURRENT_BINARY_DIR}/embedded_migrations.cc)
 add_custom_command(
@@ -8,26 +42,25 @@ add_custom_command(
           -DOUT=${EMBEDDED_MIGRATIONS} -P ${CMAKE_CURRENT_SOURCE_DIR}/store/embed_migrations.cmake
   DEPENDS ${MIGRATION_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/store/embed_migrations.cmake
   COMMENT "Embedding migrations/")
+platoonlab_layer(store SOURCES ${EMBEDDED_MIGRATIONS}
+                 PUBLIC platoonlab_study SQLite::SQLite3 Threads::Threads)
 
-file(GLOB SERVER_LIB_SOURCES CONFIGURE_DEPENDS
-     ${CMAKE_CURRENT_SOURCE_DIR}/store/*.cc
-     ${CMAKE_CURRENT_SOURCE_DIR}/api/*.cc
-     ${CMAKE_CURRENT_SOURCE_DIR}/jobs/*.cc
-     ${CMAKE_CURRENT_SOURCE_DIR}/http/*.cc)
-add_library(platoonlab_server STATIC ${SERVER_LIB_SOURCES} ${EMBEDDED_MIGRATIONS})
-target_include_directories(platoonlab_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-# Debian's cpp-httplib is a compiled library; its pkg-config flags (OpenSSL, zlib,
-# Brotli support) must match the header's ABI. Only server/http/ includes it.
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
-find_package(OpenSSL REQUIRED)
-target_link_libraries(platoonlab_server PUBLIC simcore SQLite::SQLite3
-                      nlohmann_json::nlohmann_json Threads::Threads
-                      PRIVATE PkgConfig::HTTPLIB OpenSSL::Crypto)
+# jobs/: the scheduler, the executors, the study service, the CLI's runner.
+platoonlab_layer(jobs PUBLIC platoonlab_store Threads::Threads)
 
+# api/: JSON <-> domain and HTTP semantics, on the service's own request types.
+platoonlab_layer(api PUBLIC platoonlab_jobs)
+
+# http/: cpp-httplib behind the service's own wall.
+platoonlab_layer(http PUBLIC platoonlab_api PRIVATE PkgConfig::HTTPLIB)
+
+# cli/: the one binary, build/platoonlab (scripts and benchmarks rely on that path).
+file(MAKE_DIRECTORY ${PLATOONLAB_LAYER_ROOT}/cli)
+file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR}/cli ${PLATOONLAB_LAYER_ROOT}/cli/cli SYMBOLIC)
 file(GLOB CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cc)
 add_executable(platoonlab ${CLI_SOURCES})
-target_link_libraries(platoonlab PRIVATE platoonlab_server)
+target_include_directories(platoonlab PRIVATE ${PLATOONLAB_LAYER_ROOT}/cli)
+target_link_libraries(platoonlab PRIVATE platoonlab_http)
 
 # bench/server_bench.sh drives this: latency under polling while a study runs.
 add_executable(platoonlab_bench ${CMAKE_SOURCE_DIR}/bench/server_bench.cc)

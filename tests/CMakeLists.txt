@@ -8,10 +8,16 @@ target_include_directories(simcore_tests PRIVATE ${CMAKE_SOURCE_DIR}/simcore/src
 target_link_libraries(simcore_tests PRIVATE simcore GTest::gtest_main Threads::Threads)
 gtest_discover_tests(simcore_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS simcore)
 
-# tests/jobs/*_test.cc: the shared study pieces (spec validation, local runner).
+# tests/study/*_test.cc: the study domain (spec validation, status, plan, hash).
+file(GLOB STUDY_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/study/*_test.cc)
+add_executable(study_tests ${STUDY_TEST_SOURCES})
+target_link_libraries(study_tests PRIVATE platoonlab_study GTest::gtest_main)
+gtest_discover_tests(study_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS study)
+
+# tests/jobs/*_test.cc: the local runner and the executor seam.
 file(GLOB JOBS_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/jobs/*_test.cc)
 add_executable(jobs_tests ${JOBS_TEST_SOURCES})
-target_link_libraries(jobs_tests PRIVATE platoonlab_server GTest::gtest_main)
+target_link_libraries(jobs_tests PRIVATE platoonlab_api GTest::gtest_main)
 gtest_discover_tests(jobs_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS jobs)
 
 # The CLI's contract: exit codes, messages, outputs.

@@ -88,4 +88,26 @@ ApiResponse ValidationProblem(const std::vector<FieldError>& errors) {
   return r;
 }
 
+int HttpStatusOf(const Status& s) {
+  switch (s.code()) {
+    case Status::Code::kOk: return 200;
+    case Status::Code::kInvalidArgument: return 400;
+    case Status::Code::kNotFound: return 404;
+    case Status::Code::kBusy:
+    case Status::Code::kIoError:
+    case Status::Code::kResourceExhausted:
+    case Status::Code::kCancelled: return 503;
+    case Status::Code::kCorruption:
+    case Status::Code::kInternal: return 500;
+  }
+  return 500;
+}
+
+ApiResponse StatusProblem(const Status& s, const std::string& context) {
+  const int status = HttpStatusOf(s);
+  ApiResponse r = Problem(status, context + ": " + s.message());
+  if (status == 503) r.SetHeader("Retry-After", std::to_string(kRetryAfterS));
+  return r;
+}
+
 }  // namespace platoonlab::api

@@ -1,15 +1,19 @@
 #include "api/study_resource.h"
 
 #include <algorithm>
-#include <ctime>
 
 #include "simcore/param_registry.h"
-#include "store/token_store.h"
 
 namespace platoonlab::api {
 namespace {
 
 using nlohmann::json;
+using study::CheckAlgorithmName;
+using study::CheckMprList;
+using study::kMaxIterationsPerPoint;
+using study::kMaxSeed;
+using study::MprRange;
+using study::StudySpec;
 
 constexpr const char* kFields[] = {"name",       "algorithms", "mpr",
                                    "iterations", "seed",       "params"};
@@ -134,15 +138,6 @@ void ReadMpr(const json& v, StudySpec* spec, std::vector<FieldError>* errors) {
 
 }  // namespace
 
-std::string NowUtc() {
-  std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
-
 void ParseStudyRequest(const std::string& body, StudySpec* spec,
                        std::vector<FieldError>* errors) {
   json doc;
@@ -204,7 +199,7 @@ void ParseStudyRequest(const std::string& body, StudySpec* spec,
     ReadInteger(doc["seed"], "seed", 0, kMaxSeed, &spec->seed, errors);
   }
   if (doc.contains("params")) {
-    simcore::Status s = ApplyParamsJson(doc["params"], "params", &spec->params);
+    simcore::Status s = study::ApplyParamsJson(doc["params"], "params", &spec->params);
     if (!s.ok()) {
       errors->push_back({s.field(), s.message()});
     } else {
@@ -214,66 +209,7 @@ void ParseStudyRequest(const std::string& body, StudySpec* spec,
   }
 }
 
-std::string RequestHash(const StudySpec& spec) {
-  Json j = Json::object();
-  j["name"] = spec.name;
-  Json algs = Json::array();
-  for (auto a : spec.algorithms) algs.push_back(simcore::AlgorithmName(a));
-  j["algorithms"] = algs;
-  j["mpr"] = spec.mprs;
-  j["iterations"] = spec.iterations;
-  j["seed"] = spec.seed;
-  j["config"] = ConfigToJson(spec.params);
-  return store::Sha256Hex(j.dump());
-}
-
-store::StudyRow NewStudyRow(const StudySpec& spec, const std::string& owner,
-                            const std::string& now) {
-  store::StudyRow r;
-  r.name = spec.name;
-  r.owner = owner;
-  r.status = "accepted";
-  r.seed = spec.seed;
-  Json algs = Json::array();
-  for (auto a : spec.algorithms) algs.push_back(simcore::AlgorithmName(a));
-  r.algorithms_json = algs.dump();
-  r.mprs_json = Json(spec.mprs).dump();
-  r.iterations = spec.iterations;
-  r.config_json = ConfigToJson(spec.params).dump();
-  r.iterations_total =
-      spec.iterations *
-      static_cast<int64_t>(spec.algorithms.size() * spec.mprs.size());
-  r.created_at = now;
-  return r;
-}
-
-Status PlanFromRow(const store::StudyRow& row, StudyPlan* out) {
-  StudyPlan p;
-  p.id = row.id;
-  p.owner = row.owner;
-  p.seed = row.seed;
-  p.iterations = row.iterations;
-  try {
-    for (const auto& name : json::parse(row.algorithms_json)) {
-      simcore::Algorithm a;
-      Status s = CheckAlgorithmName(name.get<std::string>(), "algorithms", &a);
-      if (!s.ok()) return s;
-      p.algorithms.push_back(a);
-    }
-    for (const auto& m : json::parse(row.mprs_json))
-      p.mprs.push_back(m.get<double>());
-    Status s =
-        ApplyParamsJson(json::parse(row.config_json), "config", &p.params);
-    if (!s.ok()) return s;
-  } catch (const json::exception& e) {
-    return Status::InvalidArgument(
-        "study", std::string("stored study is unreadable: ") + e.what());
-  }
-  *out = std::move(p);
-  return Status::Ok();
-}
-
-Json StudyToJson(const store::StudyRow& r) {
+Json StudyToJson(const study::StudyRow& r) {
   auto opt = [](const std::optional<std::string>& s) {
     return s ? Json(*s) : Json(nullptr);
   };
@@ -281,7 +217,7 @@ Json StudyToJson(const store::StudyRow& r) {
   j["id"] = r.id;
   j["name"] = r.name;
   j["owner"] = r.owner;
-  j["status"] = r.status;
+  j["status"] = study::Name(r.status);
   const int64_t total = r.iterations_total;
   j["progress"] =
       total > 0 ? static_cast<int>((100 * r.iterations_done) / total) : 0;

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 
-#include "api/study_resource.h"
+#include "study/study_plan.h"
 #include "api/summary_json.h"
 #include "simcore/stats.h"
 
@@ -12,7 +12,7 @@ namespace platoonlab::api {
 struct SummaryCache::Aggregation {
   std::mutex mu;  // one builder at a time
   bool ready = false;
-  StudyPlan plan;
+  study::StudyPlan plan;
   std::vector<simcore::PointAggregator>
       points;                 // algorithm-major, as the summary
   std::vector<int64_t> next;  // the next iteration each point takes
@@ -48,9 +48,9 @@ void SummaryCache::Forget(int64_t study_id) {
   entries_.erase(study_id);
 }
 
-Status SummaryCache::Get(const store::StudyRow& study,
+Status SummaryCache::Get(const study::StudyRow& study,
                          std::shared_ptr<const SummaryDoc>* out) {
-  const bool active = study.status == "accepted" || study.status == "running";
+  const bool active = study::IsActive(study.status);
   {
     std::lock_guard<std::mutex> lock(mu_);
     Entry& e = entries_[study.id];
@@ -78,7 +78,7 @@ Status SummaryCache::Get(const store::StudyRow& study,
   return Refresh(study, out);
 }
 
-Status SummaryCache::Refresh(const store::StudyRow& study,
+Status SummaryCache::Refresh(const study::StudyRow& study,
                              std::shared_ptr<const SummaryDoc>* out) {
   std::shared_ptr<Aggregation> aggregation;
   {
@@ -106,7 +106,7 @@ Status SummaryCache::Refresh(const store::StudyRow& study,
 
 void SummaryCache::RefreshLoop() {
   for (;;) {
-    store::StudyRow study;
+    study::StudyRow study;
     {
       std::unique_lock<std::mutex> lock(mu_);
       cv_.wait(lock, [&] { return stopping_ || !wanted_.empty(); });
@@ -119,10 +119,10 @@ void SummaryCache::RefreshLoop() {
   }
 }
 
-Status SummaryCache::BuildFromScratch(const store::StudyRow& study,
+Status SummaryCache::BuildFromScratch(const study::StudyRow& study,
                                       std::vector<simcore::SummaryPoint>* out) {
-  StudyPlan plan;
-  Status s = PlanFromRow(study, &plan);
+  study::StudyPlan plan;
+  Status s = study::PlanFromRow(study, &plan);
   if (!s.ok()) return s;
   out->clear();
   return reads_->With([&](store::StudyStore& st) {
@@ -143,11 +143,11 @@ Status SummaryCache::BuildFromScratch(const store::StudyRow& study,
   });
 }
 
-Status SummaryCache::Build(const store::StudyRow& study, Aggregation* g,
+Status SummaryCache::Build(const study::StudyRow& study, Aggregation* g,
                            std::shared_ptr<const SummaryDoc>* out) {
   std::lock_guard<std::mutex> lock(g->mu);
   if (!g->ready) {
-    Status s = PlanFromRow(study, &g->plan);
+    Status s = study::PlanFromRow(study, &g->plan);
     if (!s.ok()) return s;
     for (simcore::Algorithm a : g->plan.algorithms) {
       for (double mpr : g->plan.mprs)
@@ -156,9 +156,9 @@ Status SummaryCache::Build(const store::StudyRow& study, Aggregation* g,
     g->next.assign(g->points.size(), 0);
     g->ready = true;
   }
-  const StudyPlan& plan = g->plan;
-  const bool successful = study.status == "successful";
-  const bool active = study.status == "accepted" || study.status == "running";
+  const study::StudyPlan& plan = g->plan;
+  const bool successful = study.status == study::StudyStatus::kSuccessful;
+  const bool active = study::IsActive(study.status);
   std::vector<simcore::SummaryPoint> points;
   Status s;
   if (active || successful) {

@@ -22,6 +22,8 @@
 #include "simcore/stats.h"
 #include "store/study_store.h"
 #include "store/writer.h"
+#include "study/study_row.h"
+#include "study/study_status.h"
 
 namespace platoonlab::api {
 
@@ -33,7 +35,7 @@ struct SummaryDoc {
   std::string body;
   std::string etag;  // quoted, strong: a hash of the body
   int64_t iterations_done = 0;
-  std::string status;
+  study::StudyStatus status = study::StudyStatus::kAccepted;
 };
 
 // A strong ETag ("\"<16 hex digits>\"") of `body` (64-bit FNV-1a).
@@ -47,7 +49,7 @@ class SummaryCache {
   SummaryCache& operator=(const SummaryCache&) = delete;
 
   // The document for `study` (as just read); builds it when stale.
-  Status Get(const store::StudyRow& study,
+  Status Get(const study::StudyRow& study,
              std::shared_ptr<const SummaryDoc>* out);
   void Forget(int64_t study_id);
 
@@ -62,13 +64,13 @@ class SummaryCache {
     std::chrono::steady_clock::duration build_time{};
     bool building = false;
   };
-  Status Build(const store::StudyRow& study, Aggregation* aggregation,
+  Status Build(const study::StudyRow& study, Aggregation* aggregation,
                std::shared_ptr<const SummaryDoc>* out);
   // Every stored record from the start (studies that stopped with gaps).
-  Status BuildFromScratch(const store::StudyRow& study,
+  Status BuildFromScratch(const study::StudyRow& study,
                           std::vector<simcore::SummaryPoint>* out);
   // Builds and stores; clears the entry's `building`.
-  Status Refresh(const store::StudyRow& study,
+  Status Refresh(const study::StudyRow& study,
                  std::shared_ptr<const SummaryDoc>* out);
   void RefreshLoop();
 
@@ -76,7 +78,7 @@ class SummaryCache {
   std::mutex mu_;
   std::condition_variable cv_;
   std::map<int64_t, Entry> entries_;    // guarded by mu_
-  std::deque<store::StudyRow> wanted_;  // background rebuilds; mu_
+  std::deque<study::StudyRow> wanted_;  // background rebuilds; mu_
   bool stopping_ = false;               // mu_
   std::thread refresher_;
 };

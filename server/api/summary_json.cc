@@ -2,66 +2,15 @@
 
 #include <cmath>
 
-#include "simcore/param_registry.h"
 
 namespace platoonlab::api {
 namespace {
-
-using simcore::ParamInfo;
-using simcore::ParamKind;
 
 Json Number(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
 Json Optional(const std::optional<double>& v) { return v ? Number(*v) : Json(nullptr); }
 Json Pair(double lo, double hi) { return Json::array({Number(lo), Number(hi)}); }
 
 }  // namespace
-
-Json ConfigToJson(const simcore::Params& params) {
-  Json config = Json::object();
-  for (const ParamInfo& info : simcore::ParamRegistry()) {
-    const double v = info.get(params);
-    switch (info.kind) {
-      case ParamKind::kChoice: config[info.key] = info.FormatValue(v); break;
-      case ParamKind::kInteger: config[info.key] = static_cast<int64_t>(v); break;
-      case ParamKind::kReal: config[info.key] = v; break;
-    }
-  }
-  return config;
-}
-
-simcore::Status ApplyParamsJson(const nlohmann::json& overrides,
-                                const std::string& field_prefix, simcore::Params* params) {
-  const std::string prefix = field_prefix.empty() ? "" : field_prefix + ".";
-  if (!overrides.is_object()) {
-    return simcore::Status::InvalidArgument(field_prefix,
-                                            "must be an object of {\"key\": value}");
-  }
-  for (const auto& [key, value] : overrides.items()) {
-    const ParamInfo* info = simcore::FindParam(key);
-    if (!info) {
-      return simcore::Status::InvalidArgument(
-          prefix + key, "unknown parameter (GET /api/v1/algorithms lists them)");
-    }
-    simcore::Status s;
-    if (info->kind == ParamKind::kChoice) {
-      if (!value.is_string()) {
-        return simcore::Status::InvalidArgument(prefix + key,
-                                                value.dump() + " is not a string; expected " +
-                                                    info->RangeText());
-      }
-      s = simcore::SetParamChoice(*params, *info, value.get<std::string>());
-    } else {
-      if (!value.is_number()) {
-        return simcore::Status::InvalidArgument(prefix + key,
-                                                value.dump() + " is not a number; expected " +
-                                                    info->RangeText());
-      }
-      s = simcore::SetParamValue(*params, *info, value.get<double>());
-    }
-    if (!s.ok()) return simcore::Status::InvalidArgument(prefix + key, s.message());
-  }
-  return simcore::Status::Ok();
-}
 
 Json PointToJson(const simcore::SummaryPoint& p) {
   Json j = Json::object();
@@ -107,7 +56,7 @@ Json SummaryToJson(int64_t seed, const simcore::Params& params,
   doc["schema"] = kSummarySchema;
   doc["seed"] = seed;
   if (partial) doc["partial"] = true;
-  doc["config"] = ConfigToJson(params);
+  doc["config"] = study::ConfigToJson(params);
   Json pts = Json::array();
   for (const auto& p : points) pts.push_back(PointToJson(p));
   doc["points"] = std::move(pts);

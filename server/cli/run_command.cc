@@ -10,15 +10,17 @@
 #include <sstream>
 #include <thread>
 
-#include "api/study_resource.h"
-#include "api/study_spec.h"
 #include "api/summary_json.h"
 #include "cli/args.h"
 #include "cli/commands.h"
 #include "cli/common.h"
+#include "jobs/chunk.h"
 #include "jobs/local_runner.h"
 #include "store/migrations.h"
 #include "store/study_store.h"
+#include "study/clock.h"
+#include "study/study_row.h"
+#include "study/study_spec.h"
 
 namespace platoonlab::cli {
 namespace {
@@ -89,17 +91,17 @@ int RunCommand(int argc, char** argv) {
             {}, {"--set"});
   if (!args.Parse(argc, argv, 2)) return UsageError("run", args.error());
 
-  api::StudySpec spec;
+  study::StudySpec spec;
   spec.name = args.Get("--name");
-  simcore::Status s = api::ParseAlgorithmList(args.Get("--algorithms", "SD,DB,SMC"),
+  simcore::Status s = study::ParseAlgorithmList(args.Get("--algorithms", "SD,DB,SMC"),
                                               "--algorithms", &spec.algorithms);
   if (!s.ok()) return UsageError(s.field(), s.message());
-  s = api::ParseMprText(args.Get("--mpr", "0:1:0.1"), "--mpr", &spec.mprs);
+  s = study::ParseMprText(args.Get("--mpr", "0:1:0.1"), "--mpr", &spec.mprs);
   if (!s.ok()) return UsageError(s.field(), s.message());
   long long iterations = 1000, seed = 42, chunk = 64;
   long long threads = std::max(1u, std::thread::hardware_concurrency());
-  if (!ParseIntOption(args, "--iterations", 1, api::kMaxIterationsPerPoint, &iterations) ||
-      !ParseIntOption(args, "--seed", 0, api::kMaxSeed, &seed) ||
+  if (!ParseIntOption(args, "--iterations", 1, study::kMaxIterationsPerPoint, &iterations) ||
+      !ParseIntOption(args, "--seed", 0, study::kMaxSeed, &seed) ||
       !ParseIntOption(args, "--threads", 1, 256, &threads) ||
       !ParseIntOption(args, "--chunk", 1, 1 << 20, &chunk)) {
     return kExitUsage;
@@ -126,8 +128,8 @@ int RunCommand(int argc, char** argv) {
     store::Transaction tx(db->connection());
     bool changed = false;
     s = tx.Begin();
-    if (s.ok()) s = db->InsertStudy(api::NewStudyRow(spec, "cli", api::NowUtc()), &study_id);
-    if (s.ok()) s = db->MarkRunning(study_id, api::NowUtc(), &changed);
+    if (s.ok()) s = db->InsertStudy(study::NewStudyRow(spec, "cli", study::NowUtc()), &study_id);
+    if (s.ok()) s = db->MarkRunning(study_id, study::NowUtc(), &changed);
     if (s.ok()) s = tx.Commit();
     if (!s.ok()) return db_error(s);
   }
@@ -138,32 +140,24 @@ int RunCommand(int argc, char** argv) {
   options.chunk_size = static_cast<int>(chunk);
   options.progress = [&](int64_t done, int64_t total) { progress.Update(done, total); };
   if (db) {
-    options.sink = [&](simcore::Algorithm a, int mpr_index, double mpr,
+    options.sink = [&](const jobs::LocalPoint& point,
                        std::span<const simcore::IterationRecord> recs) {
-      store::ChunkWrite write;
-      write.study_id = study_id;
-      const auto alg_index =
-          std::find(spec.algorithms.begin(), spec.algorithms.end(), a) - spec.algorithms.begin();
-      write.point_index = static_cast<int>(alg_index * spec.mprs.size()) + mpr_index;
-      write.algorithm = a;
-      write.mpr_index = mpr_index;
-      write.mpr = mpr;
-      write.first = static_cast<int64_t>(recs.front().iteration);
-      write.records.assign(recs.begin(), recs.end());
+      const store::ChunkWrite write = jobs::MakeChunkWrite(
+          study_id, point.point_index, point.algorithm, point.mpr_index, point.mpr,
+          std::vector<simcore::IterationRecord>(recs.begin(), recs.end()));
       store::ChunkOutcome outcome;
       store::Transaction tx(db->connection());
       simcore::Status st = tx.Begin();
-      if (st.ok()) st = db->CommitChunk(write, api::NowUtc(), &outcome);
+      if (st.ok()) st = db->CommitChunk(write, study::NowUtc(), &outcome);
       return st.ok() ? tx.Commit() : st;
     };
   }
   std::vector<simcore::SummaryPoint> points;
   s = jobs::RunStudyLocally(spec, options, &points);
-  const int64_t total =
-      spec.iterations * static_cast<int64_t>(spec.algorithms.size() * spec.mprs.size());
+  const int64_t total = study::IterationsTotal(spec);
   if (!s.ok()) {
     std::cerr << "\nplatoonlab: " << s.ToString() << "\n";
-    if (db) (void)db->MarkFailed(study_id, s.ToString(), api::NowUtc());
+    if (db) (void)db->MarkFailed(study_id, s.ToString(), study::NowUtc());
     return kExitFailure;
   }
   progress.Finish(total);

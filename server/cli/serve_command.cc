@@ -13,15 +13,17 @@
 
 #include "api/handlers.h"
 #include "api/router.h"
-#include "api/study_resource.h"
 #include "api/summary_cache.h"
 #include "cli/args.h"
 #include "cli/commands.h"
 #include "http/metrics.h"
 #include "http/server.h"
 #include "http/static_files.h"
+#include "jobs/local_executor.h"
 #include "jobs/study_service.h"
 #include "store/writer.h"
+#include "study/clock.h"
+#include "study/study_status.h"
 
 namespace platoonlab::cli {
 namespace {
@@ -35,7 +37,7 @@ std::mutex g_log_mu;
 
 void LogLine(const std::string& line) {
   std::lock_guard<std::mutex> lock(g_log_mu);
-  std::fprintf(stderr, "%s platoonlab: %s\n", api::NowUtc().c_str(),
+  std::fprintf(stderr, "%s platoonlab: %s\n", study::NowUtc().c_str(),
                line.c_str());
   std::fflush(stderr);
 }
@@ -97,16 +99,16 @@ std::string MetricsText(jobs::StudyService* service, store::ReadPool* reads,
   gauge("platoonlab_writer_ops_total",
         "Write operations (chunks, studies, ...) committed.", "counter",
         static_cast<double>(st.writer_ops));
-  std::map<std::string, int64_t> by_status;
+  std::map<study::StudyStatus, int64_t> by_status;
   (void)reads->With(
       [&](store::StudyStore& s) { return s.CountByStatus(&by_status); });
   out +=
       "# HELP platoonlab_studies Studies by status.\n# TYPE platoonlab_studies "
       "gauge\n";
-  for (const char* status :
-       {"accepted", "running", "successful", "failed", "dismissed"}) {
+  for (study::StudyStatus status : study::kAllStudyStatuses) {
     std::snprintf(buf, sizeof buf, "platoonlab_studies{status=\"%s\"} %lld\n",
-                  status, static_cast<long long>(by_status[status]));
+                  study::Name(status),
+                  static_cast<long long>(by_status[status]));
     out += buf;
   }
   return out + http->Text();
@@ -153,7 +155,6 @@ int ServeCommand(int argc, char** argv) {
                       &max_active)) {
     return kExitUsage;
   }
-  service_options.workers = static_cast<int>(workers);
   service_options.max_study_iterations = max_iterations;
   service_options.max_active_studies = max_active;
   http_options.threads = static_cast<int>(http_threads);
@@ -177,7 +178,9 @@ int ServeCommand(int argc, char** argv) {
   }
   store::ReadPool reads(db_path);
   api::SummaryCache summaries(&reads);
-  jobs::StudyService service(writer.get(), &reads, service_options, LogLine);
+  jobs::LocalExecutor executor(static_cast<int>(workers));
+  jobs::StudyService service(writer.get(), &reads, &executor, service_options,
+                             LogLine);
   http::HttpMetrics http_metrics;
   api::ApiOptions api_options;
   api_options.auth = auth;

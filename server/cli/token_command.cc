@@ -1,11 +1,11 @@
 // platoonlab token create|list|revoke: API tokens of a shared lab server.
 #include <iostream>
 
-#include "api/study_resource.h"
 #include "cli/args.h"
 #include "cli/commands.h"
 #include "store/migrations.h"
 #include "store/token_store.h"
+#include "study/clock.h"
 
 namespace platoonlab::cli {
 namespace {
@@ -47,7 +47,7 @@ int TokenCommand(int argc, char** argv) {
     return UsageError("--db", "is required (the server's SQLite file)");
   store::Connection db;
   if (!OpenDb(args.Get("--db"), &db)) return kExitFailure;
-  const std::string now = api::NowUtc();
+  const std::string now = study::NowUtc();
 
   if (sub == "create") {
     const std::string user = args.Get("--user");

@@ -4,11 +4,11 @@
 #include <iostream>
 #include <string>
 
-#include "api/study_spec.h"
 #include "cli/args.h"
 #include "cli/commands.h"
 #include "cli/common.h"
 #include "simcore/simulation.h"
+#include "study/study_spec.h"
 
 namespace platoonlab::cli {
 
@@ -17,16 +17,16 @@ int TraceCommand(int argc, char** argv) {
             {"--set"});
   if (!args.Parse(argc, argv, 2)) return UsageError("trace", args.error());
   simcore::Algorithm algorithm;
-  simcore::Status s = api::CheckAlgorithmName(args.Get("--algorithm", "SD"), "--algorithm",
+  simcore::Status s = study::CheckAlgorithmName(args.Get("--algorithm", "SD"), "--algorithm",
                                               &algorithm);
   if (!s.ok()) return UsageError(s.field(), s.message());
   std::vector<double> mprs;
-  s = api::ParseMprText(args.Get("--mpr", "0.5"), "--mpr", &mprs);
+  s = study::ParseMprText(args.Get("--mpr", "0.5"), "--mpr", &mprs);
   if (!s.ok()) return UsageError(s.field(), s.message());
   if (mprs.size() != 1) return UsageError("--mpr", "trace takes one MPR in [0, 1]");
   long long iteration = 0, seed = 42;
-  if (!ParseIntOption(args, "--iteration", 0, api::kMaxIterationsPerPoint - 1, &iteration) ||
-      !ParseIntOption(args, "--seed", 0, api::kMaxSeed, &seed)) {
+  if (!ParseIntOption(args, "--iteration", 0, study::kMaxIterationsPerPoint - 1, &iteration) ||
+      !ParseIntOption(args, "--seed", 0, study::kMaxSeed, &seed)) {
     return kExitUsage;
   }
   simcore::Params params;

@@ -4,12 +4,7 @@
 
 namespace platoonlab::jobs {
 
-int64_t ChunkSizeFor(simcore::Algorithm algorithm) {
-  return algorithm == simcore::Algorithm::kTKED ? kTkedChunkIterations
-                                                : kChunkIterations;
-}
-
-void FairScheduler::Add(std::shared_ptr<const api::StudyPlan> plan,
+void FairScheduler::Add(std::shared_ptr<const study::StudyPlan> plan,
                         const std::vector<store::LedgerEntry>& done) {
   const int64_t id = plan->id;
   Pending p;
@@ -63,12 +58,11 @@ std::optional<Chunk> FairScheduler::Next() {
     }
     Pending& p = it->second;
     Range& r = p.ranges.front();
-    const int n_mprs = static_cast<int>(p.plan->mprs.size());
     Chunk c;
     c.plan = p.plan;
     c.point_index = r.point_index;
-    c.algorithm = p.plan->algorithms[r.point_index / n_mprs];
-    c.mpr_index = r.point_index % n_mprs;
+    c.algorithm = p.plan->algorithm_of(r.point_index);
+    c.mpr_index = p.plan->mpr_index_of(r.point_index);
     c.mpr = p.plan->mprs[c.mpr_index];
     c.first = r.from;
     c.count = std::min(ChunkSizeFor(c.algorithm), r.to - r.from);
@@ -89,10 +83,8 @@ std::optional<Chunk> FairScheduler::Next() {
 int64_t FairScheduler::pending_chunks() const {
   int64_t n = 0;
   for (const auto& [id, p] : studies_) {
-    const int n_mprs = static_cast<int>(p.plan->mprs.size());
     for (const Range& r : p.ranges) {
-      const int64_t size =
-          ChunkSizeFor(p.plan->algorithms[r.point_index / n_mprs]);
+      const int64_t size = ChunkSizeFor(p.plan->algorithm_of(r.point_index));
       n += (r.to - r.from + size - 1) / size;
     }
   }

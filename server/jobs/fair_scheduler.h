@@ -13,30 +13,16 @@
 #include <string>
 #include <vector>
 
-#include "api/study_resource.h"
+#include "jobs/chunk.h"
 #include "store/study_store.h"
+#include "study/study_plan.h"
 
 namespace platoonlab::jobs {
-
-// Iterations per chunk [-]: one commit each. TKED iterations cost ~2000x more.
-inline constexpr int64_t kChunkIterations = 64;
-inline constexpr int64_t kTkedChunkIterations = 8;
-int64_t ChunkSizeFor(simcore::Algorithm algorithm);
-
-struct Chunk {
-  std::shared_ptr<const api::StudyPlan> plan;
-  int point_index = 0;  // algorithm_index * n_mprs + mpr_index
-  simcore::Algorithm algorithm = simcore::Algorithm::kSD;
-  int mpr_index = 0;
-  double mpr = 0.0;
-  int64_t first = 0;
-  int64_t count = 0;
-};
 
 class FairScheduler {
  public:
   // Queues what `done` (the study's ledger) does not cover.
-  void Add(std::shared_ptr<const api::StudyPlan> plan,
+  void Add(std::shared_ptr<const study::StudyPlan> plan,
            const std::vector<store::LedgerEntry>& done);
   // Drops the study's chunks not yet handed out.
   void Remove(int64_t study_id);
@@ -53,7 +39,7 @@ class FairScheduler {
     int64_t from, to;  // [from, to)
   };
   struct Pending {
-    std::shared_ptr<const api::StudyPlan> plan;
+    std::shared_ptr<const study::StudyPlan> plan;
     std::deque<Range> ranges;
   };
   std::map<int64_t, Pending> studies_;

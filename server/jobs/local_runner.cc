@@ -22,14 +22,14 @@ void RunChunk(const simcore::Params& params, simcore::Algorithm algorithm, doubl
   }
 }
 
-Status RunStudyLocally(const api::StudySpec& spec, const LocalRunOptions& options,
+Status RunStudyLocally(const study::StudySpec& spec, const LocalRunOptions& options,
                        std::vector<simcore::SummaryPoint>* points) {
   const int threads = std::max(1, options.threads);
   const uint64_t chunk = static_cast<uint64_t>(std::max(1, options.chunk_size));
   const uint64_t n = static_cast<uint64_t>(spec.iterations);
   // A window bounds memory: at most this many records are held at once.
   const uint64_t window = static_cast<uint64_t>(std::max(1, options.window));
-  const int64_t total = static_cast<int64_t>(n * spec.algorithms.size() * spec.mprs.size());
+  const int64_t total = study::IterationsTotal(spec);
   int64_t done = 0;
 
   std::vector<std::unique_ptr<simcore::Simulator>> sims;
@@ -47,9 +47,12 @@ Status RunStudyLocally(const api::StudySpec& spec, const LocalRunOptions& option
   };
   points->clear();
 
-  for (simcore::Algorithm algorithm : spec.algorithms) {
+  for (size_t a = 0; a < spec.algorithms.size(); ++a) {
+    const simcore::Algorithm algorithm = spec.algorithms[a];
     for (size_t m = 0; m < spec.mprs.size(); ++m) {
       const double mpr = spec.mprs[m];
+      const LocalPoint point{static_cast<int>(a * spec.mprs.size() + m), algorithm,
+                             static_cast<int>(m), mpr};
       simcore::PointAggregator agg(spec.params, algorithm, mpr);
       for (uint64_t start = 0; start < n; start += window) {
         const uint64_t len = std::min(window, n - start);
@@ -77,9 +80,8 @@ Status RunStudyLocally(const api::StudySpec& spec, const LocalRunOptions& option
         if (options.sink) {
           Status s = wait_pending();
           if (!s.ok()) return s;
-          pending = std::async(std::launch::async, [&options, &records, algorithm, m, mpr, len] {
-            return options.sink(algorithm, static_cast<int>(m), mpr,
-                                std::span<const IterationRecord>(records.data(), len));
+          pending = std::async(std::launch::async, [&options, &records, point, len] {
+            return options.sink(point, std::span<const IterationRecord>(records.data(), len));
           });
           current ^= 1;
         }

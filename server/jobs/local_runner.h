@@ -10,7 +10,7 @@
 #include <span>
 #include <vector>
 
-#include "api/study_spec.h"
+#include "study/study_spec.h"
 #include "simcore/stats.h"
 #include "simcore/types.h"
 
@@ -23,6 +23,14 @@ void RunChunk(const simcore::Params& params, simcore::Algorithm algorithm, doubl
               int64_t seed, uint64_t first, uint64_t count,
               std::vector<simcore::IterationRecord>* out);
 
+// One (algorithm, MPR) point of the study being run.
+struct LocalPoint {
+  int point_index = 0;  // algorithm_index * n_mprs + mpr_index
+  simcore::Algorithm algorithm = simcore::Algorithm::kSD;
+  int mpr_index = 0;
+  double mpr = 0.0;
+};
+
 struct LocalRunOptions {
   int threads = 1;
   int chunk_size = 64;   // iterations a thread takes at a time
@@ -30,14 +38,14 @@ struct LocalRunOptions {
   // Called in iteration order with consecutive runs of records of one point (a
   // window of up to `window` iterations), on a thread of its own while the next
   // window is computed (one call at a time); an error stops the run.
-  std::function<Status(simcore::Algorithm, int mpr_index, double mpr,
+  std::function<Status(const LocalPoint&,
                        std::span<const simcore::IterationRecord>)>
       sink;
   // Called after every window of chunks with (iterations done, total).
   std::function<void(int64_t done, int64_t total)> progress;
 };
 
-Status RunStudyLocally(const api::StudySpec& spec, const LocalRunOptions& options,
+Status RunStudyLocally(const study::StudySpec& spec, const LocalRunOptions& options,
                        std::vector<simcore::SummaryPoint>* points);
 
 }  // namespace platoonlab::jobs

@@ -1,40 +1,50 @@
 #include "jobs/study_service.h"
 
-#include <sys/resource.h>
-#include <sys/syscall.h>
-#include <unistd.h>
-
 #include <algorithm>
 
-#include "simcore/simulation.h"
+#include "study/clock.h"
+#include "study/request_hash.h"
 
 namespace platoonlab::jobs {
 namespace {
 
 using Clock = std::chrono::steady_clock;
 constexpr auto kRateWindow = std::chrono::seconds(10);
-constexpr int kWorkerNice = 10;
 
 }  // namespace
 
 StudyService::StudyService(store::Writer* writer, store::ReadPool* reads,
-                           ServiceOptions options, EventLog log)
-    : writer_(writer), reads_(reads), options_(options), log_(std::move(log)) {}
+                           ChunkExecutor* executor, ServiceOptions options,
+                           EventLog log)
+    : writer_(writer),
+      reads_(reads),
+      executor_(executor),
+      options_(options),
+      max_in_flight_(4 * std::max(1, executor->parallelism())),
+      log_(std::move(log)) {}
 
 StudyService::~StudyService() { Shutdown(std::chrono::milliseconds(0)); }
 
 Status StudyService::Start() {
-  std::vector<store::StudyRow> active;
+  std::vector<study::StudyRow> active;
   Status s = reads_->With(
       [&](store::StudyStore& st) { return st.ActiveStudies(&active); });
   if (!s.ok()) return s;
-  for (const store::StudyRow& row : active) {
-    auto plan = std::make_shared<api::StudyPlan>();
-    s = api::PlanFromRow(row, plan.get());
+  s = executor_->Start([this](ChunkResult result, const Status& status) {
+    OnChunkDone(std::move(result), status);
+  });
+  if (!s.ok()) return s;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    started_executor_ = true;
+  }
+  for (const study::StudyRow& row : active) {
+    auto plan = std::make_shared<study::StudyPlan>();
+    s = study::PlanFromRow(row, plan.get());
     if (!s.ok()) {
       const std::string error = s.ToString();
       (void)writer_->Run([&](store::StudyStore& st) {
-        return st.MarkFailed(row.id, error, api::NowUtc());
+        return st.MarkFailed(row.id, error, study::NowUtc());
       });
       log_("study " + std::to_string(row.id) + " failed: " + error);
       continue;
@@ -45,118 +55,87 @@ Status StudyService::Start() {
     if (!s.ok()) return s;
     {
       std::lock_guard<std::mutex> lock(mu_);
-      if (row.status == "running") started_[row.id] = true;
+      if (row.status == study::StudyStatus::kRunning) started_[row.id] = true;
     }
-    log_("study " + std::to_string(row.id) + " resumed (" + row.status + ", " +
-         std::to_string(row.iterations_done) + "/" +
-         std::to_string(row.iterations_total) + " iterations stored)");
+    log_("study " + std::to_string(row.id) + " resumed (" +
+         study::Name(row.status) + ", " + std::to_string(row.iterations_done) +
+         "/" + std::to_string(row.iterations_total) + " iterations stored)");
     Queue(plan, done);
   }
-  const int n = std::max(1, options_.workers);
-  for (int i = 0; i < n; ++i)
-    workers_.emplace_back([this, i] { WorkerLoop(i); });
   return Status::Ok();
 }
 
-void StudyService::Queue(std::shared_ptr<const api::StudyPlan> plan,
+void StudyService::Queue(std::shared_ptr<const study::StudyPlan> plan,
                          const std::vector<store::LedgerEntry>& done) {
   std::lock_guard<std::mutex> lock(mu_);
   scheduler_.Add(std::move(plan), done);
-  work_cv_.notify_all();
+  DispatchLocked();
 }
 
 void StudyService::Shutdown(std::chrono::milliseconds grace) {
   std::unique_lock<std::mutex> lock(mu_);
-  if (!stopping_) {
-    stopping_ = true;
-    work_cv_.notify_all();
-  }
+  stopping_ = true;
   if (!idle_cv_.wait_for(lock, grace, [&] { return chunks_in_flight_ == 0; })) {
-    abort_ = true;  // the rest is abandoned and recomputed after a restart
+    // The rest is abandoned and recomputed after a restart.
+    lock.unlock();
+    executor_->Abandon();
+    lock.lock();
     idle_cv_.wait(lock, [&] { return chunks_in_flight_ == 0; });
   }
+  const bool started = started_executor_;
+  started_executor_ = false;
   lock.unlock();
-  for (auto& t : workers_) {
-    if (t.joinable()) t.join();
-  }
-  workers_.clear();
+  if (started) executor_->Stop();
 }
 
-void StudyService::WorkerLoop(int /*index*/) {
-  // Simulation yields the CPU to the request threads: the API stays responsive
-  // with every core busy (Linux: a thread's own nice value).
-  (void)setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)),
-                    kWorkerNice);
-  std::shared_ptr<const api::StudyPlan> sim_plan;
-  std::unique_ptr<simcore::Simulator> sim;
-  const int64_t max_in_flight = 4 * std::max(1, options_.workers);
-  for (;;) {
-    std::optional<Chunk> chunk;
-    bool first = false;
-    {
-      std::unique_lock<std::mutex> lock(mu_);
-      work_cv_.wait(lock, [&] {
-        if (stopping_) return true;
-        if (chunks_in_flight_ >= max_in_flight)
-          return false;  // the writer is behind
-        chunk = scheduler_.Next();
-        return chunk.has_value();
-      });
-      if (stopping_) return;
-      const int64_t id = chunk->plan->id;
-      ++in_flight_[id];
-      ++chunks_in_flight_;
-      first = !started_[id];
-      started_[id] = true;
-    }
+void StudyService::DispatchLocked() {
+  if (stopping_ || !started_executor_) return;
+  for (int free = executor_->FreeSlots();
+       free > 0 && chunks_in_flight_ < max_in_flight_; --free) {
+    std::optional<Chunk> chunk = scheduler_.Next();
+    if (!chunk) return;
     const int64_t id = chunk->plan->id;
-    if (first) {
+    ++in_flight_[id];
+    ++chunks_in_flight_;
+    if (!started_[id]) {
+      started_[id] = true;
       writer_->Submit(
           [id, changed = std::make_shared<bool>(false)](store::StudyStore& st) {
-            return st.MarkRunning(id, api::NowUtc(), changed.get());
+            return st.MarkRunning(id, study::NowUtc(), changed.get());
           },
           [this, id](const Status& s) {
             if (s.ok()) log_("study " + std::to_string(id) + " running");
           });
     }
-    if (sim_plan != chunk->plan) {
-      sim = std::make_unique<simcore::Simulator>(chunk->plan->params);
-      sim_plan = chunk->plan;
-    }
-    auto write = std::make_shared<store::ChunkWrite>();
-    write->study_id = id;
-    write->point_index = chunk->point_index;
-    write->algorithm = chunk->algorithm;
-    write->mpr_index = chunk->mpr_index;
-    write->mpr = chunk->mpr;
-    write->first = chunk->first;
-    write->records.resize(static_cast<size_t>(chunk->count));
-    bool abandoned = false;
-    for (int64_t i = 0; i < chunk->count; ++i) {
-      if (abort_.load(std::memory_order_relaxed)) {
-        abandoned = true;
-        break;
-      }
-      sim->Run(chunk->algorithm, chunk->mpr,
-               static_cast<uint64_t>(chunk->plan->seed),
-               static_cast<uint64_t>(chunk->first + i), &write->records[i]);
-    }
-    if (abandoned) {
-      std::lock_guard<std::mutex> lock(mu_);
-      if (--in_flight_[id] == 0) in_flight_.erase(id);
-      --chunks_in_flight_;
-      idle_cv_.notify_all();
-      continue;
-    }
-    auto outcome = std::make_shared<store::ChunkOutcome>();
-    writer_->Submit(
-        [write, outcome](store::StudyStore& st) {
-          return st.CommitChunk(*write, api::NowUtc(), outcome.get());
-        },
-        [this, c = *chunk, outcome](const Status& s) {
-          OnCommitted(c, s, *outcome);
-        });
+    executor_->Execute(std::move(*chunk));
   }
+}
+
+void StudyService::OnChunkDone(ChunkResult result, const Status& status) {
+  const Chunk& chunk = result.chunk;
+  if (!status.ok()) {
+    // Abandoned: not committed, so the ledger leaves it for the next run.
+    std::lock_guard<std::mutex> lock(mu_);
+    const int64_t id = chunk.plan->id;
+    if (--in_flight_[id] == 0) in_flight_.erase(id);
+    --chunks_in_flight_;
+    idle_cv_.notify_all();
+    DispatchLocked();
+    return;
+  }
+  auto write = std::make_shared<store::ChunkWrite>(
+      MakeChunkWrite(chunk.plan->id, chunk.point_index, chunk.algorithm,
+                     chunk.mpr_index, chunk.mpr, std::move(result.records)));
+  auto outcome = std::make_shared<store::ChunkOutcome>();
+  writer_->Submit(
+      [write, outcome](store::StudyStore& st) {
+        return st.CommitChunk(*write, study::NowUtc(), outcome.get());
+      },
+      [this, c = chunk, outcome](const Status& s) {
+        OnCommitted(c, s, *outcome);
+      });
+  std::lock_guard<std::mutex> lock(mu_);
+  DispatchLocked();  // a slot of the executor is free
 }
 
 void StudyService::OnCommitted(const Chunk& chunk, const Status& s,
@@ -177,7 +156,7 @@ void StudyService::OnCommitted(const Chunk& chunk, const Status& s,
     }
     if (outcome.completed) started_.erase(id);
     idle_cv_.notify_all();
-    work_cv_.notify_all();
+    DispatchLocked();
   }
   if (outcome.completed) {
     log_("study " + std::to_string(id) + " successful (" +
@@ -188,24 +167,24 @@ void StudyService::OnCommitted(const Chunk& chunk, const Status& s,
     log_("study " + std::to_string(id) + " failed: " + error);
     writer_->Submit(
         [id, error](store::StudyStore& st) {
-          return st.MarkFailed(id, error, api::NowUtc());
+          return st.MarkFailed(id, error, study::NowUtc());
         },
         nullptr);
   }
 }
 
-Status StudyService::Submit(const api::StudySpec& spec,
+Status StudyService::Submit(const study::StudySpec& spec,
                             const std::string& owner,
                             const std::string& idempotency_key,
                             SubmitResult* result, int64_t* id) {
-  const std::string now = api::NowUtc();
-  store::StudyRow row = api::NewStudyRow(spec, owner, now);
+  const std::string now = study::NowUtc();
+  study::StudyRow row = study::NewStudyRow(spec, owner, now);
   if (row.iterations_total > options_.max_study_iterations) {
     *result = SubmitResult::kTooManyIterations;
     return Status::Ok();
   }
   const std::string hash =
-      idempotency_key.empty() ? "" : api::RequestHash(spec);
+      idempotency_key.empty() ? "" : study::RequestHash(spec);
   const int64_t max_active = options_.max_active_studies;
   Status s = writer_->Run([&](store::StudyStore& st) {
     if (!idempotency_key.empty()) {
@@ -237,8 +216,8 @@ Status StudyService::Submit(const api::StudySpec& spec,
   });
   if (!s.ok() || *result != SubmitResult::kCreated) return s;
   row.id = *id;
-  auto plan = std::make_shared<api::StudyPlan>();
-  s = api::PlanFromRow(row, plan.get());
+  auto plan = std::make_shared<study::StudyPlan>();
+  s = study::PlanFromRow(row, plan.get());
   if (!s.ok()) return s;
   log_("study " + std::to_string(*id) + " accepted (owner " + owner + ", " +
        std::to_string(row.iterations_total) + " iterations)");
@@ -248,7 +227,7 @@ Status StudyService::Submit(const api::StudySpec& spec,
 
 Status StudyService::Cancel(int64_t id, bool purge, CancelResult* result) {
   Status s = writer_->Run([&](store::StudyStore& st) {
-    std::optional<store::StudyRow> row;
+    std::optional<study::StudyRow> row;
     Status r = st.GetStudy(id, &row);
     if (!r.ok()) return r;
     if (!row) {
@@ -256,11 +235,11 @@ Status StudyService::Cancel(int64_t id, bool purge, CancelResult* result) {
       return Status::Ok();
     }
     bool changed = false;
-    r = st.Dismiss(id, api::NowUtc(), &changed);
+    r = st.Dismiss(id, study::NowUtc(), &changed);
     if (!r.ok()) return r;
     if (changed) {
       *result = CancelResult::kDismissed;
-    } else if (row->status == "dismissed") {
+    } else if (row->status == study::StudyStatus::kDismissed) {
       *result = CancelResult::kAlreadyDismissed;
     } else if (!purge) {
       *result =
@@ -278,6 +257,7 @@ Status StudyService::Cancel(int64_t id, bool purge, CancelResult* result) {
       scheduler_.Remove(id);
       started_.erase(id);
     }
+    executor_->Cancel(id);
     log_("study " + std::to_string(id) + " dismissed" +
          (purge ? " and purged" : ""));
   } else if (purge && *result == CancelResult::kAlreadyDismissed) {
@@ -300,7 +280,7 @@ StudyService::Stats StudyService::stats() {
   out.iterations_per_second =
       static_cast<double>(sum) /
       std::chrono::duration<double>(kRateWindow).count();
-  out.workers = std::max(1, options_.workers);
+  out.workers = executor_->parallelism();
   out.writer_batches = writer_->batches();
   out.writer_ops = writer_->ops();
   return out;

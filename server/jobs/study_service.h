@@ -1,7 +1,8 @@
 // The study service: durable submission, cancellation and resumption of
-// studies, a worker pool running chunks through simcore, and the hand-off of
-// each finished chunk to the one writer (records + ledger row + progress in one
-// transaction).
+// studies; the fair scheduler choosing the next chunk; the hand-off of chunks
+// to an executor (the local worker pool, or another); and the commit of each
+// finished chunk through the one writer (records + ledger row + progress in
+// one transaction).
 #ifndef PLATOONLAB_JOBS_STUDY_SERVICE_H_
 #define PLATOONLAB_JOBS_STUDY_SERVICE_H_
 
@@ -18,7 +19,9 @@
 #include <thread>
 #include <vector>
 
-#include "api/study_resource.h"
+#include "study/study_plan.h"
+#include "study/study_spec.h"
+#include "jobs/chunk_executor.h"
 #include "jobs/fair_scheduler.h"
 #include "store/writer.h"
 
@@ -27,7 +30,6 @@ namespace platoonlab::jobs {
 using simcore::Status;
 
 struct ServiceOptions {
-  int workers = 1;                           // [-] simulation threads, >= 1
   int64_t max_study_iterations = 1'000'000;  // [-] over all points of one study
   int64_t max_active_studies = 4;  // [-] accepted or running, per owner
 };
@@ -47,20 +49,23 @@ using EventLog = std::function<void(const std::string&)>;
 
 class StudyService {
  public:
+  // `executor` runs the chunks; it is started by Start() and stopped by
+  // Shutdown().
   StudyService(store::Writer* writer, store::ReadPool* reads,
-               ServiceOptions options, EventLog log);
+               ChunkExecutor* executor, ServiceOptions options, EventLog log);
   ~StudyService();
   StudyService(const StudyService&) = delete;
   StudyService& operator=(const StudyService&) = delete;
 
-  // Queues every unfinished study found in the database and starts the workers.
+  // Queues every unfinished study found in the database and starts the
+  // executor.
   Status Start();
   // Stops handing out chunks; lets running chunks finish for `grace`, then
   // abandons them (not committed: a restart runs them again). Idempotent.
   void Shutdown(std::chrono::milliseconds grace);
 
   // Stores the study (the answer comes after the commit) and queues it.
-  Status Submit(const api::StudySpec& spec, const std::string& owner,
+  Status Submit(const study::StudySpec& spec, const std::string& owner,
                 const std::string& idempotency_key, SubmitResult* result,
                 int64_t* id);
   Status Cancel(int64_t id, bool purge, CancelResult* result);
@@ -73,27 +78,32 @@ class StudyService {
     int64_t chunks_in_flight = 0;
     int64_t iterations_committed = 0;  // since start
     double iterations_per_second = 0;  // over the last 10 s
-    int workers = 0;
+    int workers = 0;  // the executor's parallelism
     uint64_t writer_batches = 0;
     uint64_t writer_ops = 0;
   };
   Stats stats();
 
  private:
-  void WorkerLoop(int index);
-  void Queue(std::shared_ptr<const api::StudyPlan> plan,
+  void Queue(std::shared_ptr<const study::StudyPlan> plan,
              const std::vector<store::LedgerEntry>& done);
+  // Hands chunks to the executor while it has free slots and the writer keeps
+  // up. Called with mu_ held.
+  void DispatchLocked();
+  // The executor's outcome of a chunk.
+  void OnChunkDone(ChunkResult result, const Status& status);
   void OnCommitted(const Chunk& chunk, const Status& s,
                    const store::ChunkOutcome& outcome);
 
   store::Writer* writer_;
   store::ReadPool* reads_;
+  ChunkExecutor* executor_;
   const ServiceOptions options_;
+  const int64_t max_in_flight_;  // chunks run or awaiting their commit
   EventLog log_;
 
   std::mutex mu_;
-  std::condition_variable work_cv_;  // a chunk may be ready, or stopping
-  std::condition_variable idle_cv_;  // a chunk left the workers
+  std::condition_variable idle_cv_;  // a chunk was committed or abandoned
   FairScheduler scheduler_;          // guarded by mu_
   std::map<int64_t, int>
       in_flight_;  // study -> chunks being run or committed; mu_
@@ -103,8 +113,7 @@ class StudyService {
   std::deque<std::pair<std::chrono::steady_clock::time_point, int64_t>>
       recent_;                      // mu_
   int64_t committed_ = 0;           // mu_
-  std::atomic<bool> abort_{false};  // abandon running chunks now
-  std::vector<std::thread> workers_;
+  bool started_executor_ = false;   // mu_
 };
 
 }  // namespace platoonlab::jobs

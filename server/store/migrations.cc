@@ -31,8 +31,9 @@ Status Migrate(Connection& db, const std::vector<Migration>& migrations) {
   if (!s.ok()) return s;
   const int newest = migrations.empty() ? 0 : VersionOf(migrations.back());
   if (current > newest) {
-    return Status::InvalidArgument(
-        "db", "the database has schema version " + std::to_string(current) +
+    return Status::FromCode(
+        Status::Code::kInvalidArgument, "db",
+        "the database has schema version " + std::to_string(current) +
                   ", newer than this binary's " + std::to_string(newest) +
                   "; use a newer platoonlab");
   }
@@ -40,7 +41,7 @@ Status Migrate(Connection& db, const std::vector<Migration>& migrations) {
     const int v = VersionOf(m);
     if (v <= current) continue;
     s = db.Exec(m.sql);
-    if (!s.ok()) return Status::InvalidArgument("db", m.name + ": " + s.message());
+    if (!s.ok()) return Status::FromCode(s.code(), "db", m.name + ": " + s.message());
     s = db.Exec("PRAGMA user_version = " + std::to_string(v));
     if (!s.ok()) return s;
   }

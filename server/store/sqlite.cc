@@ -2,6 +2,37 @@
 
 namespace platoonlab::store {
 
+Status SqliteStatus(int rc, std::string message) {
+  // Extended codes carry the primary code in their low byte.
+  switch (rc & 0xff) {
+    case SQLITE_OK:
+    case SQLITE_ROW:
+    case SQLITE_DONE:
+      return Status::Ok();
+    case SQLITE_BUSY:
+    case SQLITE_LOCKED:
+      return Status::Busy("db", std::move(message));
+    case SQLITE_IOERR:
+    case SQLITE_FULL:
+    case SQLITE_CANTOPEN:
+    case SQLITE_READONLY:
+    case SQLITE_PROTOCOL:
+      return Status::IoError("db", std::move(message));
+    case SQLITE_CORRUPT:
+    case SQLITE_NOTADB:
+    case SQLITE_FORMAT:
+      return Status::Corruption("db", std::move(message));
+    case SQLITE_NOMEM:
+    case SQLITE_TOOBIG:
+      return Status::ResourceExhausted("db", std::move(message));
+    case SQLITE_INTERRUPT:
+    case SQLITE_ABORT:
+      return Status::Cancelled("db", std::move(message));
+    default:  // CONSTRAINT, MISMATCH, RANGE, ...: a bug of ours, not input
+      return Status::Internal("db", std::move(message));
+  }
+}
+
 Connection::~Connection() { sqlite3_close_v2(db_); }
 
 Connection& Connection::operator=(Connection&& other) noexcept {
@@ -17,8 +48,9 @@ Status Connection::Open(const std::string& path, bool create, Connection* out) {
   Connection c;
   const int flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_NOMUTEX |
                     (create ? SQLITE_OPEN_CREATE : 0);
-  if (sqlite3_open_v2(path.c_str(), &c.db_, flags, nullptr) != SQLITE_OK) {
-    return Status::InvalidArgument("db", "cannot open '" + path + "': " + c.LastError());
+  const int rc = sqlite3_open_v2(path.c_str(), &c.db_, flags, nullptr);
+  if (rc != SQLITE_OK) {
+    return SqliteStatus(rc, "cannot open '" + path + "': " + c.LastError());
   }
   sqlite3_busy_timeout(c.db_, 10000);
   for (const char* pragma : {"PRAGMA journal_mode=WAL", "PRAGMA synchronous=FULL",
@@ -33,24 +65,29 @@ Status Connection::Open(const std::string& path, bool create, Connection* out) {
 Status Connection::Exec(std::string_view sql) {
   char* err = nullptr;
   const std::string text(sql);
-  if (sqlite3_exec(db_, text.c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
+  const int rc = sqlite3_exec(db_, text.c_str(), nullptr, nullptr, &err);
+  if (rc != SQLITE_OK) {
     std::string message = err ? err : "unknown error";
     sqlite3_free(err);
-    return Status::InvalidArgument("db", message);
+    return SqliteStatus(rc, std::move(message));
   }
   return Status::Ok();
 }
 
 Status Connection::Prepare(std::string_view sql, Statement* out) {
   sqlite3_stmt* stmt = nullptr;
-  if (sqlite3_prepare_v3(db_, sql.data(), static_cast<int>(sql.size()),
-                         SQLITE_PREPARE_PERSISTENT, &stmt, nullptr) != SQLITE_OK) {
-    return Status::InvalidArgument("db", LastError());
-  }
+  const int rc = sqlite3_prepare_v3(db_, sql.data(), static_cast<int>(sql.size()),
+                                    SQLITE_PREPARE_PERSISTENT, &stmt, nullptr);
+  if (rc != SQLITE_OK) return SqliteStatus(rc, LastError());
   Statement s;
   s.stmt_ = stmt;
   *out = std::move(s);
   return Status::Ok();
+}
+
+Status Drain(Statement& st, const std::function<void(const Statement&)>& row) {
+  while (st.Step()) row(st);
+  return st.status();
 }
 
 Statement& Statement::operator=(Statement&& other) noexcept {
@@ -84,7 +121,7 @@ bool Statement::Step() {
   const int rc = sqlite3_step(stmt_);
   if (rc == SQLITE_ROW) return true;
   if (rc != SQLITE_DONE) {
-    status_ = Status::InvalidArgument("db", sqlite3_errmsg(sqlite3_db_handle(stmt_)));
+    status_ = SqliteStatus(rc, sqlite3_errmsg(sqlite3_db_handle(stmt_)));
   }
   return false;
 }

@@ -5,6 +5,7 @@
 #include <sqlite3.h>
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -16,6 +17,13 @@ namespace platoonlab::store {
 using simcore::Status;
 
 class Statement;
+
+// The one mapping of an SQLite result code (primary or extended) to a Status
+// code: BUSY/LOCKED -> busy, IOERR/FULL/CANTOPEN/READONLY -> I/O error,
+// CORRUPT/NOTADB -> corruption, NOMEM/TOOBIG -> resource exhausted,
+// INTERRUPT/ABORT -> cancelled, anything else (CONSTRAINT, ...) -> internal.
+// Field "db".
+Status SqliteStatus(int rc, std::string message);
 
 class Connection {
  public:
@@ -74,6 +82,10 @@ class Statement {
   sqlite3_stmt* stmt_ = nullptr;
   Status status_;
 };
+
+// Steps `st` to completion, calling `row` for each result row; the statement's
+// status at the end.
+Status Drain(Statement& st, const std::function<void(const Statement&)>& row);
 
 // BEGIN IMMEDIATE ... COMMIT, rolled back unless Commit() was called.
 class Transaction {

@@ -1,6 +1,8 @@
-// The SQL of the study service: studies, the work ledger (chunks), records read
-// back in iteration order, idempotency keys. One StudyStore per connection; the
-// writer thread owns the one that writes, handlers lease read-only ones.
+// The SQL of the study service, one StudyStore per connection (the writer
+// thread owns the one that writes, handlers lease read-only ones). Its
+// methods live by concern: studies and their lifecycle (study_store.cc), the
+// work ledger and the records (records.cc), idempotency keys
+// (idempotency_keys.cc). Rows come back as domain values (study::StudyRow).
 #ifndef PLATOONLAB_STORE_STUDY_STORE_H_
 #define PLATOONLAB_STORE_STUDY_STORE_H_
 
@@ -15,27 +17,13 @@
 
 #include "simcore/types.h"
 #include "store/sqlite.h"
+#include "study/study_row.h"
+#include "study/study_status.h"
 
 namespace platoonlab::store {
 
-struct StudyRow {
-  int64_t id = 0;
-  std::string name;
-  std::string owner;
-  std::string status;  // accepted | running | successful | failed | dismissed
-  int64_t seed = 0;
-  std::string algorithms_json;  // ["SD","DB"]
-  std::string mprs_json;        // [0,0.5,1]
-  int64_t iterations = 0;       // per (algorithm, MPR) point
-  std::string config_json;      // every resolved parameter
-  int64_t iterations_done = 0;
-  int64_t iterations_total = 0;
-  std::string created_at;
-  std::optional<std::string> started_at, finished_at, error;
-};
-
 struct StudyFilter {
-  std::string status;     // empty: any
+  std::optional<study::StudyStatus> status;  // empty: any
   std::string owner;      // empty: any
   int64_t before_id = 0;  // keyset cursor: only ids below this (0: no cursor)
   int limit = 20;
@@ -105,12 +93,12 @@ class StudyStore {
   Connection& connection() { return db_; }
 
   // ---- reads
-  Status GetStudy(int64_t id, std::optional<StudyRow>* out);
-  Status ListStudies(const StudyFilter& filter, std::vector<StudyRow>* out);
+  Status GetStudy(int64_t id, std::optional<study::StudyRow>* out);
+  Status ListStudies(const StudyFilter& filter, std::vector<study::StudyRow>* out);
   Status ActiveStudies(
-      std::vector<StudyRow>* out);  // accepted or running, oldest first
+      std::vector<study::StudyRow>* out);  // accepted or running, oldest first
   Status CountActive(const std::string& owner, int64_t* out);
-  Status CountByStatus(std::map<std::string, int64_t>* out);
+  Status CountByStatus(std::map<study::StudyStatus, int64_t>* out);
   Status Ledger(int64_t study_id, std::vector<LedgerEntry>* out);
   // The records of one point from iteration `from` on, in iteration order, with
   // their crash records, until `fn` returns false.
@@ -128,7 +116,7 @@ class StudyStore {
       std::optional<std::pair<std::string, int64_t>>* out);
 
   // ---- writes (the writer thread's store only; each inside its transaction)
-  Status InsertStudy(const StudyRow& study, int64_t* id);
+  Status InsertStudy(const study::StudyRow& row, int64_t* id);
   Status InsertIdempotencyKey(const std::string& owner, const std::string& key,
                               const std::string& request_hash, int64_t study_id,
                               const std::string& now);

@@ -1,30 +1,17 @@
 #include "store/token_store.h"
 
-#include <openssl/evp.h>
-
 #include <cstdio>
 #include <fstream>
 
-namespace platoonlab::store {
+#include "study/sha256.h"
 
-std::string Sha256Hex(std::string_view text) {
-  unsigned char digest[EVP_MAX_MD_SIZE];
-  unsigned int len = 0;
-  EVP_Digest(text.data(), text.size(), digest, &len, EVP_sha256(), nullptr);
-  static constexpr char kHex[] = "0123456789abcdef";
-  std::string out;
-  for (unsigned int i = 0; i < len; ++i) {
-    out += kHex[digest[i] >> 4];
-    out += kHex[digest[i] & 15];
-  }
-  return out;
-}
+namespace platoonlab::store {
 
 Status NewTokenText(std::string* token) {
   std::ifstream random("/dev/urandom", std::ios::binary);
   unsigned char bytes[32];
   if (!random.read(reinterpret_cast<char*>(bytes), sizeof bytes)) {
-    return Status::InvalidArgument("token", "cannot read /dev/urandom");
+    return Status::IoError("token", "cannot read /dev/urandom");
   }
   static constexpr char kHex[] = "0123456789abcdef";
   *token = "plt_";
@@ -45,7 +32,7 @@ Status CreateToken(Connection& db, const std::string& user, bool admin,
       &st);
   if (!s.ok()) return s;
   st.Bind(1, std::string_view(user))
-      .Bind(2, std::string_view(Sha256Hex(token)));
+      .Bind(2, std::string_view(study::Sha256Hex(token)));
   st.Bind(3, int64_t{admin ? 1 : 0}).Bind(4, std::string_view(now));
   s = st.Run();
   if (!s.ok()) return s;
@@ -104,7 +91,7 @@ Status FindToken(Connection& db, std::string_view token,
       "revoked_at IS NULL",
       &st);
   if (!s.ok()) return s;
-  st.Bind(1, std::string_view(Sha256Hex(token)));
+  st.Bind(1, std::string_view(study::Sha256Hex(token)));
   out->reset();
   while (st.Step()) *out = ReadToken(st);
   return st.status();

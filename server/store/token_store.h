@@ -21,9 +21,6 @@ struct TokenRow {
   std::optional<std::string> revoked_at;
 };
 
-// Lower-case hex SHA-256 of `text` (OpenSSL libcrypto).
-std::string Sha256Hex(std::string_view text);
-
 // A new random token ("plt_" + 64 hex digits from the kernel's random source).
 Status NewTokenText(std::string* token);
 

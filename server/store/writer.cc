@@ -34,7 +34,7 @@ void Writer::Submit(Op op, Done done) {
       return;
     }
   }
-  if (done) done(Status::InvalidArgument("db", "the server is shutting down"));
+  if (done) done(Status::Cancelled("db", "the server is shutting down"));
 }
 
 Status Writer::Run(Op op) {

@@ -59,7 +59,7 @@ struct Outcome {
 };
 
 Outcome RunStudy(int threads, int chunk, int window = 4096) {
-  api::StudySpec spec;
+  study::StudySpec spec;
   spec.algorithms = {simcore::Algorithm::kSD, simcore::Algorithm::kDB, simcore::Algorithm::kSMC};
   spec.mprs = {0.0, 0.3, 0.7, 1.0};
   spec.iterations = 150;
@@ -71,12 +71,14 @@ Outcome RunStudy(int threads, int chunk, int window = 4096) {
   opt.chunk_size = chunk;
   opt.window = window;
   int64_t expected_next = 0;
-  opt.sink = [&](simcore::Algorithm a, int m, double,
+  opt.sink = [&](const LocalPoint& point,
                  std::span<const simcore::IterationRecord> recs) {
+    EXPECT_EQ(point.point_index,
+              static_cast<int>(expected_next / spec.iterations));
     for (const auto& r : recs) {
       EXPECT_EQ(static_cast<int64_t>(r.iteration), expected_next % spec.iterations);
       ++expected_next;
-      hash.Add(a, m, r);
+      hash.Add(point.algorithm, point.mpr_index, r);
       ++count;
     }
     return simcore::Status::Ok();
@@ -101,7 +103,7 @@ TEST(DeterminismTest, SameRecordsForAnyThreadCountAndChunkSize) {
 }
 
 TEST(DeterminismTest, ASeedChangesTheRecords) {
-  api::StudySpec spec;
+  study::StudySpec spec;
   spec.algorithms = {simcore::Algorithm::kSD};
   spec.mprs = {0.5};
   spec.iterations = 50;

@@ -6,7 +6,7 @@ add_executable(server_tests ${SERVER_TEST_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/s
 target_compile_definitions(server_tests PRIVATE
   PLATOONLAB_BINARY="$<TARGET_FILE:platoonlab>"
   PLATOONLAB_WEB_DIR="${CMAKE_SOURCE_DIR}/web")
-target_link_libraries(server_tests PRIVATE platoonlab_server PkgConfig::HTTPLIB ZLIB::ZLIB
+target_link_libraries(server_tests PRIVATE platoonlab_http PkgConfig::HTTPLIB ZLIB::ZLIB
                       SQLite::SQLite3 GTest::gtest_main Threads::Threads)
 add_dependencies(server_tests platoonlab)
 gtest_discover_tests(server_tests DISCOVERY_TIMEOUT 60

@@ -11,13 +11,15 @@
 #include "server_process.h"
 #include "store/migrations.h"
 #include "store/writer.h"
+#include "study/request_hash.h"
+#include "study/study_plan.h"
 
 namespace platoonlab {
 namespace {
 
-std::shared_ptr<const api::StudyPlan> Plan(int64_t id, const std::string& owner,
+std::shared_ptr<const study::StudyPlan> Plan(int64_t id, const std::string& owner,
                                            int64_t iterations, int mprs = 1) {
-  auto p = std::make_shared<api::StudyPlan>();
+  auto p = std::make_shared<study::StudyPlan>();
   p->id = id;
   p->owner = owner;
   p->iterations = iterations;
@@ -94,7 +96,7 @@ TEST(RouterTest, NotFoundMethodNotAllowedEtagAndExceptions) {
 }
 
 TEST(StudyRequestTest, ValidatesEveryFieldAndRoundTripsThroughTheRow) {
-  api::StudySpec spec;
+  study::StudySpec spec;
   std::vector<api::FieldError> errors;
   api::ParseStudyRequest(
       R"({"algorithms":["SMC","DB"],"mpr":{"from":0,"to":1,"step":0.25},
@@ -102,22 +104,22 @@ TEST(StudyRequestTest, ValidatesEveryFieldAndRoundTripsThroughTheRow) {
       &spec, &errors);
   ASSERT_TRUE(errors.empty()) << errors[0].field << ": " << errors[0].message;
   EXPECT_EQ(spec.mprs, (std::vector<double>{0, 0.25, 0.5, 0.75, 1}));
-  store::StudyRow row = api::NewStudyRow(spec, "dana", "2026-01-01T00:00:00Z");
+  study::StudyRow row = study::NewStudyRow(spec, "dana", "2026-01-01T00:00:00Z");
   EXPECT_EQ(row.iterations_total, 90);
-  api::StudyPlan plan;
-  ASSERT_TRUE(api::PlanFromRow(row, &plan).ok());
+  study::StudyPlan plan;
+  ASSERT_TRUE(study::PlanFromRow(row, &plan).ok());
   EXPECT_EQ(plan.params.hv.reaction, simcore::HvReaction::kDelayed);
   EXPECT_EQ(plan.algorithms, spec.algorithms);
-  EXPECT_EQ(api::RequestHash(spec), api::RequestHash(spec));
+  EXPECT_EQ(study::RequestHash(spec), study::RequestHash(spec));
   spec.seed = 6;
-  EXPECT_NE(api::RequestHash(spec), [&] {
-    api::StudySpec other = spec;
+  EXPECT_NE(study::RequestHash(spec), [&] {
+    study::StudySpec other = spec;
     other.seed = 5;
-    return api::RequestHash(other);
+    return study::RequestHash(other);
   }());
 
   errors.clear();
-  api::StudySpec bad;
+  study::StudySpec bad;
   api::ParseStudyRequest(
       R"({"algorithms":[],"mpr":{"from":0},"iterations":1.0,"x":1})", &bad,
       &errors);

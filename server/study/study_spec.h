@@ -1,7 +1,8 @@
 // What a study asks for (algorithms x MPRs x iterations, seed, parameters), and
-// its validation, shared by the CLI and the REST API.
-#ifndef PLATOONLAB_API_STUDY_SPEC_H_
-#define PLATOONLAB_API_STUDY_SPEC_H_
+// its validation, shared by the CLI and the REST API (the domain layer: no
+// JSON, SQL or HTTP).
+#ifndef PLATOONLAB_STUDY_STUDY_SPEC_H_
+#define PLATOONLAB_STUDY_STUDY_SPEC_H_
 
 #include <cstdint>
 #include <string>
@@ -11,8 +12,9 @@
 #include "simcore/params.h"
 #include "simcore/status.h"
 #include "simcore/types.h"
+#include "study/number_format.h"
 
-namespace platoonlab::api {
+namespace platoonlab::study {
 
 using simcore::Status;
 
@@ -44,9 +46,10 @@ Status CheckMprList(const std::vector<double>& mprs, std::string_view field);
 Status CheckIterations(int64_t iterations, std::string_view field);
 Status CheckSeed(int64_t seed, std::string_view field);
 
-// A number written the shortest way that reads back exactly.
-std::string FormatNumber(double v);
+// Iterations over all (algorithm, MPR) points: what a study's progress counts
+// up to and what the per-study quota limits.
+int64_t IterationsTotal(const StudySpec& spec);
 
-}  // namespace platoonlab::api
+}  // namespace platoonlab::study
 
-#endif  // PLATOONLAB_API_STUDY_SPEC_H_
+#endif  // PLATOONLAB_STUDY_STUDY_SPEC_H_

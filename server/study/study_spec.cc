@@ -1,10 +1,10 @@
-#include "api/study_spec.h"
+#include "study/study_spec.h"
 
 #include <algorithm>
 #include <charconv>
 #include <cmath>
 
-namespace platoonlab::api {
+namespace platoonlab::study {
 namespace {
 
 Status Bad(std::string_view field, std::string message) {
@@ -33,10 +33,9 @@ double Tidy(double v) { return std::round(v * 1e12) / 1e12; }
 
 }  // namespace
 
-std::string FormatNumber(double v) {
-  char buf[64];
-  auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
+int64_t IterationsTotal(const StudySpec& spec) {
+  return spec.iterations *
+         static_cast<int64_t>(spec.algorithms.size() * spec.mprs.size());
 }
 
 Status CheckAlgorithmName(std::string_view name, std::string_view field,
@@ -160,4 +159,4 @@ Status CheckSeed(int64_t seed, std::string_view field) {
   return Status::Ok();
 }
 
-}  // namespace platoonlab::api
+}  // namespace platoonlab::study

@@ -1,8 +1,8 @@
-#include "api/study_spec.h"
+#include "study/study_spec.h"
 
 #include <gtest/gtest.h>
 
-namespace platoonlab::api {
+namespace platoonlab::study {
 namespace {
 
 TEST(MprTest, RangeGivesExactTenths) {
@@ -53,4 +53,4 @@ TEST(LimitsTest, IterationsAndSeed) {
 }
 
 }  // namespace
-}  // namespace platoonlab::api
+}  // namespace platoonlab::study

@@ -1,0 +1,188 @@
+#include "api/query.h"
+
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+
+#include "study/number_format.h"
+
+namespace platoonlab::api {
+namespace {
+
+std::string UrlEncode(const std::string& s) {
+  std::string out;
+  for (unsigned char c : s) {
+    if (std::isalnum(c) || c == '-' || c == '_' || c == '.' || c == '~' ||
+        c == ':') {
+      out += static_cast<char>(c);
+    } else {
+      char buf[4];
+      std::snprintf(buf, sizeof buf, "%%%02X", c);
+      out += buf;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+bool ParseInt(const std::string& text, int64_t* out) {
+  const char* end = text.data() + text.size();
+  auto r = std::from_chars(text.data(), end, *out);
+  return !text.empty() && r.ec == std::errc() && r.ptr == end;
+}
+
+bool ParseReal(const std::string& text, double* out) {
+  const char* end = text.data() + text.size();
+  auto r = std::from_chars(text.data(), end, *out);
+  return !text.empty() && r.ec == std::errc() && r.ptr == end &&
+         std::isfinite(*out);
+}
+
+std::string Link(const std::string& path,
+                 const std::vector<std::pair<std::string, std::string>>& q) {
+  std::string url = path;
+  char sep = '?';
+  for (const auto& [k, v] : q) {
+    if (v.empty()) continue;
+    url += sep + k + "=" + UrlEncode(v);
+    sep = '&';
+  }
+  return url;
+}
+
+std::optional<ApiResponse> CheckQuery(const ApiRequest& req,
+                                      std::set<std::string> allowed) {
+  std::vector<FieldError> errors;
+  std::set<std::string> seen;
+  for (const auto& [k, v] : req.query) {
+    if (!allowed.count(k)) {
+      std::string valid;
+      for (const auto& a : allowed) valid += (valid.empty() ? "" : ", ") + a;
+      errors.push_back({k, "unknown query parameter; valid: " +
+                               (valid.empty() ? "none" : valid)});
+    } else if (!seen.insert(k).second) {
+      errors.push_back({k, "is given more than once"});
+    }
+  }
+  if (errors.empty()) return std::nullopt;
+  return ValidationProblem(errors);
+}
+
+bool QueryInt(const ApiRequest& req, const std::string& name, int64_t lo,
+              int64_t hi, int64_t fallback, int64_t* out,
+              std::vector<FieldError>* errors) {
+  std::optional<std::string> v = req.Query(name);
+  if (!v) {
+    *out = fallback;
+    return true;
+  }
+  int64_t x = 0;
+  if (!ParseInt(*v, &x) || x < lo || x > hi) {
+    errors->push_back(
+        {name, "'" + v->substr(0, 40) + "' is not an integer in [" +
+                   std::to_string(lo) + ", " + std::to_string(hi) + "]"});
+    return false;
+  }
+  *out = x;
+  return true;
+}
+
+std::optional<ApiResponse> LoadStudy(store::ReadPool* reads,
+                                     const ApiRequest& req,
+                                     study::StudyRow* row) {
+  int64_t id = 0;
+  const std::string& text = req.path_params.at(0);
+  if (!ParseInt(text, &id) || id < 1) {
+    return ValidationProblem(
+        {{"id", "'" + text.substr(0, 40) +
+                    "' is not a study id (a positive integer)"}});
+  }
+  std::optional<study::StudyRow> found;
+  Status s = reads->With(
+      [&](store::StudyStore& st) { return st.GetStudy(id, &found); });
+  if (!s.ok()) return StatusProblem(s);
+  if (!found) return Problem(404, "there is no study " + std::to_string(id));
+  *row = std::move(*found);
+  return std::nullopt;
+}
+
+bool FindMpr(const study::StudyPlan& plan, const std::string& text, int* index,
+             std::vector<FieldError>* errors) {
+  double v = 0;
+  std::string valid;
+  for (double m : plan.mprs)
+    valid += (valid.empty() ? "" : ", ") + study::FormatNumber(m);
+  if (ParseReal(text, &v)) {
+    for (size_t i = 0; i < plan.mprs.size(); ++i) {
+      if (std::fabs(plan.mprs[i] - v) < 1e-9) {
+        *index = static_cast<int>(i);
+        return true;
+      }
+    }
+  }
+  errors->push_back(
+      {"mpr", "'" + text.substr(0, 40) +
+                  "' is not an MPR of this study; valid: " + valid});
+  return false;
+}
+
+bool FindAlgorithm(const study::StudyPlan& plan, const std::string& text,
+                   simcore::Algorithm* out, std::vector<FieldError>* errors) {
+  std::string valid;
+  for (auto a : plan.algorithms) {
+    valid +=
+        (valid.empty() ? "" : ", ") + std::string(simcore::AlgorithmName(a));
+    if (text == simcore::AlgorithmName(a)) {
+      *out = a;
+      return true;
+    }
+  }
+  errors->push_back(
+      {"algorithm",
+       "'" + text.substr(0, 40) +
+           "' is not an algorithm of this study; valid: " + valid});
+  return false;
+}
+
+std::string IterationCursor(const store::IterationRow& r) {
+  return r.algorithm + ":" + std::to_string(r.mpr_index) + ":" +
+         std::to_string(r.record.iteration);
+}
+
+std::string CrashCursor(const store::CrashRow& c) {
+  return c.algorithm + ":" + std::to_string(c.mpr_index) + ":" +
+         std::to_string(c.iteration) + ":" + std::to_string(c.crash.car);
+}
+
+bool ParseCursor(const std::string& text, bool crashes,
+                 store::RecordFilter* f, std::vector<FieldError>* errors) {
+  std::vector<std::string> parts;
+  size_t start = 0;
+  for (;;) {
+    size_t pos = text.find(':', start);
+    parts.push_back(
+        text.substr(start, pos == std::string::npos ? pos : pos - start));
+    if (pos == std::string::npos) break;
+    start = pos + 1;
+  }
+  int64_t mi = 0, it = 0, car = 0;
+  const bool ok = parts.size() == (crashes ? 4u : 3u) &&
+                  simcore::ParseAlgorithm(parts[0]) &&
+                  ParseInt(parts[1], &mi) && ParseInt(parts[2], &it) &&
+                  (!crashes || ParseInt(parts[3], &car)) && mi >= 0 && it >= 0;
+  if (!ok) {
+    errors->push_back({"cursor", "'" + text.substr(0, 40) +
+                                     "' is not a cursor of this list "
+                                     "(use the 'next' link)"});
+    return false;
+  }
+  f->after_algorithm = parts[0];
+  f->after_mpr_index = static_cast<int>(mi);
+  f->after_iteration = it;
+  f->after_car = static_cast<int>(car);
+  return true;
+}
+
+}  // namespace platoonlab::api

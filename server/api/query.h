@@ -1,0 +1,64 @@
+// Reading a request's path and query: strict parameter lists, integers in a
+// range, the study of the path, a study's algorithm and MPR by name, and the
+// keyset cursors of the record lists. Every error names the parameter, the
+// value (a short excerpt) and what is valid.
+#ifndef PLATOONLAB_API_QUERY_H_
+#define PLATOONLAB_API_QUERY_H_
+
+#include <cstdint>
+#include <optional>
+#include <set>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "api/http_types.h"
+#include "api/problem.h"
+#include "store/study_store.h"
+#include "store/writer.h"
+#include "study/study_plan.h"
+
+namespace platoonlab::api {
+
+// The whole of `text` as an integer (or a finite number).
+bool ParseInt(const std::string& text, int64_t* out);
+bool ParseReal(const std::string& text, double* out);
+
+// `path` with the non-empty query parameters `q`, URL-encoded.
+std::string Link(const std::string& path,
+                 const std::vector<std::pair<std::string, std::string>>& q);
+
+// Unknown or repeated query parameters: the 400 answer naming them.
+std::optional<ApiResponse> CheckQuery(const ApiRequest& req,
+                                      std::set<std::string> allowed);
+
+// An integer query parameter in [lo, hi] (absent: `fallback`); false (error
+// appended) otherwise.
+bool QueryInt(const ApiRequest& req, const std::string& name, int64_t lo,
+              int64_t hi, int64_t fallback, int64_t* out,
+              std::vector<FieldError>* errors);
+
+// The study of path parameter 0, or the 400/404 (or storage error) answer.
+std::optional<ApiResponse> LoadStudy(store::ReadPool* reads,
+                                     const ApiRequest& req,
+                                     study::StudyRow* row);
+
+// The index of `text` in the study's MPR list / the algorithm named `text`
+// among the study's; false (error appended) otherwise.
+bool FindMpr(const study::StudyPlan& plan, const std::string& text, int* index,
+             std::vector<FieldError>* errors);
+bool FindAlgorithm(const study::StudyPlan& plan, const std::string& text,
+                   simcore::Algorithm* out, std::vector<FieldError>* errors);
+
+// The keyset cursor of /iterations ("<algorithm>:<mpr_index>:<iteration>")
+// and /crashes (":<car>" more), as given in a page's `next` link.
+std::string IterationCursor(const store::IterationRow& row);
+std::string CrashCursor(const store::CrashRow& row);
+// Reads a cursor into the filter's `after_*` key; false (error appended)
+// when it is not one of this list.
+bool ParseCursor(const std::string& text, bool crashes,
+                 store::RecordFilter* filter, std::vector<FieldError>* errors);
+
+}  // namespace platoonlab::api
+
+#endif  // PLATOONLAB_API_QUERY_H_

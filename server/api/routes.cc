@@ -1,0 +1,42 @@
+// The route table: every endpoint of the service, its handler and whether it
+// needs a token. The handlers live by resource: service_handlers.cc (health,
+// metrics, OpenAPI, algorithms, authentication), study_handlers.cc (studies
+// and their summary), record_handlers.cc (iterations, crashes) and
+// trajectory_handler.cc.
+#include "api/handlers.h"
+
+namespace platoonlab::api {
+
+Handlers::Handlers(jobs::StudyService* service, store::ReadPool* reads,
+                   SummaryCache* summaries, ApiOptions options)
+    : service_(service),
+      reads_(reads),
+      summaries_(summaries),
+      options_(std::move(options)) {}
+
+void Handlers::Register(Router* router) {
+  auto bind = [this](ApiResponse (Handlers::*fn)(ApiRequest&)) {
+    return [this, fn](ApiRequest& req) { return (this->*fn)(req); };
+  };
+  router->SetAuthenticator(
+      [this](ApiRequest& req) { return Authenticate(req); });
+  router->Add({"GET", "/healthz", bind(&Handlers::Health), false});
+  router->Add({"GET", "/metrics", bind(&Handlers::Metrics), false});
+  router->Add({"GET", "/api/v1/openapi.json", bind(&Handlers::OpenApi), false});
+  router->Add({"GET", "/api/v1/algorithms", bind(&Handlers::Algorithms), true});
+  router->Add({"GET", "/api/v1/studies", bind(&Handlers::ListStudies), true});
+  router->Add({"POST", "/api/v1/studies", bind(&Handlers::CreateStudy), true});
+  router->Add({"GET", "/api/v1/studies/{id}", bind(&Handlers::GetStudy), true});
+  router->Add(
+      {"DELETE", "/api/v1/studies/{id}", bind(&Handlers::DeleteStudy), true});
+  router->Add(
+      {"GET", "/api/v1/studies/{id}/summary", bind(&Handlers::Summary), true});
+  router->Add({"GET", "/api/v1/studies/{id}/iterations",
+               bind(&Handlers::Iterations), true});
+  router->Add(
+      {"GET", "/api/v1/studies/{id}/crashes", bind(&Handlers::Crashes), true});
+  router->Add({"GET", "/api/v1/studies/{id}/trajectory",
+               bind(&Handlers::Trajectory), true});
+}
+
+}  // namespace platoonlab::api

@@ -1,0 +1,100 @@
+// The service's own resources: authentication, /healthz, /metrics, the
+// OpenAPI document and /api/v1/algorithms.
+#include "api/handlers.h"
+#include "api/json_response.h"
+#include "api/openapi.h"
+#include "api/query.h"
+#include "simcore/param_registry.h"
+#include "store/migrations.h"
+#include "store/token_store.h"
+
+namespace platoonlab::api {
+namespace {
+
+Json JNum(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
+
+}  // namespace
+
+std::optional<ApiResponse> Handlers::Authenticate(ApiRequest& req) {
+  if (!options_.auth) {
+    req.principal = {"local", true};
+    return std::nullopt;
+  }
+  auto deny = [](const std::string& detail) {
+    ApiResponse r = Problem(401, detail);
+    r.SetHeader("WWW-Authenticate", "Bearer realm=\"platoonlab\"");
+    return r;
+  };
+  std::optional<std::string> h = req.Header("authorization");
+  if (!h)
+    return deny(
+        "an API token is required: Authorization: Bearer <token> "
+        "(platoonlab token create --db FILE --user NAME)");
+  if (h->size() < 8 || h->compare(0, 7, "Bearer ") != 0) {
+    return deny("the Authorization header must be 'Bearer <token>'");
+  }
+  const std::string token = h->substr(7);
+  std::optional<store::TokenRow> row;
+  Status s = reads_->With([&](store::StudyStore& st) {
+    return store::FindToken(st.connection(), token, &row);
+  });
+  if (!s.ok()) return StatusProblem(s);
+  if (!row) return deny("the API token is unknown or revoked");
+  req.principal = {row->user, row->admin};
+  return std::nullopt;
+}
+
+ApiResponse Handlers::Health(ApiRequest&) {
+  return JsonResponse(
+      200, {{"status", "ok"}, {"schema_version", store::SchemaVersion()}});
+}
+
+ApiResponse Handlers::Metrics(ApiRequest&) {
+  ApiResponse r;
+  r.content_type = "text/plain; version=0.0.4";
+  r.body = options_.metrics_text ? options_.metrics_text() : "";
+  return r;
+}
+
+ApiResponse Handlers::OpenApi(ApiRequest&) {
+  ApiResponse r;
+  r.body = OpenApiDocument();
+  return r;
+}
+
+ApiResponse Handlers::Algorithms(ApiRequest& req) {
+  if (auto bad = CheckQuery(req, {})) return *bad;
+  Json algs = Json::array();
+  for (simcore::Algorithm a : simcore::AllAlgorithms()) {
+    algs.push_back({{"name", simcore::AlgorithmName(a)},
+                    {"description", simcore::AlgorithmDescription(a)}});
+  }
+  Json params = Json::array();
+  for (const simcore::ParamInfo& p : simcore::ParamRegistry()) {
+    Json j = Json::object();
+    j["key"] = p.key;
+    j["unit"] = p.unit;
+    const char* kind = p.kind == simcore::ParamKind::kReal      ? "real"
+                       : p.kind == simcore::ParamKind::kInteger ? "integer"
+                                                                : "choice";
+    if (p.kind == simcore::ParamKind::kChoice) {
+      j["default"] = p.FormatValue(p.DefaultValue());
+    } else if (p.kind == simcore::ParamKind::kInteger) {
+      j["default"] = static_cast<int64_t>(p.DefaultValue());
+    } else {
+      j["default"] = p.DefaultValue();
+    }
+    j["min"] = JNum(p.min);
+    j["max"] = JNum(p.max);
+    j["min_exclusive"] = p.min_exclusive;
+    j["max_exclusive"] = p.max_exclusive;
+    j["kind"] = kind;
+    if (p.kind == simcore::ParamKind::kChoice) j["choices"] = p.choices;
+    j["range"] = p.RangeText();
+    j["description"] = p.description;
+    params.push_back(std::move(j));
+  }
+  return JsonResponse(200, {{"algorithms", algs}, {"parameters", params}});
+}
+
+}  // namespace platoonlab::api

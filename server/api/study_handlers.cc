@@ -1,0 +1,168 @@
+// Studies: submit, list, read, cancel, and the summary of one.
+#include "api/handlers.h"
+#include "api/json_response.h"
+#include "api/query.h"
+#include "api/study_resource.h"
+
+namespace platoonlab::api {
+
+ApiResponse Handlers::CreateStudy(ApiRequest& req) {
+  // First: the HTTP layer parses a form body into the query parameters.
+  const std::string type = req.Header("content-type").value_or("");
+  const std::string media = type.substr(0, type.find(';'));
+  if (media != "application/json") {
+    return Problem(415, "the body must be application/json (got '" +
+                            type.substr(0, 60) + "')");
+  }
+  if (auto bad = CheckQuery(req, {})) return *bad;
+  std::string key = req.Header("idempotency-key").value_or("");
+  if (req.Header("idempotency-key")) {
+    bool ok = !key.empty() && key.size() <= 200;
+    for (unsigned char c : key) ok = ok && c > 32 && c < 127;
+    if (!ok) {
+      return ValidationProblem(
+          {{"Idempotency-Key", "must be 1 to 200 visible ASCII characters"}});
+    }
+  }
+  study::StudySpec spec;
+  std::vector<FieldError> errors;
+  ParseStudyRequest(req.body, &spec, &errors);
+  if (!errors.empty()) return ValidationProblem(errors);
+
+  jobs::SubmitResult result;
+  int64_t id = 0;
+  Status s = service_->Submit(spec, req.principal.user, key, &result, &id);
+  if (!s.ok()) return StatusProblem(s);
+  const auto& opt = service_->options();
+  switch (result) {
+    case jobs::SubmitResult::kTooManyIterations:
+      return Problem(
+          429, "the study has " +
+                   std::to_string(study::IterationsTotal(spec)) +
+                   " iterations over all algorithms and MPRs; the limit per "
+                   "study is " +
+                   std::to_string(opt.max_study_iterations));
+    case jobs::SubmitResult::kTooManyActive:
+      return Problem(429, "user '" + req.principal.user + "' already has " +
+                              std::to_string(opt.max_active_studies) +
+                              " active studies; the limit is " +
+                              std::to_string(opt.max_active_studies) +
+                              " (cancel one or wait for it to finish)");
+    case jobs::SubmitResult::kKeyConflict:
+      return Problem(422, "Idempotency-Key '" + key +
+                              "' was used for a different request "
+                              "(study " +
+                              std::to_string(id) + ")");
+    case jobs::SubmitResult::kCreated:
+    case jobs::SubmitResult::kReplayed:
+      break;
+  }
+  std::optional<study::StudyRow> row;
+  s = reads_->With(
+      [&](store::StudyStore& st) { return st.GetStudy(id, &row); });
+  if (!s.ok()) return StatusProblem(s);
+  if (!row) return Problem(500, "study " + std::to_string(id) + " vanished");
+  ApiResponse r = JsonResponse(
+      result == jobs::SubmitResult::kCreated ? 201 : 200, StudyToJson(*row));
+  r.SetHeader("Location", "/api/v1/studies/" + std::to_string(id));
+  if (result == jobs::SubmitResult::kReplayed)
+    r.SetHeader("Idempotent-Replayed", "true");
+  return r;
+}
+
+ApiResponse Handlers::ListStudies(ApiRequest& req) {
+  if (auto bad = CheckQuery(req, {"status", "owner", "limit", "cursor"}))
+    return *bad;
+  std::vector<FieldError> errors;
+  store::StudyFilter f;
+  const std::string status = req.Query("status").value_or("");
+  if (req.Query("status")) {
+    f.status = study::ParseStudyStatus(status);
+    if (!f.status) {
+      errors.push_back({"status", "'" + status.substr(0, 40) +
+                                      "' is not one of " +
+                                      study::StudyStatusList()});
+    }
+  }
+  f.owner = req.Query("owner").value_or("");
+  int64_t limit = 0, cursor = 0;
+  QueryInt(req, "limit", 1, kMaxPageSize, kDefaultPageSize, &limit, &errors);
+  QueryInt(req, "cursor", 1, INT64_MAX, 0, &cursor, &errors);
+  if (!errors.empty()) return ValidationProblem(errors);
+  f.limit =
+      static_cast<int>(limit) + 1;  // one more tells whether a next page exists
+  f.before_id = cursor;
+  std::vector<study::StudyRow> rows;
+  Status s = reads_->With(
+      [&](store::StudyStore& st) { return st.ListStudies(f, &rows); });
+  if (!s.ok()) return StatusProblem(s);
+  Json list = Json::array();
+  Json next = nullptr;
+  for (size_t i = 0; i < rows.size() && i < static_cast<size_t>(limit); ++i) {
+    list.push_back(StudyToJson(rows[i]));
+  }
+  if (rows.size() > static_cast<size_t>(limit)) {
+    next = Link("/api/v1/studies",
+                {{"status", status},
+                 {"owner", f.owner},
+                 {"limit", std::to_string(limit)},
+                 {"cursor", std::to_string(rows[limit - 1].id)}});
+  }
+  return JsonResponse(200, {{"studies", list}, {"next", next}});
+}
+
+ApiResponse Handlers::GetStudy(ApiRequest& req) {
+  if (auto bad = CheckQuery(req, {})) return *bad;
+  study::StudyRow row;
+  if (auto err = LoadStudy(reads_, req, &row)) return *err;
+  return JsonResponse(200, StudyToJson(row));
+}
+
+ApiResponse Handlers::DeleteStudy(ApiRequest& req) {
+  if (auto bad = CheckQuery(req, {"purge"})) return *bad;
+  const std::string purge_text = req.Query("purge").value_or("false");
+  if (purge_text != "true" && purge_text != "false") {
+    return ValidationProblem(
+        {{"purge", "'" + purge_text.substr(0, 40) + "' is not true or false"}});
+  }
+  study::StudyRow row;
+  if (auto err = LoadStudy(reads_, req, &row)) return *err;
+  if (row.owner != req.principal.user && !req.principal.admin) {
+    return Problem(403, "study " + std::to_string(row.id) + " belongs to '" +
+                            row.owner +
+                            "'; only its owner or an admin may cancel it");
+  }
+  jobs::CancelResult result;
+  Status s = service_->Cancel(row.id, purge_text == "true", &result);
+  if (!s.ok()) return StatusProblem(s);
+  if (result == jobs::CancelResult::kNotFound) {
+    return Problem(404, "there is no study " + std::to_string(row.id));
+  }
+  if (result == jobs::CancelResult::kFinished) {
+    return Problem(
+        409, "study " + std::to_string(row.id) + " is already " +
+                 study::Name(row.status) +
+                 "; nothing to cancel (?purge=true deletes its records)");
+  }
+  summaries_->Forget(row.id);
+  std::optional<study::StudyRow> now;
+  s = reads_->With(
+      [&](store::StudyStore& st) { return st.GetStudy(row.id, &now); });
+  if (!s.ok() || !now) return StatusProblem(s);
+  return JsonResponse(200, StudyToJson(*now));
+}
+
+ApiResponse Handlers::Summary(ApiRequest& req) {
+  if (auto bad = CheckQuery(req, {})) return *bad;
+  study::StudyRow row;
+  if (auto err = LoadStudy(reads_, req, &row)) return *err;
+  std::shared_ptr<const SummaryDoc> doc;
+  Status s = summaries_->Get(row, &doc);
+  if (!s.ok()) return StatusProblem(s);
+  ApiResponse r;
+  r.body = doc->body;
+  r.SetHeader("ETag", doc->etag);
+  return r;
+}
+
+}  // namespace platoonlab::api

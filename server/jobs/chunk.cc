@@ -1,0 +1,26 @@
+#include "jobs/chunk.h"
+
+namespace platoonlab::jobs {
+
+int64_t ChunkSizeFor(simcore::Algorithm algorithm) {
+  return algorithm == simcore::Algorithm::kTKED ? kTkedChunkIterations
+                                                : kChunkIterations;
+}
+
+store::ChunkWrite MakeChunkWrite(int64_t study_id, int point_index,
+                                 simcore::Algorithm algorithm, int mpr_index,
+                                 double mpr,
+                                 std::vector<simcore::IterationRecord> records) {
+  store::ChunkWrite write;
+  write.study_id = study_id;
+  write.point_index = point_index;
+  write.algorithm = algorithm;
+  write.mpr_index = mpr_index;
+  write.mpr = mpr;
+  write.first =
+      records.empty() ? 0 : static_cast<int64_t>(records.front().iteration);
+  write.records = std::move(records);
+  return write;
+}
+
+}  // namespace platoonlab::jobs

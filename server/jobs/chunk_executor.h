@@ -1,0 +1,64 @@
+// Where chunks run. The StudyService decides which chunk runs next (the fair
+// scheduler) and commits every result through the one writer and the chunk
+// ledger; an executor only runs chunks and hands back their records.
+//
+// The seam is made for executors whose chunks finish in another process or on
+// another machine: results may come back on any thread, in any order, late,
+// or twice (the ledger makes a second commit of the same chunk change
+// nothing), and a chunk an executor gives up on is reported as abandoned, to
+// be run again after a restart. An executor holds at most FreeSlots() more
+// chunks than it runs, so that the fair order is decided as late as possible.
+#ifndef PLATOONLAB_JOBS_CHUNK_EXECUTOR_H_
+#define PLATOONLAB_JOBS_CHUNK_EXECUTOR_H_
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "jobs/chunk.h"
+#include "simcore/status.h"
+#include "simcore/types.h"
+
+namespace platoonlab::jobs {
+
+using simcore::Status;
+
+struct ChunkResult {
+  Chunk chunk;
+  std::vector<simcore::IterationRecord> records;  // chunk.first, first + 1, ...
+};
+
+class ChunkExecutor {
+ public:
+  // Called once per chunk handed to Execute: with its records, or with an
+  // error status when the executor gave up on it (`records` then empty).
+  // Never called with an executor lock held.
+  using Done = std::function<void(ChunkResult result, const Status& status)>;
+
+  virtual ~ChunkExecutor() = default;
+
+  // "local", ...: for logs and metrics.
+  virtual const char* name() const = 0;
+  // Chunks it runs at once (for metrics and the commit backlog bound).
+  virtual int parallelism() const = 0;
+
+  // Starts the executor; `done` receives every chunk's outcome.
+  virtual Status Start(Done done) = 0;
+  // How many more chunks Execute takes now.
+  virtual int FreeSlots() = 0;
+  // Queues `chunk` to run; returns at once, without calling `done` (the
+  // caller may hold a lock that `done` takes).
+  virtual void Execute(Chunk chunk) = 0;
+  // Gives up on the study's chunks not yet started (reported as cancelled).
+  virtual void Cancel(int64_t study_id) = 0;
+  // Gives up on every chunk, running ones at their next iteration (reported
+  // as cancelled): used when a shutdown's grace period is over.
+  virtual void Abandon() = 0;
+  // Stops for good once nothing runs; Execute must not be called after it.
+  virtual void Stop() = 0;
+};
+
+}  // namespace platoonlab::jobs
+
+#endif  // PLATOONLAB_JOBS_CHUNK_EXECUTOR_H_

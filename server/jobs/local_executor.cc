@@ -1,0 +1,135 @@
+#include "jobs/local_executor.h"
+
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <memory>
+
+#include "simcore/simulation.h"
+
+namespace platoonlab::jobs {
+namespace {
+
+constexpr int kWorkerNice = 10;
+
+Status Gone() {
+  return Status::Cancelled("chunk", "abandoned (the study was cancelled or "
+                                    "the server is stopping)");
+}
+
+}  // namespace
+
+LocalExecutor::LocalExecutor(int workers) : workers_(std::max(1, workers)) {}
+
+LocalExecutor::~LocalExecutor() {
+  Abandon();
+  Stop();
+}
+
+Status LocalExecutor::Start(Done done) {
+  done_ = std::move(done);
+  for (int i = 0; i < workers_; ++i) threads_.emplace_back([this] { WorkerLoop(); });
+  return Status::Ok();
+}
+
+int LocalExecutor::FreeSlots() {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (stopping_ || abandon_) return 0;
+  return std::max(0, workers_ - running_ - static_cast<int>(queue_.size()));
+}
+
+void LocalExecutor::Execute(Chunk chunk) {
+  // Taken even after Abandon(): a worker then reports it abandoned from its
+  // own thread (the caller may hold its own lock).
+  std::lock_guard<std::mutex> lock(mu_);
+  queue_.push_back(std::move(chunk));
+  cv_.notify_one();
+}
+
+void LocalExecutor::Cancel(int64_t study_id) {
+  std::vector<Chunk> dropped;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    for (auto it = queue_.begin(); it != queue_.end();) {
+      if (it->plan->id == study_id) {
+        dropped.push_back(std::move(*it));
+        it = queue_.erase(it);
+      } else {
+        ++it;
+      }
+    }
+  }
+  for (Chunk& c : dropped) done_(ChunkResult{std::move(c), {}}, Gone());
+}
+
+void LocalExecutor::Abandon() {
+  std::deque<Chunk> dropped;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    abandon_ = true;
+    dropped.swap(queue_);
+    cv_.notify_all();
+  }
+  for (Chunk& c : dropped) done_(ChunkResult{std::move(c), {}}, Gone());
+}
+
+void LocalExecutor::Stop() {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    stopping_ = true;
+    cv_.notify_all();
+  }
+  for (auto& t : threads_) {
+    if (t.joinable()) t.join();
+  }
+  threads_.clear();
+}
+
+void LocalExecutor::WorkerLoop() {
+  // Simulation yields the CPU to the request threads: the API stays responsive
+  // with every core busy (Linux: a thread's own nice value).
+  (void)setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)),
+                    kWorkerNice);
+  std::shared_ptr<const study::StudyPlan> sim_plan;
+  std::unique_ptr<simcore::Simulator> sim;
+  for (;;) {
+    Chunk chunk;
+    {
+      std::unique_lock<std::mutex> lock(mu_);
+      cv_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
+      if (queue_.empty()) return;  // stopping, nothing left
+      chunk = std::move(queue_.front());
+      queue_.pop_front();
+      ++running_;
+    }
+    if (sim_plan != chunk.plan) {
+      sim = std::make_unique<simcore::Simulator>(chunk.plan->params);
+      sim_plan = chunk.plan;
+    }
+    std::vector<simcore::IterationRecord> records(
+        static_cast<size_t>(chunk.count));
+    bool abandoned = false;
+    for (int64_t i = 0; i < chunk.count; ++i) {
+      if (abandon_.load(std::memory_order_relaxed)) {
+        abandoned = true;
+        break;
+      }
+      sim->Run(chunk.algorithm, chunk.mpr,
+               static_cast<uint64_t>(chunk.plan->seed),
+               static_cast<uint64_t>(chunk.first + i), &records[i]);
+    }
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      --running_;
+    }
+    if (abandoned) {
+      done_(ChunkResult{std::move(chunk), {}}, Gone());
+    } else {
+      done_(ChunkResult{std::move(chunk), std::move(records)}, Status::Ok());
+    }
+  }
+}
+
+}  // namespace platoonlab::jobs

@@ -1,0 +1,306 @@
+// Records: the work ledger (chunks), iteration and crash rows written with it,
+// and read back in key order.
+#include <cmath>
+
+#include "store/store_sql.h"
+#include "store/study_store.h"
+
+namespace platoonlab::store {
+namespace {
+
+using simcore::IterationRecord;
+
+simcore::VehicleType ParseType(const std::string& name) {
+  if (name == "ICV") return simcore::VehicleType::kICV;
+  if (name == "leader") return simcore::VehicleType::kLeader;
+  return simcore::VehicleType::kHV;
+}
+
+// Columns 0..10 of an iterations row (after the key columns the caller
+// selects).
+void ReadRecord(const Statement& st, int c, IterationRecord* r) {
+  r->iteration = static_cast<uint64_t>(st.Int(c + 0));
+  r->stream_seed = st.Int(c + 1);
+  r->layout = st.Text(c + 2);
+  r->crashes = static_cast<int>(st.Int(c + 3));
+  r->energy_loss_j = st.Real(c + 4);
+  r->min_gap_m = st.Real(c + 5);
+  r->min_ttc_s = st.IsNull(c + 6) ? simcore::kNoTtc : st.Real(c + 6);
+  r->steps = static_cast<int>(st.Int(c + 7));
+  r->contacts = static_cast<int>(st.Int(c + 8));
+  r->solver_solves = static_cast<int>(st.Int(c + 9));
+  r->solver_fallbacks = static_cast<int>(st.Int(c + 10));
+  r->solver_evaluations = st.Int(c + 11);
+}
+
+constexpr const char* kRecordColumns =
+    "iteration, stream_seed, layout, crashes, energy_loss_j, min_gap_m, "
+    "min_ttc_s, steps, "
+    "contacts, solver_solves, solver_fallbacks, solver_evaluations";
+
+void ReadCrash(const Statement& st, int c, simcore::CrashRecord* r) {
+  r->car = static_cast<int>(st.Int(c + 0));
+  r->time_s = st.Real(c + 1);
+  r->impact_speed_mps = st.Real(c + 2);
+  r->energy_loss_j = st.Real(c + 3);
+  r->striker_type = ParseType(st.Text(c + 4));
+  r->struck_type = ParseType(st.Text(c + 5));
+}
+
+constexpr const char* kCrashColumns =
+    "car, time_s, impact_speed_mps, energy_loss_j, striker_type, struck_type";
+
+// Restricts to the filter's point and to keys after its cursor.
+std::string RecordWhere(const RecordFilter& f, bool with_car) {
+  std::string w = " WHERE study_id = ?1";
+  if (f.algorithm) w += " AND algorithm = ?2";
+  if (f.mpr_index) w += " AND mpr_index = ?3";
+  if (!f.after_algorithm.empty()) {
+    w += with_car
+             ? " AND (algorithm, mpr_index, iteration, car) > (?4, ?5, ?6, ?7)"
+             : " AND (algorithm, mpr_index, iteration) > (?4, ?5, ?6)";
+  }
+  return w;
+}
+
+void BindRecordFilter(Statement& st, int64_t study_id, const RecordFilter& f,
+                      bool with_car) {
+  st.Bind(1, study_id);
+  if (f.algorithm) st.Bind(2, std::string_view(*f.algorithm));
+  if (f.mpr_index) st.Bind(3, int64_t{*f.mpr_index});
+  if (!f.after_algorithm.empty()) {
+    st.Bind(4, std::string_view(f.after_algorithm))
+        .Bind(5, int64_t{f.after_mpr_index});
+    st.Bind(6, f.after_iteration);
+    if (with_car) st.Bind(7, int64_t{f.after_car});
+  }
+  st.Bind(8, int64_t{f.limit});
+}
+
+}  // namespace
+
+Status StudyStore::Ledger(int64_t study_id, std::vector<LedgerEntry>* out) {
+  Statement st;
+  Status s = db_.Prepare(
+      "SELECT point_index, first_iteration, count FROM chunks WHERE study_id = "
+      "?1 "
+      "ORDER BY point_index, first_iteration",
+      &st);
+  if (!s.ok()) return s;
+  st.Bind(1, study_id);
+  out->clear();
+  return Drain(st, [&](const Statement& row) {
+    out->push_back({static_cast<int>(row.Int(0)), row.Int(1), row.Int(2)});
+  });
+}
+
+Status StudyStore::ForEachRecord(
+    int64_t study_id, const std::string& algorithm, int mpr_index, int64_t from,
+    const std::function<bool(const IterationRecord&)>& fn) {
+  Statement it, cr;
+  Status s = db_.Prepare(
+      std::string("SELECT ") + kRecordColumns +
+          " FROM iterations WHERE study_id = ?1 AND algorithm = ?2 AND "
+          "mpr_index = ?3 AND iteration >= ?4 ORDER BY iteration",
+      &it);
+  if (!s.ok()) return s;
+  s = db_.Prepare(std::string("SELECT iteration, ") + kCrashColumns +
+                      " FROM crashes WHERE study_id = ?1 AND algorithm = ?2 "
+                      "AND mpr_index = ?3 "
+                      "AND iteration >= ?4 ORDER BY iteration, time_s, car",
+                  &cr);
+  if (!s.ok()) return s;
+  for (Statement* st : {&it, &cr}) {
+    st->Bind(1, study_id)
+        .Bind(2, std::string_view(algorithm))
+        .Bind(3, int64_t{mpr_index});
+    st->Bind(4, from);
+  }
+  // Merge the two ordered streams: crashes belong to the iteration of equal
+  // index.
+  bool have_crash = cr.Step();
+  IterationRecord r;
+  while (it.Step()) {
+    ReadRecord(it, 0, &r);
+    r.crash_records.clear();
+    while (have_crash && cr.Int(0) < static_cast<int64_t>(r.iteration))
+      have_crash = cr.Step();
+    while (have_crash && cr.Int(0) == static_cast<int64_t>(r.iteration)) {
+      r.crash_records.emplace_back();
+      ReadCrash(cr, 1, &r.crash_records.back());
+      have_crash = cr.Step();
+    }
+    if (!fn(r)) break;
+  }
+  if (!it.status().ok()) return it.status();
+  return cr.status();
+}
+
+Status StudyStore::ListIterations(int64_t study_id, const RecordFilter& f,
+                                  std::vector<IterationRow>* out) {
+  Statement st;
+  Status s = db_.Prepare(
+      std::string("SELECT algorithm, mpr_index, mpr, ") + kRecordColumns +
+          " FROM iterations" + RecordWhere(f, false) +
+          " ORDER BY algorithm, mpr_index, iteration LIMIT ?8",
+      &st);
+  if (!s.ok()) return s;
+  BindRecordFilter(st, study_id, f, false);
+  out->clear();
+  return Drain(st, [&](const Statement& row) {
+    IterationRow r;
+    r.algorithm = row.Text(0);
+    r.mpr_index = static_cast<int>(row.Int(1));
+    r.mpr = row.Real(2);
+    ReadRecord(row, 3, &r.record);
+    out->push_back(std::move(r));
+  });
+}
+
+Status StudyStore::ListCrashes(int64_t study_id, const RecordFilter& f,
+                               std::vector<CrashRow>* out) {
+  Statement st;
+  Status s = db_.Prepare(std::string("SELECT c.algorithm, c.mpr_index, i.mpr, "
+                                     "c.iteration, c.car, c.time_s, "
+                                     "c.impact_speed_mps, c.energy_loss_j, "
+                                     "c.striker_type, c.struck_type FROM ") +
+                             "(SELECT * FROM crashes" + RecordWhere(f, true) +
+                             " ORDER BY algorithm, mpr_index, iteration, car "
+                             "LIMIT ?8) c JOIN iterations i USING "
+                             "(study_id, algorithm, mpr_index, iteration) "
+                             "ORDER BY c.algorithm, c.mpr_index, "
+                             "c.iteration, c.car",
+                         &st);
+  if (!s.ok()) return s;
+  BindRecordFilter(st, study_id, f, true);
+  out->clear();
+  return Drain(st, [&](const Statement& row) {
+    CrashRow r;
+    r.algorithm = row.Text(0);
+    r.mpr_index = static_cast<int>(row.Int(1));
+    r.mpr = row.Real(2);
+    r.iteration = row.Int(3);
+    ReadCrash(row, 4, &r.crash);
+    out->push_back(std::move(r));
+  });
+}
+
+Status StudyStore::CommitChunk(const ChunkWrite& c, const std::string& now,
+                               ChunkOutcome* out) {
+  *out = ChunkOutcome();
+  Status s;
+  // The ledger row first: only an active study takes records, and a chunk that
+  // is already in the ledger (a re-run) changes nothing.
+  Statement* ledger = Cached(
+      "INSERT OR IGNORE INTO chunks (study_id, point_index, first_iteration, "
+      "count, "
+      "committed_at) SELECT ?1, ?2, ?3, ?4, ?5 FROM studies WHERE id = ?1 AND "
+      "status IN " ACTIVE_STATUSES,
+      &s);
+  if (!ledger) return s;
+  const int64_t count = static_cast<int64_t>(c.records.size());
+  ledger->Bind(1, c.study_id).Bind(2, int64_t{c.point_index}).Bind(3, c.first);
+  ledger->Bind(4, count).Bind(5, std::string_view(now));
+  s = ledger->Run();
+  if (!s.ok()) return s;
+  if (db_.Changes() == 0) return Status::Ok();
+
+  Statement* ins = Cached(
+      "INSERT OR REPLACE INTO iterations (study_id, algorithm, mpr_index, "
+      "iteration, mpr, "
+      "stream_seed, layout, crashes, energy_loss_j, min_gap_m, min_ttc_s, "
+      "steps, contacts, "
+      "solver_solves, solver_fallbacks, solver_evaluations) "
+      "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, "
+      "?15, ?16)",
+      &s);
+  if (!ins) return s;
+  Statement* crash = Cached(
+      "INSERT OR REPLACE INTO crashes (study_id, algorithm, mpr_index, "
+      "iteration, car, "
+      "time_s, impact_speed_mps, energy_loss_j, striker_type, struck_type) "
+      "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)",
+      &s);
+  if (!crash) return s;
+  const std::string_view alg = simcore::AlgorithmName(c.algorithm);
+  for (const IterationRecord& r : c.records) {
+    const int64_t it = static_cast<int64_t>(r.iteration);
+    Statement& q = *ins;
+    q.Bind(1, c.study_id)
+        .Bind(2, alg)
+        .Bind(3, int64_t{c.mpr_index})
+        .Bind(4, it)
+        .Bind(5, c.mpr);
+    q.Bind(6, r.stream_seed)
+        .Bind(7, std::string_view(r.layout))
+        .Bind(8, int64_t{r.crashes});
+    q.Bind(9, r.energy_loss_j).Bind(10, r.min_gap_m);
+    q.Bind(11, std::isfinite(r.min_ttc_s) ? std::optional<double>(r.min_ttc_s)
+                                          : std::nullopt);
+    q.Bind(12, int64_t{r.steps}).Bind(13, int64_t{r.contacts});
+    q.Bind(14, int64_t{r.solver_solves}).Bind(15, int64_t{r.solver_fallbacks});
+    q.Bind(16, r.solver_evaluations);
+    s = q.Run();
+    if (!s.ok()) return s;
+    for (const simcore::CrashRecord& k : r.crash_records) {
+      Statement& cq = *crash;
+      cq.Bind(1, c.study_id)
+          .Bind(2, alg)
+          .Bind(3, int64_t{c.mpr_index})
+          .Bind(4, it);
+      cq.Bind(5, int64_t{k.car}).Bind(6, k.time_s).Bind(7, k.impact_speed_mps);
+      cq.Bind(8, k.energy_loss_j)
+          .Bind(9, std::string_view(simcore::VehicleTypeName(k.striker_type)));
+      cq.Bind(10, std::string_view(simcore::VehicleTypeName(k.struck_type)));
+      s = cq.Run();
+      if (!s.ok()) return s;
+    }
+  }
+  Statement* progress = Cached(
+      "UPDATE studies SET iterations_done = iterations_done + ?2, "
+      "status = CASE WHEN iterations_done + ?2 >= iterations_total THEN "
+      "'successful' "
+      "ELSE 'running' END, "
+      "started_at = COALESCE(started_at, ?3), "
+      "finished_at = CASE WHEN iterations_done + ?2 >= iterations_total THEN "
+      "?3 "
+      "ELSE finished_at END "
+      "WHERE id = ?1 RETURNING iterations_done, status",
+      &s);
+  if (!progress) return s;
+  progress->Bind(1, c.study_id).Bind(2, count).Bind(3, std::string_view(now));
+  bool row = progress->Step();
+  if (row) {
+    out->iterations_done = progress->Int(0);
+    out->completed = study::ParseStudyStatus(progress->Text(1)) ==
+                     study::StudyStatus::kSuccessful;
+  }
+  while (progress->Step()) {
+  }
+  s = progress->status();
+  progress->Reset();
+  if (!s.ok()) return s;
+  out->written = true;
+  return Status::Ok();
+}
+
+Status StudyStore::PurgeRecords(int64_t study_id) {
+  Status s;
+  for (const char* sql :
+       {"DELETE FROM crashes WHERE study_id = ?1",
+        "DELETE FROM iterations WHERE study_id = ?1",
+        "DELETE FROM chunks WHERE study_id = ?1",
+        "UPDATE studies SET iterations_done = 0, status = 'dismissed', "
+        "finished_at = "
+        "COALESCE(finished_at, strftime('%Y-%m-%dT%H:%M:%SZ', 'now')) "
+        "WHERE id = ?1"}) {
+    Statement* st = Cached(sql, &s);
+    if (!st) return s;
+    st->Bind(1, study_id);
+    s = st->Run();
+    if (!s.ok()) return s;
+  }
+  return Status::Ok();
+}
+
+}  // namespace platoonlab::store
