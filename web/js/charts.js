@@ -2,7 +2,7 @@
 // export buttons out. vega, vega-lite and vega-embed are loaded by index.html from
 // /node_modules (served by platoonlab itself; no CDN) and found as globals.
 
-import { slug } from './transforms.js';
+import { slug } from './downloads.js';
 
 function embedFn() {
   const fn = globalThis.vegaEmbed;

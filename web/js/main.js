@@ -3,7 +3,7 @@
 // renders into <main> and returns a cleanup function that stops its polling.
 
 import { getToken, setToken } from './api.js';
-import { parseRoute } from './transforms.js';
+import { parseRoute } from './routes.js';
 import { h, clear, errorBox } from './dom.js';
 import * as newStudy from './views/new_study.js';
 import * as studies from './views/studies.js';

@@ -1,10 +1,12 @@
-// The Vega-Lite specs of transforms.js compile with the pinned vega-lite and render
+// The Vega-Lite specs of web/js/specs/*.js compile with the pinned vega-lite and render
 // with vega under node (no browser): the marks each figure is meant to draw exist.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import path from 'node:path';
 import { fileURLToPath, pathToFileURL } from 'node:url';
-import * as T from '../../../web/js/transforms.js';
+import { crashRateSpec, crashByCarSpec, energySpec, histogramSpec, crashLocationSpec } from '../../../web/js/specs/study.js';
+import { compareCrashRateSpec } from '../../../web/js/specs/compare.js';
+import { spaceTimeSpec, speedSpec } from '../../../web/js/specs/replay.js';
 import { summary, point, trajectory } from './fixtures.mjs';
 
 const modules = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../../../web/node_modules');
@@ -32,7 +34,7 @@ async function marks(spec) {
 }
 
 test('crash rate vs MPR: a line and a CI band per algorithm', async () => {
-  const { counts, svg } = await marks(T.crashRateSpec(summary(['SD', 'DB', 'SMC'], [0, 0.5, 1])));
+  const { counts, svg } = await marks(crashRateSpec(summary(['SD', 'DB', 'SMC'], [0, 0.5, 1])));
   assert.equal(counts.line, 3);
   assert.equal(counts.area, 3);
   assert.equal(counts.symbol, 9);
@@ -40,40 +42,40 @@ test('crash rate vs MPR: a line and a CI band per algorithm', async () => {
 });
 
 test('crashes by car: one line per MPR, one point per car and MPR', async () => {
-  const { counts } = await marks(T.crashByCarSpec(summary(['SD'], [0, 0.2, 0.5, 1]), 'SD'));
+  const { counts } = await marks(crashByCarSpec(summary(['SD'], [0, 0.2, 0.5, 1]), 'SD'));
   assert.equal(counts.line, 4);
   assert.equal(counts.symbol, 40);
 });
 
 test('energy loss vs MPR: one line per algorithm', async () => {
-  const { counts } = await marks(T.energySpec(summary(['SD', 'DB'], [0, 0.5, 1])));
+  const { counts } = await marks(energySpec(summary(['SD', 'DB'], [0, 0.5, 1])));
   assert.equal(counts.line, 2);
 });
 
 test('energy histogram: algorithms side by side, one bar per bin kept', async () => {
   const s = { points: [point('SD', 0.5, { hist: [5, 0, 1, 0] }), point('DB', 0.5, { hist: [3, 2, 0, 0] })] };
-  const { counts } = await marks(T.histogramSpec(s, 0.5));
+  const { counts } = await marks(histogramSpec(s, 0.5));
   assert.equal(counts.rect, 6);
 });
 
 test('crash location: a bar and an interval per car and algorithm', async () => {
-  const { counts } = await marks(T.crashLocationSpec(summary(['SD', 'DB'], [0.5]), 0.5));
+  const { counts } = await marks(crashLocationSpec(summary(['SD', 'DB'], [0.5]), 0.5));
   assert.equal(counts.rect, 20);
   assert.equal(counts.rule, 20);
 });
 
 test('space-time and speed: one line per car, crashes as symbols', async () => {
   const tr = trajectory(11, 30, [{ car: 3, time_s: 1.2 }, { car: 7, time_s: 2.0 }]);
-  const st = await marks(T.spaceTimeSpec(tr));
+  const st = await marks(spaceTimeSpec(tr));
   assert.equal(st.counts.line, 11);
   assert.equal(st.counts.symbol, 2);
-  const sp = await marks(T.speedSpec(tr));
+  const sp = await marks(speedSpec(tr));
   assert.equal(sp.counts.line, 11);
 });
 
 test('compare: one crash-rate line per study and algorithm', async () => {
   const entries = [{ label: 'a', summary: summary(['SD', 'DB'], [0, 1]) }, { label: 'b', summary: summary(['SD', 'DB'], [0, 1]) }];
-  const { counts } = await marks(T.compareCrashRateSpec(entries));
+  const { counts } = await marks(compareCrashRateSpec(entries));
   assert.equal(counts.line, 4);
   assert.equal(counts.area, 4);
 });

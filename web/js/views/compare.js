@@ -3,10 +3,11 @@
 // parameters in which they differ.
 
 import { listStudies, getStudy, getSummary } from '../api.js';
-import {
-  compareHash, studyHash, studyLabels, configDifferences, compareCrashRateSpec, compareEnergySpec,
-  compareLocationSpec, mprsOf, formatMpr, sameMpr, defaultMprChoices,
-} from '../transforms.js';
+import { formatMpr, sameMpr } from '../format.js';
+import { compareHash, studyHash } from '../routes.js';
+import { mprsOf, defaultMprChoices } from '../summary.js';
+import { studyLabels, configDifferences } from '../comparison.js';
+import { compareCrashRateSpec, compareEnergySpec, compareLocationSpec } from '../specs/compare.js';
 import { ChartSlot } from '../charts.js';
 import { h, clear, errorBox } from '../dom.js';
 

@@ -3,7 +3,8 @@
 // its errors[{field, message}] are shown next to the fields they name.
 
 import { getAlgorithms, createStudy, ApiError } from '../api.js';
-import { buildStudyRequest, fieldTarget, groupParameters, parameterHint, studyHash } from '../transforms.js';
+import { buildStudyRequest, fieldTarget, groupParameters, parameterHint } from '../study_form.js';
+import { studyHash } from '../routes.js';
 import { h, clear, errorBox } from '../dom.js';
 
 function fieldBlock(id, labelText, control, hintText) {

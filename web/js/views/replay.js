@@ -3,7 +3,9 @@
 // ICV solid, crashes marked) and the speed profiles.
 
 import { getStudy, getTrajectory } from '../api.js';
-import { formatMpr, formatNumber, replayHash, studyHash, spaceTimeSpec, speedSpec, sameMpr } from '../transforms.js';
+import { formatMpr, formatNumber, sameMpr } from '../format.js';
+import { replayHash, studyHash } from '../routes.js';
+import { spaceTimeSpec, speedSpec } from '../specs/replay.js';
 import { ChartSlot } from '../charts.js';
 import { h, clear, errorBox } from '../dom.js';
 

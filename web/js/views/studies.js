@@ -3,7 +3,8 @@
 // pick several to compare.
 
 import { listStudies, cancelStudy } from '../api.js';
-import { studyRow, studyHash, compareHash, isActive } from '../transforms.js';
+import { studyRow, isActive } from '../study_status.js';
+import { studyHash, compareHash } from '../routes.js';
 import { h, clear, errorBox, formatTime, progressBar, setProgress, poller } from '../dom.js';
 
 const STATUSES = ['', 'accepted', 'running', 'successful', 'failed', 'dismissed'];

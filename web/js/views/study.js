@@ -6,11 +6,13 @@
 // with If-None-Match and the charts fill in.
 
 import { getStudy, getSummary, cancelStudy, ApiError } from '../api.js';
-import {
-  algorithmsOf, mprsOf, defaultMprChoices, formatMpr, formatNumber, sameMpr, isActive, progressOf,
-  progressLabel, crashByCarSpec, crashRateSpec, energySpec, histogramSpec, crashLocationSpec,
-  summaryTable, summaryCsv, flattenConfig, configValueText, replayHash, compareHash,
-} from '../transforms.js';
+import { formatMpr, formatNumber, sameMpr } from '../format.js';
+import { replayHash, compareHash } from '../routes.js';
+import { isActive, progressOf, progressLabel } from '../study_status.js';
+import { algorithmsOf, mprsOf, defaultMprChoices } from '../summary.js';
+import { crashByCarSpec, crashRateSpec, energySpec, histogramSpec, crashLocationSpec } from '../specs/study.js';
+import { summaryTable, flattenConfig, configValueText } from '../tables.js';
+import { summaryCsv } from '../downloads.js';
 import { ChartSlot, download } from '../charts.js';
 import { h, clear, errorBox, formatTime, progressBar, setProgress, poller } from '../dom.js';
 
