@@ -1,6 +1,7 @@
 // web/js/api.js against a real `platoonlab serve --auth on` (temporary database,
 // free loopback port, a token from `platoonlab token create`): the Bearer header,
-// conditional GETs answered 304, and the server's problem+json handed on as ApiError.
+// conditional GETs answered 304, the server's problem+json handed on as ApiError,
+// and every call resolving to the one Reply shape {status, data, changed}.
 // Usage: node tests/web/api.test.mjs <platoonlab binary>
 import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
@@ -74,7 +75,7 @@ test('without a token the server says 401 and the ApiError carries its words', a
 test('the stored token is sent as a Bearer header and accepted', async () => {
   api.setToken(token);
   assert.equal(store.size, 1);
-  const list = await api.listStudies({ limit: 5 });
+  const list = (await api.listStudies({ limit: 5 })).data;
   assert.ok(Array.isArray(list.studies));
   assert.equal(sent.at(-1).init.headers.Authorization, `Bearer ${token}`);
 });
@@ -92,7 +93,7 @@ test('validation errors come back per field', async () => {
 
 test('a created study is polled with If-None-Match; an unchanged one answers 304', async () => {
   api.setToken(token);
-  const created = await api.createStudy({ name: 'api test', algorithms: ['SD'], mpr: [0, 1], iterations: 20, seed: 3 });
+  const created = (await api.createStudy({ name: 'api test', algorithms: ['SD'], mpr: [0, 1], iterations: 20, seed: 3 })).data;
   assert.equal(created.owner, 'alice');
   let study;
   for (let i = 0; i < 100; i++) {
@@ -107,6 +108,39 @@ test('a created study is polled with If-None-Match; an unchanged one answers 304
   assert.equal(again.changed, false);
   assert.deepEqual(again.data, first.data);
   assert.equal(first.data.points.length, 2);
-  const traj = await api.getTrajectory(created.id, { algorithm: 'SD', mpr: '1', iteration: 0 });
+  const traj = (await api.getTrajectory(created.id, { algorithm: 'SD', mpr: '1', iteration: 0 })).data;
   assert.equal(traj.cars.length, 11);
+});
+
+test('every call resolves to {status, data, changed}; a 304 says so with the cached body', async () => {
+  api.setToken(token);
+  const shape = (r) => Object.keys(r).sort();
+  const algorithms = await api.getAlgorithms();
+  assert.deepEqual(shape(algorithms), ['changed', 'data', 'status']);
+  assert.ok(Array.isArray(algorithms.data.algorithms));
+  const created = await api.createStudy({ algorithms: ['SD'], mpr: [0], iterations: 200000, seed: 4 });
+  assert.deepEqual(shape(created), ['changed', 'data', 'status']);
+  assert.equal(created.status, 201);
+  assert.equal(created.changed, true);
+  const id = created.data.id;
+  const list = await api.listStudies({ limit: 5 });
+  assert.deepEqual(shape(list), ['changed', 'data', 'status']);
+  const first = await api.getStudy(id);
+  assert.equal(first.status, 200);
+  const cancelled = await api.cancelStudy(id);
+  assert.deepEqual(shape(cancelled), ['changed', 'data', 'status']);
+  assert.equal(cancelled.status, 200);
+  assert.equal(String(cancelled.data.id), String(id));
+  let before;
+  let again;
+  for (let i = 0; i < 100; i++) { // until the cancelled study stops changing
+    before = await api.getStudy(id);
+    again = await api.getStudy(id);
+    if (!again.changed) break;
+    await new Promise((r) => setTimeout(r, 100));
+  }
+  assert.equal(again.status, 304);
+  assert.equal(again.changed, false);
+  assert.deepEqual(again.data, before.data);
+  await assert.rejects(api.getStudy(999999), (e) => e instanceof api.ApiError && e.status === 404);
 });

@@ -1,6 +1,15 @@
 // The REST API of `platoonlab serve` (/api/v1), fetch only: no DOM, no charts.
-// Every failure becomes an ApiError carrying the server's problem+json document,
-// so views can show the server's own words (title, detail, errors[{field, message}]).
+//
+// One shape for every call:
+// - success resolves to a Reply `{ status, data, changed }`: `status` is the HTTP
+//   status the server answered (a 304 included), `data` the parsed JSON body (null
+//   when the answer has none, e.g. 204), `changed` false only when a conditional GET
+//   was answered 304 and `data` is the cached body of the previous answer (polling
+//   views skip re-rendering then);
+// - every failure rejects with an ApiError: the server's problem+json document
+//   (title, detail, errors[{field, message}]) so views show the server's own words,
+//   status 0 when the server could not be reached, the answer's status when its body
+//   is not JSON.
 
 const BASE = '/api/v1';
 const TOKEN_KEY = 'platoonlab.token';
@@ -40,7 +49,7 @@ async function problemOf(res) {
   try { return JSON.parse(text); } catch { return { title: res.statusText || `HTTP ${res.status}`, detail: text.slice(0, 300) }; }
 }
 
-async function request(method, path, { body, extraHeaders } = {}) {
+async function send(method, path, { body, extraHeaders } = {}) {
   let res;
   try {
     res = await fetch(path, {
@@ -55,23 +64,33 @@ async function request(method, path, { body, extraHeaders } = {}) {
   return res;
 }
 
-// Conditional GET cache: URL -> {etag, data}. A 304 answer returns the cached body
-// with changed=false, so polling views can skip re-rendering.
-const etagCache = new Map();
-
-export async function getJSON(path) {
-  const cached = etagCache.get(path);
-  const res = await request('GET', path, { extraHeaders: cached ? { 'If-None-Match': cached.etag } : {} });
-  if (res.status === 304 && cached) return { data: cached.data, changed: false };
-  if (!res.ok) throw new ApiError(res.status, await problemOf(res));
-  const data = await res.json();
-  const etag = res.headers.get('ETag');
-  if (etag) etagCache.set(path, { etag, data });
-  return { data, changed: true };
+// A successful answer's body: JSON, or null when there is none.
+async function bodyOf(res) {
+  const text = await res.text().catch(() => '');
+  if (text === '') return null;
+  try { return JSON.parse(text); } catch (e) {
+    throw new ApiError(res.status, { title: 'Unreadable answer', detail: String(e && e.message || e) });
+  }
 }
 
-export async function getAlgorithms() {
-  return (await getJSON(`${BASE}/algorithms`)).data;
+// Conditional GET cache: URL -> {etag, data}. A 304 answer returns the cached body
+// with changed=false.
+const etagCache = new Map();
+
+// The one place a request becomes a Reply or an ApiError.
+async function request(method, path, { body } = {}) {
+  const cached = method === 'GET' ? etagCache.get(path) : undefined;
+  const res = await send(method, path, { body, extraHeaders: cached ? { 'If-None-Match': cached.etag } : {} });
+  if (res.status === 304 && cached) return { status: 304, data: cached.data, changed: false };
+  if (!res.ok) throw new ApiError(res.status, await problemOf(res));
+  const data = await bodyOf(res);
+  const etag = method === 'GET' ? res.headers.get('ETag') : null;
+  if (etag) etagCache.set(path, { etag, data });
+  return { status: res.status, data, changed: true };
+}
+
+export function getAlgorithms() {
+  return request('GET', `${BASE}/algorithms`);
 }
 
 export function studiesPath(query = {}) {
@@ -82,32 +101,28 @@ export function studiesPath(query = {}) {
 }
 
 // `next` is the server's own link (absolute or relative); it is followed as given.
-export async function listStudies(queryOrNext = {}) {
+export function listStudies(queryOrNext = {}) {
   const path = typeof queryOrNext === 'string' ? queryOrNext : studiesPath(queryOrNext);
-  return (await getJSON(path)).data;
+  return request('GET', path);
 }
 
 export function getStudy(id) {
-  return getJSON(`${BASE}/studies/${encodeURIComponent(id)}`);
+  return request('GET', `${BASE}/studies/${encodeURIComponent(id)}`);
 }
 
 export function getSummary(id) {
-  return getJSON(`${BASE}/studies/${encodeURIComponent(id)}/summary`);
+  return request('GET', `${BASE}/studies/${encodeURIComponent(id)}/summary`);
 }
 
-export async function createStudy(body) {
-  const res = await request('POST', `${BASE}/studies`, { body });
-  if (!res.ok) throw new ApiError(res.status, await problemOf(res));
-  return res.json();
+export function createStudy(body) {
+  return request('POST', `${BASE}/studies`, { body });
 }
 
-export async function cancelStudy(id) {
-  const res = await request('DELETE', `${BASE}/studies/${encodeURIComponent(id)}`);
-  if (!res.ok) throw new ApiError(res.status, await problemOf(res));
-  return res.status === 204 ? null : res.json().catch(() => null);
+export function cancelStudy(id) {
+  return request('DELETE', `${BASE}/studies/${encodeURIComponent(id)}`);
 }
 
-export async function getTrajectory(id, { algorithm, mpr, iteration }) {
+export function getTrajectory(id, { algorithm, mpr, iteration }) {
   const q = new URLSearchParams({ algorithm, mpr: String(mpr), iteration: String(iteration) });
-  return (await getJSON(`${BASE}/studies/${encodeURIComponent(id)}/trajectory?${q}`)).data;
+  return request('GET', `${BASE}/studies/${encodeURIComponent(id)}/trajectory?${q}`);
 }

@@ -32,10 +32,10 @@ export function render(root, route, ctx) {
   const pickerBox = h('details', { class: 'advanced', open: ids.length < 2 }, h('summary', {}, 'Choose studies'), picker);
   root.append(pickerBox);
 
-  listStudies({ limit: 50 }).then((res) => {
+  listStudies({ limit: 50 }).then(({ data: page }) => {
     if (!alive) return;
     clear(list);
-    const studies = res.studies || [];
+    const studies = page.studies || [];
     if (!studies.length) { list.append(h('p', {}, 'No studies yet.')); return; }
     for (const s of studies) {
       const cid = `cmp-${s.id}`;

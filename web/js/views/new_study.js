@@ -37,7 +37,7 @@ export function render(root, _route, ctx) {
   root.append(status);
   let alive = true;
 
-  getAlgorithms().then((catalogue) => {
+  getAlgorithms().then(({ data: catalogue }) => {
     if (!alive) return;
     clear(status);
     root.append(buildForm(catalogue, ctx));
@@ -140,7 +140,7 @@ function buildForm(catalogue, ctx) {
     submit.disabled = true;
     submit.textContent = 'Submitting…';
     try {
-      const created = await createStudy(body);
+      const { data: created } = await createStudy(body);
       location.hash = studyHash(created.id);
     } catch (e) {
       const unplaced = [];

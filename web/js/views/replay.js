@@ -50,7 +50,7 @@ export function render(root, route, ctx) {
     root.append(form, info, grid, h('h3', {}, 'Recorded crashes'), crashWrap);
 
     if (!algorithm || mpr === undefined) { info.textContent = 'This study has no algorithm or MPR to replay.'; return; }
-    getTrajectory(id, { algorithm, mpr: formatMpr(mpr), iteration }).then((traj) => {
+    getTrajectory(id, { algorithm, mpr: formatMpr(mpr), iteration }).then(({ data: traj }) => {
       if (!alive) return;
       const cars = traj.cars || [];
       const layout = traj.layout || cars.filter((c) => c.car !== 1).map((c) => (c.type === 'ICV' ? 'I' : 'H')).join('');

@@ -95,9 +95,9 @@ export function render(root, route, ctx) {
     const all = [];
     let next = null;
     for (const p of pages) {
-      const res = await listStudies(p);
-      all.push(...(res.studies || []));
-      next = res.next || null;
+      const { data: page } = await listStudies(p);
+      all.push(...(page.studies || []));
+      next = page.next || null;
     }
     studies = all;
     nextLink = next;
