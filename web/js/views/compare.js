@@ -3,10 +3,11 @@
 // parameters in which they differ.
 
 import { listStudies, getStudy, getSummary } from '../api.js';
-import {
-  compareHash, studyHash, studyLabels, configDifferences, compareCrashRateSpec, compareEnergySpec,
-  compareLocationSpec, mprsOf, formatMpr, sameMpr, defaultMprChoices,
-} from '../transforms.js';
+import { formatMpr, sameMpr } from '../format.js';
+import { compareHash, studyHash } from '../routes.js';
+import { mprsOf, defaultMprChoices } from '../summary.js';
+import { studyLabels, configDifferences } from '../comparison.js';
+import { compareCrashRateSpec, compareEnergySpec, compareLocationSpec } from '../specs/compare.js';
 import { ChartSlot } from '../charts.js';
 import { h, clear, errorBox } from '../dom.js';
 
@@ -31,10 +32,10 @@ export function render(root, route, ctx) {
   const pickerBox = h('details', { class: 'advanced', open: ids.length < 2 }, h('summary', {}, 'Choose studies'), picker);
   root.append(pickerBox);
 
-  listStudies({ limit: 50 }).then((res) => {
+  listStudies({ limit: 50 }).then(({ data: page }) => {
     if (!alive) return;
     clear(list);
-    const studies = res.studies || [];
+    const studies = page.studies || [];
     if (!studies.length) { list.append(h('p', {}, 'No studies yet.')); return; }
     for (const s of studies) {
       const cid = `cmp-${s.id}`;

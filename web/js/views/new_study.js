@@ -3,7 +3,8 @@
 // its errors[{field, message}] are shown next to the fields they name.
 
 import { getAlgorithms, createStudy, ApiError } from '../api.js';
-import { buildStudyRequest, fieldTarget, groupParameters, parameterHint, studyHash } from '../transforms.js';
+import { buildStudyRequest, fieldTarget, groupParameters, parameterHint } from '../study_form.js';
+import { studyHash } from '../routes.js';
 import { h, clear, errorBox } from '../dom.js';
 
 function fieldBlock(id, labelText, control, hintText) {
@@ -36,7 +37,7 @@ export function render(root, _route, ctx) {
   root.append(status);
   let alive = true;
 
-  getAlgorithms().then((catalogue) => {
+  getAlgorithms().then(({ data: catalogue }) => {
     if (!alive) return;
     clear(status);
     root.append(buildForm(catalogue, ctx));
@@ -139,7 +140,7 @@ function buildForm(catalogue, ctx) {
     submit.disabled = true;
     submit.textContent = 'Submitting…';
     try {
-      const created = await createStudy(body);
+      const { data: created } = await createStudy(body);
       location.hash = studyHash(created.id);
     } catch (e) {
       const unplaced = [];

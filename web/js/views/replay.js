@@ -3,7 +3,9 @@
 // ICV solid, crashes marked) and the speed profiles.
 
 import { getStudy, getTrajectory } from '../api.js';
-import { formatMpr, formatNumber, replayHash, studyHash, spaceTimeSpec, speedSpec, sameMpr } from '../transforms.js';
+import { formatMpr, formatNumber, sameMpr } from '../format.js';
+import { replayHash, studyHash } from '../routes.js';
+import { spaceTimeSpec, speedSpec } from '../specs/replay.js';
 import { ChartSlot } from '../charts.js';
 import { h, clear, errorBox } from '../dom.js';
 
@@ -48,7 +50,7 @@ export function render(root, route, ctx) {
     root.append(form, info, grid, h('h3', {}, 'Recorded crashes'), crashWrap);
 
     if (!algorithm || mpr === undefined) { info.textContent = 'This study has no algorithm or MPR to replay.'; return; }
-    getTrajectory(id, { algorithm, mpr: formatMpr(mpr), iteration }).then((traj) => {
+    getTrajectory(id, { algorithm, mpr: formatMpr(mpr), iteration }).then(({ data: traj }) => {
       if (!alive) return;
       const cars = traj.cars || [];
       const layout = traj.layout || cars.filter((c) => c.car !== 1).map((c) => (c.type === 'ICV' ? 'I' : 'H')).join('');

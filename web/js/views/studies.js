@@ -3,7 +3,8 @@
 // pick several to compare.
 
 import { listStudies, cancelStudy } from '../api.js';
-import { studyRow, studyHash, compareHash, isActive } from '../transforms.js';
+import { studyRow, isActive } from '../study_status.js';
+import { studyHash, compareHash } from '../routes.js';
 import { h, clear, errorBox, formatTime, progressBar, setProgress, poller } from '../dom.js';
 
 const STATUSES = ['', 'accepted', 'running', 'successful', 'failed', 'dismissed'];
@@ -94,9 +95,9 @@ export function render(root, route, ctx) {
     const all = [];
     let next = null;
     for (const p of pages) {
-      const res = await listStudies(p);
-      all.push(...(res.studies || []));
-      next = res.next || null;
+      const { data: page } = await listStudies(p);
+      all.push(...(page.studies || []));
+      next = page.next || null;
     }
     studies = all;
     nextLink = next;
