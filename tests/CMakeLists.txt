@@ -20,6 +20,15 @@ add_executable(jobs_tests ${JOBS_TEST_SOURCES})
 target_link_libraries(jobs_tests PRIVATE platoonlab_api GTest::gtest_main)
 gtest_discover_tests(jobs_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS jobs)
 
+# The layers' include rule (docs/architecture.md), and that the check catches a
+# violation; the C++ tree stays clang-formatted (.clang-format).
+add_test(NAME layer_check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.sh)
+add_test(NAME layer_check_self_test
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.sh --self-test)
+add_test(NAME format_check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_format.sh)
+set_tests_properties(layer_check layer_check_self_test format_check
+                     PROPERTIES LABELS lint TIMEOUT 120)
+
 # The CLI's contract: exit codes, messages, outputs.
 add_test(NAME cli_contract
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:platoonlab>)

@@ -4,12 +4,14 @@
 
 #include <map>
 
+#include "api/problem.h"
 #include "api/router.h"
 #include "api/study_resource.h"
 #include "http/static_files.h"
 #include "jobs/fair_scheduler.h"
 #include "server_process.h"
 #include "store/migrations.h"
+#include "store/sqlite.h"
 #include "store/writer.h"
 #include "study/request_hash.h"
 #include "study/study_plan.h"
@@ -198,6 +200,46 @@ TEST(StaticFilesTest, MimeTypesByExtension) {
   EXPECT_EQ(http::MimeTypeFor("x.js.map"), "application/json");
   EXPECT_EQ(http::MimeTypeFor("index.html"), "text/html; charset=utf-8");
   EXPECT_EQ(http::MimeTypeFor("LICENSE"), "application/octet-stream");
+}
+
+// SQLite's result codes map to Status codes once (store/), and Status codes
+// to HTTP once (api/): what a client can retry answers 503 with Retry-After.
+TEST(StatusCodeTest, SqliteCodesMapToStatusCodesAndStatusCodesToHttp) {
+  using Code = simcore::Status::Code;
+  EXPECT_EQ(store::SqliteStatus(SQLITE_BUSY, "m").code(), Code::kBusy);
+  EXPECT_EQ(store::SqliteStatus(SQLITE_BUSY_SNAPSHOT, "m").code(), Code::kBusy);
+  EXPECT_EQ(store::SqliteStatus(SQLITE_LOCKED, "m").code(), Code::kBusy);
+  EXPECT_EQ(store::SqliteStatus(SQLITE_FULL, "m").code(), Code::kIoError);
+  EXPECT_EQ(store::SqliteStatus(SQLITE_IOERR_WRITE, "m").code(), Code::kIoError);
+  EXPECT_EQ(store::SqliteStatus(SQLITE_CORRUPT, "m").code(), Code::kCorruption);
+  EXPECT_EQ(store::SqliteStatus(SQLITE_NOTADB, "m").code(), Code::kCorruption);
+  EXPECT_EQ(store::SqliteStatus(SQLITE_NOMEM, "m").code(),
+            Code::kResourceExhausted);
+  EXPECT_EQ(store::SqliteStatus(SQLITE_CONSTRAINT, "m").code(), Code::kInternal);
+  EXPECT_TRUE(store::SqliteStatus(SQLITE_DONE, "m").ok());
+  EXPECT_EQ(store::SqliteStatus(SQLITE_FULL, "disk full").message(), "disk full");
+
+  EXPECT_EQ(api::HttpStatusOf(simcore::Status::Busy("db", "m")), 503);
+  EXPECT_EQ(api::HttpStatusOf(simcore::Status::IoError("db", "m")), 503);
+  EXPECT_EQ(api::HttpStatusOf(simcore::Status::Cancelled("db", "m")), 503);
+  EXPECT_EQ(api::HttpStatusOf(simcore::Status::NotFound("id", "m")), 404);
+  EXPECT_EQ(api::HttpStatusOf(simcore::Status::InvalidArgument("x", "m")), 400);
+  EXPECT_EQ(api::HttpStatusOf(simcore::Status::Corruption("db", "m")), 500);
+  EXPECT_EQ(api::HttpStatusOf(simcore::Status::Internal("db", "m")), 500);
+  const api::ApiResponse busy =
+      api::StatusProblem(simcore::Status::Busy("db", "database is locked"));
+  EXPECT_EQ(busy.status, 503);
+  EXPECT_EQ(busy.content_type, api::kProblemContentType);
+  bool retry_after = false;
+  for (const auto& [name, value] : busy.headers)
+    retry_after = retry_after || (name == "Retry-After" && value == "2");
+  EXPECT_TRUE(retry_after);
+  EXPECT_NE(busy.body.find("storage error: database is locked"),
+            std::string::npos);
+  const api::ApiResponse broken =
+      api::StatusProblem(simcore::Status::Corruption("db", "bad page"));
+  EXPECT_EQ(broken.status, 500);
+  EXPECT_TRUE(broken.headers.empty());
 }
 
 }  // namespace
