@@ -11,7 +11,7 @@ scripts/setup.sh --browser
 ctest --test-dir build --output-on-failure --timeout 900
 
 if [ "${PLATOONLAB_SKIP_SANITIZERS:-0}" != 1 ]; then
-  echo "== simcore and jobs tests under ASan + UBSan" >&2
+  echo "== simcore, study and jobs tests under ASan + UBSan" >&2
   cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPLATOONLAB_SANITIZE=ON >&2
   cmake --build build-asan -j"$(nproc)" --target simcore_tests study_tests jobs_tests >&2
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \

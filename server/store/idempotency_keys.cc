@@ -9,8 +9,8 @@ Status StudyStore::FindIdempotencyKey(
     std::optional<std::pair<std::string, int64_t>>* out) {
   Statement st;
   Status s = db_.Prepare(
-      "SELECT request_hash, study_id FROM idempotency_keys WHERE owner = ?1 "
-      "AND key = ?2",
+      R"sql(SELECT request_hash, study_id FROM idempotency_keys
+            WHERE owner = ?1 AND key = ?2)sql",
       &st);
   if (!s.ok()) return s;
   st.Bind(1, std::string_view(owner)).Bind(2, std::string_view(key));
@@ -27,9 +27,9 @@ Status StudyStore::InsertIdempotencyKey(const std::string& owner,
                                         const std::string& now) {
   Status s;
   Statement* st = Cached(
-      "INSERT INTO idempotency_keys (owner, key, request_hash, study_id, "
-      "created_at) "
-      "VALUES (?1, ?2, ?3, ?4, ?5)",
+      R"sql(INSERT INTO idempotency_keys (owner, key, request_hash, study_id,
+                                          created_at)
+            VALUES (?1, ?2, ?3, ?4, ?5))sql",
       &s);
   if (!st) return s;
   st->Bind(1, std::string_view(owner)).Bind(2, std::string_view(key));

@@ -34,9 +34,9 @@ void ReadRecord(const Statement& st, int c, IterationRecord* r) {
 }
 
 constexpr const char* kRecordColumns =
-    "iteration, stream_seed, layout, crashes, energy_loss_j, min_gap_m, "
-    "min_ttc_s, steps, "
-    "contacts, solver_solves, solver_fallbacks, solver_evaluations";
+    R"sql(iteration, stream_seed, layout, crashes, energy_loss_j, min_gap_m,
+          min_ttc_s, steps, contacts, solver_solves, solver_fallbacks,
+          solver_evaluations)sql";
 
 void ReadCrash(const Statement& st, int c, simcore::CrashRecord* r) {
   r->car = static_cast<int>(st.Int(c + 0));
@@ -48,7 +48,8 @@ void ReadCrash(const Statement& st, int c, simcore::CrashRecord* r) {
 }
 
 constexpr const char* kCrashColumns =
-    "car, time_s, impact_speed_mps, energy_loss_j, striker_type, struck_type";
+    R"sql(car, time_s, impact_speed_mps, energy_loss_j, striker_type,
+          struck_type)sql";
 
 // Restricts to the filter's point and to keys after its cursor.
 std::string RecordWhere(const RecordFilter& f, bool with_car) {
@@ -82,9 +83,8 @@ void BindRecordFilter(Statement& st, int64_t study_id, const RecordFilter& f,
 Status StudyStore::Ledger(int64_t study_id, std::vector<LedgerEntry>* out) {
   Statement st;
   Status s = db_.Prepare(
-      "SELECT point_index, first_iteration, count FROM chunks WHERE study_id = "
-      "?1 "
-      "ORDER BY point_index, first_iteration",
+      R"sql(SELECT point_index, first_iteration, count FROM chunks
+            WHERE study_id = ?1 ORDER BY point_index, first_iteration)sql",
       &st);
   if (!s.ok()) return s;
   st.Bind(1, study_id);
@@ -100,14 +100,17 @@ Status StudyStore::ForEachRecord(
   Statement it, cr;
   Status s = db_.Prepare(
       std::string("SELECT ") + kRecordColumns +
-          " FROM iterations WHERE study_id = ?1 AND algorithm = ?2 AND "
-          "mpr_index = ?3 AND iteration >= ?4 ORDER BY iteration",
+          R"sql( FROM iterations
+                 WHERE study_id = ?1 AND algorithm = ?2 AND mpr_index = ?3
+                   AND iteration >= ?4
+                 ORDER BY iteration)sql",
       &it);
   if (!s.ok()) return s;
   s = db_.Prepare(std::string("SELECT iteration, ") + kCrashColumns +
-                      " FROM crashes WHERE study_id = ?1 AND algorithm = ?2 "
-                      "AND mpr_index = ?3 "
-                      "AND iteration >= ?4 ORDER BY iteration, time_s, car",
+                      R"sql( FROM crashes
+                             WHERE study_id = ?1 AND algorithm = ?2
+                               AND mpr_index = ?3 AND iteration >= ?4
+                             ORDER BY iteration, time_s, car)sql",
                   &cr);
   if (!s.ok()) return s;
   for (Statement* st : {&it, &cr}) {
@@ -160,16 +163,16 @@ Status StudyStore::ListIterations(int64_t study_id, const RecordFilter& f,
 Status StudyStore::ListCrashes(int64_t study_id, const RecordFilter& f,
                                std::vector<CrashRow>* out) {
   Statement st;
-  Status s = db_.Prepare(std::string("SELECT c.algorithm, c.mpr_index, i.mpr, "
-                                     "c.iteration, c.car, c.time_s, "
-                                     "c.impact_speed_mps, c.energy_loss_j, "
-                                     "c.striker_type, c.struck_type FROM ") +
-                             "(SELECT * FROM crashes" + RecordWhere(f, true) +
-                             " ORDER BY algorithm, mpr_index, iteration, car "
-                             "LIMIT ?8) c JOIN iterations i USING "
-                             "(study_id, algorithm, mpr_index, iteration) "
-                             "ORDER BY c.algorithm, c.mpr_index, "
-                             "c.iteration, c.car",
+  Status s = db_.Prepare(
+      std::string(R"sql(SELECT c.algorithm, c.mpr_index, i.mpr, c.iteration,
+                               c.car, c.time_s, c.impact_speed_mps,
+                               c.energy_loss_j, c.striker_type, c.struck_type
+                        FROM (SELECT * FROM crashes)sql") +
+          RecordWhere(f, true) +
+          R"sql( ORDER BY algorithm, mpr_index, iteration, car LIMIT ?8) c
+                 JOIN iterations i
+                   USING (study_id, algorithm, mpr_index, iteration)
+                 ORDER BY c.algorithm, c.mpr_index, c.iteration, c.car)sql",
                          &st);
   if (!s.ok()) return s;
   BindRecordFilter(st, study_id, f, true);
@@ -192,10 +195,10 @@ Status StudyStore::CommitChunk(const ChunkWrite& c, const std::string& now,
   // The ledger row first: only an active study takes records, and a chunk that
   // is already in the ledger (a re-run) changes nothing.
   Statement* ledger = Cached(
-      "INSERT OR IGNORE INTO chunks (study_id, point_index, first_iteration, "
-      "count, "
-      "committed_at) SELECT ?1, ?2, ?3, ?4, ?5 FROM studies WHERE id = ?1 AND "
-      "status IN " ACTIVE_STATUSES,
+      R"sql(INSERT OR IGNORE INTO chunks (study_id, point_index,
+                                           first_iteration, count, committed_at)
+            SELECT ?1, ?2, ?3, ?4, ?5 FROM studies
+            WHERE id = ?1 AND status IN )sql" ACTIVE_STATUSES,
       &s);
   if (!ledger) return s;
   const int64_t count = static_cast<int64_t>(c.records.size());
@@ -206,20 +209,19 @@ Status StudyStore::CommitChunk(const ChunkWrite& c, const std::string& now,
   if (db_.Changes() == 0) return Status::Ok();
 
   Statement* ins = Cached(
-      "INSERT OR REPLACE INTO iterations (study_id, algorithm, mpr_index, "
-      "iteration, mpr, "
-      "stream_seed, layout, crashes, energy_loss_j, min_gap_m, min_ttc_s, "
-      "steps, contacts, "
-      "solver_solves, solver_fallbacks, solver_evaluations) "
-      "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13, ?14, "
-      "?15, ?16)",
+      R"sql(INSERT OR REPLACE INTO iterations (
+              study_id, algorithm, mpr_index, iteration, mpr, stream_seed,
+              layout, crashes, energy_loss_j, min_gap_m, min_ttc_s, steps,
+              contacts, solver_solves, solver_fallbacks, solver_evaluations)
+            VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13,
+                    ?14, ?15, ?16))sql",
       &s);
   if (!ins) return s;
   Statement* crash = Cached(
-      "INSERT OR REPLACE INTO crashes (study_id, algorithm, mpr_index, "
-      "iteration, car, "
-      "time_s, impact_speed_mps, energy_loss_j, striker_type, struck_type) "
-      "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)",
+      R"sql(INSERT OR REPLACE INTO crashes (
+              study_id, algorithm, mpr_index, iteration, car, time_s,
+              impact_speed_mps, energy_loss_j, striker_type, struck_type)
+            VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10))sql",
       &s);
   if (!crash) return s;
   const std::string_view alg = simcore::AlgorithmName(c.algorithm);
@@ -257,15 +259,15 @@ Status StudyStore::CommitChunk(const ChunkWrite& c, const std::string& now,
     }
   }
   Statement* progress = Cached(
-      "UPDATE studies SET iterations_done = iterations_done + ?2, "
-      "status = CASE WHEN iterations_done + ?2 >= iterations_total THEN "
-      "'successful' "
-      "ELSE 'running' END, "
-      "started_at = COALESCE(started_at, ?3), "
-      "finished_at = CASE WHEN iterations_done + ?2 >= iterations_total THEN "
-      "?3 "
-      "ELSE finished_at END "
-      "WHERE id = ?1 RETURNING iterations_done, status",
+      R"sql(UPDATE studies SET
+              iterations_done = iterations_done + ?2,
+              status = CASE WHEN iterations_done + ?2 >= iterations_total
+                            THEN 'successful' ELSE 'running' END,
+              started_at = COALESCE(started_at, ?3),
+              finished_at = CASE WHEN iterations_done + ?2 >= iterations_total
+                                 THEN ?3 ELSE finished_at END
+            WHERE id = ?1
+            RETURNING iterations_done, status)sql",
       &s);
   if (!progress) return s;
   progress->Bind(1, c.study_id).Bind(2, count).Bind(3, std::string_view(now));
@@ -290,10 +292,11 @@ Status StudyStore::PurgeRecords(int64_t study_id) {
        {"DELETE FROM crashes WHERE study_id = ?1",
         "DELETE FROM iterations WHERE study_id = ?1",
         "DELETE FROM chunks WHERE study_id = ?1",
-        "UPDATE studies SET iterations_done = 0, status = 'dismissed', "
-        "finished_at = "
-        "COALESCE(finished_at, strftime('%Y-%m-%dT%H:%M:%SZ', 'now')) "
-        "WHERE id = ?1"}) {
+        R"sql(UPDATE studies SET
+                iterations_done = 0, status = 'dismissed',
+                finished_at = COALESCE(finished_at,
+                                       strftime('%Y-%m-%dT%H:%M:%SZ', 'now'))
+              WHERE id = ?1)sql"}) {
     Statement* st = Cached(sql, &s);
     if (!st) return s;
     st->Bind(1, study_id);

@@ -11,10 +11,9 @@ using study::StudyRow;
 using study::StudyStatus;
 
 constexpr const char* kStudyColumns =
-    "id, name, owner, status, seed, algorithms_json, mprs_json, iterations, "
-    "config_json, "
-    "iterations_done, iterations_total, created_at, started_at, finished_at, "
-    "error";
+    R"sql(id, name, owner, status, seed, algorithms_json, mprs_json,
+          iterations, config_json, iterations_done, iterations_total,
+          created_at, started_at, finished_at, error)sql";
 
 std::optional<std::string> OptText(const Statement& st, int col) {
   if (st.IsNull(col)) return std::nullopt;
@@ -99,8 +98,8 @@ Status StudyStore::ActiveStudies(std::vector<StudyRow>* out) {
 Status StudyStore::CountActive(const std::string& owner, int64_t* out) {
   Statement st;
   Status s = db_.Prepare(
-      "SELECT COUNT(*) FROM studies WHERE owner = ?1 AND status IN "
-      ACTIVE_STATUSES,
+      R"sql(SELECT COUNT(*) FROM studies
+            WHERE owner = ?1 AND status IN )sql" ACTIVE_STATUSES,
       &st);
   if (!s.ok()) return s;
   st.Bind(1, std::string_view(owner));
@@ -123,10 +122,10 @@ Status StudyStore::CountByStatus(std::map<StudyStatus, int64_t>* out) {
 Status StudyStore::InsertStudy(const StudyRow& r, int64_t* id) {
   Status s;
   Statement* st = Cached(
-      "INSERT INTO studies (name, owner, status, seed, algorithms_json, "
-      "mprs_json, iterations, "
-      "config_json, iterations_done, iterations_total, created_at) "
-      "VALUES (?1, ?2, 'accepted', ?3, ?4, ?5, ?6, ?7, 0, ?8, ?9)",
+      R"sql(INSERT INTO studies (name, owner, status, seed, algorithms_json,
+                                 mprs_json, iterations, config_json,
+                                 iterations_done, iterations_total, created_at)
+            VALUES (?1, ?2, 'accepted', ?3, ?4, ?5, ?6, ?7, 0, ?8, ?9))sql",
       &s);
   if (!st) return s;
   st->Bind(1, std::string_view(r.name))
@@ -146,9 +145,9 @@ Status StudyStore::MarkRunning(int64_t study_id, const std::string& now,
                                bool* changed) {
   Status s;
   Statement* st = Cached(
-      "UPDATE studies SET status = 'running', started_at = "
-      "COALESCE(started_at, ?2) "
-      "WHERE id = ?1 AND status = 'accepted'",
+      R"sql(UPDATE studies SET status = 'running',
+                                 started_at = COALESCE(started_at, ?2)
+            WHERE id = ?1 AND status = 'accepted')sql",
       &s);
   if (!st) return s;
   st->Bind(1, study_id).Bind(2, std::string_view(now));
@@ -161,8 +160,8 @@ Status StudyStore::Dismiss(int64_t study_id, const std::string& now,
                            bool* changed) {
   Status s;
   Statement* st = Cached(
-      "UPDATE studies SET status = 'dismissed', finished_at = ?2 "
-      "WHERE id = ?1 AND status IN " ACTIVE_STATUSES,
+      R"sql(UPDATE studies SET status = 'dismissed', finished_at = ?2
+            WHERE id = ?1 AND status IN )sql" ACTIVE_STATUSES,
       &s);
   if (!st) return s;
   st->Bind(1, study_id).Bind(2, std::string_view(now));
@@ -175,8 +174,8 @@ Status StudyStore::MarkFailed(int64_t study_id, const std::string& error,
                               const std::string& now) {
   Status s;
   Statement* st = Cached(
-      "UPDATE studies SET status = 'failed', error = ?2, finished_at = ?3 "
-      "WHERE id = ?1 AND status IN " ACTIVE_STATUSES,
+      R"sql(UPDATE studies SET status = 'failed', error = ?2, finished_at = ?3
+            WHERE id = ?1 AND status IN )sql" ACTIVE_STATUSES,
       &s);
   if (!st) return s;
   st->Bind(1, study_id)

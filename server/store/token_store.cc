@@ -27,8 +27,8 @@ Status CreateToken(Connection& db, const std::string& user, bool admin,
                    int64_t* id) {
   Statement st;
   Status s = db.Prepare(
-      "INSERT INTO tokens (user, sha256_hex, admin, created_at) VALUES (?1, "
-      "?2, ?3, ?4)",
+      R"sql(INSERT INTO tokens (user, sha256_hex, admin, created_at)
+            VALUES (?1, ?2, ?3, ?4))sql",
       &st);
   if (!s.ok()) return s;
   st.Bind(1, std::string_view(user))
@@ -86,9 +86,8 @@ Status FindToken(Connection& db, std::string_view token,
                  std::optional<TokenRow>* out) {
   Statement st;
   Status s = db.Prepare(
-      "SELECT id, user, admin, created_at FROM tokens WHERE sha256_hex = ?1 "
-      "AND "
-      "revoked_at IS NULL",
+      R"sql(SELECT id, user, admin, created_at FROM tokens
+            WHERE sha256_hex = ?1 AND revoked_at IS NULL)sql",
       &st);
   if (!s.ok()) return s;
   st.Bind(1, std::string_view(study::Sha256Hex(token)));
