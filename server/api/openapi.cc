@@ -1,6 +1,7 @@
 #include "api/openapi.h"
 
 #include "api/summary_json.h"
+#include "study/study_status.h"
 
 namespace platoonlab::api {
 namespace {
@@ -92,7 +93,7 @@ constexpr const char* kDocument = R"json({
           "id": {"type": "integer", "minimum": 1},
           "name": {"type": "string"},
           "owner": {"type": "string"},
-          "status": {"type": "string", "enum": ["accepted", "running", "successful", "failed", "dismissed"]},
+          "status": {"type": "string", "enum": "<study statuses>"},
           "progress": {"type": "integer", "minimum": 0, "maximum": 100},
           "iterations_done": {"type": "integer", "minimum": 0},
           "iterations_total": {"type": "integer", "minimum": 0},
@@ -204,7 +205,7 @@ constexpr const char* kDocument = R"json({
           "429": {"$ref": "#/components/responses/Problem"}}},
       "get": {"summary": "studies, newest first",
         "parameters": [
-          {"name": "status", "in": "query", "schema": {"type": "string", "enum": ["accepted", "running", "successful", "failed", "dismissed"]}},
+          {"name": "status", "in": "query", "schema": {"type": "string", "enum": "<study statuses>"}},
           {"name": "owner", "in": "query", "schema": {"type": "string"}},
           {"name": "limit", "in": "query", "schema": {"type": "integer", "minimum": 1, "maximum": 100, "default": 20}},
           {"$ref": "#/components/parameters/cursor"}],
@@ -263,7 +264,17 @@ constexpr const char* kDocument = R"json({
 const std::string& OpenApiDocument() {
   // Parsed once so that a typo in the literal fails at start-up, not at a
   // client.
-  static const std::string doc = Json::parse(kDocument).dump() + "\n";
+  // The status words come from the domain (the one place that spells them).
+  static const std::string doc = [] {
+    Json statuses = Json::array();
+    for (study::StudyStatus s : study::kAllStudyStatuses)
+      statuses.push_back(study::Name(s));
+    const std::string marker = "\"<study statuses>\"";
+    std::string text = kDocument;
+    for (size_t at; (at = text.find(marker)) != std::string::npos;)
+      text.replace(at, marker.size(), statuses.dump());
+    return Json::parse(text).dump() + "\n";
+  }();
   return doc;
 }
 

@@ -1,4 +1,4 @@
-// Determinism (model.md section 8): the same study gives bit-identical records
+// Determinism (docs/model.md section 8): the same study gives bit-identical records
 // and summaries whatever the thread count and the chunk size.
 #include "jobs/local_runner.h"
 
