@@ -108,6 +108,16 @@ std::optional<ApiResponse> LoadStudy(store::ReadPool* reads,
   return std::nullopt;
 }
 
+std::optional<ApiResponse> LoadStudyPlan(store::ReadPool* reads,
+                                         const ApiRequest& req,
+                                         study::StudyRow* row,
+                                         study::StudyPlan* plan) {
+  if (auto err = LoadStudy(reads, req, row)) return err;
+  Status s = study::PlanFromRow(*row, plan);
+  if (!s.ok()) return StatusProblem(s);
+  return std::nullopt;
+}
+
 bool FindMpr(const study::StudyPlan& plan, const std::string& text, int* index,
              std::vector<FieldError>* errors) {
   double v = 0;

@@ -43,6 +43,12 @@ std::optional<ApiResponse> LoadStudy(store::ReadPool* reads,
                                      const ApiRequest& req,
                                      study::StudyRow* row);
 
+// The same, and the plan rebuilt from it.
+std::optional<ApiResponse> LoadStudyPlan(store::ReadPool* reads,
+                                         const ApiRequest& req,
+                                         study::StudyRow* row,
+                                         study::StudyPlan* plan);
+
 // The index of `text` in the study's MPR list / the algorithm named `text`
 // among the study's; false (error appended) otherwise.
 bool FindMpr(const study::StudyPlan& plan, const std::string& text, int* index,

@@ -11,8 +11,7 @@ namespace {
 
 constexpr int kCsvPage = 2000;  // rows read per transaction while streaming
 
-// One page of the list after the filter's cursor: rows, then `next` (the
-// cursor of the last row when more follow).
+// Reads up to filter.limit rows after the filter's cursor, in key order.
 template <typename Row>
 using PageReader = Status (*)(store::StudyStore&, int64_t study_id,
                               const store::RecordFilter&, std::vector<Row>*);
@@ -113,10 +112,8 @@ ApiResponse Handlers::Records(ApiRequest& req, bool crashes) {
           CheckQuery(req, {"algorithm", "mpr", "limit", "cursor", "format"}))
     return *bad;
   study::StudyRow row;
-  if (auto err = LoadStudy(reads_, req, &row)) return *err;
   study::StudyPlan plan;
-  Status s = study::PlanFromRow(row, &plan);
-  if (!s.ok()) return StatusProblem(s);
+  if (auto err = LoadStudyPlan(reads_, req, &row, &plan)) return *err;
   std::vector<FieldError> errors;
   store::RecordFilter f;
   if (auto a = req.Query("algorithm")) {

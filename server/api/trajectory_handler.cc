@@ -13,10 +13,8 @@ ApiResponse Handlers::Trajectory(ApiRequest& req) {
   if (auto bad = CheckQuery(req, {"algorithm", "mpr", "iteration"}))
     return *bad;
   study::StudyRow row;
-  if (auto err = LoadStudy(reads_, req, &row)) return *err;
   study::StudyPlan plan;
-  Status s = study::PlanFromRow(row, &plan);
-  if (!s.ok()) return StatusProblem(s);
+  if (auto err = LoadStudyPlan(reads_, req, &row, &plan)) return *err;
   std::vector<FieldError> errors;
   simcore::Algorithm alg = plan.algorithms[0];
   int mpr_index = 0;
