@@ -69,7 +69,7 @@ void AppendTrace(std::vector<TraceSample>* trace, double t, const Platoon& p,
                  const std::vector<double>& a_des, const std::vector<char>& contact) {
   for (int i = 0; i < p.n; ++i) {
     const double gap = i == 0 ? std::numeric_limits<double>::quiet_NaN()
-                              : x[i - 1] - x[i] - p.length_m[i - 1];
+                              : BumperGap(x[i - 1], x[i], p.length_m[i - 1]);
     trace->push_back(
         {t, i + 1, type[i], x[i], v[i], a[i], a_des[i], gap, contact[i] != 0});
   }
@@ -128,7 +128,7 @@ void Simulator::RunPlatoon(Algorithm algorithm, const Platoon& p, int icv_count,
 
   double min_gap = out->min_gap_m, min_ttc = kNoTtc;
   for (int i = 1; i < n; ++i) {
-    min_gap = std::min(min_gap, b.x[i - 1] - b.x[i] - p.length_m[i - 1]);
+    min_gap = std::min(min_gap, BumperGap(b.x[i - 1], b.x[i], p.length_m[i - 1]));
   }
 
   Controller* controller = b.icvs.empty() ? nullptr : ControllerFor(algorithm);
@@ -223,7 +223,7 @@ void Simulator::RunPlatoon(Algorithm algorithm, const Platoon& p, int icv_count,
     const double t_after = (k + 1) * dt;
     bool any_contact = false;
     for (int i = 1; i < n; ++i) {
-      const double gap = x[i - 1] - x[i] - L[i - 1];
+      const double gap = BumperGap(x[i - 1], x[i], L[i - 1]);
       if (!(gap < contact_gap && v[i] > v[i - 1])) continue;
       if (!any_contact && trace) std::fill(b.contact_now.begin(), b.contact_now.end(), 0);
       any_contact = true;
@@ -250,7 +250,7 @@ void Simulator::RunPlatoon(Algorithm algorithm, const Platoon& p, int icv_count,
     // can be a new minimum: gap / closing < min  <=>  gap < min * closing).
     bool all_stopped = v[0] < v_stop;
     for (int i = 1; i < n; ++i) {
-      const double gap = x[i - 1] - x[i] - L[i - 1];
+      const double gap = BumperGap(x[i - 1], x[i], L[i - 1]);
       min_gap = std::min(min_gap, gap);
       const double closing = v[i] - v[i - 1];
       const double g = std::max(gap, 0.0);

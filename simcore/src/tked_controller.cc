@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "per_car_controllers.h"
+#include "simcore/models.h"
 
 namespace simcore {
 
@@ -188,7 +189,7 @@ double TkedProblem::Cost(const double* z, double* grad) const {
     for (int j = 1; j <= h; ++j) {
       const double dv = v_f[j] - v_p[j];
       if (!(dv > 0.0)) continue;
-      const double s = x_p[j] - x_f[j] - q.pred_length_m;
+      const double s = BumperGap(x_p[j], x_f[j], q.pred_length_m);
       const double inv_s = 1.0 / std::max(s, s_min);
       const double f = q.half_mass_kg * inv_s * dv * dv;
       cost += f;

@@ -7,6 +7,13 @@
 
 namespace simcore {
 
+// The bumper gap of a car to its predecessor [m]: from the predecessor's rear
+// bumper to the car's front bumper. Positions are front bumpers, so the
+// predecessor's rear is at x_pred - L_pred.
+inline double BumperGap(double x_pred_m, double x_m, double pred_length_m) {
+  return x_pred_m - x_m - pred_length_m;
+}
+
 // Eq. (1) after onset: alpha * (v_pred - v), both taken one step back.
 inline double HvDesiredAccel(double alpha_per_s, double v_pred_prev_mps,
                              double v_prev_mps) {
