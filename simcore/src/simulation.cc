@@ -6,31 +6,32 @@
 #include <limits>
 
 #include "controller.h"
+#include "hv_driver.h"
 #include "simcore/models.h"
 
 namespace simcore {
 
 // Per-iteration state, sized once per platoon size so that steps never allocate.
 struct Simulator::Buffers {
+  explicit Buffers(const Params& params) : hv(params) {}
+
+  HvDriver hv;
   int n = 0;
-  std::vector<double> x, v, a, a_des, v_prev;
+  std::vector<double> x, v, a, a_des;
   std::vector<VehicleType> type;
-  std::vector<int> brake_step;     // k_brake(i), -1 while the lights are off
-  std::vector<int> reaction_steps; // ceil(RT_i / dt - 1e-9)
+  std::vector<int> hvs;            // 0-based indices of the HVs, ascending
   std::vector<int> icvs;           // 0-based indices of the ICVs, ascending
   std::vector<char> pair_contacted;   // pair (i-1, i) has had its first contact
   std::vector<char> hit_by_follower;  // car i has been hit by car i+1
   std::vector<char> contact_now;      // for the trace
   std::vector<double> lead_v_hist, lead_a_hist;  // ring buffer, comm_delay + 1
-  std::vector<double> v_hist;  // HV "delayed" reading: ring of speeds, n x hist_len
-  int hist_len = 1;
 
-  void Resize(int cars, int comm_delay, int max_delay_steps) {
+  void Resize(int cars, int comm_delay) {
     n = cars;
-    for (auto* vec : {&x, &v, &a, &a_des, &v_prev}) vec->assign(n, 0.0);
+    for (auto* vec : {&x, &v, &a, &a_des}) vec->assign(n, 0.0);
     type.assign(n, VehicleType::kHV);
-    brake_step.assign(n, -1);
-    reaction_steps.assign(n, 0);
+    hvs.clear();
+    hvs.reserve(n);
     icvs.clear();
     icvs.reserve(n);
     pair_contacted.assign(n, 0);
@@ -38,13 +39,11 @@ struct Simulator::Buffers {
     contact_now.assign(n, 0);
     lead_v_hist.assign(comm_delay + 1, 0.0);
     lead_a_hist.assign(comm_delay + 1, 0.0);
-    hist_len = max_delay_steps + 1;
-    v_hist.assign(static_cast<size_t>(n) * hist_len, 0.0);
   }
 };
 
 Simulator::Simulator(const Params& params)
-    : params_(params), buf_(std::make_unique<Buffers>()) {}
+    : params_(params), buf_(std::make_unique<Buffers>(params_)) {}
 
 Simulator::~Simulator() = default;
 
@@ -86,29 +85,19 @@ void Simulator::RunPlatoon(Algorithm algorithm, const Platoon& p, int icv_count,
   const double tau = prm.kinematics.tau_s;
   const double a_max = prm.kinematics.a_max_mps2;
   const int comm_delay = prm.icv.comm_delay_steps;
-  const bool delayed_hv = prm.hv.reaction == HvReaction::kDelayed;
-  const double brake_light = -prm.hv.brake_light_threshold_mps2;
   const double contact_gap = prm.crash.contact_gap_m;
   const int max_steps = static_cast<int>(std::lround(prm.time.t_max_s / dt));
 
   Buffers& b = *buf_;
-  int max_delay = 0;
-  for (int i = 1; i < n; ++i) {
-    max_delay = std::max(
-        max_delay, static_cast<int>(std::ceil(p.reaction_time_s[i] / dt - 1e-9)));
-  }
-  b.Resize(n, comm_delay, delayed_hv ? max_delay : 0);
+  b.Resize(n, comm_delay);
   b.type = p.Types(icv_count);
   for (int i = 0; i < n; ++i) {
     b.x[i] = p.x0_m[i];
     b.v[i] = p.v0_mps;
-    b.v_prev[i] = p.v0_mps;
-    if (i > 0) {
-      b.reaction_steps[i] = static_cast<int>(std::ceil(p.reaction_time_s[i] / dt - 1e-9));
-    }
+    if (b.type[i] == VehicleType::kHV) b.hvs.push_back(i);
     if (b.type[i] == VehicleType::kICV) b.icvs.push_back(i);
   }
-  std::fill(b.v_hist.begin(), b.v_hist.end(), p.v0_mps);
+  b.hv.BeginIteration(p);
   std::fill(b.lead_v_hist.begin(), b.lead_v_hist.end(), p.v0_mps);
 
   out->iteration = iteration;
@@ -148,27 +137,20 @@ void Simulator::RunPlatoon(Algorithm algorithm, const Platoon& p, int icv_count,
   double* const v = b.v.data();
   double* const a = b.a.data();
   double* const a_des = b.a_des.data();
-  double* const v_prev = b.v_prev.data();
   VehicleType* const type = b.type.data();
-  int* const brake_step = b.brake_step.data();
-  const int* const reaction_steps = b.reaction_steps.data();
   char* const pair_contacted = b.pair_contacted.data();
   char* const hit_by_follower = b.hit_by_follower.data();
   char* const contact_now = b.contact_now.data();
   double* const lead_v_hist = b.lead_v_hist.data();
   double* const lead_a_hist = b.lead_a_hist.data();
-  double* const v_hist = b.v_hist.data();
   const double* const L = p.length_m.data();
   const double* const mass = p.mass_kg.data();
   const double* const dmax = p.max_decel_mps2.data();
-  const double* const alpha = p.sensitivity_per_s.data();
   const double v_stop = prm.time.v_stop_mps;
   const int ring = comm_delay + 1;
   for (int k = 0; k < max_steps; ++k) {
-    // Sense: brake lights at the start of step k; the lead's V2V message.
-    for (int i = 0; i < n; ++i) {
-      if (brake_step[i] < 0 && a[i] < brake_light) brake_step[i] = k;
-    }
+    // Sense: what the HVs see at the start of step k; the lead's V2V message.
+    b.hv.Sense(k, v, a);
     lead_v_hist[k % ring] = v[0];
     lead_a_hist[k % ring] = a[0];
     if (k >= comm_delay) {
@@ -177,32 +159,10 @@ void Simulator::RunPlatoon(Algorithm algorithm, const Platoon& p, int icv_count,
     }
     view.lead_brake_received = k >= comm_delay;  // the lead brakes from k = 0
     view.step = k;
-    if (delayed_hv) {
-      const int slot = k % b.hist_len;
-      for (int i = 0; i < n; ++i) v_hist[static_cast<size_t>(i) * b.hist_len + slot] = v[i];
-    }
 
     // Decide.
     a_des[0] = v[0] > 0.0 ? -dmax[0] : 0.0;  // the lead
-    for (int i = 1; i < n; ++i) {
-      if (type[i] != VehicleType::kHV) continue;
-      if (delayed_hv) {
-        // Eq. (1) with delta t = RT_i (model.md section 4, option "delayed").
-        const int d = reaction_steps[i];
-        const int back = k - d;
-        const double vp = back < 0 ? p.v0_mps
-                                   : v_hist[static_cast<size_t>(i - 1) * b.hist_len + back % b.hist_len];
-        const double vi = back < 0 ? p.v0_mps
-                                   : v_hist[static_cast<size_t>(i) * b.hist_len + back % b.hist_len];
-        a_des[i] = HvDesiredAccel(alpha[i], vp, vi);
-      } else {
-        const int lights = brake_step[i - 1];
-        const bool reacting = lights >= 0 && k >= lights + reaction_steps[i];
-        a_des[i] = reacting ? HvDesiredAccel(alpha[i], v_prev[i - 1],
-                                               v_prev[i])
-                              : 0.0;
-      }
-    }
+    b.hv.Decide(k, b.hvs, a_des);
     if (controller) controller->Decide(view, b.icvs, b.a_des.data());
     for (int i = 0; i < n; ++i) {
       a_des[i] = std::clamp(a_des[i], -dmax[i], a_max);
@@ -211,7 +171,6 @@ void Simulator::RunPlatoon(Algorithm algorithm, const Platoon& p, int icv_count,
 
     // Integrate, eq. (13).
     for (int i = 0; i < n; ++i) {
-      v_prev[i] = v[i];
       CarState s{x[i], v[i], a[i]};
       Integrate(dt, tau, a_des[i], &s);
       x[i] = s.x_m;

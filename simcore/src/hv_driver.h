@@ -1,0 +1,61 @@
+// The human driver (docs/model.md section 4): the stimulus-response rule of
+// eq. (1), a_des = alpha_i (v_{i-1} - v_i), with the reaction time RT_i read
+// one of two ways (hv.reaction):
+//  - onset: RT_i delays the start of eq. (1). HV i reacts from step
+//    k_brake(i - 1) + ceil(RT_i / dt) on, k_brake(i - 1) being the first step
+//    at whose start its predecessor's brake lights were on; until then
+//    a_des = 0. Once reacting, both speeds are taken one step back.
+//  - delayed: eq. (1) with delta t = RT_i from step 0 on: both speeds
+//    ceil(RT_i / dt) steps back (v0 before step 0); brake lights play no part.
+// The simulator calls Sense at the start of every step and then Decide.
+#ifndef SIMCORE_SRC_HV_DRIVER_H_
+#define SIMCORE_SRC_HV_DRIVER_H_
+
+#include <span>
+#include <vector>
+
+#include "simcore/params.h"
+#include "simcore/platoon.h"
+
+namespace simcore {
+
+// ceil(RT / dt) in steps, with a tolerance so that an exact multiple of dt
+// (0.3 / 0.1 = 2.9999999999999996) is not rounded up.
+int ReactionSteps(double reaction_time_s, double dt_s);
+
+// The HV drivers of one simulator. BeginIteration sizes the buffers once per
+// iteration; Sense and Decide allocate nothing.
+class HvDriver {
+ public:
+  explicit HvDriver(const Params& params);
+
+  // Before step 0 of an iteration on `platoon` (every car at v0, a = 0);
+  // `platoon` outlives the iteration.
+  void BeginIteration(const Platoon& platoon);
+
+  // The start of step k: every car's brake lights (on from the first step at
+  // which a < -hv.brake_light_threshold_mps2) and the speeds of step k.
+  void Sense(int k, const double* v_mps, const double* a_mps2);
+
+  // Writes a_des[i] of step k, eq. (1) before the simulator's clamp, for each
+  // HV index i in `hvs` (0-based car indices).
+  void Decide(int k, std::span<const int> hvs, double* a_des) const;
+
+ private:
+  const double dt_s_;
+  const bool delayed_;
+  const double brake_light_mps2_;  // lights on when a < this (= -threshold)
+  const Platoon* platoon_ = nullptr;
+  std::vector<int> reaction_steps_;  // ReactionSteps(RT_i) (0 for car 1)
+  // Onset reading.
+  std::vector<int> brake_step_;  // k_brake(i), -1 while the lights are off
+  std::vector<double> v_now_;    // speeds of the step last sensed
+  std::vector<double> v_prev_;   // speeds of the step before it (v0 at k = 0)
+  // Delayed reading: per car a ring of the last hist_len_ speeds, n x hist_len_.
+  std::vector<double> v_hist_;
+  int hist_len_ = 1;
+};
+
+}  // namespace simcore
+
+#endif  // SIMCORE_SRC_HV_DRIVER_H_
