@@ -11,9 +11,12 @@
 #ifndef SIMCORE_SRC_HV_DRIVER_H_
 #define SIMCORE_SRC_HV_DRIVER_H_
 
+#include <algorithm>
+#include <cstddef>
 #include <span>
 #include <vector>
 
+#include "simcore/models.h"
 #include "simcore/params.h"
 #include "simcore/platoon.h"
 
@@ -55,6 +58,57 @@ class HvDriver {
   std::vector<double> v_hist_;
   int hist_len_ = 1;
 };
+
+// Sense and Decide run every step: inline, so that they join the step loop.
+
+inline void HvDriver::Sense(int k, const double* v_mps, const double* a_mps2) {
+  const int n = platoon_->n;
+  if (delayed_) {
+    const int slot = k % hist_len_;
+    double* const v_hist = v_hist_.data();
+    for (int i = 0; i < n; ++i) {
+      v_hist[static_cast<size_t>(i) * hist_len_ + slot] = v_mps[i];
+    }
+    return;
+  }
+  int* const brake_step = brake_step_.data();
+  for (int i = 0; i < n; ++i) {
+    if (brake_step[i] < 0 && a_mps2[i] < brake_light_mps2_) brake_step[i] = k;
+  }
+  v_prev_.swap(v_now_);
+  std::copy_n(v_mps, n, v_now_.data());
+}
+
+inline void HvDriver::Decide(int k, std::span<const int> hvs, double* a_des) const {
+  const Platoon& p = *platoon_;
+  const double* const alpha = p.sensitivity_per_s.data();
+  const int* const reaction_steps = reaction_steps_.data();
+  if (delayed_) {
+    // Eq. (1) with delta t = RT_i (docs/model.md section 4, option "delayed").
+    const double* const v_hist = v_hist_.data();
+    for (int i : hvs) {
+      const int back = k - reaction_steps[i];
+      const double vp =
+          back < 0 ? p.v0_mps
+                   : v_hist[static_cast<size_t>(i - 1) * hist_len_ +
+                            back % hist_len_];
+      const double vi =
+          back < 0
+              ? p.v0_mps
+              : v_hist[static_cast<size_t>(i) * hist_len_ + back % hist_len_];
+      a_des[i] = HvDesiredAccel(alpha[i], vp, vi);
+    }
+    return;
+  }
+  const int* const brake_step = brake_step_.data();
+  const double* const v_prev = v_prev_.data();
+  for (int i : hvs) {
+    const int lights = brake_step[i - 1];
+    const bool reacting = lights >= 0 && k >= lights + reaction_steps[i];
+    a_des[i] = reacting ? HvDesiredAccel(alpha[i], v_prev[i - 1], v_prev[i])
+                        : 0.0;
+  }
+}
 
 }  // namespace simcore
 

@@ -1,5 +1,5 @@
-// Runs one iteration: sense -> decide -> integrate -> collide, every dt, until
-// every car has stopped or t_max (model.md sections 3-6).
+// Runs one iteration: sense -> decide -> integrate -> collide -> measure, every
+// dt, until every car has stopped or t_max (docs/model.md sections 3-7).
 #ifndef SIMCORE_SIMULATION_H_
 #define SIMCORE_SIMULATION_H_
 
@@ -45,8 +45,8 @@ class Simulator {
   const Params params_;
   Platoon platoon_;
   std::unique_ptr<Controller> controllers_[4];
-  struct Buffers;
-  std::unique_ptr<Buffers> buf_;
+  struct StepPipeline;  // one iteration's state and the stages of a step
+  std::unique_ptr<StepPipeline> pipeline_;
 };
 
 // Convenience: one iteration with a fresh simulator.
