@@ -9,26 +9,10 @@
 #include <span>
 
 #include "simcore/params.h"
-#include "simcore/platoon.h"
 #include "simcore/types.h"
+#include "step_view.h"
 
 namespace simcore {
-
-// The world at the start of step k as the ICVs see it (arrays index 0 = car 1).
-struct StepView {
-  int step = 0;  // k
-  int n = 0;
-  const double* x_m = nullptr;     // positions at step k
-  const double* v_mps = nullptr;   // speeds at step k
-  const double* a_mps2 = nullptr;  // actual accelerations at step k
-  const VehicleType* type = nullptr;
-  const Platoon* platoon = nullptr;  // masses, lengths, max decels, initial gaps
-  // V2V (comm_delay steps late): the lead's state at step k - comm_delay (the
-  // initial state while k < comm_delay) and whether its brake event has arrived.
-  double lead_v_msg_mps = 0.0;
-  double lead_a_msg_mps2 = 0.0;
-  bool lead_brake_received = false;
-};
 
 struct SolverCounters {
   int solves = 0;

@@ -1,0 +1,30 @@
+// What a car's controller sees at the start of a step: the output of the
+// simulator's Sense stage, the input of the ICV controllers and of TKED's
+// problem (internal to simcore).
+#ifndef SIMCORE_SRC_STEP_VIEW_H_
+#define SIMCORE_SRC_STEP_VIEW_H_
+
+#include "simcore/platoon.h"
+#include "simcore/types.h"
+
+namespace simcore {
+
+// The world at the start of step k as the ICVs see it (arrays index 0 = car 1).
+struct StepView {
+  int step = 0;  // k
+  int n = 0;
+  const double* x_m = nullptr;     // positions at step k
+  const double* v_mps = nullptr;   // speeds at step k
+  const double* a_mps2 = nullptr;  // actual accelerations at step k
+  const VehicleType* type = nullptr;
+  const Platoon* platoon = nullptr;  // masses, lengths, max decels, initial gaps
+  // V2V (comm_delay steps late): the lead's state at step k - comm_delay (the
+  // initial state while k < comm_delay) and whether its brake event has arrived.
+  double lead_v_msg_mps = 0.0;
+  double lead_a_msg_mps2 = 0.0;
+  bool lead_brake_received = false;
+};
+
+}  // namespace simcore
+
+#endif  // SIMCORE_SRC_STEP_VIEW_H_

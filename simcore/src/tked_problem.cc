@@ -1,0 +1,239 @@
+#include "tked_problem.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "simcore/models.h"
+
+namespace simcore {
+
+TkedProblem::TkedProblem(const Params& params) : params_(params) {
+  dt_ = params.time.dt_s;
+  horizon_ =
+      std::max(1, static_cast<int>(std::lround(params.tked.horizon_s / dt_)));
+  blocks_ = std::clamp(params.tked.blocks, 1, horizon_);
+  block_start_.resize(blocks_ + 1);
+  for (int b = 0; b <= blocks_; ++b) block_start_[b] = b * horizon_ / blocks_;
+
+  // Eq. (13) from rest, a_des = 1 during block b: v(j) for j = 1..H.
+  const double tau = params.kinematics.tau_s;
+  const double keep = (tau - dt_) / tau;  // a(k+1) = keep a(k) + gain a_des(k)
+  const double gain = dt_ / tau;
+  speed_response_.setZero(horizon_, blocks_);
+  for (int b = 0; b < blocks_; ++b) {
+    double v = 0.0, a = 0.0;
+    for (int l = 0; l < horizon_; ++l) {
+      const double u =
+          (l >= block_start_[b] && l < block_start_[b + 1]) ? 1.0 : 0.0;
+      v += a * dt_;
+      a = keep * a + gain * u;
+      speed_response_(l, b) = v;
+    }
+  }
+  // Free response: v(j) = v(0) + a(0) * dt * sum_{i<j} keep^i.
+  free_accel_sum_.resize(horizon_);
+  double sum = 0.0, power = 1.0;
+  for (int j = 1; j <= horizon_; ++j) {
+    sum += power * dt_;
+    power *= keep;
+    free_accel_sum_(j - 1) = sum;
+  }
+}
+
+int TkedProblem::Column(int car) const {
+  for (size_t c = 0; c < cars_.size(); ++c) {
+    if (cars_[c] == car) return static_cast<int>(c);
+  }
+  return -1;
+}
+
+void TkedProblem::Build(const StepView& view, std::span<const int> group) {
+  const Platoon& p = *view.platoon;
+  const int n = view.n;
+  const int m = static_cast<int>(group.size());
+  group_.assign(group.begin(), group.end());
+  cars_.assign(group.begin(), group.end());
+  for (int g : group) {
+    for (int nb : {g - 1, g + 1}) {
+      if (nb >= 0 && nb < n && Column(nb) < 0) cars_.push_back(nb);
+    }
+  }
+  // Eq. (11): the pairs (g - 1, g) and (g, g + 1), each once (keyed by the
+  // follower).
+  pairs_.clear();
+  for (int g : group) {
+    for (int f : {g, g + 1}) {
+      if (f < 1 || f >= n) continue;
+      const int pc = Column(f - 1), fc = Column(f);
+      bool seen = false;
+      for (const Pair& q : pairs_) seen = seen || q.follower == fc;
+      if (!seen)
+        pairs_.push_back({pc, fc, 0.5 * p.mass_kg[f], p.length_m[f - 1]});
+    }
+  }
+  max_decel_.resize(m);
+  for (int r = 0; r < m; ++r) max_decel_[r] = p.max_decel_mps2[group[r]];
+
+  const int cols = static_cast<int>(cars_.size());
+  const int rows = horizon_ + 1;
+  free_speed_.resize(rows, m);
+  for (int r = 0; r < m; ++r) {
+    const int i = group[r];
+    free_speed_(0, r) = view.v_mps[i];
+    free_speed_.col(r).tail(horizon_) =
+        Eigen::VectorXd::Constant(horizon_, view.v_mps[i]) +
+        view.a_mps2[i] * free_accel_sum_;
+  }
+  // Open-loop cars: eq. (13) at constant acceleration, speeds kept >= 0.
+  fixed_speed_.setZero(rows, cols);
+  fixed_pos_.setZero(rows, cols);
+  for (int c = 0; c < cols; ++c) {
+    const int i = cars_[c];
+    fixed_speed_(0, c) = view.v_mps[i];
+    fixed_pos_(0, c) = view.x_m[i];
+    if (c < m) continue;
+    const double a = view.a_mps2[i];
+    for (int j = 1; j < rows; ++j) {
+      fixed_pos_(j, c) = fixed_pos_(j - 1, c) + fixed_speed_(j - 1, c) * dt_;
+      fixed_speed_(j, c) = std::max(0.0, fixed_speed_(j - 1, c) + a * dt_);
+    }
+  }
+  speed_ = fixed_speed_;
+  pos_ = fixed_pos_;
+  grad_v_.setZero(rows, cols);
+  grad_x_.setZero(rows, cols);
+  lin_speed_.resize(horizon_, m);
+  grad_lin_.resize(horizon_, m);
+}
+
+void TkedProblem::Bounds(std::vector<double>* lower,
+                         std::vector<double>* upper) const {
+  const int m = static_cast<int>(group_.size());
+  lower->resize(dimension());
+  upper->resize(dimension());
+  for (int r = 0; r < m; ++r) {
+    for (int b = 0; b < blocks_; ++b) {
+      (*lower)[r * blocks_ + b] = -max_decel_[r];
+      (*upper)[r * blocks_ + b] = params_.kinematics.a_max_mps2;
+    }
+  }
+}
+
+bool TkedProblem::ZeroPlanIsOptimal() const {
+  // F > 0 exactly when v_f > v_p (1 / max(s, s_min) > 0), so only the speeds of
+  // the zero plan matter: the ICVs' free response (clipped at 0) and the
+  // open-loop cars' predictions.
+  const int m = static_cast<int>(group_.size());
+  const int rows = horizon_ + 1;
+  auto speed = [&](int col, int j) {
+    return col < m ? std::max(free_speed_(j, col), 0.0) : fixed_speed_(j, col);
+  };
+  for (const Pair& q : pairs_) {
+    for (int j = 1; j < rows; ++j) {
+      if (speed(q.follower, j) > speed(q.pred, j)) return false;
+    }
+  }
+  return true;
+}
+
+double TkedProblem::Cost(const double* z, double* grad) const {
+  // Plain loops over column-major tables: the matrices are small (H = 20 rows),
+  // where Eigen's blocked products cost more than they save.
+  const int m = static_cast<int>(group_.size());
+  const int h = horizon_;
+  const int rows = h + 1;
+  const double* response = speed_response_.data();  // H x blocks
+  double* lin = lin_speed_.data();                  // H x m
+  double* speed = speed_.data();
+  double* pos = pos_.data();
+  for (int r = 0; r < m; ++r) {
+    // Eq. (13) is linear: v_lin(j) = v_free(j) + (S z_r)(j), j = 1..H.
+    double* lin_r = lin + r * h;
+    const double* free_r = free_speed_.data() + r * rows + 1;
+    for (int j = 0; j < h; ++j) lin_r[j] = free_r[j];
+    for (int b = 0; b < blocks_; ++b) {
+      const double u = z[r * blocks_ + b];
+      const double* s_b = response + b * h;
+      for (int j = block_start_[b]; j < h; ++j) lin_r[j] += s_b[j] * u;
+    }
+    // Speeds stop at 0; positions integrate the clipped speeds (x += v dt).
+    double* v_r = speed + r * rows;
+    double* x_r = pos + r * rows;
+    for (int j = 1; j <= h; ++j) {
+      v_r[j] = std::max(lin_r[j - 1], 0.0);
+      x_r[j] = x_r[j - 1] + dt_ * v_r[j - 1];
+    }
+  }
+
+  // Eq. (8) summed over eq. (11)'s pairs and the predicted steps 1..H.
+  const double s_min = params_.tked.s_min_m;
+  double cost = 0.0;
+  double* grad_v = grad_v_.data();
+  double* grad_x = grad_x_.data();
+  if (grad) {
+    grad_v_.setZero();
+    grad_x_.setZero();
+  }
+  for (const Pair& q : pairs_) {
+    const double* v_p = speed + q.pred * rows;
+    const double* v_f = speed + q.follower * rows;
+    const double* x_p = pos + q.pred * rows;
+    const double* x_f = pos + q.follower * rows;
+    for (int j = 1; j <= h; ++j) {
+      const double dv = v_f[j] - v_p[j];
+      if (!(dv > 0.0)) continue;
+      const double s = BumperGap(x_p[j], x_f[j], q.pred_length_m);
+      const double inv_s = 1.0 / std::max(s, s_min);
+      const double f = q.half_mass_kg * inv_s * dv * dv;
+      cost += f;
+      if (!grad) continue;
+      const double df_dv = 2.0 * q.half_mass_kg * inv_s * dv;  // d F / d v_f
+      grad_v[q.follower * rows + j] += df_dv;
+      grad_v[q.pred * rows + j] -= df_dv;
+      if (s > s_min) {
+        const double df_ds = -f * inv_s;  // d F / d s
+        grad_x[q.pred * rows + j] += df_ds;
+        grad_x[q.follower * rows + j] -= df_ds;
+      }
+    }
+  }
+
+  const double reg = params_.tked.regularization;
+  for (int r = 0; reg > 0.0 && r < m; ++r) {
+    for (int b = 0; b < blocks_; ++b) {
+      const double u = z[r * blocks_ + b];
+      cost += reg * (block_start_[b + 1] - block_start_[b]) * u * u;
+    }
+  }
+  if (!grad) return cost;
+
+  double* chain = grad_lin_.data();  // H x m: d cost / d v_lin(j)
+  for (int r = 0; r < m; ++r) {
+    // x(i) = x(0) + dt * sum_{j<i} v(j): d cost / d v(j) gains dt * sum_{i>j}
+    // dF/dx(i). The clip v = max(v_lin, 0) passes the gradient only where v_lin
+    // > 0.
+    const double* lin_r = lin + r * h;
+    const double* gv_r = grad_v + r * rows;
+    const double* gx_r = grad_x + r * rows;
+    double* chain_r = chain + r * h;
+    double tail = 0.0;  // sum_{i>j} d cost / d x(i)
+    for (int j = h; j >= 1; --j) {
+      chain_r[j - 1] = lin_r[j - 1] > 0.0 ? gv_r[j] + dt_ * tail : 0.0;
+      tail += gx_r[j];
+    }
+    // d cost / d z_rb = sum_j S(j, b) chain(j), plus the regularization's 2 reg
+    // n_b z.
+    for (int b = 0; b < blocks_; ++b) {
+      const double* s_b = response + b * h;
+      double sum = 0.0;
+      for (int j = block_start_[b]; j < h; ++j) sum += s_b[j] * chain_r[j];
+      const int k = r * blocks_ + b;
+      grad[k] =
+          sum + 2.0 * reg * (block_start_[b + 1] - block_start_[b]) * z[k];
+    }
+  }
+  return cost;
+}
+
+}  // namespace simcore

@@ -1,0 +1,96 @@
+// TKED's optimisation problem, eqs. (8)-(11) (docs/model.md section 5): the
+// prediction, the cost and its exact gradient, on Eigen only. The controller
+// that solves it with NLopt is tked_controller.cc. docs/tked.md states the
+// problem as solved, its gradient and the defaults.
+#ifndef SIMCORE_SRC_TKED_PROBLEM_H_
+#define SIMCORE_SRC_TKED_PROBLEM_H_
+
+#include <Eigen/Dense>
+#include <span>
+#include <vector>
+
+#include "simcore/params.h"
+#include "step_view.h"
+
+namespace simcore {
+
+// The optimisation problem of one step for one group of ICVs. Decision vector z: `blocks` move-blocked desired accelerations [m/s^2]
+// per ICV, ICV-major (z[r * blocks + b] = block b of the group's r-th ICV). The
+// prediction of eq. (13) over the horizon is affine in z while speeds stay
+// positive: the speed of ICV r at predicted step j is v_free(j) + (S z_r)(j), S
+// = the step response of the blocks (H x blocks, built once from dt, tau, H).
+// Speeds are clipped at 0 and the positions integrate the clipped speeds, so
+// that a predicted stop is a stop; the lead and the HVs are predicted at their
+// current acceleration.
+class TkedProblem {
+ public:
+  explicit TkedProblem(const Params& params);
+
+  int horizon_steps() const { return horizon_; }
+  int blocks() const { return blocks_; }
+  // First predicted step of block b (block b covers [block_start(b),
+  // block_start(b+1))).
+  int block_start(int b) const { return block_start_[b]; }
+  // H x blocks: d v(j) / d z_b for j = 1..H (row j - 1), from eq. (13).
+  const Eigen::MatrixXd& speed_response() const { return speed_response_; }
+
+  // Sets up the problem of step `view` for the ICVs `group` (0-based car
+  // indices, ascending): the pairs (g - 1, g) and (g, g + 1) of every g in the
+  // group, each once. Cars outside the group are predicted open loop, so a
+  // group that is not adjacent to another ICV of the step is independent of it.
+  void Build(const StepView& view, std::span<const int> group);
+
+  int dimension() const { return static_cast<int>(group_.size()) * blocks_; }
+  // Bounds of z: [-D_i, a_max] for every block of ICV i.
+  void Bounds(std::vector<double>* lower, std::vector<double>* upper) const;
+
+  // Sum over the predicted steps j = 1..H and the pairs of
+  // F = m_f / (2 max(s, s_min)) (v_f - v_p)^2 (v_f > v_p, else 0) [J/m], plus
+  // regularization * sum over steps of a_des^2. With `grad` (size dimension()),
+  // writes the exact gradient (almost everywhere: the cost has kinks where a
+  // predicted speed reaches 0 and where a gap crosses s_min).
+  double Cost(const double* z, double* grad) const;
+  // True when no pair is predicted to close under the zero plan z = 0: then
+  // the danger is 0 there, and z = 0 is the exact minimizer (the cost is >= 0
+  // and 0 at z = 0).
+  bool ZeroPlanIsOptimal() const;
+
+ private:
+  struct Pair {
+    int pred;             // column of the predecessor in the trajectory tables
+    int follower;         // column of the follower
+    double half_mass_kg;  // m_f / 2
+    double pred_length_m;
+  };
+
+  int Column(int car) const;
+
+  // Fixed by the parameters.
+  const Params& params_;
+  int horizon_ = 1;
+  int blocks_ = 1;
+  double dt_ = 0.1;
+  std::vector<int> block_start_;    // size blocks + 1
+  Eigen::MatrixXd speed_response_;  // H x blocks
+  Eigen::VectorXd
+      free_accel_sum_;  // dt * sum_{i<j} c^i, j = 1..H (free v per a0)
+
+  // Set by Build. Columns 0..m-1 are the group's ICVs, then their open-loop
+  // neighbours. Rows 0..H: predicted steps (row 0 = now).
+  std::vector<int> group_;
+  std::vector<int> cars_;  // car index of each column
+  std::vector<Pair> pairs_;
+  std::vector<double> max_decel_;  // per ICV of the group
+  Eigen::MatrixXd
+      free_speed_;  // (H + 1) x m: the ICVs' speeds for z = 0, unclipped
+  Eigen::MatrixXd
+      fixed_speed_;            // (H + 1) x cols, clipped (ICV columns: scratch)
+  Eigen::MatrixXd fixed_pos_;  // (H + 1) x cols (ICV columns: scratch)
+  // Scratch of Cost (mutable: Cost is logically const).
+  mutable Eigen::MatrixXd speed_, pos_, grad_v_, grad_x_;  // (H + 1) x cols
+  mutable Eigen::MatrixXd lin_speed_, grad_lin_;           // H x m
+};
+
+}  // namespace simcore
+
+#endif  // SIMCORE_SRC_TKED_PROBLEM_H_
