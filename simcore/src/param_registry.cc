@@ -108,7 +108,7 @@ std::vector<ParamInfo> BuildRegistry() {
               "TKED: NLopt's relative tolerance on the cost (0: off)"),
       PL_INT("tked.lbfgs_memory", "-", tked.lbfgs_memory, 1, 100,
              "TKED: correction pairs stored by L-BFGS (NLopt's vector storage)"),
-      PL_CHOICE("tked.algorithm", tked.algorithm, int, ({"lbfgs", "slsqp", "mma", "ccsaq"}),
+      PL_CHOICE("tked.algorithm", tked.algorithm, TkedAlgorithm, ({"lbfgs", "slsqp", "mma", "ccsaq"}),
                 "TKED: NLopt's gradient-based algorithm (LD_LBFGS, LD_SLSQP, LD_MMA, "
                 "LD_CCSAQ; all honour the bounds)"),
       PL_REAL("crash.contact_gap_m", "m", crash.contact_gap_m, 0, 1, true, false,

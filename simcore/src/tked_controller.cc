@@ -16,8 +16,8 @@ namespace simcore {
 
 namespace {
 
-nlopt::algorithm NloptAlgorithm(int choice) {
-  switch (static_cast<TkedAlgorithm>(choice)) {
+nlopt::algorithm NloptAlgorithm(TkedAlgorithm choice) {
+  switch (choice) {
     case TkedAlgorithm::kSlsqp:
       return nlopt::LD_SLSQP;
     case TkedAlgorithm::kMma:

@@ -11,10 +11,6 @@ namespace simcore {
 
 std::unique_ptr<Controller> MakeTkedController(const Params& params);
 
-// The NLopt algorithms tked.algorithm chooses from (the registry's choice
-// list).
-enum class TkedAlgorithm { kLbfgs = 0, kSlsqp = 1, kMma = 2, kCcsaq = 3 };
-
 }  // namespace simcore
 
 #endif  // SIMCORE_SRC_TKED_CONTROLLER_H_

@@ -21,6 +21,9 @@ struct UniformRange {
 
 enum class HeadwayMode { kTime = 0, kDistance = 1 };
 enum class HvReaction { kOnset = 0, kDelayed = 1 };
+// The NLopt algorithm that solves TKED's problem (the registry's choice list of
+// tked.algorithm: lbfgs, slsqp, mma, ccsaq).
+enum class TkedAlgorithm { kLbfgs = 0, kSlsqp = 1, kMma = 2, kCcsaq = 3 };
 
 // Sections 1-2: the platoon and what one iteration draws for it.
 struct PlatoonParams {
@@ -82,7 +85,7 @@ struct TkedParams {
   double xtol_rel = 1e-2;        // [-] NLopt relative tolerance on the plan, (0, 1)
   double ftol_rel = 1e-4;        // [-] NLopt relative tolerance on the cost, [0, 1)
   int lbfgs_memory = 10;         // [-] L-BFGS stored correction pairs, [1, 100]
-  int algorithm = 0;             // [-] TkedAlgorithm: 0 lbfgs, 1 slsqp, 2 mma, 3 ccsaq
+  TkedAlgorithm algorithm = TkedAlgorithm::kLbfgs;  // NLopt's gradient-based algorithm
 };
 
 // Section 6: collisions.
