@@ -226,7 +226,7 @@ Simulator::Simulator(const Params& params)
 Simulator::~Simulator() = default;
 
 Controller* Simulator::ControllerFor(Algorithm algorithm) {
-  auto& slot = controllers_[static_cast<int>(algorithm)];
+  auto& slot = controllers_[static_cast<size_t>(algorithm)];
   if (!slot) slot = MakeController(algorithm, params_);
   return slot.get();
 }

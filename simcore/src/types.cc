@@ -1,12 +1,6 @@
 #include "simcore/types.h"
 
-#include <array>
-
 namespace simcore {
-namespace {
-constexpr std::array<Algorithm, 4> kAll = {Algorithm::kDB, Algorithm::kSD,
-                                           Algorithm::kSMC, Algorithm::kTKED};
-}  // namespace
 
 const char* AlgorithmName(Algorithm algorithm) {
   switch (algorithm) {
@@ -36,13 +30,13 @@ const char* AlgorithmDescription(Algorithm algorithm) {
 }
 
 std::optional<Algorithm> ParseAlgorithm(std::string_view name) {
-  for (Algorithm a : kAll) {
+  for (Algorithm a : kAlgorithms) {
     if (name == AlgorithmName(a)) return a;
   }
   return std::nullopt;
 }
 
-std::span<const Algorithm> AllAlgorithms() { return kAll; }
+std::span<const Algorithm> AllAlgorithms() { return kAlgorithms; }
 
 const char* VehicleTypeName(VehicleType type) {
   switch (type) {

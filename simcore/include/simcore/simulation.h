@@ -4,6 +4,7 @@
 #define SIMCORE_SIMULATION_H_
 
 #include <cstdint>
+#include <iterator>
 #include <memory>
 #include <vector>
 
@@ -44,7 +45,7 @@ class Simulator {
 
   const Params params_;
   Platoon platoon_;
-  std::unique_ptr<Controller> controllers_[4];
+  std::unique_ptr<Controller> controllers_[std::size(kAlgorithms)];  // by Algorithm
   struct StepPipeline;  // one iteration's state and the stages of a step
   std::unique_ptr<StepPipeline> pipeline_;
 };

@@ -2,7 +2,9 @@
 #ifndef SIMCORE_TYPES_H_
 #define SIMCORE_TYPES_H_
 
+#include <cstddef>
 #include <cstdint>
+#include <iterator>
 #include <limits>
 #include <optional>
 #include <span>
@@ -15,9 +17,20 @@ namespace simcore {
 // The ICVs' collision-avoidance algorithm (the HVs and the lead are the same for all).
 enum class Algorithm : uint8_t { kDB = 0, kSD = 1, kSMC = 2, kTKED = 3 };
 
+// Every algorithm, in the order of their values: tables indexed by Algorithm
+// are sized std::size(kAlgorithms).
+inline constexpr Algorithm kAlgorithms[] = {Algorithm::kDB, Algorithm::kSD,
+                                            Algorithm::kSMC, Algorithm::kTKED};
+static_assert([] {
+  for (std::size_t i = 0; i < std::size(kAlgorithms); ++i) {
+    if (static_cast<std::size_t>(kAlgorithms[i]) != i) return false;
+  }
+  return true;
+}(), "kAlgorithms[i] must have the value i");
+
 const char* AlgorithmName(Algorithm algorithm);  // "DB", "SD", "SMC", "TKED"
 std::optional<Algorithm> ParseAlgorithm(std::string_view name);  // exact, upper case
-std::span<const Algorithm> AllAlgorithms();
+std::span<const Algorithm> AllAlgorithms();  // kAlgorithms
 const char* AlgorithmDescription(Algorithm algorithm);
 
 enum class VehicleType : uint8_t { kLeader = 0, kHV = 1, kICV = 2 };
