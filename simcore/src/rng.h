@@ -1,4 +1,4 @@
-// The project's own random numbers (model.md section 8): xoshiro256** seeded by
+// The project's own random numbers (docs/model.md section 8): xoshiro256** seeded by
 // SplitMix64, with uniform and normal transforms of our own, so that every
 // standard library gives the same platoons.
 #ifndef SIMCORE_SRC_RNG_H_

@@ -1,4 +1,4 @@
-// Statistics (model.md section 7) and the qualitative shapes of section 9.
+// Statistics (docs/model.md section 7) and the qualitative shapes of section 9.
 #include "simcore/stats.h"
 
 #include <gtest/gtest.h>
@@ -94,7 +94,7 @@ SummaryPoint RunPoint(Algorithm alg, double mpr, int n, uint64_t seed = 2024) {
   return agg.Finish();
 }
 
-// model.md section 9 / the paper: danger attenuates down an all-HV platoon.
+// docs/model.md section 9 / the paper: danger attenuates down an all-HV platoon.
 // 4000 iterations: the Wilson intervals of car 2 and car 11 are ~0.025 wide.
 TEST(ShapeTest, AllHvCrashProbabilityFallsFromFrontToBack) {
   SummaryPoint s = RunPoint(Algorithm::kSD, 0.0, 4000);

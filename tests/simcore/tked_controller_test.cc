@@ -188,7 +188,7 @@ TEST(TkedShapeTest, AtMprOneAtMostTwoPerMilleOfPairsCrash) {
   EXPECT_LE(s.solver_fallbacks, s.solver_solves / 1000 + 1);
 }
 
-// model.md section 9: with TKED, crashes fall from the front to the back of the
+// docs/model.md section 9: with TKED, crashes fall from the front to the back of the
 // platoon at every MPR. 1000 iterations: car 2's Wilson interval is ~0.03 wide.
 class TkedFrontToBackTest : public ::testing::TestWithParam<double> {};
 

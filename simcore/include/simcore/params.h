@@ -1,6 +1,10 @@
-// Every parameter of the model (docs/model.md), grouped by part of the model.
-// Each field: unit, default, valid range. The registry in param_registry.h gives
-// each one a dotted key ("hv.reaction_time_s.mean") for overrides.
+// Every parameter of the model (docs/model.md), grouped by part of the model
+// (the section numbers are docs/model.md's). Each field: unit, default and what
+// it means. The valid ranges, and the relations between fields (min <= max of a
+// clamp, dt < tau, blocks <= H, ...), live only in the parameter registry
+// (param_registry.h, simcore/src/param_registry.cc), which also gives each
+// field a dotted key ("hv.reaction_time_s.mean") for overrides; `platoonlab
+// params` lists keys, units, defaults and ranges.
 #ifndef SIMCORE_PARAMS_H_
 #define SIMCORE_PARAMS_H_
 
@@ -9,14 +13,14 @@ namespace simcore {
 // A normal distribution clamped to [min, max] (min(max(x, lo), hi), no redraw).
 struct ClampedNormal {
   double mean;
-  double sd;   // >= 0
+  double sd;
   double min;
-  double max;  // >= min
+  double max;
 };
 
 struct UniformRange {
   double min;
-  double max;  // >= min
+  double max;
 };
 
 enum class HeadwayMode { kTime = 0, kDistance = 1 };
@@ -27,7 +31,7 @@ enum class TkedAlgorithm { kLbfgs = 0, kSlsqp = 1, kMma = 2, kCcsaq = 3 };
 
 // Sections 1-2: the platoon and what one iteration draws for it.
 struct PlatoonParams {
-  int n_vehicles = 11;                            // [-] lead + followers, [2, 64]
+  int n_vehicles = 11;                            // [-] lead + followers
   UniformRange v0_kmh{100.0, 110.0};              // [km/h] one speed for the platoon
   ClampedNormal headway{2.0, 0.3, 0.3, 6.0};      // [s] (or [m], see mode), cars 2..n
   HeadwayMode headway_mode = HeadwayMode::kTime;  // time: bumper gap = h * v0
@@ -42,8 +46,8 @@ struct VehicleParams {
 
 // Section 3: time, kinematics.
 struct TimeParams {
-  double dt_s = 0.1;         // [s] step, range (0, 1]; must be < tau
-  double t_max_s = 60.0;     // [s] iteration cap, range [1, 600]
+  double dt_s = 0.1;         // [s] step
+  double t_max_s = 60.0;     // [s] iteration cap
   double v_stop_mps = 1e-3;  // [m/s] every car below this ends the iteration
 };
 
@@ -62,7 +66,7 @@ struct HvParams {
 
 // Section 5: the automated cars.
 struct IcvParams {
-  int comm_delay_steps = 1;  // [steps] V2V latency, range [0, 50]
+  int comm_delay_steps = 1;  // [steps] V2V latency
 };
 
 struct SdParams {
@@ -71,27 +75,27 @@ struct SdParams {
 };
 
 struct SmcParams {
-  double c = 0.7;               // [-] lead weight C, range [0, 1)
+  double c = 0.7;               // [-] lead weight C
   double omega_n_radps = 0.8;   // [rad/s] bandwidth
-  double xi = 1.0;              // [-] damping, >= 1 (eq. 5 takes sqrt(xi^2 - 1))
+  double xi = 1.0;              // [-] damping ratio (eq. 5 takes sqrt(xi^2 - 1))
 };
 
 struct TkedParams {
-  double horizon_s = 2.0;        // [s] prediction horizon, (0, 10]; H = round(horizon / dt)
-  int blocks = 4;                // [-] move-blocking segments per ICV, [1, 50] (at most H)
-  double s_min_m = 0.05;         // [m] floor of the gap in F = m/(2s) dv^2, (0, 1]
-  double regularization = 1e-2;  // [kg s^2/m] weight of the sum of a_des^2, [0, 1000]
+  double horizon_s = 2.0;        // [s] prediction horizon; H = round(horizon / dt)
+  int blocks = 4;                // [-] move-blocking segments per ICV
+  double s_min_m = 0.05;         // [m] floor of the gap in F = m/(2s) dv^2
+  double regularization = 1e-2;  // [kg s^2/m] weight of the sum of a_des^2
   int max_evaluations = 200;     // [-] NLopt evaluation cap per solve (then: SD fallback)
-  double xtol_rel = 1e-2;        // [-] NLopt relative tolerance on the plan, (0, 1)
-  double ftol_rel = 1e-4;        // [-] NLopt relative tolerance on the cost, [0, 1)
-  int lbfgs_memory = 10;         // [-] L-BFGS stored correction pairs, [1, 100]
+  double xtol_rel = 1e-2;        // [-] NLopt relative tolerance on the plan
+  double ftol_rel = 1e-4;        // [-] NLopt relative tolerance on the cost (0: off)
+  int lbfgs_memory = 10;         // [-] L-BFGS stored correction pairs
   TkedAlgorithm algorithm = TkedAlgorithm::kLbfgs;  // NLopt's gradient-based algorithm
 };
 
 // Section 6: collisions.
 struct CrashParams {
   double contact_gap_m = 0.05;  // [m] contact when the gap falls below this
-  double restitution = 0.0;     // [-] C_R of eqs. (14)-(15), range [0, 1]
+  double restitution = 0.0;     // [-] C_R of eqs. (14)-(15)
 };
 
 // Section 7: statistics.

@@ -1,4 +1,4 @@
-// Algorithms, vehicle types and the records one iteration produces (model.md s. 7).
+// Algorithms, vehicle types and the records one iteration produces (docs/model.md section 7).
 #ifndef SIMCORE_TYPES_H_
 #define SIMCORE_TYPES_H_
 
