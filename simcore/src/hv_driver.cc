@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstddef>
 
-
 namespace simcore {
 
 int ReactionSteps(double reaction_time_s, double dt_s) {

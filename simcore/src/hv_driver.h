@@ -54,7 +54,8 @@ class HvDriver {
   std::vector<int> brake_step_;  // k_brake(i), -1 while the lights are off
   std::vector<double> v_now_;    // speeds of the step last sensed
   std::vector<double> v_prev_;   // speeds of the step before it (v0 at k = 0)
-  // Delayed reading: per car a ring of the last hist_len_ speeds, n x hist_len_.
+  // Delayed reading: per car, a ring of its last hist_len_ speeds
+  // (n x hist_len_).
   std::vector<double> v_hist_;
   int hist_len_ = 1;
 };
@@ -79,7 +80,8 @@ inline void HvDriver::Sense(int k, const double* v_mps, const double* a_mps2) {
   std::copy_n(v_mps, n, v_now_.data());
 }
 
-inline void HvDriver::Decide(int k, std::span<const int> hvs, double* a_des) const {
+inline void HvDriver::Decide(int k, std::span<const int> hvs,
+                             double* a_des) const {
   const Platoon& p = *platoon_;
   const double* const alpha = p.sensitivity_per_s.data();
   const int* const reaction_steps = reaction_steps_.data();
@@ -88,10 +90,10 @@ inline void HvDriver::Decide(int k, std::span<const int> hvs, double* a_des) con
     const double* const v_hist = v_hist_.data();
     for (int i : hvs) {
       const int back = k - reaction_steps[i];
-      const double vp =
-          back < 0 ? p.v0_mps
-                   : v_hist[static_cast<size_t>(i - 1) * hist_len_ +
-                            back % hist_len_];
+      const double vp = back < 0
+                            ? p.v0_mps
+                            : v_hist[static_cast<size_t>(i - 1) * hist_len_ +
+                                     back % hist_len_];
       const double vi =
           back < 0
               ? p.v0_mps
@@ -105,8 +107,8 @@ inline void HvDriver::Decide(int k, std::span<const int> hvs, double* a_des) con
   for (int i : hvs) {
     const int lights = brake_step[i - 1];
     const bool reacting = lights >= 0 && k >= lights + reaction_steps[i];
-    a_des[i] = reacting ? HvDesiredAccel(alpha[i], v_prev[i - 1], v_prev[i])
-                        : 0.0;
+    a_des[i] =
+        reacting ? HvDesiredAccel(alpha[i], v_prev[i - 1], v_prev[i]) : 0.0;
   }
 }
 

@@ -1,6 +1,6 @@
-// The project's own random numbers (docs/model.md section 8): xoshiro256** seeded by
-// SplitMix64, with uniform and normal transforms of our own, so that every
-// standard library gives the same platoons.
+// The project's own random numbers (docs/model.md section 8): xoshiro256**
+// seeded by SplitMix64, with uniform and normal transforms of our own, so that
+// every standard library gives the same platoons.
 #ifndef SIMCORE_SRC_RNG_H_
 #define SIMCORE_SRC_RNG_H_
 

@@ -14,9 +14,9 @@ namespace simcore {
 namespace {
 
 // One iteration's state, sized once per platoon size so that steps never
-// allocate, and the stages of a step: Sense -> Decide -> Integrate -> Collide ->
-// Measure (docs/model.md section 3). Arrays index 0 = car 1. Internal to this
-// file, so that the compiler inlines each stage into the step loop.
+// allocate, and the stages of a step: Sense -> Decide -> Integrate -> Collide
+// -> Measure (docs/model.md section 3). Arrays index 0 = car 1. Internal to
+// this file, so that the compiler inlines each stage into the step loop.
 struct Pipeline {
   explicit Pipeline(const Params& params) : prm(params), hv(params) {}
 
@@ -43,13 +43,13 @@ struct Pipeline {
   int n = 0;
   std::vector<double> x_m, v_mps, a_mps2, a_des_mps2;
   std::vector<VehicleType> types;
-  std::vector<int> hvs;   // 0-based indices of the HVs, ascending
-  std::vector<int> icvs;  // 0-based indices of the ICVs, ascending
+  std::vector<int> hvs;               // 0-based indices of the HVs, ascending
+  std::vector<int> icvs;              // 0-based indices of the ICVs, ascending
   std::vector<char> pair_contacted;   // pair (i-1, i) has had its first contact
   std::vector<char> hit_by_follower;  // car i has been hit by car i+1
   std::vector<char> contact_now;      // for the trace
   std::vector<double> lead_v_hist, lead_a_hist;  // ring buffer, comm_delay + 1
-  StepView view;  // what the ICVs see, updated by Sense
+  StepView view;         // what the ICVs see, updated by Sense
   double min_gap = 0.0;  // [m] over all pairs and steps so far
   double min_ttc = kNoTtc;
 };
@@ -88,7 +88,8 @@ void Pipeline::Begin(const Platoon& platoon, int icv_count) {
 
   min_gap = std::numeric_limits<double>::infinity();
   for (int i = 1; i < n; ++i) {
-    min_gap = std::min(min_gap, BumperGap(x_m[i - 1], x_m[i], platoon.length_m[i - 1]));
+    min_gap = std::min(min_gap,
+                       BumperGap(x_m[i - 1], x_m[i], platoon.length_m[i - 1]));
   }
   min_ttc = kNoTtc;
 }
@@ -176,8 +177,7 @@ void Pipeline::Collide(double t_after, IterationRecord* out) {
   }
 }
 
-bool Pipeline::Measure(double t_after,
-                                      std::vector<TraceSample>* trace) {
+bool Pipeline::Measure(double t_after, std::vector<TraceSample>* trace) {
   // TTC divides only when it can be a new minimum:
   // gap / closing < min  <=>  gap < min * closing.
   const double* const x = x_m.data();
@@ -191,7 +191,8 @@ bool Pipeline::Measure(double t_after,
     gap_min = std::min(gap_min, gap);
     const double closing = v[i] - v[i - 1];
     const double g = std::max(gap, 0.0);
-    if (closing > 0.0 && g < ttc_min * closing) ttc_min = std::min(ttc_min, g / closing);
+    if (closing > 0.0 && g < ttc_min * closing)
+      ttc_min = std::min(ttc_min, g / closing);
     all_stopped = all_stopped && v[i] < v_stop;
   }
   min_gap = gap_min;
@@ -203,11 +204,11 @@ bool Pipeline::Measure(double t_after,
   return all_stopped;
 }
 
-void Pipeline::AppendTrace(double t,
-                                          std::vector<TraceSample>* trace) const {
+void Pipeline::AppendTrace(double t, std::vector<TraceSample>* trace) const {
   for (int i = 0; i < n; ++i) {
-    const double gap = i == 0 ? std::numeric_limits<double>::quiet_NaN()
-                              : BumperGap(x_m[i - 1], x_m[i], p->length_m[i - 1]);
+    const double gap = i == 0
+                           ? std::numeric_limits<double>::quiet_NaN()
+                           : BumperGap(x_m[i - 1], x_m[i], p->length_m[i - 1]);
     trace->push_back({t, i + 1, types[i], x_m[i], v_mps[i], a_mps2[i],
                       a_des_mps2[i], gap, contact_now[i] != 0});
   }
@@ -235,7 +236,8 @@ void Simulator::Run(Algorithm algorithm, double mpr, uint64_t study_seed,
                     uint64_t iteration, IterationRecord* out,
                     std::vector<TraceSample>* trace) {
   platoon_ = DrawPlatoon(params_, study_seed, iteration);
-  RunPlatoon(algorithm, platoon_, IcvCount(platoon_.n, mpr), iteration, out, trace);
+  RunPlatoon(algorithm, platoon_, IcvCount(platoon_.n, mpr), iteration, out,
+             trace);
 }
 
 void Simulator::RunPlatoon(Algorithm algorithm, const Platoon& p, int icv_count,
@@ -259,12 +261,14 @@ void Simulator::RunPlatoon(Algorithm algorithm, const Platoon& p, int icv_count,
   out->crash_records.clear();
   out->crash_records.reserve(p.n);
 
-  Controller* controller = step.icvs.empty() ? nullptr : ControllerFor(algorithm);
+  Controller* controller =
+      step.icvs.empty() ? nullptr : ControllerFor(algorithm);
   if (controller) controller->BeginIteration(step.view, step.icvs);
   if (trace) step.AppendTrace(0.0, trace);
 
   const double dt = params_.time.dt_s;
-  const int max_steps = static_cast<int>(std::lround(params_.time.t_max_s / dt));
+  const int max_steps =
+      static_cast<int>(std::lround(params_.time.t_max_s / dt));
   for (int k = 0; k < max_steps; ++k) {
     const double t_after = (k + 1) * dt;
     step.Sense(k);
@@ -286,8 +290,9 @@ void Simulator::RunPlatoon(Algorithm algorithm, const Platoon& p, int icv_count,
   }
 }
 
-IterationRecord RunIteration(const Params& params, Algorithm algorithm, double mpr,
-                             uint64_t study_seed, uint64_t iteration) {
+IterationRecord RunIteration(const Params& params, Algorithm algorithm,
+                             double mpr, uint64_t study_seed,
+                             uint64_t iteration) {
   Simulator sim(params);
   IterationRecord rec;
   sim.Run(algorithm, mpr, study_seed, iteration, &rec);

@@ -9,7 +9,8 @@ void SmcController::Decide(const StepView& view, std::span<const int> icvs,
                            double* a_des) {
   const Platoon& p = *view.platoon;
   for (int i : icvs) {
-    const double gap = BumperGap(view.x_m[i - 1], view.x_m[i], p.length_m[i - 1]);
+    const double gap =
+        BumperGap(view.x_m[i - 1], view.x_m[i], p.length_m[i - 1]);
     SmcInput in;
     in.spacing_error_m = p.gap_m[i] - gap;  // s_des = the initial gap
     in.spacing_error_rate_mps = view.v_mps[i] - view.v_mps[i - 1];

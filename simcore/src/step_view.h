@@ -17,9 +17,11 @@ struct StepView {
   const double* v_mps = nullptr;   // speeds at step k
   const double* a_mps2 = nullptr;  // actual accelerations at step k
   const VehicleType* type = nullptr;
-  const Platoon* platoon = nullptr;  // masses, lengths, max decels, initial gaps
+  const Platoon* platoon =
+      nullptr;  // masses, lengths, max decels, initial gaps
   // V2V (comm_delay steps late): the lead's state at step k - comm_delay (the
-  // initial state while k < comm_delay) and whether its brake event has arrived.
+  // initial state while k < comm_delay) and whether its brake event has
+  // arrived.
   double lead_v_msg_mps = 0.0;
   double lead_a_msg_mps2 = 0.0;
   bool lead_brake_received = false;

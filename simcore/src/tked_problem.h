@@ -14,14 +14,14 @@
 
 namespace simcore {
 
-// The optimisation problem of one step for one group of ICVs. Decision vector z: `blocks` move-blocked desired accelerations [m/s^2]
-// per ICV, ICV-major (z[r * blocks + b] = block b of the group's r-th ICV). The
-// prediction of eq. (13) over the horizon is affine in z while speeds stay
-// positive: the speed of ICV r at predicted step j is v_free(j) + (S z_r)(j), S
-// = the step response of the blocks (H x blocks, built once from dt, tau, H).
-// Speeds are clipped at 0 and the positions integrate the clipped speeds, so
-// that a predicted stop is a stop; the lead and the HVs are predicted at their
-// current acceleration.
+// The optimisation problem of one step for one group of ICVs. Decision vector
+// z: `blocks` move-blocked desired accelerations [m/s^2] per ICV, ICV-major
+// (z[r * blocks + b] = block b of the group's r-th ICV). The prediction of eq.
+// (13) over the horizon is affine in z while speeds stay positive: the speed of
+// ICV r at predicted step j is v_free(j) + (S z_r)(j), S = the step response of
+// the blocks (H x blocks, built once from dt, tau, H). Speeds are clipped at 0
+// and the positions integrate the clipped speeds, so that a predicted stop is a
+// stop; the lead and the HVs are predicted at their current acceleration.
 class TkedProblem {
  public:
   explicit TkedProblem(const Params& params);

@@ -94,8 +94,9 @@ SummaryPoint RunPoint(Algorithm alg, double mpr, int n, uint64_t seed = 2024) {
   return agg.Finish();
 }
 
-// docs/model.md section 9 / the paper: danger attenuates down an all-HV platoon.
-// 4000 iterations: the Wilson intervals of car 2 and car 11 are ~0.025 wide.
+// docs/model.md section 9 / the paper: danger attenuates down an all-HV
+// platoon. 4000 iterations: the Wilson intervals of car 2 and car 11 are ~0.025
+// wide.
 TEST(ShapeTest, AllHvCrashProbabilityFallsFromFrontToBack) {
   SummaryPoint s = RunPoint(Algorithm::kSD, 0.0, 4000);
   const auto& c = s.by_car;

@@ -188,8 +188,9 @@ TEST(TkedShapeTest, AtMprOneAtMostTwoPerMilleOfPairsCrash) {
   EXPECT_LE(s.solver_fallbacks, s.solver_solves / 1000 + 1);
 }
 
-// docs/model.md section 9: with TKED, crashes fall from the front to the back of the
-// platoon at every MPR. 1000 iterations: car 2's Wilson interval is ~0.03 wide.
+// docs/model.md section 9: with TKED, crashes fall from the front to the back
+// of the platoon at every MPR. 1000 iterations: car 2's Wilson interval is
+// ~0.03 wide.
 class TkedFrontToBackTest : public ::testing::TestWithParam<double> {};
 
 TEST_P(TkedFrontToBackTest, CrashProbabilityFallsFromFrontToBack) {
@@ -211,16 +212,18 @@ TEST_P(TkedFrontToBackTest, CrashProbabilityFallsFromFrontToBack) {
 
 INSTANTIATE_TEST_SUITE_P(Mpr, TkedFrontToBackTest, ::testing::Values(0.2, 0.5));
 
-// MPR 0.8 is the paper's claim too, and the default model does not reproduce it:
-// front 309 vs back 298 crashes (seed 2024, 1000 iterations). An ICV with an HV
-// behind it brakes gently (braking raises the predicted F of that pair, whose HV
-// is predicted at its current acceleration); below the 0.5 m/s^2 brake-light
-// threshold the HV never starts eq. (1) and runs into the ICVs ahead. With
-// hv.brake_light_threshold_mps2 = 0.01 the profile falls from front to back.
-// Kept, unchanged, as a disabled test until the model reading is settled
-// (docs/tked.md, "What the default model does not reproduce"); run it with
+// MPR 0.8 is the paper's claim too, and the default model does not reproduce
+// it: front 309 vs back 298 crashes (seed 2024, 1000 iterations). An ICV with
+// an HV behind it brakes gently (braking raises the predicted F of that pair,
+// whose HV is predicted at its current acceleration); below the 0.5 m/s^2
+// brake-light threshold the HV never starts eq. (1) and runs into the ICVs
+// ahead. With hv.brake_light_threshold_mps2 = 0.01 the profile falls from front
+// to back. Kept, unchanged, as a disabled test until the model reading is
+// settled (docs/tked.md, "What the default model does not reproduce"); run it
+// with
 // --gtest_also_run_disabled_tests.
-INSTANTIATE_TEST_SUITE_P(DISABLED_ModelGap, TkedFrontToBackTest, ::testing::Values(0.8));
+INSTANTIATE_TEST_SUITE_P(DISABLED_ModelGap, TkedFrontToBackTest,
+                         ::testing::Values(0.8));
 
 }  // namespace
 }  // namespace simcore

@@ -1,8 +1,6 @@
 // TKED's problem (docs/model.md section 5, docs/tked.md): the gradient of the
 // predicted danger, the independence of separated runs of ICVs, the zero plan
 // and the speed response of eq. (13). The problem alone, without NLopt.
-#include "tked_problem.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,6 +8,7 @@
 #include <vector>
 
 #include "test_platoons.h"
+#include "tked_problem.h"
 
 namespace simcore {
 namespace {

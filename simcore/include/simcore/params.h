@@ -31,16 +31,17 @@ enum class TkedAlgorithm { kLbfgs = 0, kSlsqp = 1, kMma = 2, kCcsaq = 3 };
 
 // Sections 1-2: the platoon and what one iteration draws for it.
 struct PlatoonParams {
-  int n_vehicles = 11;                            // [-] lead + followers
-  UniformRange v0_kmh{100.0, 110.0};              // [km/h] one speed for the platoon
-  ClampedNormal headway{2.0, 0.3, 0.3, 6.0};      // [s] (or [m], see mode), cars 2..n
+  int n_vehicles = 11;                // [-] lead + followers
+  UniformRange v0_kmh{100.0, 110.0};  // [km/h] one speed for the platoon
+  // [s] (or [m], see mode), cars 2..n
+  ClampedNormal headway{2.0, 0.3, 0.3, 6.0};
   HeadwayMode headway_mode = HeadwayMode::kTime;  // time: bumper gap = h * v0
 };
 
 struct VehicleParams {
-  UniformRange mass_kg{900.0, 2500.0};                // [kg]
-  double length_base_m = 3.5;                         // [m] L at the lowest mass
-  double length_span_m = 2.0;                         // [m] L(max mass) - L(min mass)
+  UniformRange mass_kg{900.0, 2500.0};  // [kg]
+  double length_base_m = 3.5;           // [m] L at the lowest mass
+  double length_span_m = 2.0;           // [m] L(max mass) - L(min mass)
   ClampedNormal max_decel_mps2{5.5, 0.6, 1.0, 9.81};  // [m/s^2] magnitude D_i
 };
 
@@ -52,8 +53,8 @@ struct TimeParams {
 };
 
 struct KinematicsParams {
-  double tau_s = 0.5;          // [s] first-order actuator lag, eq. (13)
-  double a_max_mps2 = 2.0;     // [m/s^2] upper clamp of every a_des
+  double tau_s = 0.5;       // [s] first-order actuator lag, eq. (13)
+  double a_max_mps2 = 2.0;  // [m/s^2] upper clamp of every a_des
 };
 
 // Section 4: the human driver.
@@ -75,21 +76,23 @@ struct SdParams {
 };
 
 struct SmcParams {
-  double c = 0.7;               // [-] lead weight C
-  double omega_n_radps = 0.8;   // [rad/s] bandwidth
-  double xi = 1.0;              // [-] damping ratio (eq. 5 takes sqrt(xi^2 - 1))
+  double c = 0.7;              // [-] lead weight C
+  double omega_n_radps = 0.8;  // [rad/s] bandwidth
+  double xi = 1.0;             // [-] damping ratio (eq. 5 takes sqrt(xi^2 - 1))
 };
 
 struct TkedParams {
-  double horizon_s = 2.0;        // [s] prediction horizon; H = round(horizon / dt)
-  int blocks = 4;                // [-] move-blocking segments per ICV
-  double s_min_m = 0.05;         // [m] floor of the gap in F = m/(2s) dv^2
+  double horizon_s = 2.0;  // [s] prediction horizon; H = round(horizon / dt)
+  int blocks = 4;          // [-] move-blocking segments per ICV
+  double s_min_m = 0.05;   // [m] floor of the gap in F = m/(2s) dv^2
   double regularization = 1e-2;  // [kg s^2/m] weight of the sum of a_des^2
-  int max_evaluations = 200;     // [-] NLopt evaluation cap per solve (then: SD fallback)
-  double xtol_rel = 1e-2;        // [-] NLopt relative tolerance on the plan
-  double ftol_rel = 1e-4;        // [-] NLopt relative tolerance on the cost (0: off)
-  int lbfgs_memory = 10;         // [-] L-BFGS stored correction pairs
-  TkedAlgorithm algorithm = TkedAlgorithm::kLbfgs;  // NLopt's gradient-based algorithm
+  // [-] NLopt evaluation cap per solve (then: SD fallback)
+  int max_evaluations = 200;
+  double xtol_rel = 1e-2;  // [-] NLopt relative tolerance on the plan
+  double ftol_rel = 1e-4;  // [-] NLopt relative tolerance on the cost (0: off)
+  int lbfgs_memory = 10;   // [-] L-BFGS stored correction pairs
+  // NLopt's gradient-based algorithm
+  TkedAlgorithm algorithm = TkedAlgorithm::kLbfgs;
 };
 
 // Section 6: collisions.
@@ -100,8 +103,10 @@ struct CrashParams {
 
 // Section 7: statistics.
 struct StatsParams {
-  double energy_bin_kj = 20.0;   // [kJ] width of the per-crash energy histogram bins
-  double energy_max_kj = 600.0;  // [kJ] upper edge; larger losses go to the last bin
+  // [kJ] width of the bins of the per-crash energy histogram
+  double energy_bin_kj = 20.0;
+  // [kJ] its upper edge; larger losses go to the last bin
+  double energy_max_kj = 600.0;
 };
 
 struct Params {

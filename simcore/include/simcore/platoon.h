@@ -1,5 +1,5 @@
-// What one iteration draws (docs/model.md section 2), from the iteration's own stream.
-// Independent of the algorithm and the MPR: common random numbers.
+// What one iteration draws (docs/model.md section 2), from the iteration's own
+// stream. Independent of the algorithm and the MPR: common random numbers.
 #ifndef SIMCORE_PLATOON_H_
 #define SIMCORE_PLATOON_H_
 

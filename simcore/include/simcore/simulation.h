@@ -45,7 +45,8 @@ class Simulator {
 
   const Params params_;
   Platoon platoon_;
-  std::unique_ptr<Controller> controllers_[std::size(kAlgorithms)];  // by Algorithm
+  // One controller per algorithm, indexed by Algorithm, made on first use.
+  std::unique_ptr<Controller> controllers_[std::size(kAlgorithms)];
   struct StepPipeline;  // one iteration's state and the stages of a step
   std::unique_ptr<StepPipeline> pipeline_;
 };

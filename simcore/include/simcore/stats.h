@@ -1,7 +1,7 @@
-// Per-(algorithm, MPR) statistics of docs/model.md section 7, streamed: memory does
-// not grow with the number of iterations. Records must be added in iteration
-// order (sums are taken in that order so the figures do not depend on how the
-// work was split).
+// Per-(algorithm, MPR) statistics of docs/model.md section 7, streamed: memory
+// does not grow with the number of iterations. Records must be added in
+// iteration order (sums are taken in that order so the figures do not depend on
+// how the work was split).
 #ifndef SIMCORE_STATS_H_
 #define SIMCORE_STATS_H_
 

@@ -1,4 +1,5 @@
-// Algorithms, vehicle types and the records one iteration produces (docs/model.md section 7).
+// Algorithms, vehicle types and the records one iteration produces
+// (docs/model.md section 7).
 #ifndef SIMCORE_TYPES_H_
 #define SIMCORE_TYPES_H_
 
@@ -21,16 +22,18 @@ enum class Algorithm : uint8_t { kDB = 0, kSD = 1, kSMC = 2, kTKED = 3 };
 // are sized std::size(kAlgorithms).
 inline constexpr Algorithm kAlgorithms[] = {Algorithm::kDB, Algorithm::kSD,
                                             Algorithm::kSMC, Algorithm::kTKED};
-static_assert([] {
-  for (std::size_t i = 0; i < std::size(kAlgorithms); ++i) {
-    if (static_cast<std::size_t>(kAlgorithms[i]) != i) return false;
-  }
-  return true;
-}(), "kAlgorithms[i] must have the value i");
+static_assert(
+    [] {
+      for (std::size_t i = 0; i < std::size(kAlgorithms); ++i) {
+        if (static_cast<std::size_t>(kAlgorithms[i]) != i) return false;
+      }
+      return true;
+    }(),
+    "kAlgorithms[i] must have the value i");
 
 const char* AlgorithmName(Algorithm algorithm);  // "DB", "SD", "SMC", "TKED"
 std::optional<Algorithm> ParseAlgorithm(std::string_view name);  // exact, upper case
-std::span<const Algorithm> AllAlgorithms();  // kAlgorithms
+std::span<const Algorithm> AllAlgorithms();                      // kAlgorithms
 const char* AlgorithmDescription(Algorithm algorithm);
 
 enum class VehicleType : uint8_t { kLeader = 0, kHV = 1, kICV = 2 };
