@@ -1,9 +1,10 @@
-// Runs one iteration: sense -> decide -> integrate -> collide, every dt, until
-// every car has stopped or t_max (model.md sections 3-6).
+// Runs one iteration: sense -> decide -> integrate -> collide -> measure, every
+// dt, until every car has stopped or t_max (docs/model.md sections 3-7).
 #ifndef SIMCORE_SIMULATION_H_
 #define SIMCORE_SIMULATION_H_
 
 #include <cstdint>
+#include <iterator>
 #include <memory>
 #include <vector>
 
@@ -44,9 +45,10 @@ class Simulator {
 
   const Params params_;
   Platoon platoon_;
-  std::unique_ptr<Controller> controllers_[4];
-  struct Buffers;
-  std::unique_ptr<Buffers> buf_;
+  // One controller per algorithm, indexed by Algorithm, made on first use.
+  std::unique_ptr<Controller> controllers_[std::size(kAlgorithms)];
+  struct StepPipeline;  // one iteration's state and the stages of a step
+  std::unique_ptr<StepPipeline> pipeline_;
 };
 
 // Convenience: one iteration with a fresh simulator.
