@@ -27,6 +27,13 @@ std::string UrlEncode(const std::string& s) {
 
 }  // namespace
 
+std::string Quote(const std::string& text) {
+  std::string out(1, '\'');
+  out.append(text, 0, 40);
+  out += '\'';
+  return out;
+}
+
 bool ParseInt(const std::string& text, int64_t* out) {
   const char* end = text.data() + text.size();
   auto r = std::from_chars(text.data(), end, *out);
@@ -81,7 +88,7 @@ bool QueryInt(const ApiRequest& req, const std::string& name, int64_t lo,
   int64_t x = 0;
   if (!ParseInt(*v, &x) || x < lo || x > hi) {
     errors->push_back(
-        {name, "'" + v->substr(0, 40) + "' is not an integer in [" +
+        {name, Quote(*v) + " is not an integer in [" +
                    std::to_string(lo) + ", " + std::to_string(hi) + "]"});
     return false;
   }
@@ -96,8 +103,7 @@ std::optional<ApiResponse> LoadStudy(store::ReadPool* reads,
   const std::string& text = req.path_params.at(0);
   if (!ParseInt(text, &id) || id < 1) {
     return ValidationProblem(
-        {{"id", "'" + text.substr(0, 40) +
-                    "' is not a study id (a positive integer)"}});
+        {{"id", Quote(text) + " is not a study id (a positive integer)"}});
   }
   std::optional<study::StudyRow> found;
   Status s = reads->With(
@@ -133,8 +139,7 @@ bool FindMpr(const study::StudyPlan& plan, const std::string& text, int* index,
     }
   }
   errors->push_back(
-      {"mpr", "'" + text.substr(0, 40) +
-                  "' is not an MPR of this study; valid: " + valid});
+      {"mpr", Quote(text) + " is not an MPR of this study; valid: " + valid});
   return false;
 }
 
@@ -151,8 +156,7 @@ bool FindAlgorithm(const study::StudyPlan& plan, const std::string& text,
   }
   errors->push_back(
       {"algorithm",
-       "'" + text.substr(0, 40) +
-           "' is not an algorithm of this study; valid: " + valid});
+       Quote(text) + " is not an algorithm of this study; valid: " + valid});
   return false;
 }
 
@@ -183,8 +187,7 @@ bool ParseCursor(const std::string& text, bool crashes,
                   ParseInt(parts[1], &mi) && ParseInt(parts[2], &it) &&
                   (!crashes || ParseInt(parts[3], &car)) && mi >= 0 && it >= 0;
   if (!ok) {
-    errors->push_back({"cursor", "'" + text.substr(0, 40) +
-                                     "' is not a cursor of this list "
+    errors->push_back({"cursor", Quote(text) + " is not a cursor of this list "
                                      "(use the 'next' link)"});
     return false;
   }

@@ -20,6 +20,9 @@
 
 namespace platoonlab::api {
 
+// 'text', cut to its first 40 bytes: how an error message shows a value.
+std::string Quote(const std::string& text);
+
 // The whole of `text` as an integer (or a finite number).
 bool ParseInt(const std::string& text, int64_t* out);
 bool ParseReal(const std::string& text, double* out);

@@ -128,7 +128,7 @@ ApiResponse Handlers::Records(ApiRequest& req, bool crashes) {
   const std::string format = req.Query("format").value_or("json");
   if (format != "json" && format != "csv") {
     errors.push_back(
-        {"format", "'" + format.substr(0, 40) + "' is not json or csv"});
+        {"format", Quote(format) + " is not json or csv"});
   }
   const bool csv = format == "csv";
   int64_t limit = 0;

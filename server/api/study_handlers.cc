@@ -79,8 +79,7 @@ ApiResponse Handlers::ListStudies(ApiRequest& req) {
   if (req.Query("status")) {
     f.status = study::ParseStudyStatus(status);
     if (!f.status) {
-      errors.push_back({"status", "'" + status.substr(0, 40) +
-                                      "' is not one of " +
+      errors.push_back({"status", Quote(status) + " is not one of " +
                                       study::StudyStatusList()});
     }
   }
@@ -123,7 +122,7 @@ ApiResponse Handlers::DeleteStudy(ApiRequest& req) {
   const std::string purge_text = req.Query("purge").value_or("false");
   if (purge_text != "true" && purge_text != "false") {
     return ValidationProblem(
-        {{"purge", "'" + purge_text.substr(0, 40) + "' is not true or false"}});
+        {{"purge", Quote(purge_text) + " is not true or false"}});
   }
   study::StudyRow row;
   if (auto err = LoadStudy(reads_, req, &row)) return *err;

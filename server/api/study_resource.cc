@@ -27,8 +27,8 @@ std::string Shown(const json& v) {
 // An integer in [lo, hi]; false (error appended) otherwise.
 bool ReadInteger(const json& v, const std::string& field, int64_t lo,
                  int64_t hi, int64_t* out, std::vector<FieldError>* errors) {
-  const std::string range =
-      "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  std::string range(1, '[');
+  range += std::to_string(lo) + ", " + std::to_string(hi) + "]";
   if (!v.is_number_integer()) {
     errors->push_back(
         {field, Shown(v) + " is not an integer; valid range " + range});

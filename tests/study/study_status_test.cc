@@ -37,7 +37,7 @@ TEST(StudyStatusTest, ActiveIsAcceptedOrRunning) {
 
 StudySpec ThreeByTwo() {
   StudySpec spec;
-  spec.name = "t";
+  spec.name = "three algorithms x two MPRs";
   spec.algorithms = {simcore::Algorithm::kSD, simcore::Algorithm::kDB,
                      simcore::Algorithm::kTKED};
   spec.mprs = {0.0, 0.5};
