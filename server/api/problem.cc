@@ -90,15 +90,20 @@ ApiResponse ValidationProblem(const std::vector<FieldError>& errors) {
 
 int HttpStatusOf(const Status& s) {
   switch (s.code()) {
-    case Status::Code::kOk: return 200;
-    case Status::Code::kInvalidArgument: return 400;
-    case Status::Code::kNotFound: return 404;
+    case Status::Code::kOk:
+      return 200;
+    case Status::Code::kInvalidArgument:
+      return 400;
+    case Status::Code::kNotFound:
+      return 404;
     case Status::Code::kBusy:
     case Status::Code::kIoError:
     case Status::Code::kResourceExhausted:
-    case Status::Code::kCancelled: return 503;
+    case Status::Code::kCancelled:
+      return 503;
     case Status::Code::kCorruption:
-    case Status::Code::kInternal: return 500;
+    case Status::Code::kInternal:
+      return 500;
   }
   return 500;
 }

@@ -87,9 +87,9 @@ bool QueryInt(const ApiRequest& req, const std::string& name, int64_t lo,
   }
   int64_t x = 0;
   if (!ParseInt(*v, &x) || x < lo || x > hi) {
-    errors->push_back(
-        {name, Quote(*v) + " is not an integer in [" +
-                   std::to_string(lo) + ", " + std::to_string(hi) + "]"});
+    errors->push_back({name, Quote(*v) + " is not an integer in [" +
+                                 std::to_string(lo) + ", " +
+                                 std::to_string(hi) + "]"});
     return false;
   }
   *out = x;
@@ -170,8 +170,8 @@ std::string CrashCursor(const store::CrashRow& c) {
          std::to_string(c.iteration) + ":" + std::to_string(c.crash.car);
 }
 
-bool ParseCursor(const std::string& text, bool crashes,
-                 store::RecordFilter* f, std::vector<FieldError>* errors) {
+bool ParseCursor(const std::string& text, bool crashes, store::RecordFilter* f,
+                 std::vector<FieldError>* errors) {
   std::vector<std::string> parts;
   size_t start = 0;
   for (;;) {
@@ -188,7 +188,7 @@ bool ParseCursor(const std::string& text, bool crashes,
                   (!crashes || ParseInt(parts[3], &car)) && mi >= 0 && it >= 0;
   if (!ok) {
     errors->push_back({"cursor", Quote(text) + " is not a cursor of this list "
-                                     "(use the 'next' link)"});
+                                               "(use the 'next' link)"});
     return false;
   }
   f->after_algorithm = parts[0];

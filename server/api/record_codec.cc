@@ -58,7 +58,8 @@ Columns<CrashRecord> CrashRecordColumns() {
        [](const CrashRecord& c) -> Cell { return c.impact_speed_mps; }},
       {"energy_loss_j",
        [](const CrashRecord& c) -> Cell { return c.energy_loss_j; }},
-      {"striker_type", [](const CrashRecord& c) { return Type(c.striker_type); }},
+      {"striker_type",
+       [](const CrashRecord& c) { return Type(c.striker_type); }},
       {"struck_type", [](const CrashRecord& c) { return Type(c.struck_type); }},
   };
   return kColumns;
@@ -69,7 +70,9 @@ Columns<store::CrashRow> CrashRowColumns() {
   static const std::vector<Column<CrashRow>> kColumns = [] {
     std::vector<Column<CrashRow>> cols = {
         {"algorithm",
-         [](const CrashRow& r) -> Cell { return std::string_view(r.algorithm); }},
+         [](const CrashRow& r) -> Cell {
+           return std::string_view(r.algorithm);
+         }},
         {"mpr", [](const CrashRow& r) -> Cell { return r.mpr; }},
         {"mpr_index", [](const CrashRow& r) { return Int(r.mpr_index); }},
         {"iteration", [](const CrashRow& r) { return Int(r.iteration); }},
@@ -87,21 +90,29 @@ Columns<store::IterationRow> IterationColumns() {
   using store::IterationRow;
   static const std::vector<Column<IterationRow>> kColumns = {
       {"algorithm",
-       [](const IterationRow& r) -> Cell { return std::string_view(r.algorithm); }},
+       [](const IterationRow& r) -> Cell {
+         return std::string_view(r.algorithm);
+       }},
       {"mpr", [](const IterationRow& r) -> Cell { return r.mpr; }},
       {"mpr_index", [](const IterationRow& r) { return Int(r.mpr_index); }},
-      {"iteration", [](const IterationRow& r) -> Cell { return r.record.iteration; }},
+      {"iteration",
+       [](const IterationRow& r) -> Cell { return r.record.iteration; }},
       {"stream_seed",
        [](const IterationRow& r) { return Int(r.record.stream_seed); }},
       {"layout",
-       [](const IterationRow& r) -> Cell { return std::string_view(r.record.layout); }},
+       [](const IterationRow& r) -> Cell {
+         return std::string_view(r.record.layout);
+       }},
       {"crashes", [](const IterationRow& r) { return Int(r.record.crashes); }},
       {"energy_loss_j",
        [](const IterationRow& r) -> Cell { return r.record.energy_loss_j; }},
-      {"min_gap_m", [](const IterationRow& r) -> Cell { return r.record.min_gap_m; }},
-      {"min_ttc_s", [](const IterationRow& r) -> Cell { return r.record.min_ttc_s; }},
+      {"min_gap_m",
+       [](const IterationRow& r) -> Cell { return r.record.min_gap_m; }},
+      {"min_ttc_s",
+       [](const IterationRow& r) -> Cell { return r.record.min_ttc_s; }},
       {"steps", [](const IterationRow& r) { return Int(r.record.steps); }},
-      {"contacts", [](const IterationRow& r) { return Int(r.record.contacts); }},
+      {"contacts",
+       [](const IterationRow& r) { return Int(r.record.contacts); }},
       {"solver_solves",
        [](const IterationRow& r) { return Int(r.record.solver_solves); }},
       {"solver_fallbacks",

@@ -50,8 +50,8 @@ ApiResponse CsvList(store::ReadPool* reads, int64_t study_id,
   ApiResponse r;
   r.content_type = "text/csv; charset=utf-8";
   r.SetHeader("Content-Disposition", "attachment; filename=\"study-" +
-                                         std::to_string(study_id) + "-" +
-                                         what + ".csv\"");
+                                         std::to_string(study_id) + "-" + what +
+                                         ".csv\"");
   r.stream = [reads, f, limit, study_id, read,
               columns](const ChunkSink& sink) mutable {
     if (!sink(CsvHeader(columns))) return false;
@@ -59,9 +59,8 @@ ApiResponse CsvList(store::ReadPool* reads, int64_t study_id,
     while (left > 0) {
       f.limit = static_cast<int>(std::min<int64_t>(kCsvPage, left));
       std::vector<Row> rows;
-      Status s = reads->With([&](store::StudyStore& st) {
-        return read(st, study_id, f, &rows);
-      });
+      Status s = reads->With(
+          [&](store::StudyStore& st) { return read(st, study_id, f, &rows); });
       if (!s.ok()) return false;
       std::string out;
       for (const Row& row : rows) AppendCsvRow(row, columns, &out);
@@ -127,8 +126,7 @@ ApiResponse Handlers::Records(ApiRequest& req, bool crashes) {
   }
   const std::string format = req.Query("format").value_or("json");
   if (format != "json" && format != "csv") {
-    errors.push_back(
-        {"format", Quote(format) + " is not json or csv"});
+    errors.push_back({"format", Quote(format) + " is not json or csv"});
   }
   const bool csv = format == "csv";
   int64_t limit = 0;

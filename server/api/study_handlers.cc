@@ -37,8 +37,7 @@ ApiResponse Handlers::CreateStudy(ApiRequest& req) {
   switch (result) {
     case jobs::SubmitResult::kTooManyIterations:
       return Problem(
-          429, "the study has " +
-                   std::to_string(study::IterationsTotal(spec)) +
+          429, "the study has " + std::to_string(study::IterationsTotal(spec)) +
                    " iterations over all algorithms and MPRs; the limit per "
                    "study is " +
                    std::to_string(opt.max_study_iterations));
@@ -138,10 +137,10 @@ ApiResponse Handlers::DeleteStudy(ApiRequest& req) {
     return Problem(404, "there is no study " + std::to_string(row.id));
   }
   if (result == jobs::CancelResult::kFinished) {
-    return Problem(
-        409, "study " + std::to_string(row.id) + " is already " +
-                 study::Name(row.status) +
-                 "; nothing to cancel (?purge=true deletes its records)");
+    return Problem(409,
+                   "study " + std::to_string(row.id) + " is already " +
+                       study::Name(row.status) +
+                       "; nothing to cancel (?purge=true deletes its records)");
   }
   summaries_->Forget(row.id);
   std::optional<study::StudyRow> now;

@@ -199,7 +199,8 @@ void ParseStudyRequest(const std::string& body, StudySpec* spec,
     ReadInteger(doc["seed"], "seed", 0, kMaxSeed, &spec->seed, errors);
   }
   if (doc.contains("params")) {
-    simcore::Status s = study::ApplyParamsJson(doc["params"], "params", &spec->params);
+    simcore::Status s =
+        study::ApplyParamsJson(doc["params"], "params", &spec->params);
     if (!s.ok()) {
       errors->push_back({s.field(), s.message()});
     } else {

@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <cstdio>
 
-#include "study/study_plan.h"
 #include "api/summary_json.h"
 #include "simcore/stats.h"
+#include "study/study_plan.h"
 
 namespace platoonlab::api {
 

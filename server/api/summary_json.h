@@ -22,10 +22,12 @@ inline constexpr const char* kSummarySchema = "platoonlab.summary/1";
 
 Json PointToJson(const simcore::SummaryPoint& point);
 Json SummaryToJson(int64_t seed, const simcore::Params& params,
-                   const std::vector<simcore::SummaryPoint>& points, bool partial);
+                   const std::vector<simcore::SummaryPoint>& points,
+                   bool partial);
 // The document as served and written: 2-space indent, trailing newline.
 std::string SummaryText(int64_t seed, const simcore::Params& params,
-                        const std::vector<simcore::SummaryPoint>& points, bool partial);
+                        const std::vector<simcore::SummaryPoint>& points,
+                        bool partial);
 
 }  // namespace platoonlab::api
 

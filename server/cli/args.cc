@@ -53,7 +53,8 @@ bool Args::Parse(int argc, char** argv, int first) {
   return true;
 }
 
-std::string Args::Get(const std::string& name, const std::string& fallback) const {
+std::string Args::Get(const std::string& name,
+                      const std::string& fallback) const {
   auto it = values_.find(name);
   return it == values_.end() ? fallback : it->second.back();
 }
@@ -69,15 +70,16 @@ int UsageError(const std::string& field, const std::string& message) {
   return kExitUsage;
 }
 
-bool ParseIntOption(const Args& args, const std::string& name, long long lo, long long hi,
-                    long long* out) {
+bool ParseIntOption(const Args& args, const std::string& name, long long lo,
+                    long long hi, long long* out) {
   if (!args.Has(name)) return true;
   const std::string text = args.Get(name);
   long long v = 0;
   auto r = std::from_chars(text.data(), text.data() + text.size(), v);
-  if (text.empty() || r.ec != std::errc() || r.ptr != text.data() + text.size() || v < lo ||
-      v > hi) {
-    UsageError(name, "'" + text + "' is not a whole number in the valid range [" +
+  if (text.empty() || r.ec != std::errc() ||
+      r.ptr != text.data() + text.size() || v < lo || v > hi) {
+    UsageError(name, "'" + text +
+                         "' is not a whole number in the valid range [" +
                          std::to_string(lo) + ", " + std::to_string(hi) + "]");
     return false;
   }

@@ -19,7 +19,8 @@ class Args {
   bool Parse(int argc, char** argv, int first);
 
   bool Has(const std::string& name) const { return values_.count(name) > 0; }
-  std::string Get(const std::string& name, const std::string& fallback = "") const;
+  std::string Get(const std::string& name,
+                  const std::string& fallback = "") const;
   const std::vector<std::string>& All(const std::string& name) const;
   const std::string& error() const { return error_; }
 
@@ -38,8 +39,8 @@ inline constexpr int kExitUsage = 2;
 int UsageError(const std::string& field, const std::string& message);
 
 // Whole-number option with range check; false (message printed) when bad.
-bool ParseIntOption(const Args& args, const std::string& name, long long lo, long long hi,
-                    long long* out);
+bool ParseIntOption(const Args& args, const std::string& name, long long lo,
+                    long long hi, long long* out);
 
 }  // namespace platoonlab::cli
 

@@ -13,10 +13,12 @@ bool ApplySets(const Args& args, simcore::Params* params) {
   for (const std::string& kv : args.All("--set")) {
     const auto eq = kv.find('=');
     if (eq == std::string::npos) {
-      UsageError("--set", "'" + kv + "' is not key=value (keys: platoonlab params)");
+      UsageError("--set",
+                 "'" + kv + "' is not key=value (keys: platoonlab params)");
       return false;
     }
-    simcore::Status s = simcore::SetParamFromText(*params, kv.substr(0, eq), kv.substr(eq + 1));
+    simcore::Status s =
+        simcore::SetParamFromText(*params, kv.substr(0, eq), kv.substr(eq + 1));
     if (!s.ok()) {
       UsageError("--set " + s.field(), s.message());
       return false;
@@ -30,7 +32,8 @@ bool ApplySets(const Args& args, simcore::Params* params) {
   return true;
 }
 
-bool WriteOutput(const std::string& path, const std::string& text, const std::string& option) {
+bool WriteOutput(const std::string& path, const std::string& text,
+                 const std::string& option) {
   if (path == "-") {
     std::cout << text;
     std::cout.flush();
@@ -46,7 +49,8 @@ bool WriteOutput(const std::string& path, const std::string& text, const std::st
     out << text;
     out.flush();
     if (!out) {
-      std::cerr << "platoonlab: " << option << ": cannot write '" << path << "'\n";
+      std::cerr << "platoonlab: " << option << ": cannot write '" << path
+                << "'\n";
       return false;
     }
     return true;
@@ -56,12 +60,14 @@ bool WriteOutput(const std::string& path, const std::string& text, const std::st
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     out << text;
     if (!out) {
-      std::cerr << "platoonlab: " << option << ": cannot write '" << path << "'\n";
+      std::cerr << "platoonlab: " << option << ": cannot write '" << path
+                << "'\n";
       return false;
     }
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::cerr << "platoonlab: " << option << ": cannot write '" << path << "'\n";
+    std::cerr << "platoonlab: " << option << ": cannot write '" << path
+              << "'\n";
     return false;
   }
   return true;

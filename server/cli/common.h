@@ -10,12 +10,14 @@
 namespace platoonlab::cli {
 
 // Applies every --set key=value, then validates the whole configuration. On a
-// problem prints it (naming the key, the value and the range) and returns false.
+// problem prints it (naming the key, the value and the range) and returns
+// false.
 bool ApplySets(const Args& args, simcore::Params* params);
 
-// Writes `text` to FILE, or to stdout for "-". False (message printed) on error.
-bool WriteOutput(const std::string& path, const std::string& text, const std::string& option);
-
+// Writes `text` to FILE, or to stdout for "-". False (message printed) on
+// error.
+bool WriteOutput(const std::string& path, const std::string& text,
+                 const std::string& option);
 
 }  // namespace platoonlab::cli
 

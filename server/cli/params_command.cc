@@ -1,4 +1,5 @@
-// platoonlab params: every model parameter with unit, default, range, description.
+// platoonlab params: every model parameter with unit, default, range,
+// description.
 #include <iomanip>
 #include <iostream>
 
@@ -11,13 +12,13 @@ namespace platoonlab::cli {
 int ParamsCommand(int argc, char** argv) {
   Args args({}, {});
   if (!args.Parse(argc, argv, 2)) return UsageError("params", args.error());
-  std::cout << std::left << std::setw(34) << "key" << std::setw(11) << "unit" << std::setw(10)
-            << "default" << std::setw(28) << "range"
+  std::cout << std::left << std::setw(34) << "key" << std::setw(11) << "unit"
+            << std::setw(10) << "default" << std::setw(28) << "range"
             << "description\n";
   for (const simcore::ParamInfo& p : simcore::ParamRegistry()) {
-    std::cout << std::setw(34) << p.key << std::setw(11) << p.unit << std::setw(10)
-              << p.FormatValue(p.DefaultValue()) << std::setw(28) << p.RangeText()
-              << p.description << "\n";
+    std::cout << std::setw(34) << p.key << std::setw(11) << p.unit
+              << std::setw(10) << p.FormatValue(p.DefaultValue())
+              << std::setw(28) << p.RangeText() << p.description << "\n";
   }
   return kExitOk;
 }

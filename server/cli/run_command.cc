@@ -39,16 +39,19 @@ class Progress {
     const double eta = rate > 0 ? (total - done) / rate : 0.0;
     const int width = 30;
     const int filled = total ? static_cast<int>(width * done / total) : width;
-    std::fprintf(stderr, "\r[%s%s] %lld/%lld iterations  %.0f it/s  ETA %.0f s ",
-                 std::string(filled, '#').c_str(), std::string(width - filled, ' ').c_str(),
-                 static_cast<long long>(done), static_cast<long long>(total), rate, eta);
+    std::fprintf(
+        stderr, "\r[%s%s] %lld/%lld iterations  %.0f it/s  ETA %.0f s ",
+        std::string(filled, '#').c_str(),
+        std::string(width - filled, ' ').c_str(), static_cast<long long>(done),
+        static_cast<long long>(total), rate, eta);
     std::fflush(stderr);
   }
 
   void Finish(int64_t total) {
     const double s = Seconds();
     if (tty_) std::fprintf(stderr, "\n");
-    std::fprintf(stderr, "platoonlab: %lld iterations in %.2f s (%.0f iterations/s)\n",
+    std::fprintf(stderr,
+                 "platoonlab: %lld iterations in %.2f s (%.0f iterations/s)\n",
                  static_cast<long long>(total), s, s > 0 ? total / s : 0.0);
   }
 
@@ -68,39 +71,44 @@ std::string Fixed(const std::optional<double>& v, int digits) {
 }
 
 void PrintTable(const std::vector<simcore::SummaryPoint>& points) {
-  std::cout << std::left << std::setw(6) << "alg" << std::setw(6) << "mpr" << std::setw(11)
-            << "iterations" << std::setw(26) << "crash_rate [95% CI]" << std::setw(10)
-            << "P(crash)" << std::setw(14) << "kJ/crash" << std::setw(14) << "kJ/iteration"
+  std::cout << std::left << std::setw(6) << "alg" << std::setw(6) << "mpr"
+            << std::setw(11) << "iterations" << std::setw(26)
+            << "crash_rate [95% CI]" << std::setw(10) << "P(crash)"
+            << std::setw(14) << "kJ/crash" << std::setw(14) << "kJ/iteration"
             << "fallbacks\n";
   for (const auto& p : points) {
-    const std::string rate = Fixed(p.crash_rate, 4) + " [" + Fixed(p.crash_rate_ci95.lo, 4) +
-                             ", " + Fixed(p.crash_rate_ci95.hi, 4) + "]";
-    std::cout << std::setw(6) << simcore::AlgorithmName(p.algorithm) << std::setw(6)
-              << Fixed(p.mpr, 2) << std::setw(11) << p.iterations << std::setw(26) << rate
-              << std::setw(10) << Fixed(p.any_crash_probability, 3) << std::setw(14)
+    const std::string rate = Fixed(p.crash_rate, 4) + " [" +
+                             Fixed(p.crash_rate_ci95.lo, 4) + ", " +
+                             Fixed(p.crash_rate_ci95.hi, 4) + "]";
+    std::cout << std::setw(6) << simcore::AlgorithmName(p.algorithm)
+              << std::setw(6) << Fixed(p.mpr, 2) << std::setw(11)
+              << p.iterations << std::setw(26) << rate << std::setw(10)
+              << Fixed(p.any_crash_probability, 3) << std::setw(14)
               << Fixed(p.energy_per_crash_mean_kj, 1) << std::setw(14)
-              << Fixed(p.mean_energy_loss_per_iteration_kj, 2) << p.solver_fallbacks << "\n";
+              << Fixed(p.mean_energy_loss_per_iteration_kj, 2)
+              << p.solver_fallbacks << "\n";
   }
 }
 
 }  // namespace
 
 int RunCommand(int argc, char** argv) {
-  Args args({"--algorithms", "--mpr", "--iterations", "--seed", "--threads", "--chunk",
-             "--set", "--json", "--db", "--name"},
+  Args args({"--algorithms", "--mpr", "--iterations", "--seed", "--threads",
+             "--chunk", "--set", "--json", "--db", "--name"},
             {}, {"--set"});
   if (!args.Parse(argc, argv, 2)) return UsageError("run", args.error());
 
   study::StudySpec spec;
   spec.name = args.Get("--name");
-  simcore::Status s = study::ParseAlgorithmList(args.Get("--algorithms", "SD,DB,SMC"),
-                                              "--algorithms", &spec.algorithms);
+  simcore::Status s = study::ParseAlgorithmList(
+      args.Get("--algorithms", "SD,DB,SMC"), "--algorithms", &spec.algorithms);
   if (!s.ok()) return UsageError(s.field(), s.message());
   s = study::ParseMprText(args.Get("--mpr", "0:1:0.1"), "--mpr", &spec.mprs);
   if (!s.ok()) return UsageError(s.field(), s.message());
   long long iterations = 1000, seed = 42, chunk = 64;
   long long threads = std::max(1u, std::thread::hardware_concurrency());
-  if (!ParseIntOption(args, "--iterations", 1, study::kMaxIterationsPerPoint, &iterations) ||
+  if (!ParseIntOption(args, "--iterations", 1, study::kMaxIterationsPerPoint,
+                      &iterations) ||
       !ParseIntOption(args, "--seed", 0, study::kMaxSeed, &seed) ||
       !ParseIntOption(args, "--threads", 1, 256, &threads) ||
       !ParseIntOption(args, "--chunk", 1, 1 << 20, &chunk)) {
@@ -128,7 +136,9 @@ int RunCommand(int argc, char** argv) {
     store::Transaction tx(db->connection());
     bool changed = false;
     s = tx.Begin();
-    if (s.ok()) s = db->InsertStudy(study::NewStudyRow(spec, "cli", study::NowUtc()), &study_id);
+    if (s.ok())
+      s = db->InsertStudy(study::NewStudyRow(spec, "cli", study::NowUtc()),
+                          &study_id);
     if (s.ok()) s = db->MarkRunning(study_id, study::NowUtc(), &changed);
     if (s.ok()) s = tx.Commit();
     if (!s.ok()) return db_error(s);
@@ -138,12 +148,15 @@ int RunCommand(int argc, char** argv) {
   jobs::LocalRunOptions options;
   options.threads = static_cast<int>(threads);
   options.chunk_size = static_cast<int>(chunk);
-  options.progress = [&](int64_t done, int64_t total) { progress.Update(done, total); };
+  options.progress = [&](int64_t done, int64_t total) {
+    progress.Update(done, total);
+  };
   if (db) {
     options.sink = [&](const jobs::LocalPoint& point,
                        std::span<const simcore::IterationRecord> recs) {
       const store::ChunkWrite write = jobs::MakeChunkWrite(
-          study_id, point.point_index, point.algorithm, point.mpr_index, point.mpr,
+          study_id, point.point_index, point.algorithm, point.mpr_index,
+          point.mpr,
           std::vector<simcore::IterationRecord>(recs.begin(), recs.end()));
       store::ChunkOutcome outcome;
       store::Transaction tx(db->connection());
@@ -163,12 +176,13 @@ int RunCommand(int argc, char** argv) {
   progress.Finish(total);
   if (db) {
     // The last chunk's commit marked the study successful.
-    std::cerr << "platoonlab: records of study " << study_id << " in " << args.Get("--db")
-              << "\n";
+    std::cerr << "platoonlab: records of study " << study_id << " in "
+              << args.Get("--db") << "\n";
   }
   const std::string json_path = args.Get("--json");
   if (!json_path.empty()) {
-    if (!WriteOutput(json_path, api::SummaryText(spec.seed, spec.params, points, false),
+    if (!WriteOutput(json_path,
+                     api::SummaryText(spec.seed, spec.params, points, false),
                      "--json")) {
       return kExitFailure;
     }

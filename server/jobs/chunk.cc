@@ -7,10 +7,9 @@ int64_t ChunkSizeFor(simcore::Algorithm algorithm) {
                                                 : kChunkIterations;
 }
 
-store::ChunkWrite MakeChunkWrite(int64_t study_id, int point_index,
-                                 simcore::Algorithm algorithm, int mpr_index,
-                                 double mpr,
-                                 std::vector<simcore::IterationRecord> records) {
+store::ChunkWrite MakeChunkWrite(
+    int64_t study_id, int point_index, simcore::Algorithm algorithm,
+    int mpr_index, double mpr, std::vector<simcore::IterationRecord> records) {
   store::ChunkWrite write;
   write.study_id = study_id;
   write.point_index = point_index;

@@ -15,8 +15,9 @@ namespace {
 constexpr int kWorkerNice = 10;
 
 Status Gone() {
-  return Status::Cancelled("chunk", "abandoned (the study was cancelled or "
-                                    "the server is stopping)");
+  return Status::Cancelled("chunk",
+                           "abandoned (the study was cancelled or "
+                           "the server is stopping)");
 }
 
 }  // namespace
@@ -30,7 +31,8 @@ LocalExecutor::~LocalExecutor() {
 
 Status LocalExecutor::Start(Done done) {
   done_ = std::move(done);
-  for (int i = 0; i < workers_; ++i) threads_.emplace_back([this] { WorkerLoop(); });
+  for (int i = 0; i < workers_; ++i)
+    threads_.emplace_back([this] { WorkerLoop(); });
   return Status::Ok();
 }
 

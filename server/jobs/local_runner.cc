@@ -12,8 +12,8 @@ namespace platoonlab::jobs {
 
 using simcore::IterationRecord;
 
-void RunChunk(const simcore::Params& params, simcore::Algorithm algorithm, double mpr,
-              int64_t seed, uint64_t first, uint64_t count,
+void RunChunk(const simcore::Params& params, simcore::Algorithm algorithm,
+              double mpr, int64_t seed, uint64_t first, uint64_t count,
               std::vector<IterationRecord>* out) {
   simcore::Simulator sim(params);
   out->resize(count);
@@ -22,7 +22,8 @@ void RunChunk(const simcore::Params& params, simcore::Algorithm algorithm, doubl
   }
 }
 
-Status RunStudyLocally(const study::StudySpec& spec, const LocalRunOptions& options,
+Status RunStudyLocally(const study::StudySpec& spec,
+                       const LocalRunOptions& options,
                        std::vector<simcore::SummaryPoint>* points) {
   const int threads = std::max(1, options.threads);
   const uint64_t chunk = static_cast<uint64_t>(std::max(1, options.chunk_size));
@@ -51,8 +52,8 @@ Status RunStudyLocally(const study::StudySpec& spec, const LocalRunOptions& opti
     const simcore::Algorithm algorithm = spec.algorithms[a];
     for (size_t m = 0; m < spec.mprs.size(); ++m) {
       const double mpr = spec.mprs[m];
-      const LocalPoint point{static_cast<int>(a * spec.mprs.size() + m), algorithm,
-                             static_cast<int>(m), mpr};
+      const LocalPoint point{static_cast<int>(a * spec.mprs.size() + m),
+                             algorithm, static_cast<int>(m), mpr};
       simcore::PointAggregator agg(spec.params, algorithm, mpr);
       for (uint64_t start = 0; start < n; start += window) {
         const uint64_t len = std::min(window, n - start);
@@ -63,8 +64,8 @@ Status RunStudyLocally(const study::StudySpec& spec, const LocalRunOptions& opti
           for (uint64_t c; (c = next.fetch_add(1)) < chunks;) {
             const uint64_t lo = c * chunk, hi = std::min(len, lo + chunk);
             for (uint64_t i = lo; i < hi; ++i) {
-              sim->Run(algorithm, mpr, static_cast<uint64_t>(spec.seed), start + i,
-                       &records[i]);
+              sim->Run(algorithm, mpr, static_cast<uint64_t>(spec.seed),
+                       start + i, &records[i]);
             }
           }
         };
@@ -72,7 +73,8 @@ Status RunStudyLocally(const study::StudySpec& spec, const LocalRunOptions& opti
           work(sims[0].get());
         } else {
           std::vector<std::thread> pool;
-          for (int t = 1; t < threads; ++t) pool.emplace_back(work, sims[t].get());
+          for (int t = 1; t < threads; ++t)
+            pool.emplace_back(work, sims[t].get());
           work(sims[0].get());
           for (auto& th : pool) th.join();
         }
@@ -80,9 +82,11 @@ Status RunStudyLocally(const study::StudySpec& spec, const LocalRunOptions& opti
         if (options.sink) {
           Status s = wait_pending();
           if (!s.ok()) return s;
-          pending = std::async(std::launch::async, [&options, &records, point, len] {
-            return options.sink(point, std::span<const IterationRecord>(records.data(), len));
-          });
+          pending =
+              std::async(std::launch::async, [&options, &records, point, len] {
+                return options.sink(point, std::span<const IterationRecord>(
+                                               records.data(), len));
+              });
           current ^= 1;
         }
         done += static_cast<int64_t>(len);

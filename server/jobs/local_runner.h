@@ -10,17 +10,17 @@
 #include <span>
 #include <vector>
 
-#include "study/study_spec.h"
 #include "simcore/stats.h"
 #include "simcore/types.h"
+#include "study/study_spec.h"
 
 namespace platoonlab::jobs {
 
 using simcore::Status;
 
 // Runs iterations [first, first + count) of one point into `out` (resized).
-void RunChunk(const simcore::Params& params, simcore::Algorithm algorithm, double mpr,
-              int64_t seed, uint64_t first, uint64_t count,
+void RunChunk(const simcore::Params& params, simcore::Algorithm algorithm,
+              double mpr, int64_t seed, uint64_t first, uint64_t count,
               std::vector<simcore::IterationRecord>* out);
 
 // One (algorithm, MPR) point of the study being run.
@@ -33,8 +33,9 @@ struct LocalPoint {
 
 struct LocalRunOptions {
   int threads = 1;
-  int chunk_size = 64;   // iterations a thread takes at a time
-  int window = 4096;     // iterations held in memory (and handed to the sink) at once
+  int chunk_size = 64;  // iterations a thread takes at a time
+  int window =
+      4096;  // iterations held in memory (and handed to the sink) at once
   // Called in iteration order with consecutive runs of records of one point (a
   // window of up to `window` iterations), on a thread of its own while the next
   // window is computed (one call at a time); an error stops the run.
@@ -45,7 +46,8 @@ struct LocalRunOptions {
   std::function<void(int64_t done, int64_t total)> progress;
 };
 
-Status RunStudyLocally(const study::StudySpec& spec, const LocalRunOptions& options,
+Status RunStudyLocally(const study::StudySpec& spec,
+                       const LocalRunOptions& options,
                        std::vector<simcore::SummaryPoint>* points);
 
 }  // namespace platoonlab::jobs

@@ -19,11 +19,11 @@
 #include <thread>
 #include <vector>
 
-#include "study/study_plan.h"
-#include "study/study_spec.h"
 #include "jobs/chunk_executor.h"
 #include "jobs/fair_scheduler.h"
 #include "store/writer.h"
+#include "study/study_plan.h"
+#include "study/study_spec.h"
 
 namespace platoonlab::jobs {
 
@@ -78,7 +78,7 @@ class StudyService {
     int64_t chunks_in_flight = 0;
     int64_t iterations_committed = 0;  // since start
     double iterations_per_second = 0;  // over the last 10 s
-    int workers = 0;  // the executor's parallelism
+    int workers = 0;                   // the executor's parallelism
     uint64_t writer_batches = 0;
     uint64_t writer_ops = 0;
   };
@@ -111,9 +111,9 @@ class StudyService {
   int64_t chunks_in_flight_ = 0;     // mu_
   bool stopping_ = false;            // mu_
   std::deque<std::pair<std::chrono::steady_clock::time_point, int64_t>>
-      recent_;                      // mu_
-  int64_t committed_ = 0;           // mu_
-  bool started_executor_ = false;   // mu_
+      recent_;                     // mu_
+  int64_t committed_ = 0;          // mu_
+  bool started_executor_ = false;  // mu_
 };
 
 }  // namespace platoonlab::jobs

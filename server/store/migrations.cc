@@ -5,7 +5,9 @@
 namespace platoonlab::store {
 namespace {
 
-int VersionOf(const Migration& m) { return std::atoi(m.name.substr(0, 4).c_str()); }
+int VersionOf(const Migration& m) {
+  return std::atoi(m.name.substr(0, 4).c_str());
+}
 
 Status ReadUserVersion(Connection& db, int* version) {
   Statement st;
@@ -34,14 +36,15 @@ Status Migrate(Connection& db, const std::vector<Migration>& migrations) {
     return Status::FromCode(
         Status::Code::kInvalidArgument, "db",
         "the database has schema version " + std::to_string(current) +
-                  ", newer than this binary's " + std::to_string(newest) +
-                  "; use a newer platoonlab");
+            ", newer than this binary's " + std::to_string(newest) +
+            "; use a newer platoonlab");
   }
   for (const Migration& m : migrations) {
     const int v = VersionOf(m);
     if (v <= current) continue;
     s = db.Exec(m.sql);
-    if (!s.ok()) return Status::FromCode(s.code(), "db", m.name + ": " + s.message());
+    if (!s.ok())
+      return Status::FromCode(s.code(), "db", m.name + ": " + s.message());
     s = db.Exec("PRAGMA user_version = " + std::to_string(v));
     if (!s.ok()) return s;
   }

@@ -17,8 +17,10 @@ struct Migration {
 
 const std::vector<Migration>& EmbeddedMigrations();
 
-// Brings `db` to the newest schema. A database newer than this binary is refused.
-Status Migrate(Connection& db, const std::vector<Migration>& migrations = EmbeddedMigrations());
+// Brings `db` to the newest schema. A database newer than this binary is
+// refused.
+Status Migrate(Connection& db,
+               const std::vector<Migration>& migrations = EmbeddedMigrations());
 
 // user_version of the schema this binary writes.
 int SchemaVersion();

@@ -98,13 +98,12 @@ Status StudyStore::ForEachRecord(
     int64_t study_id, const std::string& algorithm, int mpr_index, int64_t from,
     const std::function<bool(const IterationRecord&)>& fn) {
   Statement it, cr;
-  Status s = db_.Prepare(
-      std::string("SELECT ") + kRecordColumns +
-          R"sql( FROM iterations
+  Status s = db_.Prepare(std::string("SELECT ") + kRecordColumns +
+                             R"sql( FROM iterations
                  WHERE study_id = ?1 AND algorithm = ?2 AND mpr_index = ?3
                    AND iteration >= ?4
                  ORDER BY iteration)sql",
-      &it);
+                         &it);
   if (!s.ok()) return s;
   s = db_.Prepare(std::string("SELECT iteration, ") + kCrashColumns +
                       R"sql( FROM crashes
@@ -173,7 +172,7 @@ Status StudyStore::ListCrashes(int64_t study_id, const RecordFilter& f,
                  JOIN iterations i
                    USING (study_id, algorithm, mpr_index, iteration)
                  ORDER BY c.algorithm, c.mpr_index, c.iteration, c.car)sql",
-                         &st);
+      &st);
   if (!s.ok()) return s;
   BindRecordFilter(st, study_id, f, true);
   out->clear();
@@ -288,11 +287,10 @@ Status StudyStore::CommitChunk(const ChunkWrite& c, const std::string& now,
 
 Status StudyStore::PurgeRecords(int64_t study_id) {
   Status s;
-  for (const char* sql :
-       {"DELETE FROM crashes WHERE study_id = ?1",
-        "DELETE FROM iterations WHERE study_id = ?1",
-        "DELETE FROM chunks WHERE study_id = ?1",
-        R"sql(UPDATE studies SET
+  for (const char* sql : {"DELETE FROM crashes WHERE study_id = ?1",
+                          "DELETE FROM iterations WHERE study_id = ?1",
+                          "DELETE FROM chunks WHERE study_id = ?1",
+                          R"sql(UPDATE studies SET
                 iterations_done = 0, status = 'dismissed',
                 finished_at = COALESCE(finished_at,
                                        strftime('%Y-%m-%dT%H:%M:%SZ', 'now'))

@@ -53,8 +53,9 @@ Status Connection::Open(const std::string& path, bool create, Connection* out) {
     return SqliteStatus(rc, "cannot open '" + path + "': " + c.LastError());
   }
   sqlite3_busy_timeout(c.db_, 10000);
-  for (const char* pragma : {"PRAGMA journal_mode=WAL", "PRAGMA synchronous=FULL",
-                             "PRAGMA foreign_keys=ON"}) {
+  for (const char* pragma :
+       {"PRAGMA journal_mode=WAL", "PRAGMA synchronous=FULL",
+        "PRAGMA foreign_keys=ON"}) {
     Status s = c.Exec(pragma);
     if (!s.ok()) return s;
   }
@@ -76,8 +77,9 @@ Status Connection::Exec(std::string_view sql) {
 
 Status Connection::Prepare(std::string_view sql, Statement* out) {
   sqlite3_stmt* stmt = nullptr;
-  const int rc = sqlite3_prepare_v3(db_, sql.data(), static_cast<int>(sql.size()),
-                                    SQLITE_PREPARE_PERSISTENT, &stmt, nullptr);
+  const int rc =
+      sqlite3_prepare_v3(db_, sql.data(), static_cast<int>(sql.size()),
+                         SQLITE_PREPARE_PERSISTENT, &stmt, nullptr);
   if (rc != SQLITE_OK) return SqliteStatus(rc, LastError());
   Statement s;
   s.stmt_ = stmt;
@@ -109,7 +111,8 @@ Statement& Statement::Bind(int i, double v) {
   return *this;
 }
 Statement& Statement::Bind(int i, std::string_view v) {
-  sqlite3_bind_text(stmt_, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
+  sqlite3_bind_text(stmt_, i, v.data(), static_cast<int>(v.size()),
+                    SQLITE_TRANSIENT);
   return *this;
 }
 Statement& Statement::BindNull(int i) {

@@ -85,10 +85,10 @@ Status StudyStore::ListStudies(const StudyFilter& f,
 
 Status StudyStore::ActiveStudies(std::vector<StudyRow>* out) {
   Statement st;
-  Status s = db_.Prepare(
-      std::string("SELECT ") + kStudyColumns +
-          " FROM studies WHERE status IN " ACTIVE_STATUSES " ORDER BY id",
-      &st);
+  Status s = db_.Prepare(std::string("SELECT ") + kStudyColumns +
+                             " FROM studies WHERE status IN " ACTIVE_STATUSES
+                             " ORDER BY id",
+                         &st);
   if (!s.ok()) return s;
   out->clear();
   return Drain(st,

@@ -24,7 +24,7 @@ namespace platoonlab::store {
 
 struct StudyFilter {
   std::optional<study::StudyStatus> status;  // empty: any
-  std::string owner;      // empty: any
+  std::string owner;                         // empty: any
   int64_t before_id = 0;  // keyset cursor: only ids below this (0: no cursor)
   int limit = 20;
 };
@@ -94,7 +94,8 @@ class StudyStore {
 
   // ---- reads
   Status GetStudy(int64_t id, std::optional<study::StudyRow>* out);
-  Status ListStudies(const StudyFilter& filter, std::vector<study::StudyRow>* out);
+  Status ListStudies(const StudyFilter& filter,
+                     std::vector<study::StudyRow>* out);
   Status ActiveStudies(
       std::vector<study::StudyRow>* out);  // accepted or running, oldest first
   Status CountActive(const std::string& owner, int64_t* out);

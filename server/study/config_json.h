@@ -5,7 +5,6 @@
 #define PLATOONLAB_STUDY_CONFIG_JSON_H_
 
 #include <nlohmann/json.hpp>
-
 #include <string>
 
 #include "simcore/params.h"

@@ -14,7 +14,8 @@ Status Bad(std::string_view field, std::string message) {
 bool ParseDouble(std::string_view text, double* out) {
   const char* end = text.data() + text.size();
   auto r = std::from_chars(text.data(), end, *out);
-  return !text.empty() && r.ec == std::errc() && r.ptr == end && std::isfinite(*out);
+  return !text.empty() && r.ec == std::errc() && r.ptr == end &&
+         std::isfinite(*out);
 }
 
 std::vector<std::string_view> Split(std::string_view s, char sep) {
@@ -22,7 +23,8 @@ std::vector<std::string_view> Split(std::string_view s, char sep) {
   size_t start = 0;
   for (;;) {
     const size_t pos = s.find(sep, start);
-    parts.push_back(s.substr(start, pos == std::string_view::npos ? pos : pos - start));
+    parts.push_back(
+        s.substr(start, pos == std::string_view::npos ? pos : pos - start));
     if (pos == std::string_view::npos) return parts;
     start = pos + 1;
   }
@@ -78,16 +80,20 @@ Status MprRange(double from, double to, double step, std::string_view field,
                 std::vector<double>* out) {
   const std::string f(field);
   if (!(from >= 0.0 && from <= 1.0)) {
-    return Bad(f + ".from", FormatNumber(from) + " is outside the valid range [0, 1]");
+    return Bad(f + ".from",
+               FormatNumber(from) + " is outside the valid range [0, 1]");
   }
   if (!(to >= 0.0 && to <= 1.0)) {
-    return Bad(f + ".to", FormatNumber(to) + " is outside the valid range [0, 1]");
+    return Bad(f + ".to",
+               FormatNumber(to) + " is outside the valid range [0, 1]");
   }
   if (!(step > 0.0) || !std::isfinite(step)) {
-    return Bad(f + ".step", FormatNumber(step) + " must be above 0 (valid range (0, 1])");
+    return Bad(f + ".step",
+               FormatNumber(step) + " must be above 0 (valid range (0, 1])");
   }
   if (to < from) {
-    return Bad(f + ".to", FormatNumber(to) + " is below from = " + FormatNumber(from));
+    return Bad(f + ".to",
+               FormatNumber(to) + " is below from = " + FormatNumber(from));
   }
   const double count = std::floor((to - from) / step + 1e-9);
   if (count + 1 > static_cast<double>(kMaxMprPoints)) {
@@ -95,19 +101,22 @@ Status MprRange(double from, double to, double step, std::string_view field,
                                 std::to_string(kMaxMprPoints) + " MPR points");
   }
   out->clear();
-  for (int i = 0; i <= static_cast<int>(count); ++i) out->push_back(Tidy(from + i * step));
+  for (int i = 0; i <= static_cast<int>(count); ++i)
+    out->push_back(Tidy(from + i * step));
   return CheckMprList(*out, field);
 }
 
-Status ParseMprText(std::string_view text, std::string_view field, std::vector<double>* out) {
+Status ParseMprText(std::string_view text, std::string_view field,
+                    std::vector<double>* out) {
   if (text.find(':') != std::string_view::npos) {
     auto parts = Split(text, ':');
     double v[3];
-    if (parts.size() != 3 || !ParseDouble(parts[0], &v[0]) || !ParseDouble(parts[1], &v[1]) ||
-        !ParseDouble(parts[2], &v[2])) {
+    if (parts.size() != 3 || !ParseDouble(parts[0], &v[0]) ||
+        !ParseDouble(parts[1], &v[1]) || !ParseDouble(parts[2], &v[2])) {
       std::string message = "'";
       message.append(text);
-      message += "' is not from:to:step (e.g. 0:1:0.1) or a list (e.g. 0,0.5,1)";
+      message +=
+          "' is not from:to:step (e.g. 0:1:0.1) or a list (e.g. 0,0.5,1)";
       return Bad(field, std::move(message));
     }
     return MprRange(v[0], v[1], v[2], field, out);
@@ -118,7 +127,9 @@ Status ParseMprText(std::string_view text, std::string_view field, std::vector<d
     if (!ParseDouble(part, &v)) {
       std::string message = "'";
       message.append(part);
-      message += "' is not a number; expected from:to:step or a list of MPRs in [0, 1]";
+      message +=
+          "' is not a number; expected from:to:step or a list of MPRs in [0, "
+          "1]";
       return Bad(field, std::move(message));
     }
     out->push_back(v);
@@ -134,10 +145,12 @@ Status CheckMprList(const std::vector<double>& mprs, std::string_view field) {
   }
   for (size_t i = 0; i < mprs.size(); ++i) {
     if (!(mprs[i] >= 0.0 && mprs[i] <= 1.0)) {
-      return Bad(field, FormatNumber(mprs[i]) + " is outside the valid range [0, 1]");
+      return Bad(field,
+                 FormatNumber(mprs[i]) + " is outside the valid range [0, 1]");
     }
     for (size_t j = 0; j < i; ++j) {
-      if (mprs[j] == mprs[i]) return Bad(field, FormatNumber(mprs[i]) + " is listed twice");
+      if (mprs[j] == mprs[i])
+        return Bad(field, FormatNumber(mprs[i]) + " is listed twice");
     }
   }
   return Status::Ok();
@@ -145,7 +158,8 @@ Status CheckMprList(const std::vector<double>& mprs, std::string_view field) {
 
 Status CheckIterations(int64_t iterations, std::string_view field) {
   if (iterations < 1 || iterations > kMaxIterationsPerPoint) {
-    return Bad(field, std::to_string(iterations) + " is outside the valid range [1, " +
+    return Bad(field, std::to_string(iterations) +
+                          " is outside the valid range [1, " +
                           std::to_string(kMaxIterationsPerPoint) + "]");
   }
   return Status::Ok();
@@ -153,7 +167,8 @@ Status CheckIterations(int64_t iterations, std::string_view field) {
 
 Status CheckSeed(int64_t seed, std::string_view field) {
   if (seed < 0) {
-    return Bad(field, std::to_string(seed) + " is outside the valid range [0, " +
+    return Bad(field, std::to_string(seed) +
+                          " is outside the valid range [0, " +
                           std::to_string(kMaxSeed) + "]");
   }
   return Status::Ok();

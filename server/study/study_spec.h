@@ -19,14 +19,16 @@ namespace platoonlab::study {
 using simcore::Status;
 
 inline constexpr int64_t kMaxIterationsPerPoint = 10'000'000;
-inline constexpr int64_t kMaxSeed = INT64_MAX;  // seeds are stored as SQLite INTEGER
+inline constexpr int64_t kMaxSeed =
+    INT64_MAX;  // seeds are stored as SQLite INTEGER
 inline constexpr size_t kMaxMprPoints = 1001;
 
 struct StudySpec {
   std::string name;
-  std::vector<simcore::Algorithm> algorithms;  // no duplicates, in the order asked
-  std::vector<double> mprs;                    // each in [0, 1], no duplicates
-  int64_t iterations = 1000;                   // per (algorithm, MPR) point
+  std::vector<simcore::Algorithm>
+      algorithms;             // no duplicates, in the order asked
+  std::vector<double> mprs;   // each in [0, 1], no duplicates
+  int64_t iterations = 1000;  // per (algorithm, MPR) point
   int64_t seed = 42;
   simcore::Params params;
 };
@@ -40,7 +42,8 @@ Status CheckAlgorithmName(std::string_view name, std::string_view field,
 Status MprRange(double from, double to, double step, std::string_view field,
                 std::vector<double>* out);
 // "0:1:0.1" (a range) or "0,0.2,0.5" (a list).
-Status ParseMprText(std::string_view text, std::string_view field, std::vector<double>* out);
+Status ParseMprText(std::string_view text, std::string_view field,
+                    std::vector<double>* out);
 // Each value in [0, 1], no duplicates, at most kMaxMprPoints.
 Status CheckMprList(const std::vector<double>& mprs, std::string_view field);
 Status CheckIterations(int64_t iterations, std::string_view field);

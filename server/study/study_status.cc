@@ -4,11 +4,16 @@ namespace platoonlab::study {
 
 const char* Name(StudyStatus status) {
   switch (status) {
-    case StudyStatus::kAccepted: return "accepted";
-    case StudyStatus::kRunning: return "running";
-    case StudyStatus::kSuccessful: return "successful";
-    case StudyStatus::kFailed: return "failed";
-    case StudyStatus::kDismissed: return "dismissed";
+    case StudyStatus::kAccepted:
+      return "accepted";
+    case StudyStatus::kRunning:
+      return "running";
+    case StudyStatus::kSuccessful:
+      return "successful";
+    case StudyStatus::kFailed:
+      return "failed";
+    case StudyStatus::kDismissed:
+      return "dismissed";
   }
   return "failed";
 }

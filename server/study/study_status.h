@@ -12,7 +12,13 @@
 
 namespace platoonlab::study {
 
-enum class StudyStatus { kAccepted, kRunning, kSuccessful, kFailed, kDismissed };
+enum class StudyStatus {
+  kAccepted,
+  kRunning,
+  kSuccessful,
+  kFailed,
+  kDismissed
+};
 
 inline constexpr std::array<StudyStatus, 5> kAllStudyStatuses = {
     StudyStatus::kAccepted, StudyStatus::kRunning, StudyStatus::kSuccessful,

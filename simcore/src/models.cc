@@ -22,13 +22,15 @@ double SmcDesiredAccel(const SmcParams& smc, const SmcInput& in) {
          q * w * c * (in.v_mps - in.v_lead_mps) - w * w * in.spacing_error_m;
 }
 
-CollisionOutcome Collide(double m_pred_kg, double v_pred_mps, double m_follower_kg,
-                         double v_follower_mps, double restitution) {
+CollisionOutcome Collide(double m_pred_kg, double v_pred_mps,
+                         double m_follower_kg, double v_follower_mps,
+                         double restitution) {
   const double mp = m_pred_kg, mf = m_follower_kg, cr = restitution;
   const double sum = mp + mf;
   CollisionOutcome out;
   // Eqs. (14)-(15).
-  out.v_pred_mps = ((mp - cr * mf) * v_pred_mps + (1.0 + cr) * mf * v_follower_mps) / sum;
+  out.v_pred_mps =
+      ((mp - cr * mf) * v_pred_mps + (1.0 + cr) * mf * v_follower_mps) / sum;
   out.v_follower_mps =
       ((mf - cr * mp) * v_follower_mps + (1.0 + cr) * mp * v_pred_mps) / sum;
   // Eq. (16).

@@ -8,117 +8,146 @@ namespace simcore {
 namespace {
 
 // One entry per parameter: key, unit, field of Params, range, description.
-#define PL_REAL(KEY, UNIT, FIELD, LO, HI, LO_EX, HI_EX, DESC)                   \
-  ParamInfo {                                                                  \
-    KEY, UNIT, DESC, ParamKind::kReal, LO, HI, LO_EX, HI_EX, {},               \
-        [](const Params& p) { return static_cast<double>(p.FIELD); },          \
-        [](Params& p, double v) { p.FIELD = v; }                               \
+#define PL_REAL(KEY, UNIT, FIELD, LO, HI, LO_EX, HI_EX, DESC)         \
+  ParamInfo {                                                         \
+    KEY, UNIT, DESC, ParamKind::kReal, LO, HI, LO_EX, HI_EX, {},      \
+        [](const Params& p) { return static_cast<double>(p.FIELD); }, \
+        [](Params& p, double v) { p.FIELD = v; }                      \
   }
-#define PL_INT(KEY, UNIT, FIELD, LO, HI, DESC)                                  \
-  ParamInfo {                                                                  \
-    KEY, UNIT, DESC, ParamKind::kInteger, LO, HI, false, false, {},            \
-        [](const Params& p) { return static_cast<double>(p.FIELD); },          \
-        [](Params& p, double v) { p.FIELD = static_cast<int>(v); }             \
+#define PL_INT(KEY, UNIT, FIELD, LO, HI, DESC)                        \
+  ParamInfo {                                                         \
+    KEY, UNIT, DESC, ParamKind::kInteger, LO, HI, false, false, {},   \
+        [](const Params& p) { return static_cast<double>(p.FIELD); }, \
+        [](Params& p, double v) { p.FIELD = static_cast<int>(v); }    \
   }
-#define PL_CHOICE(KEY, FIELD, TYPE, CHOICES, DESC)                              \
-  ParamInfo {                                                                  \
-    KEY, "-", DESC, ParamKind::kChoice, 0,                                     \
-        static_cast<double>(std::vector<std::string> CHOICES.size() - 1),      \
-        false, false, std::vector<std::string> CHOICES,                        \
-        [](const Params& p) { return static_cast<double>(p.FIELD); },          \
-        [](Params& p, double v) { p.FIELD = static_cast<TYPE>(static_cast<int>(v)); } \
+#define PL_CHOICE(KEY, FIELD, TYPE, CHOICES, DESC)                        \
+  ParamInfo {                                                             \
+    KEY, "-", DESC, ParamKind::kChoice, 0,                                \
+        static_cast<double>(std::vector<std::string> CHOICES.size() - 1), \
+        false, false, std::vector<std::string> CHOICES,                   \
+        [](const Params&p) { return static_cast<double>(p.FIELD); },      \
+        [](Params&p, double v) {                                          \
+          p.FIELD = static_cast<TYPE>(static_cast<int>(v));               \
+        }                                                                 \
   }
 // A clamped normal: mean, sd, min, max under one prefix.
-#define PL_NORMAL(KEY, UNIT, FIELD, LO, HI, WHAT)                               \
-  PL_REAL(KEY ".mean", UNIT, FIELD.mean, LO, HI, false, false, "mean of " WHAT), \
-  PL_REAL(KEY ".sd", UNIT, FIELD.sd, 0, HI, false, false,                      \
-          "standard deviation of " WHAT),                                      \
-  PL_REAL(KEY ".min", UNIT, FIELD.min, LO, HI, false, false,                   \
-          "lower clamp of " WHAT " (min(max(x, lo), hi), no redraw)"),         \
-  PL_REAL(KEY ".max", UNIT, FIELD.max, LO, HI, false, false, "upper clamp of " WHAT)
+#define PL_NORMAL(KEY, UNIT, FIELD, LO, HI, WHAT)                          \
+  PL_REAL(KEY ".mean", UNIT, FIELD.mean, LO, HI, false, false,             \
+          "mean of " WHAT),                                                \
+      PL_REAL(KEY ".sd", UNIT, FIELD.sd, 0, HI, false, false,              \
+              "standard deviation of " WHAT),                              \
+      PL_REAL(KEY ".min", UNIT, FIELD.min, LO, HI, false, false,           \
+              "lower clamp of " WHAT " (min(max(x, lo), hi), no redraw)"), \
+      PL_REAL(KEY ".max", UNIT, FIELD.max, LO, HI, false, false,           \
+              "upper clamp of " WHAT)
 
 std::vector<ParamInfo> BuildRegistry() {
   return {
       PL_INT("platoon.n_vehicles", "-", platoon.n_vehicles, 2, 64,
              "cars in the platoon: car 1 is the lead, cars 2..n follow"),
-      PL_REAL("platoon.v0_kmh.min", "km/h", platoon.v0_kmh.min, 0, 300, false, false,
-              "lower bound of the platoon's initial speed, U(min, max)"),
-      PL_REAL("platoon.v0_kmh.max", "km/h", platoon.v0_kmh.max, 0, 300, false, false,
-              "upper bound of the platoon's initial speed, U(min, max)"),
+      PL_REAL("platoon.v0_kmh.min", "km/h", platoon.v0_kmh.min, 0, 300, false,
+              false, "lower bound of the platoon's initial speed, U(min, max)"),
+      PL_REAL("platoon.v0_kmh.max", "km/h", platoon.v0_kmh.max, 0, 300, false,
+              false, "upper bound of the platoon's initial speed, U(min, max)"),
       PL_NORMAL("platoon.headway", "s", platoon.headway, 0, 100,
-                "the headway of cars 2..n, N(mean, sd) clamped (s, or m in distance mode)"),
-      PL_CHOICE("platoon.headway_mode", platoon.headway_mode, HeadwayMode,
-                ({"time", "distance"}),
-                "time: bumper gap = headway * v0 [s]; distance: gap = headway [m]"),
-      PL_REAL("vehicle.mass_kg.min", "kg", vehicle.mass_kg.min, 0, 100000, true, false,
-              "lower bound of each car's mass, U(min, max)"),
-      PL_REAL("vehicle.mass_kg.max", "kg", vehicle.mass_kg.max, 0, 100000, true, false,
-              "upper bound of each car's mass, U(min, max)"),
-      PL_REAL("vehicle.length_base_m", "m", vehicle.length_base_m, 0, 50, true, false,
-              "car length at the lowest mass (length grows linearly with mass)"),
-      PL_REAL("vehicle.length_span_m", "m", vehicle.length_span_m, 0, 50, false, false,
-              "length at the highest mass minus length at the lowest"),
-      PL_NORMAL("vehicle.max_decel_mps2", "m/s^2", vehicle.max_decel_mps2, 0, 20,
-                "each car's maximum deceleration D_i (magnitude), N(mean, sd) clamped"),
-      PL_NORMAL("hv.reaction_time_s", "s", hv.reaction_time_s, 0, 10,
-                "an HV driver's perception-reaction time RT_i, N(mean, sd) clamped"),
-      PL_NORMAL("hv.sensitivity_per_s", "1/s", hv.sensitivity_per_s, 0, 10,
-                "an HV driver's sensitivity alpha_i of eq. (1), N(mean, sd) clamped"),
-      PL_REAL("hv.brake_light_threshold_mps2", "m/s^2", hv.brake_light_threshold_mps2,
-              0, 10, false, false,
-              "a car's brake lights come on when its acceleration is below -this"),
-      PL_CHOICE("hv.reaction", hv.reaction, HvReaction, ({"onset", "delayed"}),
-                "onset: RT delays the start of eq. (1) after the predecessor's brake "
-                "lights; delayed: RT is the delay inside eq. (1)"),
+                "the headway of cars 2..n, N(mean, sd) clamped (s, or m in "
+                "distance mode)"),
+      PL_CHOICE(
+          "platoon.headway_mode", platoon.headway_mode, HeadwayMode,
+          ({"time", "distance"}),
+          "time: bumper gap = headway * v0 [s]; distance: gap = headway [m]"),
+      PL_REAL("vehicle.mass_kg.min", "kg", vehicle.mass_kg.min, 0, 100000, true,
+              false, "lower bound of each car's mass, U(min, max)"),
+      PL_REAL("vehicle.mass_kg.max", "kg", vehicle.mass_kg.max, 0, 100000, true,
+              false, "upper bound of each car's mass, U(min, max)"),
+      PL_REAL(
+          "vehicle.length_base_m", "m", vehicle.length_base_m, 0, 50, true,
+          false,
+          "car length at the lowest mass (length grows linearly with mass)"),
+      PL_REAL("vehicle.length_span_m", "m", vehicle.length_span_m, 0, 50, false,
+              false, "length at the highest mass minus length at the lowest"),
+      PL_NORMAL("vehicle.max_decel_mps2", "m/s^2", vehicle.max_decel_mps2, 0,
+                20,
+                "each car's maximum deceleration D_i (magnitude), N(mean, sd) "
+                "clamped"),
+      PL_NORMAL(
+          "hv.reaction_time_s", "s", hv.reaction_time_s, 0, 10,
+          "an HV driver's perception-reaction time RT_i, N(mean, sd) clamped"),
+      PL_NORMAL(
+          "hv.sensitivity_per_s", "1/s", hv.sensitivity_per_s, 0, 10,
+          "an HV driver's sensitivity alpha_i of eq. (1), N(mean, sd) clamped"),
+      PL_REAL(
+          "hv.brake_light_threshold_mps2", "m/s^2",
+          hv.brake_light_threshold_mps2, 0, 10, false, false,
+          "a car's brake lights come on when its acceleration is below -this"),
+      PL_CHOICE(
+          "hv.reaction", hv.reaction, HvReaction, ({"onset", "delayed"}),
+          "onset: RT delays the start of eq. (1) after the predecessor's brake "
+          "lights; delayed: RT is the delay inside eq. (1)"),
       PL_INT("icv.comm_delay_steps", "steps", icv.comm_delay_steps, 0, 50,
-             "V2V latency: the lead's state and brake event arrive this many steps late"),
+             "V2V latency: the lead's state and brake event arrive this many "
+             "steps late"),
       PL_REAL("time.dt_s", "s", time.dt_s, 0, 1, true, false,
-              "simulation step (10 Hz in the paper); must be below kinematics.tau_s"),
-      PL_REAL("time.t_max_s", "s", time.t_max_s, 1, 3600, false, false,
-              "an iteration ends at this time if the cars have not all stopped"),
+              "simulation step (10 Hz in the paper); must be below "
+              "kinematics.tau_s"),
+      PL_REAL(
+          "time.t_max_s", "s", time.t_max_s, 1, 3600, false, false,
+          "an iteration ends at this time if the cars have not all stopped"),
       PL_REAL("time.v_stop_mps", "m/s", time.v_stop_mps, 0, 5, true, false,
               "an iteration ends once every car is slower than this"),
       PL_REAL("kinematics.tau_s", "s", kinematics.tau_s, 0, 10, true, false,
               "first-order actuator lag tau of eqs. (12)-(13)"),
-      PL_REAL("kinematics.a_max_mps2", "m/s^2", kinematics.a_max_mps2, 0, 10, false, false,
-              "upper clamp of every desired acceleration"),
+      PL_REAL("kinematics.a_max_mps2", "m/s^2", kinematics.a_max_mps2, 0, 10,
+              false, false, "upper clamp of every desired acceleration"),
       PL_REAL("sd.time_headway_s", "s", sd.time_headway_s, 0, 10, false, false,
               "SD: time headway T_thw of the safe distance, eq. (3)"),
       PL_REAL("sd.eps_m", "m", sd.eps_m, 0, 50, false, false,
               "SD: standstill margin epsilon of the safe distance, eq. (3)"),
-      PL_REAL("smc.c", "-", smc.c, 0, 1, false, true,
-              "SMC: weight C of the lead against the predecessor, eqs. (5), (7)"),
-      PL_REAL("smc.omega_n_radps", "rad/s", smc.omega_n_radps, 0, 10, true, false,
-              "SMC: controller bandwidth omega_n"),
+      PL_REAL(
+          "smc.c", "-", smc.c, 0, 1, false, true,
+          "SMC: weight C of the lead against the predecessor, eqs. (5), (7)"),
+      PL_REAL("smc.omega_n_radps", "rad/s", smc.omega_n_radps, 0, 10, true,
+              false, "SMC: controller bandwidth omega_n"),
       PL_REAL("smc.xi", "-", smc.xi, 1, 10, false, false,
               "SMC: damping ratio xi (>= 1: eq. (5) takes sqrt(xi^2 - 1))"),
       PL_REAL("tked.horizon_s", "s", tked.horizon_s, 0, 10, true, false,
-              "TKED: prediction horizon of the MPC (H = round(horizon / dt) steps)"),
-      PL_INT("tked.blocks", "-", tked.blocks, 1, 50,
-             "TKED: move-blocking segments per ICV over the horizon (at most H)"),
+              "TKED: prediction horizon of the MPC (H = round(horizon / dt) "
+              "steps)"),
+      PL_INT(
+          "tked.blocks", "-", tked.blocks, 1, 50,
+          "TKED: move-blocking segments per ICV over the horizon (at most H)"),
       PL_REAL("tked.s_min_m", "m", tked.s_min_m, 0, 1, true, false,
               "TKED: floor of the gap s in F = m / (2 max(s, s_min)) dv^2"),
-      PL_REAL("tked.regularization", "kg s^2/m", tked.regularization, 0, 1000, false, false,
-              "TKED: weight of the squared desired accelerations (summed over the steps)"),
+      PL_REAL("tked.regularization", "kg s^2/m", tked.regularization, 0, 1000,
+              false, false,
+              "TKED: weight of the squared desired accelerations (summed over "
+              "the steps)"),
       PL_INT("tked.max_evaluations", "-", tked.max_evaluations, 1, 100000,
              "TKED: cap on cost evaluations per solve (then: fallback to SD)"),
       PL_REAL("tked.xtol_rel", "-", tked.xtol_rel, 0, 1, true, true,
               "TKED: NLopt's relative tolerance on the plan"),
       PL_REAL("tked.ftol_rel", "-", tked.ftol_rel, 0, 1, false, true,
               "TKED: NLopt's relative tolerance on the cost (0: off)"),
-      PL_INT("tked.lbfgs_memory", "-", tked.lbfgs_memory, 1, 100,
-             "TKED: correction pairs stored by L-BFGS (NLopt's vector storage)"),
-      PL_CHOICE("tked.algorithm", tked.algorithm, TkedAlgorithm, ({"lbfgs", "slsqp", "mma", "ccsaq"}),
-                "TKED: NLopt's gradient-based algorithm (LD_LBFGS, LD_SLSQP, LD_MMA, "
-                "LD_CCSAQ; all honour the bounds)"),
-      PL_REAL("crash.contact_gap_m", "m", crash.contact_gap_m, 0, 1, true, false,
+      PL_INT(
+          "tked.lbfgs_memory", "-", tked.lbfgs_memory, 1, 100,
+          "TKED: correction pairs stored by L-BFGS (NLopt's vector storage)"),
+      PL_CHOICE(
+          "tked.algorithm", tked.algorithm, TkedAlgorithm,
+          ({"lbfgs", "slsqp", "mma", "ccsaq"}),
+          "TKED: NLopt's gradient-based algorithm (LD_LBFGS, LD_SLSQP, LD_MMA, "
+          "LD_CCSAQ; all honour the bounds)"),
+      PL_REAL("crash.contact_gap_m", "m", crash.contact_gap_m, 0, 1, true,
+              false,
               "a contact happens when the gap falls below this while closing"),
       PL_REAL("crash.restitution", "-", crash.restitution, 0, 1, false, false,
               "coefficient of restitution C_R of eqs. (14)-(15)"),
-      PL_REAL("stats.energy_bin_kj", "kJ", stats.energy_bin_kj, 0, 10000, true, false,
+      PL_REAL("stats.energy_bin_kj", "kJ", stats.energy_bin_kj, 0, 10000, true,
+              false,
               "width of the bins of the per-crash energy-loss histogram"),
-      PL_REAL("stats.energy_max_kj", "kJ", stats.energy_max_kj, 0, 100000, true, false,
-              "upper edge of the energy histogram; larger losses count in the last bin"),
+      PL_REAL("stats.energy_max_kj", "kJ", stats.energy_max_kj, 0, 100000, true,
+              false,
+              "upper edge of the energy histogram; larger losses count in the "
+              "last bin"),
   };
 }
 
@@ -168,18 +197,21 @@ const ParamInfo* FindParam(std::string_view key) {
 
 Status SetParamValue(Params& params, const ParamInfo& info, double value) {
   const bool integral = std::isfinite(value) && value == std::floor(value);
-  const bool in_range = std::isfinite(value) &&
-                        (info.min_exclusive ? value > info.min : value >= info.min) &&
-                        (info.max_exclusive ? value < info.max : value <= info.max);
+  const bool in_range =
+      std::isfinite(value) &&
+      (info.min_exclusive ? value > info.min : value >= info.min) &&
+      (info.max_exclusive ? value < info.max : value <= info.max);
   if (!in_range || (info.kind != ParamKind::kReal && !integral)) {
     return Status::InvalidArgument(
-        info.key, FormatNumber(value) + " is outside the valid range " + info.RangeText());
+        info.key, FormatNumber(value) + " is outside the valid range " +
+                      info.RangeText());
   }
   info.set(params, value);
   return Status::Ok();
 }
 
-Status SetParamChoice(Params& params, const ParamInfo& info, std::string_view name) {
+Status SetParamChoice(Params& params, const ParamInfo& info,
+                      std::string_view name) {
   for (size_t i = 0; i < info.choices.size(); ++i) {
     if (info.choices[i] == name) {
       info.set(params, static_cast<double>(i));
@@ -193,17 +225,20 @@ Status SetParamChoice(Params& params, const ParamInfo& info, std::string_view na
   return Status::InvalidArgument(info.key, std::move(message));
 }
 
-Status SetParamFromText(Params& params, std::string_view key, std::string_view text) {
+Status SetParamFromText(Params& params, std::string_view key,
+                        std::string_view text) {
   const ParamInfo* info = FindParam(key);
   if (!info) {
-    return Status::InvalidArgument(std::string(key),
-                                   "unknown parameter (see 'platoonlab params')");
+    return Status::InvalidArgument(
+        std::string(key), "unknown parameter (see 'platoonlab params')");
   }
-  if (info->kind == ParamKind::kChoice) return SetParamChoice(params, *info, text);
+  if (info->kind == ParamKind::kChoice)
+    return SetParamChoice(params, *info, text);
   double value = 0.0;
   const char* end = text.data() + text.size();
   auto r = std::from_chars(text.data(), end, value);
-  if (text.empty() || r.ec != std::errc() || r.ptr != end || !std::isfinite(value)) {
+  if (text.empty() || r.ec != std::errc() || r.ptr != end ||
+      !std::isfinite(value)) {
     std::string message = "'";
     message.append(text);
     message += "' is not a number; expected ";
@@ -221,14 +256,17 @@ Status ValidateParams(const Params& params) {
   }
   auto ordered = [](const char* key, double lo, double hi) {
     return lo <= hi ? Status::Ok()
-                    : Status::InvalidArgument(key, FormatNumber(hi) +
-                                                       " is below the lower bound " +
-                                                       FormatNumber(lo));
+                    : Status::InvalidArgument(
+                          key, FormatNumber(hi) + " is below the lower bound " +
+                                   FormatNumber(lo));
   };
   const std::pair<const char*, std::pair<double, double>> pairs[] = {
-      {"platoon.v0_kmh.max", {params.platoon.v0_kmh.min, params.platoon.v0_kmh.max}},
-      {"platoon.headway.max", {params.platoon.headway.min, params.platoon.headway.max}},
-      {"vehicle.mass_kg.max", {params.vehicle.mass_kg.min, params.vehicle.mass_kg.max}},
+      {"platoon.v0_kmh.max",
+       {params.platoon.v0_kmh.min, params.platoon.v0_kmh.max}},
+      {"platoon.headway.max",
+       {params.platoon.headway.min, params.platoon.headway.max}},
+      {"vehicle.mass_kg.max",
+       {params.vehicle.mass_kg.min, params.vehicle.mass_kg.max}},
       {"vehicle.max_decel_mps2.max",
        {params.vehicle.max_decel_mps2.min, params.vehicle.max_decel_mps2.max}},
       {"hv.reaction_time_s.max",
@@ -241,8 +279,9 @@ Status ValidateParams(const Params& params) {
     if (!s.ok()) return s;
   }
   if (params.vehicle.max_decel_mps2.min <= 0.0) {
-    return Status::InvalidArgument("vehicle.max_decel_mps2.min",
-                                   "must be above 0 (every car must be able to brake)");
+    return Status::InvalidArgument(
+        "vehicle.max_decel_mps2.min",
+        "must be above 0 (every car must be able to brake)");
   }
   if (params.time.dt_s >= params.kinematics.tau_s) {
     return Status::InvalidArgument(
@@ -252,7 +291,8 @@ Status ValidateParams(const Params& params) {
                          " (eq. (13) is stable only for dt < tau)");
   }
   if (params.time.t_max_s < params.time.dt_s) {
-    return Status::InvalidArgument("time.t_max_s", "must be at least time.dt_s");
+    return Status::InvalidArgument("time.t_max_s",
+                                   "must be at least time.dt_s");
   }
   if (params.stats.energy_bin_kj > params.stats.energy_max_kj) {
     return Status::InvalidArgument("stats.energy_bin_kj",
@@ -262,19 +302,23 @@ Status ValidateParams(const Params& params) {
     return Status::InvalidArgument("stats.energy_bin_kj",
                                    "gives more than 10000 histogram bins");
   }
-  const long horizon_steps = std::lround(params.tked.horizon_s / params.time.dt_s);
+  const long horizon_steps =
+      std::lround(params.tked.horizon_s / params.time.dt_s);
   if (horizon_steps < 1) {
-    return Status::InvalidArgument("tked.horizon_s", FormatNumber(params.tked.horizon_s) +
-                                                         " is shorter than one step (time.dt_s)");
+    return Status::InvalidArgument("tked.horizon_s",
+                                   FormatNumber(params.tked.horizon_s) +
+                                       " is shorter than one step (time.dt_s)");
   }
   if (params.tked.blocks > horizon_steps) {
     return Status::InvalidArgument(
-        "tked.blocks", std::to_string(params.tked.blocks) + " exceeds the " +
-                           std::to_string(horizon_steps) +
-                           " steps of the horizon (tked.horizon_s / time.dt_s)");
+        "tked.blocks",
+        std::to_string(params.tked.blocks) + " exceeds the " +
+            std::to_string(horizon_steps) +
+            " steps of the horizon (tked.horizon_s / time.dt_s)");
   }
   if (params.time.t_max_s / params.time.dt_s > 1e6) {
-    return Status::InvalidArgument("time.t_max_s", "gives more than 10^6 steps");
+    return Status::InvalidArgument("time.t_max_s",
+                                   "gives more than 10^6 steps");
   }
   return Status::Ok();
 }

@@ -8,13 +8,15 @@ namespace simcore {
 
 class DbController final : public Controller {
  public:
-  void Decide(const StepView& view, std::span<const int> icvs, double* a_des) override;
+  void Decide(const StepView& view, std::span<const int> icvs,
+              double* a_des) override;
 };
 
 class SdController final : public Controller {
  public:
   explicit SdController(const SdParams& sd) : sd_(sd) {}
-  void Decide(const StepView& view, std::span<const int> icvs, double* a_des) override;
+  void Decide(const StepView& view, std::span<const int> icvs,
+              double* a_des) override;
   // SD's a_des for car index i (also TKED's fallback).
   static double DecideCar(const SdParams& sd, const StepView& view, int i);
 
@@ -25,7 +27,8 @@ class SdController final : public Controller {
 class SmcController final : public Controller {
  public:
   explicit SmcController(const SmcParams& smc) : smc_(smc) {}
-  void Decide(const StepView& view, std::span<const int> icvs, double* a_des) override;
+  void Decide(const StepView& view, std::span<const int> icvs,
+              double* a_des) override;
 
  private:
   const SmcParams smc_;

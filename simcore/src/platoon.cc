@@ -8,7 +8,9 @@
 namespace simcore {
 namespace {
 
-double Clamp(double x, double lo, double hi) { return std::min(std::max(x, lo), hi); }
+double Clamp(double x, double lo, double hi) {
+  return std::min(std::max(x, lo), hi);
+}
 
 double DrawClamped(Rng& rng, const ClampedNormal& d) {
   return Clamp(rng.Normal(d.mean, d.sd), d.min, d.max);
@@ -19,7 +21,8 @@ double DrawClamped(Rng& rng, const ClampedNormal& d) {
 int64_t IterationStreamSeed(uint64_t study_seed, uint64_t iteration) {
   uint64_t state = study_seed;
   const uint64_t a = SplitMix64(&state);
-  uint64_t state2 = a ^ (iteration * 0xd1342543de82ef95ULL + 0x2545f4914f6cdd1dULL);
+  uint64_t state2 =
+      a ^ (iteration * 0xd1342543de82ef95ULL + 0x2545f4914f6cdd1dULL);
   return static_cast<int64_t>(SplitMix64(&state2) >> 1);
 }
 
@@ -30,7 +33,8 @@ int IcvCount(int n_vehicles, double mpr) {
 std::vector<VehicleType> Platoon::Types(int icv_count) const {
   std::vector<VehicleType> types(n, VehicleType::kHV);
   types[0] = VehicleType::kLeader;
-  for (int j = 0; j < icv_count && j < static_cast<int>(icv_order.size()); ++j) {
+  for (int j = 0; j < icv_count && j < static_cast<int>(icv_order.size());
+       ++j) {
     types[icv_order[j] - 1] = VehicleType::kICV;
   }
   return types;
@@ -39,11 +43,13 @@ std::vector<VehicleType> Platoon::Types(int icv_count) const {
 std::string LayoutString(const std::vector<VehicleType>& types) {
   std::string s;
   s.reserve(types.size());
-  for (size_t i = 1; i < types.size(); ++i) s.push_back(VehicleTypeLetter(types[i]));
+  for (size_t i = 1; i < types.size(); ++i)
+    s.push_back(VehicleTypeLetter(types[i]));
   return s;
 }
 
-Platoon DrawPlatoon(const Params& params, uint64_t study_seed, uint64_t iteration) {
+Platoon DrawPlatoon(const Params& params, uint64_t study_seed,
+                    uint64_t iteration) {
   Platoon p;
   const int n = params.platoon.n_vehicles;
   p.n = n;
@@ -58,20 +64,25 @@ Platoon DrawPlatoon(const Params& params, uint64_t study_seed, uint64_t iteratio
   for (int i = 0; i < n; ++i) {
     p.mass_kg[i] = rng.Uniform(veh.mass_kg.min, veh.mass_kg.max);
     const double span = veh.mass_kg.max - veh.mass_kg.min;
-    const double frac = span > 0.0 ? (p.mass_kg[i] - veh.mass_kg.min) / span : 0.0;
+    const double frac =
+        span > 0.0 ? (p.mass_kg[i] - veh.mass_kg.min) / span : 0.0;
     p.length_m[i] = veh.length_base_m + veh.length_span_m * frac;
   }
   p.max_decel_mps2.resize(n);
-  for (int i = 0; i < n; ++i) p.max_decel_mps2[i] = DrawClamped(rng, veh.max_decel_mps2);
-  p.v0_mps = rng.Uniform(params.platoon.v0_kmh.min, params.platoon.v0_kmh.max) / 3.6;
+  for (int i = 0; i < n; ++i)
+    p.max_decel_mps2[i] = DrawClamped(rng, veh.max_decel_mps2);
+  p.v0_mps =
+      rng.Uniform(params.platoon.v0_kmh.min, params.platoon.v0_kmh.max) / 3.6;
 
   p.gap_m.assign(n, 0.0);
   for (int i = 1; i < n; ++i) {
     const double h = DrawClamped(rng, params.platoon.headway);
-    p.gap_m[i] = params.platoon.headway_mode == HeadwayMode::kTime ? h * p.v0_mps : h;
+    p.gap_m[i] =
+        params.platoon.headway_mode == HeadwayMode::kTime ? h * p.v0_mps : h;
   }
   p.reaction_time_s.assign(n, 0.0);
-  for (int i = 1; i < n; ++i) p.reaction_time_s[i] = DrawClamped(rng, params.hv.reaction_time_s);
+  for (int i = 1; i < n; ++i)
+    p.reaction_time_s[i] = DrawClamped(rng, params.hv.reaction_time_s);
   p.sensitivity_per_s.assign(n, 0.0);
   for (int i = 1; i < n; ++i) {
     p.sensitivity_per_s[i] = DrawClamped(rng, params.hv.sensitivity_per_s);
@@ -85,7 +96,8 @@ Platoon DrawPlatoon(const Params& params, uint64_t study_seed, uint64_t iteratio
   }
 
   p.x0_m.assign(n, 0.0);
-  for (int i = 1; i < n; ++i) p.x0_m[i] = p.x0_m[i - 1] - p.length_m[i - 1] - p.gap_m[i];
+  for (int i = 1; i < n; ++i)
+    p.x0_m[i] = p.x0_m[i - 1] - p.length_m[i - 1] - p.gap_m[i];
   return p;
 }
 

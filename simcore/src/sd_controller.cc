@@ -10,7 +10,8 @@ void SdController::Decide(const StepView& view, std::span<const int> icvs,
   for (int i : icvs) a_des[i] = DecideCar(sd_, view, i);
 }
 
-double SdController::DecideCar(const SdParams& sd, const StepView& view, int i) {
+double SdController::DecideCar(const SdParams& sd, const StepView& view,
+                               int i) {
   const double gap =
       BumperGap(view.x_m[i - 1], view.x_m[i], view.platoon->length_m[i - 1]);
   return SdDesiredAccel(sd, gap, view.v_mps[i], view.v_mps[i - 1],

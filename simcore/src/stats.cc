@@ -27,8 +27,10 @@ void QuantileSketch::Add(double value) {
 
 std::optional<double> QuantileSketch::Quantile(double q) const {
   if (count_ == 0) return std::nullopt;
-  // Nearest rank, 1-based: the smallest value with at least ceil(q n) values <= it.
-  uint64_t rank = static_cast<uint64_t>(std::ceil(q * static_cast<double>(count_)));
+  // Nearest rank, 1-based: the smallest value with at least ceil(q n) values <=
+  // it.
+  uint64_t rank =
+      static_cast<uint64_t>(std::ceil(q * static_cast<double>(count_)));
   rank = std::clamp<uint64_t>(rank, 1, count_);
   if (rank <= zeros_) return 0.0;
   uint64_t seen = zeros_;
@@ -41,8 +43,10 @@ std::optional<double> QuantileSketch::Quantile(double q) const {
 
 std::vector<double> EnergyHistogramEdges(const StatsParams& stats) {
   std::vector<double> edges;
-  const int bins = static_cast<int>(std::ceil(stats.energy_max_kj / stats.energy_bin_kj - 1e-9));
-  for (int i = 0; i <= bins; ++i) edges.push_back(std::min(i * stats.energy_bin_kj, stats.energy_max_kj));
+  const int bins = static_cast<int>(
+      std::ceil(stats.energy_max_kj / stats.energy_bin_kj - 1e-9));
+  for (int i = 0; i <= bins; ++i)
+    edges.push_back(std::min(i * stats.energy_bin_kj, stats.energy_max_kj));
   return edges;
 }
 
@@ -53,13 +57,15 @@ Interval Wilson95(uint64_t k, uint64_t n) {
   const double z2 = kZ95 * kZ95;
   const double denom = 1.0 + z2 / nn;
   const double center = (p + z2 / (2.0 * nn)) / denom;
-  const double half = kZ95 * std::sqrt(p * (1.0 - p) / nn + z2 / (4.0 * nn * nn)) / denom;
+  const double half =
+      kZ95 * std::sqrt(p * (1.0 - p) / nn + z2 / (4.0 * nn * nn)) / denom;
   // The bounds are exactly 0 and 1 at k = 0 and k = n (rounding aside).
   return {k == 0 ? 0.0 : std::max(0.0, center - half),
           k == n ? 1.0 : std::min(1.0, center + half)};
 }
 
-PointAggregator::PointAggregator(const Params& params, Algorithm algorithm, double mpr)
+PointAggregator::PointAggregator(const Params& params, Algorithm algorithm,
+                                 double mpr)
     : algorithm_(algorithm),
       mpr_(mpr),
       followers_(params.platoon.n_vehicles - 1),
@@ -75,11 +81,13 @@ void PointAggregator::Add(const IterationRecord& r) {
   if (c > 0) ++iterations_with_crash_;
   energy_sum_j_ += r.energy_loss_j;
   for (const CrashRecord& crash : r.crash_records) {
-    if (crash.car >= 0 && crash.car < static_cast<int>(by_car_.size())) ++by_car_[crash.car];
+    if (crash.car >= 0 && crash.car < static_cast<int>(by_car_.size()))
+      ++by_car_[crash.car];
     const double kj = crash.energy_loss_j / 1000.0;
     energy_per_crash_.Add(kj);
     auto it = std::upper_bound(edges_.begin(), edges_.end(), kj);
-    size_t bin = it == edges_.begin() ? 0 : static_cast<size_t>(it - edges_.begin()) - 1;
+    size_t bin =
+        it == edges_.begin() ? 0 : static_cast<size_t>(it - edges_.begin()) - 1;
     hist_[std::min(bin, hist_.size() - 1)] += 1;
   }
   min_gap_sum_ += r.min_gap_m;
@@ -105,7 +113,8 @@ SummaryPoint PointAggregator::Finish() const {
     // Standard error of crashes per iteration (sample variance, n - 1).
     double se = 0.0;
     if (iterations_ > 1) {
-      const double var = (static_cast<double>(crashes_squared_) - n * mean * mean) / (n - 1.0);
+      const double var =
+          (static_cast<double>(crashes_squared_) - n * mean * mean) / (n - 1.0);
       se = std::sqrt(std::max(0.0, var) / n);
     }
     s.crash_rate_ci95 = {std::max(0.0, (mean - kZ95 * se) / followers_),
@@ -120,7 +129,8 @@ SummaryPoint PointAggregator::Finish() const {
     if (p5 && std::isfinite(*p5)) s.min_ttc_p5_s = p5;
   }
   if (crashes_ > 0) {
-    s.energy_per_crash_mean_kj = energy_sum_j_ / 1000.0 / static_cast<double>(crashes_);
+    s.energy_per_crash_mean_kj =
+        energy_sum_j_ / 1000.0 / static_cast<double>(crashes_);
     s.energy_per_crash_median_kj = energy_per_crash_.Quantile(0.5);
     s.energy_per_crash_p95_kj = energy_per_crash_.Quantile(0.95);
   }

@@ -4,10 +4,14 @@ namespace simcore {
 
 const char* AlgorithmName(Algorithm algorithm) {
   switch (algorithm) {
-    case Algorithm::kDB: return "DB";
-    case Algorithm::kSD: return "SD";
-    case Algorithm::kSMC: return "SMC";
-    case Algorithm::kTKED: return "TKED";
+    case Algorithm::kDB:
+      return "DB";
+    case Algorithm::kSD:
+      return "SD";
+    case Algorithm::kSMC:
+      return "SMC";
+    case Algorithm::kTKED:
+      return "TKED";
   }
   return "?";
 }
@@ -15,7 +19,8 @@ const char* AlgorithmName(Algorithm algorithm) {
 const char* AlgorithmDescription(Algorithm algorithm) {
   switch (algorithm) {
     case Algorithm::kDB:
-      return "Direct braking, eq. (2): full braking from the lead's V2V brake event";
+      return "Direct braking, eq. (2): full braking from the lead's V2V brake "
+             "event";
     case Algorithm::kSD:
       return "Safe distance, eqs. (3)-(4): least deceleration that matches the "
              "predecessor's speed before the gap shrinks to T_thw*v + eps";
@@ -40,18 +45,24 @@ std::span<const Algorithm> AllAlgorithms() { return kAlgorithms; }
 
 const char* VehicleTypeName(VehicleType type) {
   switch (type) {
-    case VehicleType::kLeader: return "leader";
-    case VehicleType::kHV: return "HV";
-    case VehicleType::kICV: return "ICV";
+    case VehicleType::kLeader:
+      return "leader";
+    case VehicleType::kHV:
+      return "HV";
+    case VehicleType::kICV:
+      return "ICV";
   }
   return "?";
 }
 
 char VehicleTypeLetter(VehicleType type) {
   switch (type) {
-    case VehicleType::kLeader: return 'L';
-    case VehicleType::kHV: return 'H';
-    case VehicleType::kICV: return 'I';
+    case VehicleType::kLeader:
+      return 'L';
+    case VehicleType::kHV:
+      return 'H';
+    case VehicleType::kICV:
+      return 'I';
   }
   return '?';
 }

@@ -19,9 +19,7 @@ struct Outcomes {
   std::condition_variable cv;
   std::vector<ChunkResult> done;
   std::vector<Chunk> gone;
-  size_t total() {
-    return done.size() + gone.size();
-  }
+  size_t total() { return done.size() + gone.size(); }
   void WaitFor(size_t n) {
     std::unique_lock<std::mutex> lock(mu);
     ASSERT_TRUE(cv.wait_for(lock, std::chrono::seconds(60),
@@ -132,7 +130,8 @@ TEST(LocalExecutorTest, CancelDropsTheStudysQueuedChunksOnly) {
   ex.Stop();
   for (const Chunk& c : out.gone) EXPECT_EQ(c.plan->id, 3);
   bool b_done = false;
-  for (const ChunkResult& r : out.done) b_done = b_done || r.chunk.plan->id == 4;
+  for (const ChunkResult& r : out.done)
+    b_done = b_done || r.chunk.plan->id == 4;
   EXPECT_TRUE(b_done);
   EXPECT_GE(out.gone.size(), 4u);  // at most the first chunk of `a` ran
 }

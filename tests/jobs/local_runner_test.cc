@@ -1,5 +1,5 @@
-// Determinism (docs/model.md section 8): the same study gives bit-identical records
-// and summaries whatever the thread count and the chunk size.
+// Determinism (docs/model.md section 8): the same study gives bit-identical
+// records and summaries whatever the thread count and the chunk size.
 #include "jobs/local_runner.h"
 
 #include <gtest/gtest.h>
@@ -22,7 +22,8 @@ class RecordHash {
   void Value(const T& v) {
     Bytes(&v, sizeof v);
   }
-  void Add(simcore::Algorithm a, int mpr_index, const simcore::IterationRecord& r) {
+  void Add(simcore::Algorithm a, int mpr_index,
+           const simcore::IterationRecord& r) {
     Value(a);
     Value(mpr_index);
     Value(r.iteration);
@@ -60,7 +61,8 @@ struct Outcome {
 
 Outcome RunStudy(int threads, int chunk, int window = 4096) {
   study::StudySpec spec;
-  spec.algorithms = {simcore::Algorithm::kSD, simcore::Algorithm::kDB, simcore::Algorithm::kSMC};
+  spec.algorithms = {simcore::Algorithm::kSD, simcore::Algorithm::kDB,
+                     simcore::Algorithm::kSMC};
   spec.mprs = {0.0, 0.3, 0.7, 1.0};
   spec.iterations = 150;
   spec.seed = 99;
@@ -76,7 +78,8 @@ Outcome RunStudy(int threads, int chunk, int window = 4096) {
     EXPECT_EQ(point.point_index,
               static_cast<int>(expected_next / spec.iterations));
     for (const auto& r : recs) {
-      EXPECT_EQ(static_cast<int64_t>(r.iteration), expected_next % spec.iterations);
+      EXPECT_EQ(static_cast<int64_t>(r.iteration),
+                expected_next % spec.iterations);
       ++expected_next;
       hash.Add(point.algorithm, point.mpr_index, r);
       ++count;
@@ -85,7 +88,8 @@ Outcome RunStudy(int threads, int chunk, int window = 4096) {
   };
   std::vector<simcore::SummaryPoint> points;
   EXPECT_TRUE(RunStudyLocally(spec, opt, &points).ok());
-  return {hash.value(), api::SummaryText(spec.seed, spec.params, points, false), count};
+  return {hash.value(), api::SummaryText(spec.seed, spec.params, points, false),
+          count};
 }
 
 TEST(DeterminismTest, SameRecordsForAnyThreadCountAndChunkSize) {
@@ -94,11 +98,15 @@ TEST(DeterminismTest, SameRecordsForAnyThreadCountAndChunkSize) {
   struct Split {
     int threads, chunk, window;
   };
-  for (auto [threads, chunk, window] : {Split{2, 64, 4096}, {7, 64, 100}, {2, 1, 37},
-                                        {7, 13, 4096}, {1, 1000, 1}}) {
+  for (auto [threads, chunk, window] : {Split{2, 64, 4096},
+                                        {7, 64, 100},
+                                        {2, 1, 37},
+                                        {7, 13, 4096},
+                                        {1, 1000, 1}}) {
     const Outcome o = RunStudy(threads, chunk, window);
     EXPECT_EQ(o.hash, base.hash) << threads << " threads, chunk " << chunk;
-    EXPECT_EQ(o.summary, base.summary) << threads << " threads, chunk " << chunk;
+    EXPECT_EQ(o.summary, base.summary)
+        << threads << " threads, chunk " << chunk;
   }
 }
 
@@ -111,7 +119,8 @@ TEST(DeterminismTest, ASeedChangesTheRecords) {
   ASSERT_TRUE(RunStudyLocally(spec, {}, &a).ok());
   spec.seed = 7;
   ASSERT_TRUE(RunStudyLocally(spec, {}, &b).ok());
-  EXPECT_NE(api::SummaryText(42, spec.params, a, false), api::SummaryText(42, spec.params, b, false));
+  EXPECT_NE(api::SummaryText(42, spec.params, a, false),
+            api::SummaryText(42, spec.params, b, false));
 }
 
 }  // namespace

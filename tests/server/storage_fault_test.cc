@@ -28,8 +28,8 @@ TEST(StorageFaultTest, ALockedDatabaseAnswers503ThenRecovers) {
   auto res = cli->Post("/api/v1/studies", kStudy, "application/json");
   ASSERT_TRUE(res);
   std::string why;
-  EXPECT_TRUE(IsProblem(res, 503, &why)) << res->status << " " << why << " "
-                                         << res->body;
+  EXPECT_TRUE(IsProblem(res, 503, &why))
+      << res->status << " " << why << " " << res->body;
   EXPECT_EQ(res->get_header_value("Retry-After"), "2");
   EXPECT_NE(res->body.find("storage error"), std::string::npos) << res->body;
 
@@ -40,7 +40,8 @@ TEST(StorageFaultTest, ALockedDatabaseAnswers503ThenRecovers) {
   res = cli->Post("/api/v1/studies", kStudy, "application/json");
   ASSERT_TRUE(res);
   ASSERT_EQ(res->status, 201) << res->body;
-  const json study = WaitForStudy(*cli, json::parse(res->body)["id"].get<int64_t>());
+  const json study =
+      WaitForStudy(*cli, json::parse(res->body)["id"].get<int64_t>());
   EXPECT_EQ(study["status"], "successful") << study.dump();
   auto health = cli->Get("/healthz");
   ASSERT_TRUE(health);

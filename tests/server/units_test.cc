@@ -19,8 +19,9 @@
 namespace platoonlab {
 namespace {
 
-std::shared_ptr<const study::StudyPlan> Plan(int64_t id, const std::string& owner,
-                                           int64_t iterations, int mprs = 1) {
+std::shared_ptr<const study::StudyPlan> Plan(int64_t id,
+                                             const std::string& owner,
+                                             int64_t iterations, int mprs = 1) {
   auto p = std::make_shared<study::StudyPlan>();
   p->id = id;
   p->owner = owner;
@@ -106,7 +107,8 @@ TEST(StudyRequestTest, ValidatesEveryFieldAndRoundTripsThroughTheRow) {
       &spec, &errors);
   ASSERT_TRUE(errors.empty()) << errors[0].field << ": " << errors[0].message;
   EXPECT_EQ(spec.mprs, (std::vector<double>{0, 0.25, 0.5, 0.75, 1}));
-  study::StudyRow row = study::NewStudyRow(spec, "dana", "2026-01-01T00:00:00Z");
+  study::StudyRow row =
+      study::NewStudyRow(spec, "dana", "2026-01-01T00:00:00Z");
   EXPECT_EQ(row.iterations_total, 90);
   study::StudyPlan plan;
   ASSERT_TRUE(study::PlanFromRow(row, &plan).ok());
@@ -210,14 +212,17 @@ TEST(StatusCodeTest, SqliteCodesMapToStatusCodesAndStatusCodesToHttp) {
   EXPECT_EQ(store::SqliteStatus(SQLITE_BUSY_SNAPSHOT, "m").code(), Code::kBusy);
   EXPECT_EQ(store::SqliteStatus(SQLITE_LOCKED, "m").code(), Code::kBusy);
   EXPECT_EQ(store::SqliteStatus(SQLITE_FULL, "m").code(), Code::kIoError);
-  EXPECT_EQ(store::SqliteStatus(SQLITE_IOERR_WRITE, "m").code(), Code::kIoError);
+  EXPECT_EQ(store::SqliteStatus(SQLITE_IOERR_WRITE, "m").code(),
+            Code::kIoError);
   EXPECT_EQ(store::SqliteStatus(SQLITE_CORRUPT, "m").code(), Code::kCorruption);
   EXPECT_EQ(store::SqliteStatus(SQLITE_NOTADB, "m").code(), Code::kCorruption);
   EXPECT_EQ(store::SqliteStatus(SQLITE_NOMEM, "m").code(),
             Code::kResourceExhausted);
-  EXPECT_EQ(store::SqliteStatus(SQLITE_CONSTRAINT, "m").code(), Code::kInternal);
+  EXPECT_EQ(store::SqliteStatus(SQLITE_CONSTRAINT, "m").code(),
+            Code::kInternal);
   EXPECT_TRUE(store::SqliteStatus(SQLITE_DONE, "m").ok());
-  EXPECT_EQ(store::SqliteStatus(SQLITE_FULL, "disk full").message(), "disk full");
+  EXPECT_EQ(store::SqliteStatus(SQLITE_FULL, "disk full").message(),
+            "disk full");
 
   EXPECT_EQ(api::HttpStatusOf(simcore::Status::Busy("db", "m")), 503);
   EXPECT_EQ(api::HttpStatusOf(simcore::Status::IoError("db", "m")), 503);

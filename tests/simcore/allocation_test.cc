@@ -23,7 +23,8 @@ void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 namespace simcore {
 namespace {
 
-long AllocationsOfOneIteration(Simulator& sim, Algorithm alg, IterationRecord* rec, int* steps) {
+long AllocationsOfOneIteration(Simulator& sim, Algorithm alg,
+                               IterationRecord* rec, int* steps) {
   const long before = g_allocations.load();
   sim.Run(alg, 0.5, 42, 11, rec);
   *steps = rec->steps;
@@ -47,7 +48,8 @@ TEST(AllocationTest, StepsDoNotAllocate) {
     const long nb = AllocationsOfOneIteration(b, alg, &rb, &sb);
     EXPECT_EQ(sa, 30);
     EXPECT_GT(sb, 2 * sa) << AlgorithmName(alg);
-    EXPECT_EQ(na, nb) << AlgorithmName(alg) << ": allocations grow with the steps";
+    EXPECT_EQ(na, nb) << AlgorithmName(alg)
+                      << ": allocations grow with the steps";
   }
 }
 

@@ -1,10 +1,10 @@
 // Hand-computed values of the model's formulas: eqs. (3)-(4), (7), (13)-(16).
+#include "simcore/models.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
-
-#include "simcore/models.h"
 
 namespace simcore {
 namespace {
@@ -50,8 +50,8 @@ TEST(SmcTest, Eq7) {
 TEST(KinematicsTest, Eq13UsesOldSpeedAndAcceleration) {
   CarState s{100.0, 20.0, -2.0};
   Integrate(0.1, 0.5, -6.0, &s);
-  EXPECT_DOUBLE_EQ(s.x_m, 102.0);                   // x += v dt (old v)
-  EXPECT_DOUBLE_EQ(s.v_mps, 19.8);                  // v += a dt (old a)
+  EXPECT_DOUBLE_EQ(s.x_m, 102.0);                       // x += v dt (old v)
+  EXPECT_DOUBLE_EQ(s.v_mps, 19.8);                      // v += a dt (old a)
   EXPECT_DOUBLE_EQ(s.a_mps2, 0.8 * -2.0 + 0.2 * -6.0);  // first-order lag
 }
 
@@ -59,7 +59,7 @@ TEST(KinematicsTest, StopRule) {
   CarState s{0.0, 0.3, -5.0};
   Integrate(0.1, 0.5, -5.0, &s);
   EXPECT_DOUBLE_EQ(s.x_m, 0.03);
-  EXPECT_EQ(s.v_mps, 0.0);  // 0.3 - 0.5 < 0 -> 0
+  EXPECT_EQ(s.v_mps, 0.0);   // 0.3 - 0.5 < 0 -> 0
   EXPECT_EQ(s.a_mps2, 0.0);  // stopped with a < 0 -> 0
   // A stopped car may still accelerate forward.
   CarState t{0.0, 0.0, 0.0};
@@ -79,19 +79,22 @@ TEST(CollisionTest, PerfectlyInelasticByHand) {
 
 TEST(CollisionTest, MomentumConservedEnergyLossNonNegative) {
   std::mt19937_64 gen(7);
-  std::uniform_real_distribution<double> mass(900, 2500), speed(0, 35), cr(0, 1);
+  std::uniform_real_distribution<double> mass(900, 2500), speed(0, 35),
+      cr(0, 1);
   for (int k = 0; k < 2000; ++k) {
     const double m1 = mass(gen), m2 = mass(gen), v1 = speed(gen);
     const double v2 = v1 + speed(gen) * 0.5;  // follower faster
     const double r = k == 0 ? 0.0 : (k == 1 ? 1.0 : cr(gen));
     CollisionOutcome c = Collide(m1, v1, m2, v2, r);
     const double p0 = m1 * v1 + m2 * v2;
-    EXPECT_NEAR(m1 * c.v_pred_mps + m2 * c.v_follower_mps, p0, 1e-9 * std::abs(p0));
+    EXPECT_NEAR(m1 * c.v_pred_mps + m2 * c.v_follower_mps, p0,
+                1e-9 * std::abs(p0));
     const double e0 = 0.5 * (m1 * v1 * v1 + m2 * v2 * v2);
     EXPECT_GE(c.energy_loss_j, -1e-9 * e0) << "C_R " << r;
     // Eq. (16) in closed form: (1 - C_R^2) mu (v2 - v1)^2 / 2.
     const double mu = m1 * m2 / (m1 + m2);
-    EXPECT_NEAR(c.energy_loss_j, 0.5 * (1 - r * r) * mu * (v2 - v1) * (v2 - v1), 1e-6 * e0);
+    EXPECT_NEAR(c.energy_loss_j, 0.5 * (1 - r * r) * mu * (v2 - v1) * (v2 - v1),
+                1e-6 * e0);
   }
 }
 

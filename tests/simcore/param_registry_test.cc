@@ -17,8 +17,9 @@ TEST(ParamRegistryTest, EveryKeyUniqueDocumentedAndDefaultValid) {
     EXPECT_TRUE(SetParamValue(copy, p, p.DefaultValue()).ok()) << p.key;
   }
   EXPECT_TRUE(ValidateParams(Params{}).ok());
-  for (const char* key : {"hv.reaction_time_s.mean", "sd.time_headway_s", "crash.restitution",
-                          "platoon.n_vehicles", "time.dt_s", "smc.c"}) {
+  for (const char* key :
+       {"hv.reaction_time_s.mean", "sd.time_headway_s", "crash.restitution",
+        "platoon.n_vehicles", "time.dt_s", "smc.c"}) {
     EXPECT_NE(FindParam(key), nullptr) << key;
   }
 }
@@ -54,7 +55,7 @@ TEST(ParamRegistryTest, ErrorsNameKeyValueAndRange) {
   }
   EXPECT_FALSE(SetParamFromText(p, "platoon.n_vehicles", "3.5").ok());
   EXPECT_FALSE(SetParamFromText(p, "platoon.n_vehicles", "1").ok());
-  EXPECT_FALSE(SetParamFromText(p, "smc.c", "1").ok());  // [0, 1)
+  EXPECT_FALSE(SetParamFromText(p, "smc.c", "1").ok());      // [0, 1)
   EXPECT_FALSE(SetParamFromText(p, "time.dt_s", "0").ok());  // (0, 1]
   EXPECT_FALSE(SetParamFromText(p, "hv.reaction", "instant").ok());
 }

@@ -1,12 +1,13 @@
 // The step pipeline on hand-built platoons: the HV onset rule of eq. (1), DB's
 // V2V timing, the two recording rules, common random numbers.
+#include "simcore/simulation.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <set>
 
-#include "simcore/simulation.h"
 #include "test_platoons.h"
 
 namespace simcore {
@@ -16,7 +17,8 @@ using testing::CarSpec;
 using testing::MakePlatoon;
 
 // The sample of car `car` (1-based) after step k (k = -1: the initial state).
-const TraceSample& At(const std::vector<TraceSample>& trace, int n, int k, int car) {
+const TraceSample& At(const std::vector<TraceSample>& trace, int n, int k,
+                      int car) {
   return trace[static_cast<size_t>(k + 1) * n + (car - 1)];
 }
 
@@ -31,8 +33,10 @@ TEST(HvOnsetTest, WaitsReactionTimeAfterBrakeLightsThenEq1) {
   sim.RunPlatoon(Algorithm::kSD, p, 0, 0, &rec, &trace);
   // Lead: a(1) = 0.2 * -5 = -1 < -0.5, so its brake lights come on at k = 1.
   // HV: ceil(0.25 / 0.1 - 1e-9) = 3 steps later -> a_des = 0 for k < 4.
-  for (int k = 0; k < 4; ++k) EXPECT_EQ(At(trace, 2, k, 2).a_des_mps2, 0.0) << k;
-  // k = 4: alpha (v1(3) - v2(3)); v1(3) = 25 - 0.1 * (1 + 1.8) = 24.72, v2(3) = 25.
+  for (int k = 0; k < 4; ++k)
+    EXPECT_EQ(At(trace, 2, k, 2).a_des_mps2, 0.0) << k;
+  // k = 4: alpha (v1(3) - v2(3)); v1(3) = 25 - 0.1 * (1 + 1.8) = 24.72, v2(3)
+  // = 25.
   EXPECT_NEAR(At(trace, 2, 4, 2).a_des_mps2, 1.0 * (24.72 - 25.0), 1e-12);
   // k = 5 uses the speeds at step 4.
   const double v1_4 = At(trace, 2, 3, 1).v_mps, v2_4 = At(trace, 2, 3, 2).v_mps;
@@ -42,7 +46,8 @@ TEST(HvOnsetTest, WaitsReactionTimeAfterBrakeLightsThenEq1) {
 
 TEST(HvOnsetTest, ExactMultipleOfDtIsNotRoundedUp) {
   Params params;
-  Platoon p = MakePlatoon(25.0, {CarSpec{1500, 4, 5.0}, CarSpec{1500, 4, 6.0, 40.0, 0.3, 1.0}});
+  Platoon p = MakePlatoon(
+      25.0, {CarSpec{1500, 4, 5.0}, CarSpec{1500, 4, 6.0, 40.0, 0.3, 1.0}});
   Simulator sim(params);
   IterationRecord rec;
   std::vector<TraceSample> trace;
@@ -54,7 +59,8 @@ TEST(HvOnsetTest, ExactMultipleOfDtIsNotRoundedUp) {
 
 TEST(DbTest, BrakesFullyOnceTheLeadsMessageArrives) {
   Params params;  // comm_delay = 1 step
-  Platoon p = MakePlatoon(25.0, {CarSpec{1500, 4, 5.0}, CarSpec{1500, 4, 7.0, 40.0}}, {2});
+  Platoon p = MakePlatoon(
+      25.0, {CarSpec{1500, 4, 5.0}, CarSpec{1500, 4, 7.0, 40.0}}, {2});
   Simulator sim(params);
   IterationRecord rec;
   std::vector<TraceSample> trace;
@@ -74,7 +80,8 @@ TEST(DbTest, BrakesFullyOnceTheLeadsMessageArrives) {
 TEST(CrashRecordingTest, FirstContactRecordedAtStrikingCar) {
   Params params;
   // The HV reacts far too late on a 2 m gap: it hits the lead.
-  Platoon p = MakePlatoon(25.0, {CarSpec{1000, 4, 8.0}, CarSpec{2000, 5, 6.0, 2.0, 3.0, 1.0}});
+  Platoon p = MakePlatoon(
+      25.0, {CarSpec{1000, 4, 8.0}, CarSpec{2000, 5, 6.0, 2.0, 3.0, 1.0}});
   Simulator sim(params);
   IterationRecord rec;
   sim.RunPlatoon(Algorithm::kSD, p, 0, 0, &rec);
@@ -86,7 +93,8 @@ TEST(CrashRecordingTest, FirstContactRecordedAtStrikingCar) {
   EXPECT_EQ(c.struck_type, VehicleType::kLeader);
   EXPECT_GT(c.impact_speed_mps, 0.0);
   // C_R = 0: loss = mu dv^2 / 2 with mu = 1000 * 2000 / 3000.
-  EXPECT_NEAR(c.energy_loss_j, 0.5 * (2000.0 / 3.0) * c.impact_speed_mps * c.impact_speed_mps,
+  EXPECT_NEAR(c.energy_loss_j,
+              0.5 * (2000.0 / 3.0) * c.impact_speed_mps * c.impact_speed_mps,
               1e-6 * c.energy_loss_j);
   EXPECT_DOUBLE_EQ(rec.energy_loss_j, c.energy_loss_j);
   EXPECT_GE(rec.contacts, rec.crashes);
@@ -98,10 +106,11 @@ TEST(CrashRecordingTest, PushedCarsContactWithItsPredecessorIsIgnored) {
   // Car 2 (DB ICV) brakes hard 3 m behind the lead; car 3 (an HV that reacts
   // after 3 s) is 1 m behind car 2 and hits it first; pushed, car 2 then hits
   // the lead. Only car 3's crash is recorded.
-  Platoon p = MakePlatoon(25.0,
-                          {CarSpec{1500, 4, 9.0}, CarSpec{1500, 4, 9.0, 3.0, 1.0, 1.0},
-                           CarSpec{2500, 5, 6.0, 1.0, 3.0, 1.0}},
-                          {2});
+  Platoon p =
+      MakePlatoon(25.0,
+                  {CarSpec{1500, 4, 9.0}, CarSpec{1500, 4, 9.0, 3.0, 1.0, 1.0},
+                   CarSpec{2500, 5, 6.0, 1.0, 3.0, 1.0}},
+                  {2});
   Simulator sim(params);
   IterationRecord rec;
   std::vector<TraceSample> trace;
@@ -124,7 +133,8 @@ TEST(CrashRecordingTest, EachPairRecordedAtMostOnce) {
     sim.Run(Algorithm::kSD, 0.0, 42, it, &rec);
     std::set<int> cars;
     for (const CrashRecord& c : rec.crash_records) {
-      EXPECT_TRUE(cars.insert(c.car).second) << "iteration " << it << " car " << c.car;
+      EXPECT_TRUE(cars.insert(c.car).second)
+          << "iteration " << it << " car " << c.car;
       EXPECT_GE(c.car, 2);
       EXPECT_LE(c.car, 11);
       EXPECT_GT(c.energy_loss_j, 0.0);
@@ -166,7 +176,8 @@ TEST(CommonRandomNumbersTest, IcvSetsNestAsMprGrows) {
   for (uint64_t it = 0; it < 100; ++it) {
     std::string previous(10, 'H');
     for (int k = 0; k <= 10; ++k) {
-      IterationRecord r = RunIteration(params, Algorithm::kSD, k / 10.0, 42, it);
+      IterationRecord r =
+          RunIteration(params, Algorithm::kSD, k / 10.0, 42, it);
       EXPECT_EQ(std::count(r.layout.begin(), r.layout.end(), 'I'), k);
       for (size_t j = 0; j < previous.size(); ++j) {
         if (previous[j] == 'I') {
@@ -188,7 +199,8 @@ TEST(DrawTest, DrawsStayInsideTheirClamps) {
     for (int i = 0; i < p.n; ++i) {
       EXPECT_GE(p.mass_kg[i], 900.0);
       EXPECT_LE(p.mass_kg[i], 2500.0);
-      EXPECT_NEAR(p.length_m[i], 3.5 + 2.0 * (p.mass_kg[i] - 900.0) / 1600.0, 1e-12);
+      EXPECT_NEAR(p.length_m[i], 3.5 + 2.0 * (p.mass_kg[i] - 900.0) / 1600.0,
+                  1e-12);
       EXPECT_GE(p.max_decel_mps2[i], 1.0);
       EXPECT_LE(p.max_decel_mps2[i], 9.81);
       if (i == 0) continue;
@@ -196,7 +208,8 @@ TEST(DrawTest, DrawsStayInsideTheirClamps) {
       EXPECT_LE(p.gap_m[i], 6.0 * p.v0_mps + 1e-9);
       EXPECT_GE(p.reaction_time_s[i], 0.1);
       EXPECT_LE(p.reaction_time_s[i], 3.0);
-      EXPECT_NEAR(p.x0_m[i], p.x0_m[i - 1] - p.length_m[i - 1] - p.gap_m[i], 1e-9);
+      EXPECT_NEAR(p.x0_m[i], p.x0_m[i - 1] - p.length_m[i - 1] - p.gap_m[i],
+                  1e-9);
     }
     std::vector<int> order = p.icv_order;
     std::sort(order.begin(), order.end());

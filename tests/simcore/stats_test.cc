@@ -24,7 +24,9 @@ TEST(QuantileSketchTest, NearestRankWithinRelativeAccuracy) {
   std::sort(v.begin(), v.end());
   for (double p : {0.05, 0.5, 0.95}) {
     const double exact = v[static_cast<size_t>(std::ceil(p * v.size())) - 1];
-    EXPECT_NEAR(*q.Quantile(p), exact, exact * QuantileSketch::kRelativeAccuracy * 1.01) << p;
+    EXPECT_NEAR(*q.Quantile(p), exact,
+                exact * QuantileSketch::kRelativeAccuracy * 1.01)
+        << p;
   }
   EXPECT_FALSE(QuantileSketch().Quantile(0.5).has_value());
   QuantileSketch z;
@@ -52,8 +54,9 @@ TEST(PointAggregatorTest, HandComputedPoint) {
   a.energy_loss_j = 30000;
   a.min_gap_m = 0.05;
   a.min_ttc_s = 0.5;
-  a.crash_records = {{2, 3.0, 5.0, 10000, VehicleType::kHV, VehicleType::kLeader},
-                     {4, 4.0, 6.0, 20000, VehicleType::kICV, VehicleType::kHV}};
+  a.crash_records = {
+      {2, 3.0, 5.0, 10000, VehicleType::kHV, VehicleType::kLeader},
+      {4, 4.0, 6.0, 20000, VehicleType::kICV, VehicleType::kHV}};
   IterationRecord b;
   b.min_gap_m = 10.0;
   b.min_ttc_s = kNoTtc;
@@ -76,9 +79,11 @@ TEST(PointAggregatorTest, HandComputedPoint) {
   EXPECT_EQ(s.by_car[2].crashes, 1u);
   EXPECT_EQ(s.energy_histogram_counts[0], 1u);  // 10 kJ in [0, 20)
   EXPECT_EQ(s.energy_histogram_counts[1], 1u);  // 20 kJ in [20, 40)
-  EXPECT_EQ(s.energy_histogram_edges_kj.size(), s.energy_histogram_counts.size() + 1);
+  EXPECT_EQ(s.energy_histogram_edges_kj.size(),
+            s.energy_histogram_counts.size() + 1);
   EXPECT_DOUBLE_EQ(*s.min_gap_mean_m, 5.025);
-  EXPECT_NEAR(*s.min_ttc_median_s, 0.5, 0.5 * QuantileSketch::kRelativeAccuracy);
+  EXPECT_NEAR(*s.min_ttc_median_s, 0.5,
+              0.5 * QuantileSketch::kRelativeAccuracy);
 }
 
 // Runs `n` iterations of one point and returns its summary.
@@ -106,7 +111,8 @@ TEST(ShapeTest, AllHvCrashProbabilityFallsFromFrontToBack) {
   for (int i = 0; i < 5; ++i) front += c[i].probability;
   for (int i = 5; i < 10; ++i) back += c[i].probability;
   EXPECT_LT(back, front);
-  for (const CarStats& car : c) EXPECT_LE(car.probability, c[0].probability) << car.car;
+  for (const CarStats& car : c)
+    EXPECT_LE(car.probability, c[0].probability) << car.car;
 }
 
 TEST(ShapeTest, SdCrashRateFallsWithMpr) {
@@ -117,7 +123,8 @@ TEST(ShapeTest, SdCrashRateFallsWithMpr) {
     EXPECT_LT(s.crash_rate, previous_rate) << mpr;
     EXPECT_LT(s.crash_rate_ci95.hi, previous_hi) << mpr;
     previous_rate = s.crash_rate;
-    previous_hi = s.crash_rate_ci95.lo;  // the next point lies wholly below this one
+    previous_hi =
+        s.crash_rate_ci95.lo;  // the next point lies wholly below this one
   }
   EXPECT_LT(previous_rate, 0.005);  // near zero at MPR 1
 }

@@ -31,7 +31,8 @@ inline Platoon MakePlatoon(double v0_mps, const std::vector<CarSpec>& cars,
     p.gap_m.push_back(i == 0 ? 0.0 : c.gap_m);
     p.reaction_time_s.push_back(i == 0 ? 0.0 : c.reaction_time_s);
     p.sensitivity_per_s.push_back(i == 0 ? 0.0 : c.sensitivity_per_s);
-    p.x0_m.push_back(i == 0 ? 0.0 : p.x0_m[i - 1] - p.length_m[i - 1] - c.gap_m);
+    p.x0_m.push_back(i == 0 ? 0.0
+                            : p.x0_m[i - 1] - p.length_m[i - 1] - c.gap_m);
   }
   for (int car = 2; car <= p.n; ++car) {
     bool listed = false;

@@ -219,8 +219,8 @@ INSTANTIATE_TEST_SUITE_P(Mpr, TkedFrontToBackTest, ::testing::Values(0.2, 0.5));
 // brake-light threshold the HV never starts eq. (1) and runs into the ICVs
 // ahead. With hv.brake_light_threshold_mps2 = 0.01 the profile falls from front
 // to back. Kept, unchanged, as a disabled test until the model reading is
-// settled (docs/model.md section 9, "What the default model does not reproduce"); run it
-// with
+// settled (docs/model.md section 9, "What the default model does not
+// reproduce"); run it with
 // --gtest_also_run_disabled_tests.
 INSTANTIATE_TEST_SUITE_P(DISABLED_ModelGap, TkedFrontToBackTest,
                          ::testing::Values(0.8));

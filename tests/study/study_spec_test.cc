@@ -9,7 +9,8 @@ TEST(MprTest, RangeGivesExactTenths) {
   std::vector<double> m;
   ASSERT_TRUE(ParseMprText("0:1:0.1", "--mpr", &m).ok());
   ASSERT_EQ(m.size(), 11u);
-  const double tenths[] = {0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0};
+  const double tenths[] = {0.0, 0.1, 0.2, 0.3, 0.4, 0.5,
+                           0.6, 0.7, 0.8, 0.9, 1.0};
   for (int i = 0; i < 11; ++i) EXPECT_EQ(m[i], tenths[i]) << i;
   ASSERT_TRUE(ParseMprText("0.2:0.8:0.3", "--mpr", &m).ok());
   EXPECT_EQ(m, (std::vector<double>{0.2, 0.5, 0.8}));
@@ -29,7 +30,8 @@ TEST(MprTest, BadInputNamesFieldAndRange) {
   EXPECT_FALSE(ParseMprText("0.5,0.5", "--mpr", &m).ok());
   EXPECT_FALSE(ParseMprText("a,b", "--mpr", &m).ok());
   EXPECT_FALSE(ParseMprText("0:1", "--mpr", &m).ok());
-  EXPECT_FALSE(ParseMprText("0:1:0.0000001", "--mpr", &m).ok());  // too many points
+  EXPECT_FALSE(
+      ParseMprText("0:1:0.0000001", "--mpr", &m).ok());  // too many points
 }
 
 TEST(AlgorithmListTest, ParsesAndRejects) {

@@ -1,11 +1,12 @@
 // The study domain: status words (an API contract), the iteration total, and
 // plans rebuilt from stored rows.
+#include "study/study_status.h"
+
 #include <gtest/gtest.h>
 
 #include "study/request_hash.h"
 #include "study/study_plan.h"
 #include "study/study_row.h"
-#include "study/study_status.h"
 
 namespace platoonlab::study {
 namespace {
@@ -21,7 +22,8 @@ TEST(StudyStatusTest, WordsAreTheApiContract) {
 }
 
 TEST(StudyStatusTest, ParseReadsBackEveryNameAndNothingElse) {
-  for (StudyStatus s : kAllStudyStatuses) EXPECT_EQ(ParseStudyStatus(Name(s)), s);
+  for (StudyStatus s : kAllStudyStatuses)
+    EXPECT_EQ(ParseStudyStatus(Name(s)), s);
   EXPECT_FALSE(ParseStudyStatus("Running"));
   EXPECT_FALSE(ParseStudyStatus(""));
   EXPECT_FALSE(ParseStudyStatus("runningx"));

@@ -26,12 +26,12 @@ double SdDesiredAccel(const SdParams& sd, double gap_m, double v_mps,
                       double v_pred_mps, double max_decel_mps2);
 
 struct SmcInput {
-  double spacing_error_m;       // e = s_des - s (positive when closer than desired)
+  double spacing_error_m;  // e = s_des - s (positive when closer than desired)
   double spacing_error_rate_mps;  // de = v - v_pred
-  double a_pred_mps2;           // predecessor's actual acceleration at step k
-  double a_lead_mps2;           // lead's acceleration (V2V, delayed)
-  double v_mps;                 // own speed
-  double v_lead_mps;            // lead's speed (V2V, delayed)
+  double a_pred_mps2;             // predecessor's actual acceleration at step k
+  double a_lead_mps2;             // lead's acceleration (V2V, delayed)
+  double v_mps;                   // own speed
+  double v_lead_mps;              // lead's speed (V2V, delayed)
 };
 // Eq. (7), before the clamp.
 double SmcDesiredAccel(const SmcParams& smc, const SmcInput& in);
@@ -43,7 +43,8 @@ struct CarState {
   double v_mps;
   double a_mps2;
 };
-inline void Integrate(double dt_s, double tau_s, double a_des_mps2, CarState* s) {
+inline void Integrate(double dt_s, double tau_s, double a_des_mps2,
+                      CarState* s) {
   const double v_old = s->v_mps;
   const double a_old = s->a_mps2;
   s->x_m += v_old * dt_s;
@@ -62,8 +63,9 @@ struct CollisionOutcome {
   double v_follower_mps;
   double energy_loss_j;
 };
-CollisionOutcome Collide(double m_pred_kg, double v_pred_mps, double m_follower_kg,
-                         double v_follower_mps, double restitution);
+CollisionOutcome Collide(double m_pred_kg, double v_pred_mps,
+                         double m_follower_kg, double v_follower_mps,
+                         double restitution);
 
 }  // namespace simcore
 

@@ -1,5 +1,6 @@
-// The dotted keys of every model parameter ("hv.reaction_time_s.mean"), with unit,
-// default, valid range and a one-line description; lookup, parsing and validation.
+// The dotted keys of every model parameter ("hv.reaction_time_s.mean"), with
+// unit, default, valid range and a one-line description; lookup, parsing and
+// validation.
 #ifndef SIMCORE_PARAM_REGISTRY_H_
 #define SIMCORE_PARAM_REGISTRY_H_
 
@@ -39,16 +40,20 @@ const std::vector<ParamInfo>& ParamRegistry();
 // nullptr when the key is unknown.
 const ParamInfo* FindParam(std::string_view key);
 
-// Sets `key` from text ("1.5", "onset"): unknown key, unparsable text and values
-// outside the range are errors naming the key, the value and the valid range.
-Status SetParamFromText(Params& params, std::string_view key, std::string_view text);
-// Sets a numeric value (choice params take the choice's index) with a range check.
+// Sets `key` from text ("1.5", "onset"): unknown key, unparsable text and
+// values outside the range are errors naming the key, the value and the valid
+// range.
+Status SetParamFromText(Params& params, std::string_view key,
+                        std::string_view text);
+// Sets a numeric value (choice params take the choice's index) with a range
+// check.
 Status SetParamValue(Params& params, const ParamInfo& info, double value);
 // Sets a choice parameter by name.
-Status SetParamChoice(Params& params, const ParamInfo& info, std::string_view name);
+Status SetParamChoice(Params& params, const ParamInfo& info,
+                      std::string_view name);
 
-// Range checks of every field plus the relations between fields (min <= max of a
-// clamp, dt < tau, ...). The first problem found is returned.
+// Range checks of every field plus the relations between fields (min <= max of
+// a clamp, dt < tau, ...). The first problem found is returned.
 Status ValidateParams(const Params& params);
 
 }  // namespace simcore

@@ -11,8 +11,9 @@
 
 namespace simcore {
 
-// The stream of iteration `iteration` of a study seeded `study_seed` (section 8):
-// a function of those two numbers only. Non-negative (fits SQLite's INTEGER).
+// The stream of iteration `iteration` of a study seeded `study_seed` (section
+// 8): a function of those two numbers only. Non-negative (fits SQLite's
+// INTEGER).
 int64_t IterationStreamSeed(uint64_t study_seed, uint64_t iteration);
 
 // Number of ICVs among the followers: round(mpr * (n - 1)).
@@ -25,19 +26,22 @@ struct Platoon {
   // Per car, index 0 = car 1 (the lead). Followers' entries only where noted.
   std::vector<double> mass_kg;
   std::vector<double> length_m;
-  std::vector<double> max_decel_mps2;   // D_i > 0
-  std::vector<double> gap_m;            // initial bumper gap to the predecessor (0 for car 1)
-  std::vector<double> x0_m;             // initial positions, x_1 = 0
-  std::vector<double> reaction_time_s;  // HV RT_i (0 for car 1)
+  std::vector<double> max_decel_mps2;  // D_i > 0
+  std::vector<double>
+      gap_m;  // initial bumper gap to the predecessor (0 for car 1)
+  std::vector<double> x0_m;               // initial positions, x_1 = 0
+  std::vector<double> reaction_time_s;    // HV RT_i (0 for car 1)
   std::vector<double> sensitivity_per_s;  // HV alpha_i (0 for car 1)
-  std::vector<int> icv_order;  // car numbers 2..n in ICV order; the first k are ICVs
+  std::vector<int>
+      icv_order;  // car numbers 2..n in ICV order; the first k are ICVs
 
   // Types of cars 1..n when `icv_count` followers are ICVs (index 0 = car 1).
   std::vector<VehicleType> Types(int icv_count) const;
 };
 
 // Draws the platoon of one iteration (params must be valid).
-Platoon DrawPlatoon(const Params& params, uint64_t study_seed, uint64_t iteration);
+Platoon DrawPlatoon(const Params& params, uint64_t study_seed,
+                    uint64_t iteration);
 
 // 'H'/'I' for cars 2..n, e.g. "HIIHHHIHHH".
 std::string LayoutString(const std::vector<VehicleType>& types);

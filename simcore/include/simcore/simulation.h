@@ -17,8 +17,8 @@ namespace simcore {
 class Controller;
 
 // One worker's simulator. Holds the (validated, immutable) parameters and the
-// per-iteration buffers, so that no step allocates. Not thread-safe: use one per
-// thread; any number may share one Params.
+// per-iteration buffers, so that no step allocates. Not thread-safe: use one
+// per thread; any number may share one Params.
 class Simulator {
  public:
   explicit Simulator(const Params& params);
@@ -52,8 +52,9 @@ class Simulator {
 };
 
 // Convenience: one iteration with a fresh simulator.
-IterationRecord RunIteration(const Params& params, Algorithm algorithm, double mpr,
-                             uint64_t study_seed, uint64_t iteration);
+IterationRecord RunIteration(const Params& params, Algorithm algorithm,
+                             double mpr, uint64_t study_seed,
+                             uint64_t iteration);
 
 }  // namespace simcore
 

@@ -39,10 +39,10 @@ struct Interval {
 };
 
 struct CarStats {
-  int car = 0;            // 2..n
-  uint64_t crashes = 0;   // recorded crashes at this car (pair car-1, car)
+  int car = 0;               // 2..n
+  uint64_t crashes = 0;      // recorded crashes at this car (pair car-1, car)
   double probability = 0.0;  // crashes / iterations
-  Interval ci95;          // Wilson score interval
+  Interval ci95;             // Wilson score interval
 };
 
 struct SummaryPoint {
@@ -50,7 +50,7 @@ struct SummaryPoint {
   double mpr = 0.0;
   uint64_t iterations = 0;
   uint64_t crashes = 0;
-  double crash_rate = 0.0;  // crashes / (iterations * followers)
+  double crash_rate = 0.0;   // crashes / (iterations * followers)
   Interval crash_rate_ci95;  // from the standard error of crashes per iteration
   double any_crash_probability = 0.0;
   double mean_crashes_per_iteration = 0.0;

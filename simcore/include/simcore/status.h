@@ -75,15 +75,24 @@ class Status {
 // "invalid argument", "busy", ...: for logs and metrics.
 inline const char* StatusCodeName(Status::Code code) {
   switch (code) {
-    case Status::Code::kOk: return "ok";
-    case Status::Code::kInvalidArgument: return "invalid argument";
-    case Status::Code::kNotFound: return "not found";
-    case Status::Code::kBusy: return "busy";
-    case Status::Code::kIoError: return "I/O error";
-    case Status::Code::kCorruption: return "corruption";
-    case Status::Code::kResourceExhausted: return "resource exhausted";
-    case Status::Code::kCancelled: return "cancelled";
-    case Status::Code::kInternal: return "internal";
+    case Status::Code::kOk:
+      return "ok";
+    case Status::Code::kInvalidArgument:
+      return "invalid argument";
+    case Status::Code::kNotFound:
+      return "not found";
+    case Status::Code::kBusy:
+      return "busy";
+    case Status::Code::kIoError:
+      return "I/O error";
+    case Status::Code::kCorruption:
+      return "corruption";
+    case Status::Code::kResourceExhausted:
+      return "resource exhausted";
+    case Status::Code::kCancelled:
+      return "cancelled";
+    case Status::Code::kInternal:
+      return "internal";
   }
   return "internal";
 }

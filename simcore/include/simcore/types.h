@@ -15,7 +15,8 @@
 
 namespace simcore {
 
-// The ICVs' collision-avoidance algorithm (the HVs and the lead are the same for all).
+// The ICVs' collision-avoidance algorithm (the HVs and the lead are the same
+// for all).
 enum class Algorithm : uint8_t { kDB = 0, kSD = 1, kSMC = 2, kTKED = 3 };
 
 // Every algorithm, in the order of their values: tables indexed by Algorithm
@@ -32,8 +33,9 @@ static_assert(
     "kAlgorithms[i] must have the value i");
 
 const char* AlgorithmName(Algorithm algorithm);  // "DB", "SD", "SMC", "TKED"
-std::optional<Algorithm> ParseAlgorithm(std::string_view name);  // exact, upper case
-std::span<const Algorithm> AllAlgorithms();                      // kAlgorithms
+std::optional<Algorithm> ParseAlgorithm(
+    std::string_view name);                  // exact, upper case
+std::span<const Algorithm> AllAlgorithms();  // kAlgorithms
 const char* AlgorithmDescription(Algorithm algorithm);
 
 enum class VehicleType : uint8_t { kLeader = 0, kHV = 1, kICV = 2 };
@@ -42,10 +44,10 @@ char VehicleTypeLetter(VehicleType type);       // 'L', 'H', 'I'
 
 // A recorded crash (section 6), reported at the striking car i: pair (i-1, i).
 struct CrashRecord {
-  int car = 0;                     // [-] striking car, 2..n
-  double time_s = 0.0;             // [s] t of the step whose update made contact
-  double impact_speed_mps = 0.0;   // [m/s] v_i - v_{i-1} before contact
-  double energy_loss_j = 0.0;      // [J] eq. (16)
+  int car = 0;                    // [-] striking car, 2..n
+  double time_s = 0.0;            // [s] t of the step whose update made contact
+  double impact_speed_mps = 0.0;  // [m/s] v_i - v_{i-1} before contact
+  double energy_loss_j = 0.0;     // [J] eq. (16)
   VehicleType striker_type = VehicleType::kHV;  // car i
   VehicleType struck_type = VehicleType::kHV;   // car i-1
 };
@@ -53,17 +55,19 @@ struct CrashRecord {
 inline constexpr double kNoTtc = std::numeric_limits<double>::infinity();
 
 struct IterationRecord {
-  uint64_t iteration = 0;     // index within the study, 0-based
-  int64_t stream_seed = 0;    // the iteration's own random stream (from study seed + index)
-  std::string layout;         // cars 2..n, 'H' or 'I', e.g. "HIIHHHIHHH"
-  int crashes = 0;            // recorded crashes
-  double energy_loss_j = 0.0; // [J] sum over recorded crashes
-  double min_gap_m = 0.0;     // [m] smallest bumper gap over all pairs and steps
-  double min_ttc_s = kNoTtc;  // [s] smallest gap / closing speed; kNoTtc if never closing
-  int steps = 0;              // steps simulated
-  int contacts = 0;           // every contact, recorded or not
-  int solver_solves = 0;      // TKED: optimisations run
-  int solver_fallbacks = 0;   // TKED: car-steps that fell back to SD
+  uint64_t iteration = 0;  // index within the study, 0-based
+  int64_t stream_seed =
+      0;  // the iteration's own random stream (from study seed + index)
+  std::string layout;          // cars 2..n, 'H' or 'I', e.g. "HIIHHHIHHH"
+  int crashes = 0;             // recorded crashes
+  double energy_loss_j = 0.0;  // [J] sum over recorded crashes
+  double min_gap_m = 0.0;  // [m] smallest bumper gap over all pairs and steps
+  double min_ttc_s =
+      kNoTtc;     // [s] smallest gap / closing speed; kNoTtc if never closing
+  int steps = 0;  // steps simulated
+  int contacts = 0;                // every contact, recorded or not
+  int solver_solves = 0;           // TKED: optimisations run
+  int solver_fallbacks = 0;        // TKED: car-steps that fell back to SD
   int64_t solver_evaluations = 0;  // TKED: cost evaluations over all solves
   std::vector<CrashRecord> crash_records;  // in order of time, then car
 };
