@@ -30,14 +30,8 @@ Status StudyService::Start() {
   Status s = reads_->With(
       [&](store::StudyStore& st) { return st.ActiveStudies(&active); });
   if (!s.ok()) return s;
-  s = executor_->Start([this](ChunkResult result, const Status& status) {
-    OnChunkDone(std::move(result), status);
-  });
-  if (!s.ok()) return s;
-  {
-    std::lock_guard<std::mutex> lock(mu_);
-    started_executor_ = true;
-  }
+  // Every unfinished study is queued before the first chunk is handed out, so
+  // that they start in fair order.
   for (const study::StudyRow& row : active) {
     auto plan = std::make_shared<study::StudyPlan>();
     s = study::PlanFromRow(row, plan.get());
@@ -62,6 +56,13 @@ Status StudyService::Start() {
          "/" + std::to_string(row.iterations_total) + " iterations stored)");
     Queue(plan, done);
   }
+  s = executor_->Start([this](ChunkResult result, const Status& status) {
+    OnChunkDone(std::move(result), status);
+  });
+  if (!s.ok()) return s;
+  std::lock_guard<std::mutex> lock(mu_);
+  started_executor_ = true;
+  DispatchLocked();
   return Status::Ok();
 }
 
