@@ -5,7 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "study/number_format.h"
+#include "simcore/format.h"
 
 namespace platoonlab::api {
 namespace {
@@ -129,7 +129,7 @@ bool FindMpr(const study::StudyPlan& plan, const std::string& text, int* index,
   double v = 0;
   std::string valid;
   for (double m : plan.mprs)
-    valid += (valid.empty() ? "" : ", ") + study::FormatNumber(m);
+    valid += (valid.empty() ? "" : ", ") + simcore::FormatNumber(m);
   if (ParseReal(text, &v)) {
     for (size_t i = 0; i < plan.mprs.size(); ++i) {
       if (std::fabs(plan.mprs[i] - v) < 1e-9) {

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "study/number_format.h"
+#include "simcore/format.h"
 
 namespace platoonlab::api {
 namespace {
@@ -38,7 +38,7 @@ void AppendCsvCell(const Cell& cell, std::string* out) {
       [out](const auto& v) {
         using T = std::decay_t<decltype(v)>;
         if constexpr (std::is_same_v<T, double>) {
-          if (std::isfinite(v)) *out += study::FormatNumber(v);
+          if (std::isfinite(v)) *out += simcore::FormatNumber(v);
         } else if constexpr (std::is_same_v<T, std::string_view>) {
           out->append(v);
         } else if constexpr (std::is_same_v<T, bool>) {

@@ -4,8 +4,12 @@
 #include <charconv>
 #include <cmath>
 
+#include "simcore/format.h"
+
 namespace platoonlab::study {
 namespace {
+
+using simcore::FormatNumber;
 
 Status Bad(std::string_view field, std::string message) {
   return Status::InvalidArgument(std::string(field), std::move(message));

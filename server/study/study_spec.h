@@ -12,7 +12,6 @@
 #include "simcore/params.h"
 #include "simcore/status.h"
 #include "simcore/types.h"
-#include "study/number_format.h"
 
 namespace platoonlab::study {
 

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <system_error>
 
+#include "simcore/format.h"
+
 namespace simcore {
 namespace {
 
@@ -149,12 +151,6 @@ std::vector<ParamInfo> BuildRegistry() {
               "upper edge of the energy histogram; larger losses count in the "
               "last bin"),
   };
-}
-
-std::string FormatNumber(double v) {
-  char buf[64];
-  auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
 }
 
 }  // namespace
