@@ -160,14 +160,27 @@ bool FindAlgorithm(const study::StudyPlan& plan, const std::string& text,
   return false;
 }
 
-std::string IterationCursor(const store::IterationRow& r) {
+std::string CursorOf(const store::IterationRow& r) {
   return r.algorithm + ":" + std::to_string(r.mpr_index) + ":" +
          std::to_string(r.record.iteration);
 }
 
-std::string CrashCursor(const store::CrashRow& c) {
+std::string CursorOf(const store::CrashRow& c) {
   return c.algorithm + ":" + std::to_string(c.mpr_index) + ":" +
          std::to_string(c.iteration) + ":" + std::to_string(c.crash.car);
+}
+
+void AdvanceCursor(const store::IterationRow& r, store::RecordFilter* f) {
+  f->after_algorithm = r.algorithm;
+  f->after_mpr_index = r.mpr_index;
+  f->after_iteration = static_cast<int64_t>(r.record.iteration);
+}
+
+void AdvanceCursor(const store::CrashRow& c, store::RecordFilter* f) {
+  f->after_algorithm = c.algorithm;
+  f->after_mpr_index = c.mpr_index;
+  f->after_iteration = c.iteration;
+  f->after_car = c.crash.car;
 }
 
 bool ParseCursor(const std::string& text, bool crashes, store::RecordFilter* f,

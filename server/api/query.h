@@ -61,8 +61,11 @@ bool FindAlgorithm(const study::StudyPlan& plan, const std::string& text,
 
 // The keyset cursor of /iterations ("<algorithm>:<mpr_index>:<iteration>")
 // and /crashes (":<car>" more), as given in a page's `next` link.
-std::string IterationCursor(const store::IterationRow& row);
-std::string CrashCursor(const store::CrashRow& row);
+std::string CursorOf(const store::IterationRow& row);
+std::string CursorOf(const store::CrashRow& row);
+// Moves the filter's cursor past `row` (the next page starts after it).
+void AdvanceCursor(const store::IterationRow& row, store::RecordFilter* filter);
+void AdvanceCursor(const store::CrashRow& row, store::RecordFilter* filter);
 // Reads a cursor into the filter's `after_*` key; false (error appended)
 // when it is not one of this list.
 bool ParseCursor(const std::string& text, bool crashes,

@@ -11,36 +11,12 @@ namespace {
 
 constexpr int kCsvPage = 2000;  // rows read per transaction while streaming
 
-// Reads up to filter.limit rows after the filter's cursor, in key order.
+// Reads up to filter.limit rows after the filter's cursor, in key order
+// (StudyStore::ListIterations or ListCrashes).
 template <typename Row>
-using PageReader = Status (*)(store::StudyStore&, int64_t study_id,
-                              const store::RecordFilter&, std::vector<Row>*);
-
-Status ReadIterations(store::StudyStore& st, int64_t id,
-                      const store::RecordFilter& f,
-                      std::vector<store::IterationRow>* out) {
-  return st.ListIterations(id, f, out);
-}
-Status ReadCrashes(store::StudyStore& st, int64_t id,
-                   const store::RecordFilter& f,
-                   std::vector<store::CrashRow>* out) {
-  return st.ListCrashes(id, f, out);
-}
-
-// Moves the filter's cursor past `row`.
-void Advance(const store::IterationRow& r, store::RecordFilter* f) {
-  f->after_algorithm = r.algorithm;
-  f->after_mpr_index = r.mpr_index;
-  f->after_iteration = static_cast<int64_t>(r.record.iteration);
-}
-void Advance(const store::CrashRow& c, store::RecordFilter* f) {
-  f->after_algorithm = c.algorithm;
-  f->after_mpr_index = c.mpr_index;
-  f->after_iteration = c.iteration;
-  f->after_car = c.crash.car;
-}
-std::string Cursor(const store::IterationRow& r) { return IterationCursor(r); }
-std::string Cursor(const store::CrashRow& c) { return CrashCursor(c); }
+using PageReader = Status (store::StudyStore::*)(int64_t study_id,
+                                                 const store::RecordFilter&,
+                                                 std::vector<Row>*);
 
 // The whole list (up to `limit` rows) as CSV, read page by page.
 template <typename Row>
@@ -59,12 +35,13 @@ ApiResponse CsvList(store::ReadPool* reads, int64_t study_id,
     while (left > 0) {
       f.limit = static_cast<int>(std::min<int64_t>(kCsvPage, left));
       std::vector<Row> rows;
-      Status s = reads->With(
-          [&](store::StudyStore& st) { return read(st, study_id, f, &rows); });
+      Status s = reads->With([&](store::StudyStore& st) {
+        return (st.*read)(study_id, f, &rows);
+      });
       if (!s.ok()) return false;
       std::string out;
       for (const Row& row : rows) AppendCsvRow(row, columns, &out);
-      if (!rows.empty()) Advance(rows.back(), &f);
+      if (!rows.empty()) AdvanceCursor(rows.back(), &f);
       if (!out.empty() && !sink(out)) return false;
       left -= static_cast<int64_t>(rows.size());
       if (rows.size() < static_cast<size_t>(f.limit)) break;
@@ -83,7 +60,7 @@ ApiResponse JsonPage(store::ReadPool* reads, const ApiRequest& req,
   f.limit = static_cast<int>(limit) + 1;  // one more: is there a next page?
   std::vector<Row> rows;
   Status s = reads->With(
-      [&](store::StudyStore& st) { return read(st, study_id, f, &rows); });
+      [&](store::StudyStore& st) { return (st.*read)(study_id, f, &rows); });
   if (!s.ok()) return StatusProblem(s);
   Json list = Json::array();
   for (size_t i = 0; i < rows.size() && i < static_cast<size_t>(limit); ++i)
@@ -94,7 +71,7 @@ ApiResponse JsonPage(store::ReadPool* reads, const ApiRequest& req,
                 {{"algorithm", req.Query("algorithm").value_or("")},
                  {"mpr", req.Query("mpr").value_or("")},
                  {"limit", std::to_string(limit)},
-                 {"cursor", Cursor(rows[limit - 1])}});
+                 {"cursor", CursorOf(rows[limit - 1])}});
   }
   return JsonResponse(200, {{what, list}, {"next", next}});
 }
@@ -136,15 +113,15 @@ ApiResponse Handlers::Records(ApiRequest& req, bool crashes) {
   if (!errors.empty()) return ValidationProblem(errors);
 
   if (crashes) {
-    return csv ? CsvList(reads_, row.id, f, limit, "crashes", &ReadCrashes,
-                         CrashRowColumns())
+    return csv ? CsvList(reads_, row.id, f, limit, "crashes",
+                         &store::StudyStore::ListCrashes, CrashRowColumns())
                : JsonPage(reads_, req, row.id, f, limit, "crashes",
-                          &ReadCrashes, CrashRowColumns());
+                          &store::StudyStore::ListCrashes, CrashRowColumns());
   }
-  return csv ? CsvList(reads_, row.id, f, limit, "iterations", &ReadIterations,
-                       IterationColumns())
+  return csv ? CsvList(reads_, row.id, f, limit, "iterations",
+                       &store::StudyStore::ListIterations, IterationColumns())
              : JsonPage(reads_, req, row.id, f, limit, "iterations",
-                        &ReadIterations, IterationColumns());
+                        &store::StudyStore::ListIterations, IterationColumns());
 }
 
 }  // namespace platoonlab::api
