@@ -6,7 +6,6 @@
 #ifndef PLATOONLAB_JOBS_STUDY_SERVICE_H_
 #define PLATOONLAB_JOBS_STUDY_SERVICE_H_
 
-#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
@@ -16,7 +15,6 @@
 #include <memory>
 #include <mutex>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "jobs/chunk_executor.h"
