@@ -6,7 +6,10 @@
 # (all but the browser test, which needs Chromium); the runtime stage holds the
 # binary, the dashboard with its npm libraries and the migrations, runs as a
 # non-root user, keeps the database on a volume and listens on 0.0.0.0 with
-# tokens required.
+# tokens required. The server's own HTTP defences hold here without a proxy (a
+# 10 s deadline per request, at most 24 connections per client address, one
+# byte range, gzip at level 1: docs/api.md). Behind a reverse proxy on the
+# host, add --trust-proxy with the proxy's address as the container sees it.
 
 FROM debian:12 AS build
 WORKDIR /src

@@ -51,8 +51,9 @@ platoonlab_layer(jobs PUBLIC platoonlab_store Threads::Threads)
 # api/: JSON <-> domain and HTTP semantics, on the service's own request types.
 platoonlab_layer(api PUBLIC platoonlab_jobs)
 
-# http/: cpp-httplib behind the service's own wall.
-platoonlab_layer(http PUBLIC platoonlab_api PRIVATE PkgConfig::HTTPLIB)
+# http/: cpp-httplib behind the service's own wall (zlib: its own gzip).
+find_package(ZLIB REQUIRED)
+platoonlab_layer(http PUBLIC platoonlab_api PRIVATE PkgConfig::HTTPLIB ZLIB::ZLIB)
 
 # cli/: the one binary, build/platoonlab (scripts and benchmarks rely on that path).
 file(MAKE_DIRECTORY ${PLATOONLAB_LAYER_ROOT}/cli)

@@ -19,10 +19,12 @@ commands:
   serve    the study service (REST API at /api/v1) and the dashboard at /:
            serve [--listen 127.0.0.1:8080] [--db platoonlab.sqlite] [--workers N] [--web web/]
                  [--auth auto|on|off] [--http-threads N] [--max-study-iterations N]
-                 [--max-active-studies N]
+                 [--max-active-studies N] [--trust-proxy ADDR]
   token    API tokens of a shared server (stored hashed; create prints the token last):
            token create --db FILE --user NAME [--admin] | token list --db FILE
            token revoke --db FILE --id N
+  backup   a consistent copy of a database, also while it is being served:
+           backup --db FILE --out FILE
 )";
 
 }  // namespace
@@ -40,7 +42,8 @@ int main(int argc, char** argv) {
   if (command == "params") return ParamsCommand(argc, argv);
   if (command == "serve") return ServeCommand(argc, argv);
   if (command == "token") return TokenCommand(argc, argv);
+  if (command == "backup") return BackupCommand(argc, argv);
   std::cerr << "platoonlab: unknown command '" << command
-            << "' (valid: run, trace, params, serve, token, help)\n";
+            << "' (valid: run, trace, params, serve, token, backup, help)\n";
   return 2;
 }

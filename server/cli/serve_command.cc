@@ -17,6 +17,7 @@
 #include "cli/args.h"
 #include "cli/commands.h"
 #include "http/metrics.h"
+#include "http/peers.h"
 #include "http/server.h"
 #include "http/static_files.h"
 #include "jobs/local_executor.h"
@@ -119,7 +120,7 @@ std::string MetricsText(jobs::StudyService* service, store::ReadPool* reads,
 int ServeCommand(int argc, char** argv) {
   Args args(
       {"--listen", "--db", "--workers", "--web", "--auth", "--http-threads",
-       "--max-study-iterations", "--max-active-studies"},
+       "--max-study-iterations", "--max-active-studies", "--trust-proxy"},
       {});
   if (!args.Parse(argc, argv, 2)) return UsageError("serve", args.error());
   http::HttpOptions http_options;
@@ -140,7 +141,26 @@ int ServeCommand(int argc, char** argv) {
     message += "' is not one of auto, on, off";
     return UsageError("--auth", message);
   }
-  const bool auth = auth_mode == "on" ||
+  if (args.Has("--trust-proxy")) {
+    http_options.trusted_proxy =
+        http::CanonicalAddress(args.Get("--trust-proxy"));
+    if (http_options.trusted_proxy.empty()) {
+      // (Built up with +=: GCC 12 warns about a chain of + here.)
+      std::string message = "'";
+      message += args.Get("--trust-proxy");
+      message += "' is not an IP address (the proxy's, e.g. 127.0.0.1)";
+      return UsageError("--trust-proxy", message);
+    }
+    // Behind a proxy every client arrives from the proxy's (often loopback)
+    // address: never auth off for the whole network.
+    if (auth_mode == "off") {
+      return UsageError("--auth",
+                        "--trust-proxy needs auth on (tokens): "
+                        "behind a proxy every client would be "
+                        "the local user");
+    }
+  }
+  const bool auth = auth_mode == "on" || !http_options.trusted_proxy.empty() ||
                     (auth_mode == "auto" && !IsLoopback(http_options.host));
   long long workers = std::max(1u, std::thread::hardware_concurrency());
   long long http_threads = 32;
@@ -209,9 +229,13 @@ int ServeCommand(int argc, char** argv) {
     std::cerr << "platoonlab: --db " << db_path << ": " << s.message() << "\n";
     return kExitFailure;
   }
-  LogLine("serving " + db_path + " with " + std::to_string(workers) +
-          " workers, auth " + (auth ? "on" : "off") +
-          (files.enabled() ? ", dashboard from " + files.root() : ""));
+  LogLine(
+      "serving " + db_path + " with " + std::to_string(workers) +
+      " workers, auth " + (auth ? "on" : "off") +
+      (http_options.trusted_proxy.empty()
+           ? ""
+           : ", clients named by the proxy at " + http_options.trusted_proxy) +
+      (files.enabled() ? ", dashboard from " + files.root() : ""));
 
   std::thread waiter([&] {
     int sig = 0;

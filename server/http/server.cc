@@ -1,29 +1,47 @@
 #include "http/server.h"
 
 #include <httplib.h>
+#include <poll.h>
 #include <sys/socket.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cctype>
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
 #include <deque>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include "api/problem.h"
+#include "http/connection_stream.h"
+#include "http/encoding.h"
+#include "http/peers.h"
+#include "http/ranges.h"
 
 namespace platoonlab::http {
 namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// Per connection thread: when the current request's headers were complete, and
-// which route answered it (for the log line and the metrics).
-thread_local Clock::time_point t_started;
-thread_local bool t_has_started = false;
-thread_local std::string t_route;
+// What one request carries from one httplib hook to the next; they all run
+// on the connection's thread, one after the other, inside Wall's connection
+// loop, which points t_exchange at the current request's.
+struct Exchange {
+  Clock::time_point started;  // when the guard saw the headers complete
+  bool has_started = false;
+  std::string route;     // which route answered (log line, metrics)
+  bool proxied = false;  // the peer is the trusted proxy
+  bool gzip = false;     // the client accepts gzip (we compress, not httplib)
+  std::optional<ByteRange> range;  // the one range asked for, if any
+  bool close = false;  // rejected: close the connection after the answer
+  std::string counted_client;  // a proxied client's place in `clients_`
+  const ConnectionStream* stream = nullptr;  // the connection it came on
+};
+thread_local Exchange* t_exchange = nullptr;
 
 // A fixed number of threads and a bounded queue: when every thread is busy and
 // the queue is full, the accept loop waits (the kernel's backlog holds the
@@ -81,17 +99,6 @@ class BoundedPool : public httplib::TaskQueue {
   std::vector<std::thread> threads_;
 };
 
-// httplib 0.11.4 listens with a backlog of 5 (compiled into the library): under
-// load, new connections' SYNs are dropped and retried by clients only after 1
-// s. Calling listen() again on the bound socket raises the backlog (Linux).
-class BacklogServer : public httplib::Server {
- public:
-  void RaiseBacklog(int backlog) {
-    const socket_t sock = svr_sock_;
-    if (sock != INVALID_SOCKET) ::listen(sock, backlog);
-  }
-};
-
 void SetProblem(httplib::Response& res, int status, const std::string& detail) {
   res.status = status;
   res.set_content(api::ProblemBody(status, detail), api::kProblemContentType);
@@ -110,7 +117,321 @@ std::string Lower(std::string s) {
   return s;
 }
 
+// Every value of a (possibly repeated) header field, comma-joined as RFC 9110
+// section 5.3 allows.
+std::string JoinedHeader(const httplib::Request& req, const char* name) {
+  std::string out;
+  const size_t n = req.get_header_value_count(name);
+  for (size_t i = 0; i < n; ++i) {
+    if (i) out += ", ";
+    out += req.get_header_value(name, i);
+  }
+  return out;
+}
+
+// A whole response written by hand where httplib has none to give: a
+// connection over the per-peer cap, a request past its deadline.
+void WriteCanned(int fd, int status, const std::string& detail,
+                 const std::vector<std::string>& extra_headers = {}) {
+  const std::string body = api::ProblemBody(status, detail);
+  std::string out = "HTTP/1.1 " + std::to_string(status) + " " +
+                    api::StatusTitle(status) +
+                    "\r\nContent-Type: " + api::kProblemContentType +
+                    "\r\nContent-Length: " + std::to_string(body.size()) +
+                    "\r\nConnection: close\r\n";
+  for (const std::string& h : extra_headers) out += h + "\r\n";
+  out += "\r\n" + body;
+  // The socket's buffer takes this at once; a client that reads nothing
+  // loses it rather than holding the thread.
+  (void)::send(fd, out.data(), out.size(), MSG_NOSIGNAL | MSG_DONTWAIT);
+}
+
+// Discards what the client has already sent, without waiting: a close()
+// with unread bytes sends a reset, which can destroy the answer before the
+// client has read it.
+void DiscardPending(int fd) {
+  char scratch[16384];
+  for (int i = 0; i < 64; ++i) {
+    if (::recv(fd, scratch, sizeof scratch, MSG_DONTWAIT) <= 0) return;
+  }
+}
+
+// After an answer that leaves part of the request unread (413, 411 ...): no
+// more answers on this connection, but the client's remaining bytes are read
+// and dropped for up to 1 s (or 8 MiB) so that it sees the answer, not a reset.
+void LingeringClose(int fd, const std::atomic<socket_t>& listening) {
+  ::shutdown(fd, SHUT_WR);
+  const auto until = Clock::now() + std::chrono::seconds(1);
+  size_t dropped = 0;
+  char scratch[16384];
+  while (dropped < (8u << 20) && listening != INVALID_SOCKET) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+        until - Clock::now());
+    if (left.count() <= 0) return;
+    pollfd p{fd, POLLIN, 0};
+    if (::poll(&p, 1, static_cast<int>(std::min<long>(left.count(), 100))) < 0)
+      return;
+    if (!(p.revents & (POLLIN | POLLHUP | POLLERR))) continue;
+    const ssize_t n = ::recv(fd, scratch, sizeof scratch, MSG_DONTWAIT);
+    if (n <= 0) return;
+    dropped += static_cast<size_t>(n);
+  }
+}
+
+std::string HeaderOf(const api::ApiResponse& r, const std::string& name) {
+  for (const auto& [k, v] : r.headers) {
+    if (k == name) return v;
+  }
+  return {};
+}
+
+// The router's answer as httplib's response: the one byte range if the
+// client asked for one (206, or 416 when it is outside the entity), else the
+// whole body, gzip-compressed at level 1 when the client accepts gzip.
+void Deliver(const httplib::Request& req, api::ApiResponse r,
+             const Exchange* ex, httplib::Response& res) {
+  const bool whole_body = !r.stream && r.status == 200 &&
+                          (req.method == "GET" || req.method == "HEAD");
+  if (whole_body) r.SetHeader("Accept-Ranges", "bytes");
+  std::string etag = HeaderOf(r, "ETag");
+  bool ranged = false;
+  if (whole_body && ex && ex->range) {
+    // If-Range (RFC 9110 section 13.1.5): a range of this version only.
+    const std::string if_range = req.get_header_value("If-Range");
+    if (if_range.empty() || (!etag.empty() && if_range == etag)) {
+      const size_t size = r.body.size();
+      if (std::optional<Slice> slice = Resolve(*ex->range, size)) {
+        r.status = 206;
+        r.body = r.body.substr(slice->offset, slice->length);
+        r.SetHeader("Content-Range", ContentRange(*slice, size));
+        ranged = true;
+      } else {
+        api::ApiResponse problem = api::Problem(
+            416, "the range is outside the " + std::to_string(size) +
+                     "-byte entity (one range per request; bytes=FIRST-LAST, "
+                     "FIRST- or -SUFFIX)");
+        problem.SetHeader("Content-Range", "bytes */" + std::to_string(size));
+        r = std::move(problem);
+      }
+    }
+  }
+  const bool compressible = IsCompressible(r.content_type);
+  const bool gzip = ex && ex->gzip && compressible && !ranged;
+  res.status = r.status;
+  if (compressible || r.status == 304)
+    res.set_header("Vary", "Accept-Encoding");
+  if (r.stream) {
+    for (auto& [k, v] : r.headers) res.set_header(k, v);
+    auto stream = std::move(r.stream);
+    if (gzip) res.set_header("Content-Encoding", "gzip");
+    // A reverse proxy passes the pieces on as they come (nginx reads this).
+    res.set_header("X-Accel-Buffering", "no");
+    res.set_chunked_content_provider(
+        r.content_type, [stream, gzip](size_t, httplib::DataSink& sink) {
+          auto write = [&](std::string_view piece) {
+            return sink.write(piece.data(), piece.size());
+          };
+          bool ok;
+          if (gzip) {
+            GzipWriter z(write);
+            ok = stream(
+                     [&](std::string_view piece) { return z.Write(piece); }) &&
+                 z.Finish();
+          } else {
+            ok = stream(write);
+          }
+          if (ok) sink.done();
+          return ok;
+        });
+    return;
+  }
+  const bool compress = gzip && r.body.size() >= kMinCompressBytes;
+  // A compressed body is another representation: its ETag is weak (as nginx
+  // makes it); the router's If-None-Match check finds the tag inside W/"...".
+  const bool weaken = !etag.empty() && etag.rfind("W/", 0) != 0 &&
+                      (compress || (r.status == 304 && ex && ex->gzip));
+  for (auto& [k, v] : r.headers) {
+    res.set_header(k, weaken && k == "ETag" ? "W/" + v : v);
+  }
+  if (r.status == 304 || r.status == 204) return;
+  if (compress) {
+    res.set_header("Content-Encoding", "gzip");
+    res.set_content(GzipBytes(r.body), r.content_type);
+  } else {
+    res.set_content(std::move(r.body), r.content_type);
+  }
+}
+
 }  // namespace
+
+// cpp-httplib's Server with our connection loop (see server.h).
+class HttpServer::Wall : public httplib::Server {
+ public:
+  Wall(const HttpOptions& o, HttpMetrics* metrics, const LineLog* log)
+      : options_(o),
+        peers_(PerPeerLimit(o)),
+        clients_(PerPeerLimit(o)),
+        metrics_(metrics),
+        log_(log) {}
+
+  // httplib 0.11.4 listens with a backlog of 5 (compiled into the library):
+  // under load, new connections' SYNs are dropped and retried by clients only
+  // after 1 s. Calling listen() again on the bound socket raises the backlog
+  // (Linux).
+  void RaiseBacklog(int backlog) {
+    const socket_t sock = svr_sock_;
+    if (sock != INVALID_SOCKET) ::listen(sock, backlog);
+  }
+
+  PeerCounter& clients() { return clients_; }
+  int per_peer_limit() const { return peers_.limit(); }
+
+ private:
+  static int PerPeerLimit(const HttpOptions& o) {
+    if (o.max_connections_per_peer > 0) return o.max_connections_per_peer;
+    return std::max(1, o.threads - o.threads / 4);
+  }
+
+  bool stopping() const { return svr_sock_ == INVALID_SOCKET; }
+
+  // Overrides httplib's (a private virtual: overriding needs no access).
+  bool process_and_close_socket(socket_t sock) override {
+    const std::string peer = PeerAddress(sock);
+    const bool proxy =
+        !options_.trusted_proxy.empty() && peer == options_.trusted_proxy;
+    bool ret = false;
+    if (!proxy && !peers_.Acquire(peer)) {
+      Refuse(sock, peer);
+    } else {
+      ret = Serve(sock, proxy);
+      if (!proxy) peers_.Release(peer);
+    }
+    ::shutdown(sock, SHUT_RDWR);
+    ::close(sock);
+    return ret;
+  }
+
+  bool Serve(socket_t sock, bool proxy) {
+    ConnectionStream::Limits limits;
+    limits.read_timeout = std::chrono::seconds(options_.read_timeout_s);
+    limits.write_timeout = std::chrono::seconds(options_.write_timeout_s);
+    limits.request_deadline = std::chrono::seconds(options_.request_deadline_s);
+    // Room for a request line at httplib's limit (8 KiB) and header fields
+    // well past ours, so that the guard can answer 431 with the sizes.
+    limits.max_header_section = 8192 + 8 * options_.max_header_bytes;
+    ConnectionStream strm(sock, limits, [this] { return stopping(); });
+    const auto idle = std::chrono::seconds(options_.keep_alive_timeout_s);
+    size_t left = keep_alive_max_count_;
+    bool ret = false;
+    while (!stopping() && left > 0 && strm.WaitForRequest(idle)) {
+      strm.StartRequest();
+      Exchange ex;
+      ex.proxied = proxy;
+      ex.stream = &strm;
+      t_exchange = &ex;
+      bool closed = false;
+      ret = process_request(strm, left == 1, closed,
+                            [&](httplib::Request& req) { Setup(req, ex); });
+      t_exchange = nullptr;
+      if (!ex.counted_client.empty()) clients_.Release(ex.counted_client);
+      if (!ret && strm.written() == 0 && !stopping()) {
+        // httplib gave up reading the request line without answering.
+        if (strm.read_timed_out()) {
+          AnswerDeadline(sock, strm.deadline_passed());
+          break;
+        }
+        if (strm.header_overflow()) {
+          WriteCanned(sock, 431, HeaderOverflowDetail());
+          LingeringClose(sock, svr_sock_);
+          break;
+        }
+      }
+      if (ex.close) {
+        LingeringClose(sock, svr_sock_);
+        break;
+      }
+      if (!ret || closed) break;
+      --left;
+    }
+    return ret;
+  }
+
+  std::string HeaderOverflowDetail() const {
+    return "the request's header section is longer than " +
+           std::to_string(8192 + 8 * options_.max_header_bytes) +
+           " bytes; the limits are " +
+           std::to_string(options_.max_header_bytes) + " bytes and " +
+           std::to_string(options_.max_headers) + " fields";
+  }
+
+  void AnswerDeadline(int fd, bool whole_request) {
+    WriteCanned(fd, 408,
+                whole_request
+                    ? "the request's headers and body did not arrive within " +
+                          std::to_string(options_.request_deadline_s) + " s"
+                    : "no byte of the request arrived for " +
+                          std::to_string(options_.read_timeout_s) + " s");
+    metrics_->Observe("deadline", "-", 408,
+                      static_cast<double>(options_.request_deadline_s));
+    DiscardPending(fd);
+  }
+
+  // A connection over the per-peer cap: answered 503 without reading it.
+  void Refuse(int fd, const std::string& peer) {
+    DiscardPending(fd);
+    WriteCanned(fd, 503,
+                "this address holds " + std::to_string(peers_.limit()) +
+                    " connections already (the limit); retry once one has "
+                    "closed",
+                {"Retry-After: 1"});
+    ::shutdown(fd, SHUT_WR);
+    DiscardPending(fd);
+    metrics_->Observe("refused", "-", 503, 0.0);
+    // One line per second at most, whatever the flood.
+    const int64_t now_s = std::chrono::duration_cast<std::chrono::seconds>(
+                              Clock::now().time_since_epoch())
+                              .count();
+    refused_since_log_.fetch_add(1);
+    int64_t last = last_refusal_log_s_.load();
+    if (now_s > last &&
+        last_refusal_log_s_.compare_exchange_strong(last, now_s)) {
+      const int64_t n = refused_since_log_.exchange(0);
+      (*log_)("http " + (peer.empty() ? std::string("-") : peer) + " refused " +
+              std::to_string(n) +
+              " connection(s) over the per-address limit of " +
+              std::to_string(peers_.limit()));
+    }
+  }
+
+  // Runs after httplib has parsed the request line and headers.
+  void Setup(httplib::Request& req, Exchange& ex) const {
+    if (ex.proxied && req.has_header("X-Forwarded-For")) {
+      // The last field, as the proxy sets it (nginx: $remote_addr).
+      const size_t n = req.get_header_value_count("X-Forwarded-For");
+      const std::string client =
+          LastForwardedFor(req.get_header_value("X-Forwarded-For", n - 1));
+      if (!client.empty()) req.remote_addr = client;
+    }
+    // At most one range, and only on GET: httplib never sees any.
+    if (req.ranges.size() == 1 && req.method == "GET") {
+      const auto [first, last] = req.ranges.front();
+      if (first >= 0 || last >= 0)
+        ex.range =
+            ByteRange{static_cast<int64_t>(first), static_cast<int64_t>(last)};
+    }
+    req.ranges.clear();
+    ex.gzip = AcceptsGzip(JoinedHeader(req, "Accept-Encoding"));
+    req.headers.erase("Accept-Encoding");
+  }
+
+  const HttpOptions& options_;
+  PeerCounter peers_;    // connections per peer address (not the proxy)
+  PeerCounter clients_;  // requests in flight per proxied client
+  HttpMetrics* metrics_;
+  const LineLog* log_;
+  std::atomic<int64_t> last_refusal_log_s_{0};
+  std::atomic<int64_t> refused_since_log_{0};
+};
 
 HttpServer::HttpServer(const api::Router* router, HttpOptions options,
                        HttpMetrics* metrics, LineLog log)
@@ -118,7 +439,7 @@ HttpServer::HttpServer(const api::Router* router, HttpOptions options,
       options_(std::move(options)),
       metrics_(metrics),
       log_(std::move(log)),
-      server_(std::make_unique<BacklogServer>()) {
+      server_(std::make_unique<Wall>(options_, metrics_, &log_)) {
   Configure();
 }
 
@@ -131,21 +452,26 @@ void HttpServer::Configure() {
     return new BoundedPool(o.threads, o.queued_connections);
   };
   s.set_payload_max_length(o.max_body_bytes);
-  s.set_read_timeout(o.read_timeout_s, 0);
-  s.set_write_timeout(o.write_timeout_s, 0);
+  // Read and write timeouts are applied by ConnectionStream; the keep-alive
+  // settings also go into httplib's Keep-Alive answer header.
   s.set_keep_alive_timeout(o.keep_alive_timeout_s);
   s.set_keep_alive_max_count(static_cast<size_t>(o.keep_alive_max_requests));
   s.set_tcp_nodelay(true);
 
   // The guard: framing and size limits, before any body byte is read.
-  s.set_pre_routing_handler([o](const httplib::Request& req,
-                                httplib::Response& res) {
-    t_started = Clock::now();
-    t_has_started = true;
-    t_route = "guard";
+  Wall* wall = server_.get();
+  s.set_pre_routing_handler([o, wall](const httplib::Request& req,
+                                      httplib::Response& res) {
+    Exchange* ex = t_exchange;
+    if (ex) {
+      ex->started = Clock::now();
+      ex->has_started = true;
+      ex->route = "guard";
+    }
     auto reject = [&](int status, const std::string& detail) {
       SetProblem(res, status, detail);
       res.set_header("Connection", "close");
+      if (ex) ex->close = true;  // the body, if any, stays unread
       return httplib::Server::HandlerResponse::Handled;
     };
     size_t header_bytes = 0;
@@ -198,6 +524,17 @@ void HttpServer::Configure() {
                              req.get_header_value("Expect").substr(0, 40) +
                              "' is not supported");
     }
+    // Through the trusted proxy, one client may have as many requests in
+    // flight as a direct peer may have connections.
+    if (ex && ex->proxied) {
+      if (!wall->clients().Acquire(req.remote_addr)) {
+        res.set_header("Retry-After", "1");
+        return reject(503, "the client " + req.remote_addr + " has " +
+                               std::to_string(wall->clients().limit()) +
+                               " requests in flight already (the limit)");
+      }
+      ex->counted_client = req.remote_addr;
+    }
     return httplib::Server::HandlerResponse::Unhandled;
   });
 
@@ -206,7 +543,7 @@ void HttpServer::Configure() {
     api::ApiRequest a;
     a.method = req.method;
     a.path = req.path;
-    a.remote_addr = req.remote_addr;  // the socket's peer
+    a.remote_addr = req.remote_addr;  // the peer, or whom the proxy names
     for (const auto& [k, v] : req.params) a.query.emplace(k, v);
     for (const auto& [k, v] : req.headers) {
       std::string lower = Lower(k);
@@ -217,22 +554,9 @@ void HttpServer::Configure() {
     a.body = req.body;
     std::string route;
     api::ApiResponse r = router_->Dispatch(a, &route);
-    t_route = route;
-    res.status = r.status;
-    for (auto& [k, v] : r.headers) res.set_header(k, v);
-    if (r.stream) {
-      auto stream = std::move(r.stream);
-      res.set_chunked_content_provider(
-          r.content_type, [stream](size_t, httplib::DataSink& sink) {
-            const bool ok = stream([&](std::string_view piece) {
-              return sink.write(piece.data(), piece.size());
-            });
-            if (ok) sink.done();
-            return ok;
-          });
-    } else if (r.status != 304 && r.status != 204) {
-      res.set_content(std::move(r.body), r.content_type);
-    }
+    Exchange* ex = t_exchange;
+    if (ex) ex->route = route;
+    Deliver(req, std::move(r), ex, res);
   };
   const std::string all = ".*";
   s.Get(all, dispatch);
@@ -245,9 +569,33 @@ void HttpServer::Configure() {
   // httplib's own answers (400 for a bad request line, 413, 414 ...) get the
   // envelope too.
   s.set_error_handler(httplib::Server::HandlerWithResponse(
-      [](const httplib::Request&, httplib::Response& res) {
+      [o](const httplib::Request&, httplib::Response& res) {
         if (!res.body.empty())
           return httplib::Server::HandlerResponse::Unhandled;
+        // httplib's own answer: the request was not read to its end.
+        if (Exchange* ex = t_exchange) ex->close = true;
+        res.set_header("Connection", "close");
+        const ConnectionStream* strm =
+            t_exchange ? t_exchange->stream : nullptr;
+        if (strm && strm->deadline_passed()) {
+          SetProblem(res, 408,
+                     "the request's headers and body did not arrive within " +
+                         std::to_string(o.request_deadline_s) + " s");
+          return httplib::Server::HandlerResponse::Handled;
+        }
+        if (strm && strm->read_timed_out()) {
+          SetProblem(res, 408,
+                     "no byte of the request arrived for " +
+                         std::to_string(o.read_timeout_s) + " s");
+          return httplib::Server::HandlerResponse::Handled;
+        }
+        if (strm && strm->header_overflow()) {
+          SetProblem(res, 431,
+                     "the request's header section is above the size limit "
+                     "(" +
+                         std::to_string(o.max_header_bytes) + " bytes)");
+          return httplib::Server::HandlerResponse::Handled;
+        }
         SetProblem(res, res.status,
                    res.status == 400   ? "the request is not valid HTTP/1.1"
                    : res.status == 413 ? "the body is above the size limit"
@@ -268,12 +616,13 @@ void HttpServer::Configure() {
   });
   s.set_logger([this](const httplib::Request& req,
                       const httplib::Response& res) {
+    const Exchange* ex = t_exchange;
+    const bool started = ex && ex->has_started;
     const double seconds =
-        t_has_started
-            ? std::chrono::duration<double>(Clock::now() - t_started).count()
+        started
+            ? std::chrono::duration<double>(Clock::now() - ex->started).count()
             : 0.0;
-    const std::string route = t_has_started ? t_route : "invalid";
-    t_has_started = false;
+    const std::string route = started ? ex->route : "invalid";
     metrics_->Observe(route, req.method.empty() ? "-" : req.method, res.status,
                       seconds);
     std::string target = req.target.empty() ? req.path : req.target;
@@ -307,8 +656,7 @@ Status HttpServer::Bind(int* bound_port) {
 }
 
 void HttpServer::Listen() {
-  static_cast<BacklogServer*>(server_.get())
-      ->RaiseBacklog(options_.listen_backlog);
+  server_->RaiseBacklog(options_.listen_backlog);
   server_->listen_after_bind();
 }
 

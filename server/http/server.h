@@ -5,6 +5,17 @@
 // byte is read: Transfer-Encoding (411), Content-Encoding (415), a missing
 // Content-Length on POST/PUT/PATCH (411), bodies above max_body_bytes (413) and
 // header sections above max_header_bytes (431).
+//
+// httplib is wrapped, not replaced: a subclass overrides its private virtual
+// process_and_close_socket, so each connection runs our own loop: a per-peer
+// connection cap (the trusted proxy exempt), our own Stream (a whole-request
+// deadline for headers and body, a cap on the header section, waits that end
+// when the server stops), and httplib's protected process_request with a
+// setup_request hook that takes the client from X-Forwarded-For (only when the
+// peer is the trusted proxy), keeps at most one byte range and takes the
+// Accept-Encoding away from httplib (we compress ourselves: http/encoding.h).
+// A request that is rejected (by the guard or by httplib's parser) closes its
+// connection, so its unread body is never parsed as another request.
 #ifndef PLATOONLAB_HTTP_SERVER_H_
 #define PLATOONLAB_HTTP_SERVER_H_
 
@@ -15,10 +26,6 @@
 #include "api/router.h"
 #include "http/metrics.h"
 #include "simcore/status.h"
-
-namespace httplib {
-class Server;
-}
 
 namespace platoonlab::http {
 
@@ -39,6 +46,18 @@ struct HttpOptions {
   int keep_alive_timeout_s =
       2;  // [s] idle time before a kept-alive connection closes
   int keep_alive_max_requests = 1000;  // [-] requests per connection
+  int request_deadline_s = 10;  // [s] from a request's first byte to the end of
+                                // its body; then 408 and the connection closes
+  // [-] connections one client address may hold at once (more: 503 and
+  // closed at once); 0: three quarters of `threads`, so one address cannot
+  // hold every thread. Through the trusted proxy the cap counts the proxied
+  // client's requests in flight instead.
+  int max_connections_per_peer = 0;
+  // The reverse proxy's address (canonical, e.g. "127.0.0.1"): its
+  // connections are exempt from the per-peer cap and its X-Forwarded-For names
+  // the client for logs, limits and the API. Empty: no proxy is trusted and
+  // X-Forwarded-For is ignored.
+  std::string trusted_proxy;
 };
 
 using LineLog = std::function<void(const std::string&)>;
@@ -63,7 +82,8 @@ class HttpServer {
   HttpOptions options_;
   HttpMetrics* metrics_;
   LineLog log_;
-  std::unique_ptr<httplib::Server> server_;
+  class Wall;  // the httplib::Server subclass (server.cc)
+  std::unique_ptr<Wall> server_;
 };
 
 }  // namespace platoonlab::http

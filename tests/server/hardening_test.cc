@@ -149,7 +149,8 @@ TEST_F(HardeningTest, PostWithoutContentLengthGets411AndBadLengthsGet400) {
   ExpectServing();
 }
 
-TEST_F(HardeningTest, OversizedHeadersAreRefused) {
+// The header limits, one test each.
+TEST_F(HardeningTest, AHeaderLineAbove8KiBGets400) {
   // One 100 kB header line: httplib's own line limit, with our envelope.
   std::string raw = RawExchange(server_->port(),
                                 "GET /healthz HTTP/1.1\r\nHost: x\r\nX-Big: " +
@@ -157,22 +158,35 @@ TEST_F(HardeningTest, OversizedHeadersAreRefused) {
                                 milliseconds(3000));
   EXPECT_EQ(RawStatus(raw), 400) << raw.substr(0, 300);
   EXPECT_NE(raw.find("application/problem+json"), std::string::npos);
+  ExpectServing();
+}
+
+TEST_F(HardeningTest, AHeaderSectionAbove16KiBGets431) {
   // Many lines under the line limit, 64 kB together: 431 from the guard.
   std::string many = "GET /healthz HTTP/1.1\r\nHost: x\r\n";
   for (int i = 0; i < 16; ++i)
     many +=
         "X-Pad-" + std::to_string(i) + ": " + std::string(4000, 'p') + "\r\n";
-  raw = RawExchange(server_->port(), many + "\r\n", milliseconds(3000));
+  const std::string raw =
+      RawExchange(server_->port(), many + "\r\n", milliseconds(3000));
   EXPECT_EQ(RawStatus(raw), 431) << raw.substr(0, 300);
   EXPECT_NE(ProblemDetail(raw).find("the limits are 16384 bytes"),
             std::string::npos);
-  // Too many small fields.
+  ExpectServing();
+}
+
+TEST_F(HardeningTest, MoreThan100HeaderFieldsGet431) {
   std::string count = "GET /healthz HTTP/1.1\r\nHost: x\r\n";
   for (int i = 0; i < 150; ++i) count += "X-" + std::to_string(i) + ": 1\r\n";
-  raw = RawExchange(server_->port(), count + "\r\n", milliseconds(3000));
+  const std::string raw =
+      RawExchange(server_->port(), count + "\r\n", milliseconds(3000));
   EXPECT_EQ(RawStatus(raw), 431) << raw.substr(0, 300);
-  // A long request target: 414.
-  raw = RawExchange(
+  EXPECT_NE(ProblemDetail(raw).find("100 fields"), std::string::npos);
+  ExpectServing();
+}
+
+TEST_F(HardeningTest, ARequestTargetAbove8KiBGets414) {
+  const std::string raw = RawExchange(
       server_->port(),
       "GET /" + std::string(10000, 'u') + " HTTP/1.1\r\nHost: x\r\n\r\n",
       milliseconds(3000));
@@ -191,6 +205,7 @@ TEST_F(HardeningTest, ReadTimeoutClosesAStalledRequest) {
   EXPECT_GE(s, 4.5);
   EXPECT_LT(s, 7.5);
   EXPECT_EQ(raw.find("200 OK"), std::string::npos);
+  EXPECT_EQ(RawStatus(raw), 408) << raw.substr(0, 300);
   ExpectServing();
 }
 

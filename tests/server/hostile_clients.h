@@ -1,0 +1,98 @@
+// Hostile clients for the HTTP layer's tests, over plain TCP (the embedded
+// server) or TLS (the same cases through nginx): raw exchanges from a chosen
+// loopback source address, connections that trickle header bytes, and
+// latency probes.
+#ifndef PLATOONLAB_TESTS_SERVER_HOSTILE_CLIENTS_H_
+#define PLATOONLAB_TESTS_SERVER_HOSTILE_CLIENTS_H_
+
+#include <chrono>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace platoonlab::testing {
+
+struct Target {
+  int port = 0;
+  bool tls = false;  // TLS with ALPN "http/1.1" (no certificate check)
+};
+
+// One client connection to 127.0.0.1 from `source` (another loopback
+// address, e.g. 127.0.0.2, for a second client).
+class ClientConn {
+ public:
+  static std::unique_ptr<ClientConn> Open(const Target& target,
+                                          const std::string& source,
+                                          const std::string& alpn = "");
+  ~ClientConn();
+  ClientConn(const ClientConn&) = delete;
+  ClientConn& operator=(const ClientConn&) = delete;
+
+  // Writes all of `data` (false: the peer has closed or reset).
+  bool Send(const std::string& data);
+  // Reads what arrives within `wait`; appends to `out`. Returns false once the
+  // peer has closed the connection (or reset it).
+  bool Receive(std::string* out, std::chrono::milliseconds wait);
+  // The ALPN protocol the TLS server chose ("" without TLS).
+  std::string Alpn() const;
+  int fd() const { return fd_; }
+
+ private:
+  ClientConn() = default;
+  int fd_ = -1;
+  struct Tls;
+  std::unique_ptr<Tls> tls_;
+};
+
+// Sends `request` and reads until the server closes the connection, `timeout`
+// passes or (with `first_only`) one whole response has arrived.
+std::string Exchange(const Target& target, const std::string& request,
+                     std::chrono::milliseconds timeout, bool* closed = nullptr,
+                     bool first_only = true,
+                     const std::string& source = "127.0.0.1");
+
+// `count` connections from `source` that each send a request's header one
+// byte every `interval`, on one thread, until Stop() (or the server closes
+// them).
+class Tricklers {
+ public:
+  Tricklers(const Target& target, const std::string& source, int count,
+            std::chrono::milliseconds interval);
+  ~Tricklers();
+  int opened() const { return static_cast<int>(conns_.size()); }
+  // Connections the server has closed so far, and when (seconds after the
+  // start), with what they received.
+  struct Closed {
+    double after_s;
+    std::string received;
+  };
+  std::vector<Closed> Stop();
+
+ private:
+  void Run();
+  std::vector<std::unique_ptr<ClientConn>> conns_;
+  std::vector<std::string> received_;
+  std::vector<double> closed_at_;  // < 0: still open
+  std::chrono::milliseconds interval_;
+  std::chrono::steady_clock::time_point start_;
+  struct Worker;
+  std::unique_ptr<Worker> worker_;
+};
+
+struct ProbeStats {
+  double p50_ms = 0, p99_ms = 0, max_ms = 0;
+  int failed = 0;  // no 200 within 5 s
+};
+
+// `count` GET `path` requests from `source`, one after the other, each on a
+// new connection (connect, TLS handshake and answer timed together).
+ProbeStats Probe(const Target& target, const std::string& source, int count,
+                 std::chrono::milliseconds spacing,
+                 const std::string& path = "/healthz");
+
+// A free TCP port on 127.0.0.1 (bound and released).
+int FreePort();
+
+}  // namespace platoonlab::testing
+
+#endif  // PLATOONLAB_TESTS_SERVER_HOSTILE_CLIENTS_H_
