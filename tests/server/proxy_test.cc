@@ -78,7 +78,8 @@ class Nginx {
     const std::string main_conf =
         "pid " + dir_ + "/nginx.pid;\nworker_processes 1;\n" +
         "events { worker_connections 2048; }\n" + "http {\n" +
-        "include /etc/nginx/mime.types;\n" + "client_body_temp_path " + dir_ +
+        "include /etc/nginx/mime.types;\n" + "access_log " + dir_ +
+        "/access.log;\n" + "client_body_temp_path " + dir_ +
         "/body;\nproxy_temp_path " + dir_ + "/proxy;\nfastcgi_temp_path " +
         dir_ + "/fastcgi;\nuwsgi_temp_path " + dir_ +
         "/uwsgi;\nscgi_temp_path " + dir_ + "/scgi;\n" + site + "\n}\n";
