@@ -280,7 +280,6 @@ TEST_F(FrontDoorTest, CompressesWithGzipWhateverElseIsOffered) {
 // per-peer cap), and SIGTERM still stops the server within 5 s.
 TEST_F(FrontDoorTest, SlowClientsHoldNeitherThreadsNorShutdown) {
   StartServer();
-  const auto t0 = Clock::now();
   Tricklers slow(target_, "127.0.0.1", 200, milliseconds(1000));
   ASSERT_EQ(slow.opened(), 200);
   std::this_thread::sleep_for(milliseconds(500));
@@ -292,7 +291,7 @@ TEST_F(FrontDoorTest, SlowClientsHoldNeitherThreadsNorShutdown) {
   EXPECT_EQ(probes.failed, 0);
   EXPECT_LT(probes.p99_ms, 1000.0);
   // Wait out the deadline: the held ones get 408 at 10 s.
-  std::this_thread::sleep_until(t0 + std::chrono::milliseconds(12500));
+  std::this_thread::sleep_until(slow.all_open() + milliseconds(12500));
   const std::vector<Tricklers::Closed> closed = slow.Stop();
   EXPECT_EQ(closed.size(), 200u) << "connections still open after 12 s";
   int refused = 0, timed_out = 0;

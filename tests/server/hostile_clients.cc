@@ -187,6 +187,7 @@ Tricklers::Tricklers(const Target& target, const std::string& source, int count,
     if (!c) continue;
     c->Send("GET /healthz HTTP/1.1\r\n");
     conns_.push_back(std::move(c));
+    opened_at_.push_back(Clock::now());
   }
   received_.resize(conns_.size());
   closed_at_.assign(conns_.size(), -1.0);
@@ -210,7 +211,8 @@ void Tricklers::Run() {
         conns_[i]->Send(byte);
         if (!conns_[i]->Receive(&received_[i], milliseconds(0))) {
           closed_at_[i] =
-              std::chrono::duration<double>(Clock::now() - start_).count();
+              std::chrono::duration<double>(Clock::now() - opened_at_[i])
+                  .count();
         }
       }
     }
@@ -222,7 +224,8 @@ void Tricklers::Run() {
         if (closed_at_[i] >= 0) continue;
         if (!conns_[i]->Receive(&received_[i], milliseconds(0)))
           closed_at_[i] =
-              std::chrono::duration<double>(Clock::now() - start_).count();
+              std::chrono::duration<double>(Clock::now() - opened_at_[i])
+                  .count();
       }
     }
   }

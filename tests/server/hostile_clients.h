@@ -60,8 +60,10 @@ class Tricklers {
             std::chrono::milliseconds interval);
   ~Tricklers();
   int opened() const { return static_cast<int>(conns_.size()); }
-  // Connections the server has closed so far, and when (seconds after the
-  // start), with what they received.
+  // When the last connection was open.
+  std::chrono::steady_clock::time_point all_open() const { return start_; }
+  // Connections the server has closed so far, and when (seconds after that
+  // connection was opened), with what they received.
   struct Closed {
     double after_s;
     std::string received;
@@ -73,6 +75,7 @@ class Tricklers {
   std::vector<std::unique_ptr<ClientConn>> conns_;
   std::vector<std::string> received_;
   std::vector<double> closed_at_;  // < 0: still open
+  std::vector<std::chrono::steady_clock::time_point> opened_at_;
   std::chrono::milliseconds interval_;
   std::chrono::steady_clock::time_point start_;
   struct Worker;

@@ -293,7 +293,6 @@ TEST_F(ProxyTest, HostileRequestsThroughTheProxy) {
 }
 
 TEST_F(ProxyTest, SlowClientsThroughTheProxy) {
-  const auto t0 = Clock::now();
   Tricklers slow(nginx_->https(), "127.0.0.1", 200, milliseconds(1000));
   ASSERT_EQ(slow.opened(), 200);
   std::this_thread::sleep_for(milliseconds(500));
@@ -307,7 +306,7 @@ TEST_F(ProxyTest, SlowClientsThroughTheProxy) {
   EXPECT_EQ(probes.failed, 0);
   EXPECT_LT(probes.p99_ms, 1000.0);
   // client_header_timeout 10s closes them all.
-  std::this_thread::sleep_until(t0 + milliseconds(12500));
+  std::this_thread::sleep_until(slow.all_open() + milliseconds(12500));
   const auto closed = slow.Stop();
   EXPECT_EQ(closed.size(), 200u);
   for (const auto& c : closed) EXPECT_GT(c.after_s, 8.5);
