@@ -54,6 +54,12 @@ std::string RawHeader(const std::string& raw, const std::string& name) {
   return v;
 }
 
+std::string Hex(size_t n) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%zx", n);
+  return buf;
+}
+
 int CountOf(const std::string& hay, const std::string& needle) {
   int n = 0;
   for (auto at = hay.find(needle); at != std::string::npos;
@@ -88,8 +94,8 @@ TEST_F(FrontDoorTest, AtMostOneRangeAndNeverMoreThanTheEntity) {
   const std::string n = std::to_string(file.size());
   auto get = [&](const std::string& headers) {
     return Exchange(target_,
-                    "GET " + kCss + " HTTP/1.1\r\nHost: x\r\n" + headers +
-                        "Connection: close\r\n\r\n",
+                    "GET " + kCss + " HTTP/1.1\r\nHost: localhost\r\n" +
+                        headers + "Connection: close\r\n\r\n",
                     milliseconds(3000));
   };
   // 100 ranges (httplib alone answered 100 copies in one multipart body).
@@ -137,7 +143,7 @@ TEST_F(FrontDoorTest, AtMostOneRangeAndNeverMoreThanTheEntity) {
 TEST_F(FrontDoorTest, ARejectedRequestClosesItsConnection) {
   StartServer();
   const std::string smuggled =
-      "GET /healthz?smuggled=1 HTTP/1.1\r\nHost: x\r\n\r\n";
+      "GET /healthz?smuggled=1 HTTP/1.1\r\nHost: localhost\r\n\r\n";
   struct Case {
     const char* name;
     std::string request;
@@ -145,28 +151,28 @@ TEST_F(FrontDoorTest, ARejectedRequestClosesItsConnection) {
   };
   const std::vector<Case> cases = {
       {"body above the limit",
-       "POST /api/v1/studies HTTP/1.1\r\nHost: x\r\nContent-Type: "
+       "POST /api/v1/studies HTTP/1.1\r\nHost: localhost\r\nContent-Type: "
        "application/json\r\nContent-Length: 2000000\r\n\r\n" +
            smuggled,
        413},
       {"chunked body",
-       "POST /api/v1/studies HTTP/1.1\r\nHost: x\r\nContent-Type: "
+       "POST /api/v1/studies HTTP/1.1\r\nHost: localhost\r\nContent-Type: "
        "application/json\r\nTransfer-Encoding: chunked\r\n\r\n" +
-           std::string("2e\r\n") + smuggled + "\r\n0\r\n\r\n",
+           Hex(smuggled.size()) + "\r\n" + smuggled + "\r\n0\r\n\r\n",
        411},
       {"chunked and a length",
-       "POST /api/v1/studies HTTP/1.1\r\nHost: x\r\nContent-Type: "
+       "POST /api/v1/studies HTTP/1.1\r\nHost: localhost\r\nContent-Type: "
        "application/json\r\nContent-Length: 4\r\nTransfer-Encoding: "
        "chunked\r\n\r\n0\r\n\r\n" +
            smuggled,
        411},
       {"two lengths",
-       "POST /api/v1/studies HTTP/1.1\r\nHost: x\r\nContent-Length: "
+       "POST /api/v1/studies HTTP/1.1\r\nHost: localhost\r\nContent-Length: "
        "0\r\nContent-Length: 44\r\n\r\n" +
            smuggled,
        400},
       {"compressed body",
-       "POST /api/v1/studies HTTP/1.1\r\nHost: x\r\nContent-Encoding: "
+       "POST /api/v1/studies HTTP/1.1\r\nHost: localhost\r\nContent-Encoding: "
        "gzip\r\nContent-Length: 44\r\n\r\n" +
            smuggled,
        415},
@@ -189,8 +195,8 @@ TEST_F(FrontDoorTest, ARejectedRequestClosesItsConnection) {
   bool closed = false;
   const std::string two =
       Exchange(target_,
-               "GET /healthz HTTP/1.1\r\nHost: x\r\n\r\nGET /healthz "
-               "HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n",
+               "GET /healthz HTTP/1.1\r\nHost: localhost\r\n\r\nGET /healthz "
+               "HTTP/1.1\r\nHost: localhost\r\nConnection: close\r\n\r\n",
                milliseconds(4000), &closed, /*first_only=*/false);
   EXPECT_EQ(CountOf(two, "HTTP/1.1 200"), 2) << two;
   ExpectServing();
@@ -200,7 +206,7 @@ TEST_F(FrontDoorTest, HeaderSectionsAreCappedWhileRead) {
   StartServer();
   // 200 kB of short header lines, sent as fast as possible: refused once the
   // stream's cap (8 KiB + 8 x 16 KiB) is passed, not after reading it all.
-  std::string req = "GET /healthz HTTP/1.1\r\nHost: x\r\n";
+  std::string req = "GET /healthz HTTP/1.1\r\nHost: localhost\r\n";
   while (req.size() < 200000) req += "X-Pad: 0123456789abcdef\r\n";
   bool closed = false;
   const std::string raw =
@@ -218,8 +224,8 @@ TEST_F(FrontDoorTest, CompressesWithGzipWhateverElseIsOffered) {
   StartServer();
   auto get = [&](const std::string& path, const std::string& headers) {
     return Exchange(target_,
-                    "GET " + path + " HTTP/1.1\r\nHost: x\r\n" + headers +
-                        "Connection: close\r\n\r\n",
+                    "GET " + path + " HTTP/1.1\r\nHost: localhost\r\n" +
+                        headers + "Connection: close\r\n\r\n",
                     milliseconds(5000));
   };
   const std::string path = "/api/v1/openapi.json";
@@ -336,7 +342,8 @@ TEST_F(FrontDoorTest, TrustedProxyNamesTheClientAndImpliesAuth) {
   EXPECT_NE(server_->Log().find("auth on"), std::string::npos);
   EXPECT_EQ(server_->Client()->Get("/api/v1/studies")->status, 401);
   const std::string req =
-      "GET /healthz?via=%s HTTP/1.1\r\nHost: x\r\nX-Forwarded-For: 6.6.6.6, "
+      "GET /healthz?via=%s HTTP/1.1\r\nHost: localhost\r\nX-Forwarded-For: "
+      "6.6.6.6, "
       "203.0.113.7\r\nConnection: close\r\n\r\n";
   auto ask = [&](const std::string& via, const std::string& source) {
     std::string r = req;
@@ -365,7 +372,7 @@ TEST_F(FrontDoorTest, TrustedProxyNamesTheClientAndImpliesAuth) {
     held.push_back(ClientConn::Open(target_, "127.0.0.1"));
     ASSERT_TRUE(held.back());
     held.back()->Send(
-        "POST /api/v1/studies HTTP/1.1\r\nHost: x\r\nX-Forwarded-For: "
+        "POST /api/v1/studies HTTP/1.1\r\nHost: localhost\r\nX-Forwarded-For: "
         "198.51.100.9\r\nContent-Type: application/json\r\nContent-Length: "
         "10\r\n\r\n");
     std::this_thread::sleep_for(milliseconds(100));
