@@ -17,7 +17,8 @@ done
 
 debs=(build-essential cmake ninja-build pkg-config libeigen3-dev libnlopt-cxx-dev
       libnlopt-dev libcpp-httplib-dev nlohmann-json3-dev libsqlite3-dev sqlite3
-      libgtest-dev libssl-dev zlib1g-dev clang-format nodejs npm)
+      libgtest-dev libssl-dev zlib1g-dev clang-format nodejs npm
+      slurm-wlm munge curl)  # slurm-wlm, munge: the Slurm executor's test cluster
 if [ "$want_browser" = 1 ]; then debs+=(chromium); fi
 
 missing=()

@@ -34,6 +34,13 @@ add_test(NAME cli_contract
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:platoonlab>)
 set_tests_properties(cli_contract PROPERTIES LABELS cli TIMEOUT 300)
 
+# A real single-node Slurm cluster started by the script (needs root; exits 77,
+# skipped, otherwise).
+add_test(NAME slurm_executor
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_test.sh $<TARGET_FILE:platoonlab>)
+set_tests_properties(slurm_executor PROPERTIES LABELS slurm TIMEOUT 600 SKIP_RETURN_CODE 77
+                     RUN_SERIAL TRUE)
+
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/server/CMakeLists.txt)
   add_subdirectory(server)
 endif()

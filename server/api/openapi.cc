@@ -87,7 +87,7 @@ constexpr const char* kDocument = R"json({
       },
       "Study": {
         "type": "object",
-        "required": ["id", "name", "owner", "status", "progress", "iterations_done", "iterations_total", "created", "started", "finished", "seed", "algorithms", "mpr", "iterations", "config", "error", "links"],
+        "required": ["id", "name", "owner", "status", "progress", "iterations_done", "iterations_total", "created", "started", "finished", "seed", "algorithms", "mpr", "iterations", "config", "error", "links", "executor"],
         "additionalProperties": false,
         "properties": {
           "id": {"type": "integer", "minimum": 1},
@@ -107,7 +107,14 @@ constexpr const char* kDocument = R"json({
           "config": {"type": "object", "additionalProperties": {"type": ["number", "string"]}},
           "error": {"type": ["string", "null"]},
           "links": {"type": "object", "required": ["self", "summary", "iterations", "crashes"],
-            "properties": {"self": {"type": "string"}, "summary": {"type": "string"}, "iterations": {"type": "string"}, "crashes": {"type": "string"}}}
+            "properties": {"self": {"type": "string"}, "summary": {"type": "string"}, "iterations": {"type": "string"}, "crashes": {"type": "string"}}},
+          "executor": {"type": "string", "enum": ["local", "slurm"], "description": "where the server runs chunks (serve --executor)"},
+          "slurm": {"type": "object", "required": ["jobs"], "additionalProperties": false,
+            "description": "only with --executor slurm: the study's job arrays, newest last (at most 20)",
+            "properties": {"jobs": {"type": "array", "items": {"type": "object", "required": ["id", "array", "state"], "additionalProperties": false,
+              "properties": {"id": {"type": "string", "description": "Slurm job id of the array"},
+                             "array": {"type": "string", "description": "array index range and throttle, e.g. 0-3%8"},
+                             "state": {"type": "string", "enum": ["pending", "running", "finished", "failed", "cancelled"]}}}}}}
         }
       },
       "StudyList": {

@@ -5,6 +5,25 @@
 #include "api/study_resource.h"
 
 namespace platoonlab::api {
+namespace {
+
+// The study as the resource shows it: its row, and where its chunks run
+// (the server's executor and, on a cluster, the study's jobs).
+Json StudyJson(const study::StudyRow& row, jobs::StudyService* service) {
+  Json j = StudyToJson(row);
+  jobs::ChunkExecutor* executor = service->executor();
+  j["executor"] = executor->name();
+  if (std::string(executor->name()) == "slurm") {
+    Json jobs = Json::array();
+    for (const jobs::ExecutorJob& job : executor->Jobs(row.id))
+      jobs.push_back(
+          {{"id", job.id}, {"array", job.array}, {"state", job.state}});
+    j["slurm"] = {{"jobs", std::move(jobs)}};
+  }
+  return j;
+}
+
+}  // namespace
 
 ApiResponse Handlers::CreateStudy(ApiRequest& req) {
   // First: the HTTP layer parses a form body into the query parameters.
@@ -61,8 +80,9 @@ ApiResponse Handlers::CreateStudy(ApiRequest& req) {
       [&](store::StudyStore& st) { return st.GetStudy(id, &row); });
   if (!s.ok()) return StatusProblem(s);
   if (!row) return Problem(500, "study " + std::to_string(id) + " vanished");
-  ApiResponse r = JsonResponse(
-      result == jobs::SubmitResult::kCreated ? 201 : 200, StudyToJson(*row));
+  ApiResponse r =
+      JsonResponse(result == jobs::SubmitResult::kCreated ? 201 : 200,
+                   StudyJson(*row, service_));
   r.SetHeader("Location", "/api/v1/studies/" + std::to_string(id));
   if (result == jobs::SubmitResult::kReplayed)
     r.SetHeader("Idempotent-Replayed", "true");
@@ -97,7 +117,7 @@ ApiResponse Handlers::ListStudies(ApiRequest& req) {
   Json list = Json::array();
   Json next = nullptr;
   for (size_t i = 0; i < rows.size() && i < static_cast<size_t>(limit); ++i) {
-    list.push_back(StudyToJson(rows[i]));
+    list.push_back(StudyJson(rows[i], service_));
   }
   if (rows.size() > static_cast<size_t>(limit)) {
     next = Link("/api/v1/studies",
@@ -113,7 +133,7 @@ ApiResponse Handlers::GetStudy(ApiRequest& req) {
   if (auto bad = CheckQuery(req, {})) return *bad;
   study::StudyRow row;
   if (auto err = LoadStudy(reads_, req, &row)) return *err;
-  return JsonResponse(200, StudyToJson(row));
+  return JsonResponse(200, StudyJson(row, service_));
 }
 
 ApiResponse Handlers::DeleteStudy(ApiRequest& req) {
@@ -147,7 +167,7 @@ ApiResponse Handlers::DeleteStudy(ApiRequest& req) {
   s = reads_->With(
       [&](store::StudyStore& st) { return st.GetStudy(row.id, &now); });
   if (!s.ok() || !now) return StatusProblem(s);
-  return JsonResponse(200, StudyToJson(*now));
+  return JsonResponse(200, StudyJson(*now, service_));
 }
 
 ApiResponse Handlers::Summary(ApiRequest& req) {

@@ -19,10 +19,14 @@ commands:
   serve    the study service (REST API at /api/v1) and the dashboard at /:
            serve [--listen 127.0.0.1:8080] [--db platoonlab.sqlite] [--workers N] [--web web/]
                  [--auth auto|on|off] [--http-threads N] [--max-study-iterations N]
-                 [--max-active-studies N]
+                 [--max-active-studies N] [--executor local|slurm] [--spool DIR]
+                 [--slurm-partition P] [--slurm-account A|owner=A,...] [--slurm-max-running M]
+                 [--slurm-chunks-per-task N] [--slurm-sbatch-args '...']
   token    API tokens of a shared server (stored hashed; create prints the token last):
            token create --db FILE --user NAME [--admin] | token list --db FILE
            token revoke --db FILE --id N
+  worker   one task of a cluster executor (run by the cluster, see docs/cluster.md):
+           worker --spool DIR --task FILE [--quiet]
 )";
 
 }  // namespace
@@ -40,7 +44,8 @@ int main(int argc, char** argv) {
   if (command == "params") return ParamsCommand(argc, argv);
   if (command == "serve") return ServeCommand(argc, argv);
   if (command == "token") return TokenCommand(argc, argv);
+  if (command == "worker") return WorkerCommand(argc, argv);
   std::cerr << "platoonlab: unknown command '" << command
-            << "' (valid: run, trace, params, serve, token, help)\n";
+            << "' (valid: run, trace, params, serve, token, worker, help)\n";
   return 2;
 }

@@ -20,6 +20,7 @@
 #include "http/server.h"
 #include "http/static_files.h"
 #include "jobs/local_executor.h"
+#include "jobs/slurm_executor.h"
 #include "jobs/study_service.h"
 #include "store/writer.h"
 #include "study/clock.h"
@@ -63,6 +64,34 @@ bool ParseListen(const std::string& text, std::string* host, int* port) {
   if (v > 65535) return false;
   *host = h;
   *port = v;
+  return true;
+}
+
+// --slurm-sbatch-args: words split on blanks, '...' and "..." kept whole.
+bool SplitWords(const std::string& text, std::vector<std::string>* out) {
+  std::string word;
+  bool in_word = false;
+  char quote = 0;
+  for (char c : text) {
+    if (quote) {
+      if (c == quote)
+        quote = 0;
+      else
+        word += c;
+    } else if (c == '\'' || c == '"') {
+      quote = c;
+      in_word = true;
+    } else if (c == ' ' || c == '\t' || c == '\n') {
+      if (in_word) out->push_back(word);
+      word.clear();
+      in_word = false;
+    } else {
+      word += c;
+      in_word = true;
+    }
+  }
+  if (quote) return false;
+  if (in_word) out->push_back(word);
   return true;
 }
 
@@ -111,7 +140,7 @@ std::string MetricsText(jobs::StudyService* service, store::ReadPool* reads,
                   static_cast<long long>(by_status[status]));
     out += buf;
   }
-  return out + http->Text();
+  return out + service->executor()->MetricsText() + http->Text();
 }
 
 }  // namespace
@@ -119,7 +148,9 @@ std::string MetricsText(jobs::StudyService* service, store::ReadPool* reads,
 int ServeCommand(int argc, char** argv) {
   Args args(
       {"--listen", "--db", "--workers", "--web", "--auth", "--http-threads",
-       "--max-study-iterations", "--max-active-studies"},
+       "--max-study-iterations", "--max-active-studies", "--executor",
+       "--spool", "--slurm-partition", "--slurm-account", "--slurm-max-running",
+       "--slurm-chunks-per-task", "--slurm-sbatch-args"},
       {});
   if (!args.Parse(argc, argv, 2)) return UsageError("serve", args.error());
   http::HttpOptions http_options;
@@ -155,6 +186,51 @@ int ServeCommand(int argc, char** argv) {
                       &max_active)) {
     return kExitUsage;
   }
+  const std::string executor_name = args.Get("--executor", "local");
+  if (executor_name != "local" && executor_name != "slurm") {
+    std::string message = "'";
+    message += executor_name;
+    message += "' is not one of local, slurm";
+    return UsageError("--executor", message);
+  }
+  jobs::SlurmOptions slurm;
+  long long slurm_running = slurm.max_running;
+  long long chunks_per_task = 0;
+  if (!ParseIntOption(args, "--slurm-max-running", 1, 100'000,
+                      &slurm_running) ||
+      !ParseIntOption(args, "--slurm-chunks-per-task", 1,
+                      jobs::kMaxChunksPerTask, &chunks_per_task)) {
+    return kExitUsage;
+  }
+  if (executor_name == "slurm") {
+    if (!args.Has("--spool")) {
+      return UsageError("--spool",
+                        "is required with --executor slurm (a folder shared "
+                        "with the compute nodes)");
+    }
+    std::error_code ec;
+    std::filesystem::create_directories(args.Get("--spool"), ec);
+    slurm.spool = std::filesystem::absolute(args.Get("--spool"), ec).string();
+    if (ec || !std::filesystem::is_directory(slurm.spool)) {
+      std::string message = "'";
+      message += args.Get("--spool");
+      message += "' is not a folder";
+      return UsageError("--spool", message);
+    }
+    slurm.partition = args.Get("--slurm-partition");
+    slurm.account = args.Get("--slurm-account");
+    std::map<std::string, std::string> accounts;
+    std::string error;
+    if (!jobs::ParseAccountMap(slurm.account, &accounts, &error))
+      return UsageError("--slurm-account", error);
+    if (!SplitWords(args.Get("--slurm-sbatch-args"), &slurm.sbatch_args))
+      return UsageError("--slurm-sbatch-args", "unbalanced quote");
+    slurm.max_running = static_cast<int>(slurm_running);
+    slurm.chunks_per_task = static_cast<int>(chunks_per_task);
+    slurm.worker_program =
+        std::filesystem::read_symlink("/proc/self/exe", ec).string();
+    slurm.log = LogLine;
+  }
   service_options.max_study_iterations = max_iterations;
   service_options.max_active_studies = max_active;
   http_options.threads = static_cast<int>(http_threads);
@@ -178,9 +254,21 @@ int ServeCommand(int argc, char** argv) {
   }
   store::ReadPool reads(db_path);
   api::SummaryCache summaries(&reads);
-  jobs::LocalExecutor executor(static_cast<int>(workers));
-  jobs::StudyService service(writer.get(), &reads, &executor, service_options,
-                             LogLine);
+  std::unique_ptr<jobs::ChunkExecutor> executor;
+  if (executor_name == "slurm") {
+    s = reads.With(
+        [&](store::StudyStore& st) { return st.ServerId(&slurm.server_id); });
+    if (!s.ok()) {
+      std::cerr << "platoonlab: --db " << db_path << ": " << s.message()
+                << "\n";
+      return kExitFailure;
+    }
+    executor = std::make_unique<jobs::SlurmExecutor>(slurm);
+  } else {
+    executor = std::make_unique<jobs::LocalExecutor>(static_cast<int>(workers));
+  }
+  jobs::StudyService service(writer.get(), &reads, executor.get(),
+                             service_options, LogLine);
   http::HttpMetrics http_metrics;
   api::ApiOptions api_options;
   api_options.auth = auth;
@@ -209,8 +297,12 @@ int ServeCommand(int argc, char** argv) {
     std::cerr << "platoonlab: --db " << db_path << ": " << s.message() << "\n";
     return kExitFailure;
   }
-  LogLine("serving " + db_path + " with " + std::to_string(workers) +
-          " workers, auth " + (auth ? "on" : "off") +
+  LogLine("serving " + db_path + " with " +
+          (executor_name == "slurm"
+               ? "the slurm executor (server id " + slurm.server_id +
+                     ", spool " + slurm.spool + ")"
+               : std::to_string(workers) + " workers") +
+          ", auth " + (auth ? "on" : "off") +
           (files.enabled() ? ", dashboard from " + files.root() : ""));
 
   std::thread waiter([&] {

@@ -29,6 +29,13 @@ struct ChunkResult {
   std::vector<simcore::IterationRecord> records;  // chunk.first, first + 1, ...
 };
 
+// One job of a cluster executor, as the study resource shows it.
+struct ExecutorJob {
+  std::string id;     // the scheduler's job id
+  std::string array;  // the array's index range, "0-3%2"
+  std::string state;  // "pending", "running", "finished", "failed", ...
+};
+
 class ChunkExecutor {
  public:
   // Called once per chunk handed to Execute: with its records, or with an
@@ -57,6 +64,11 @@ class ChunkExecutor {
   virtual void Abandon() = 0;
   // Stops for good once nothing runs; Execute must not be called after it.
   virtual void Stop() = 0;
+
+  // The study's jobs (cluster executors; empty for the local pool).
+  virtual std::vector<ExecutorJob> Jobs(int64_t /*study_id*/) { return {}; }
+  // The executor's own /metrics lines (Prometheus text).
+  virtual std::string MetricsText() { return ""; }
 };
 
 }  // namespace platoonlab::jobs

@@ -91,8 +91,9 @@ void StudyService::Shutdown(std::chrono::milliseconds grace) {
 
 void StudyService::DispatchLocked() {
   if (stopping_ || !started_executor_) return;
-  for (int free = executor_->FreeSlots();
-       free > 0 && chunks_in_flight_ < max_in_flight_; --free) {
+  // FreeSlots is asked again after every chunk: an executor that groups chunks
+  // into tasks knows the size of a task only from the chunks it is given.
+  while (chunks_in_flight_ < max_in_flight_ && executor_->FreeSlots() > 0) {
     std::optional<Chunk> chunk = scheduler_.Next();
     if (!chunk) return;
     const int64_t id = chunk->plan->id;
@@ -116,12 +117,32 @@ void StudyService::OnChunkDone(ChunkResult result, const Status& status) {
   const Chunk& chunk = result.chunk;
   if (!status.ok()) {
     // Abandoned: not committed, so the ledger leaves it for the next run.
-    std::lock_guard<std::mutex> lock(mu_);
+    // Any other error is the executor giving up on it (e.g. a cluster task
+    // failed too often): the study fails with what the executor knows.
     const int64_t id = chunk.plan->id;
-    if (--in_flight_[id] == 0) in_flight_.erase(id);
-    --chunks_in_flight_;
-    idle_cv_.notify_all();
-    DispatchLocked();
+    const bool failed = status.code() != Status::Code::kCancelled;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (--in_flight_[id] == 0) in_flight_.erase(id);
+      --chunks_in_flight_;
+      if (failed) {
+        scheduler_.Remove(id);
+        started_.erase(id);
+      }
+      idle_cv_.notify_all();
+      DispatchLocked();
+    }
+    if (failed) {
+      // The executor's other chunks of the study are of no use now.
+      executor_->Cancel(id);
+      const std::string error = status.message();
+      log_("study " + std::to_string(id) + " failed: " + error);
+      writer_->Submit(
+          [id, error](store::StudyStore& st) {
+            return st.MarkFailed(id, error, study::NowUtc());
+          },
+          nullptr);
+    }
     return;
   }
   auto write = std::make_shared<store::ChunkWrite>(

@@ -69,6 +69,7 @@ class StudyService {
   Status Cancel(int64_t id, bool purge, CancelResult* result);
 
   const ServiceOptions& options() const { return options_; }
+  ChunkExecutor* executor() const { return executor_; }
 
   // For /metrics.
   struct Stats {

@@ -115,6 +115,9 @@ class StudyStore {
   Status FindIdempotencyKey(
       const std::string& owner, const std::string& key,
       std::optional<std::pair<std::string, int64_t>>* out);
+  // The random id this database's server was given once
+  // (server_identity.cc).
+  Status ServerId(std::string* out);
 
   // ---- writes (the writer thread's store only; each inside its transaction)
   Status InsertStudy(const study::StudyRow& row, int64_t* id);

@@ -1,0 +1,444 @@
+#include "jobs/spool.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <bit>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "simcore/simulation.h"
+#include "study/config_json.h"
+#include "study/sha256.h"
+
+namespace platoonlab::jobs::spool {
+namespace {
+
+using nlohmann::json;
+using simcore::IterationRecord;
+
+constexpr char kMagic[8] = {'P', 'L', 'R', 'E', 'S', 'U', 'L', 'T'};
+constexpr size_t kHeaderBytes = 8 + 4 + 4 + 8 + 8 + 8 + 8;
+constexpr size_t kChecksumBytes = 64;  // hex SHA-256
+// Per-record bounds: a layout is one letter a car, a crash one a pair.
+constexpr uint32_t kMaxLayout = 100'000;
+constexpr size_t kCrashBytes = 4 + 3 * 8 + 2;  // car, 3 doubles, 2 types
+
+// Little-endian writer and bounded reader of the result layout.
+class Out {
+ public:
+  void U8(uint8_t v) { s_.push_back(static_cast<char>(v)); }
+  void U32(uint32_t v) {
+    for (int i = 0; i < 4; ++i) U8(static_cast<uint8_t>(v >> (8 * i)));
+  }
+  void U64(uint64_t v) {
+    for (int i = 0; i < 8; ++i) U8(static_cast<uint8_t>(v >> (8 * i)));
+  }
+  void I64(int64_t v) { U64(static_cast<uint64_t>(v)); }
+  void I32(int v) { U32(static_cast<uint32_t>(v)); }
+  void F64(double v) { U64(std::bit_cast<uint64_t>(v)); }
+  void Bytes(std::string_view b) { s_.append(b); }
+  std::string& str() { return s_; }
+
+ private:
+  std::string s_;
+};
+
+class In {
+ public:
+  explicit In(std::string_view s) : s_(s) {}
+  bool ok() const { return ok_; }
+  size_t left() const { return s_.size() - pos_; }
+  uint8_t U8() {
+    if (!Need(1)) return 0;
+    return static_cast<uint8_t>(s_[pos_++]);
+  }
+  uint32_t U32() {
+    uint32_t v = 0;
+    if (!Need(4)) return 0;
+    for (int i = 0; i < 4; ++i)
+      v |= static_cast<uint32_t>(static_cast<uint8_t>(s_[pos_++])) << (8 * i);
+    return v;
+  }
+  uint64_t U64() {
+    uint64_t v = 0;
+    if (!Need(8)) return 0;
+    for (int i = 0; i < 8; ++i)
+      v |= static_cast<uint64_t>(static_cast<uint8_t>(s_[pos_++])) << (8 * i);
+    return v;
+  }
+  int64_t I64() { return static_cast<int64_t>(U64()); }
+  int I32() { return static_cast<int>(static_cast<int32_t>(U32())); }
+  double F64() { return std::bit_cast<double>(U64()); }
+  std::string_view Bytes(size_t n) {
+    if (!Need(n)) return {};
+    std::string_view v = s_.substr(pos_, n);
+    pos_ += n;
+    return v;
+  }
+
+ private:
+  bool Need(size_t n) {
+    if (!ok_ || left() < n) ok_ = false;
+    return ok_;
+  }
+  std::string_view s_;
+  size_t pos_ = 0;
+  bool ok_ = true;
+};
+
+Status Bad(const std::string& what) {
+  return Status::Corruption("result", what);
+}
+
+bool ValidType(uint8_t t) {
+  return t <= static_cast<uint8_t>(simcore::VehicleType::kICV);
+}
+
+}  // namespace
+
+std::string TaskToJson(const Task& t) {
+  json j;
+  j["format"] = kTaskFormat;
+  j["server"] = t.server_id;
+  j["study"] = t.study_id;
+  j["owner"] = t.owner;
+  j["seed"] = t.seed;
+  j["attempt"] = t.attempt;
+  j["config"] = json::parse(t.config_json);
+  j["results"] = t.results_dir;
+  json chunks = json::array();
+  for (const TaskChunk& c : t.chunks) {
+    chunks.push_back({{"point", c.point_index},
+                      {"algorithm", simcore::AlgorithmName(c.algorithm)},
+                      {"mpr_index", c.mpr_index},
+                      {"mpr", c.mpr},
+                      {"first", c.first},
+                      {"count", c.count}});
+  }
+  j["chunks"] = std::move(chunks);
+  return j.dump() + "\n";
+}
+
+Status ParseTask(std::string_view text, Task* out) {
+  if (text.size() > kMaxTaskBytes)
+    return Status::ResourceExhausted("task", "task file too large");
+  try {
+    const json j = json::parse(text);
+    if (j.at("format").get<int>() != kTaskFormat) {
+      return Status::InvalidArgument(
+          "task", "format " + j.at("format").dump() + " is not " +
+                      std::to_string(kTaskFormat) +
+                      " (server and worker are different versions)");
+    }
+    Task t;
+    t.server_id = j.at("server").get<std::string>();
+    t.study_id = j.at("study").get<int64_t>();
+    t.owner = j.at("owner").get<std::string>();
+    t.seed = j.at("seed").get<int64_t>();
+    t.attempt = j.at("attempt").get<int>();
+    t.config_json = j.at("config").dump();
+    t.results_dir = j.at("results").get<std::string>();
+    if (t.results_dir.empty() || t.results_dir[0] == '/' ||
+        t.results_dir.find("..") != std::string::npos) {
+      return Status::InvalidArgument("task.results",
+                                     "must be a path inside the spool");
+    }
+    const json& chunks = j.at("chunks");
+    if (!chunks.is_array() || chunks.empty() ||
+        chunks.size() > kMaxTaskChunks) {
+      return Status::InvalidArgument(
+          "task.chunks", "must list 1.." + std::to_string(kMaxTaskChunks));
+    }
+    for (const json& c : chunks) {
+      TaskChunk tc;
+      tc.point_index = c.at("point").get<int>();
+      auto a = simcore::ParseAlgorithm(c.at("algorithm").get<std::string>());
+      if (!a) return Status::InvalidArgument("task.chunks", "bad algorithm");
+      tc.algorithm = *a;
+      tc.mpr_index = c.at("mpr_index").get<int>();
+      tc.mpr = c.at("mpr").get<double>();
+      tc.first = c.at("first").get<int64_t>();
+      tc.count = c.at("count").get<int64_t>();
+      if (tc.point_index < 0 || tc.first < 0 || tc.count < 1 ||
+          tc.count > 1'000'000) {
+        return Status::InvalidArgument("task.chunks", "bad chunk range");
+      }
+      t.chunks.push_back(tc);
+    }
+    *out = std::move(t);
+  } catch (const json::exception& e) {
+    return Status::InvalidArgument(
+        "task",
+        std::string("unreadable: ") + std::string(e.what()).substr(0, 200));
+  }
+  return Status::Ok();
+}
+
+std::string MarkerToJson(const Marker& m) {
+  json j;
+  j["state"] = m.state;
+  j["message"] = m.message;
+  return j.dump() + "\n";
+}
+
+Status ParseMarker(std::string_view text, Marker* out) {
+  try {
+    const json j = json::parse(text);
+    out->state = j.at("state").get<std::string>();
+    out->message = j.at("message").get<std::string>().substr(0, 1000);
+  } catch (const json::exception& e) {
+    return Status::Corruption("marker", "unreadable");
+  }
+  return Status::Ok();
+}
+
+std::string ResultName(int point_index, int64_t first) {
+  std::string name = "p";
+  name += std::to_string(point_index);
+  name += '-';
+  name += std::to_string(first);
+  name += ".res";
+  return name;
+}
+
+std::string StudyDir(const std::string& server_id, int64_t study_id) {
+  std::string dir = server_id;
+  dir += "/s";
+  dir += std::to_string(study_id);
+  return dir;
+}
+
+std::string MarkerPathOf(const std::string& task_path) {
+  const std::string ext = ".task";
+  if (task_path.size() > ext.size() &&
+      task_path.compare(task_path.size() - ext.size(), ext.size(), ext) == 0) {
+    return task_path.substr(0, task_path.size() - ext.size()) + ".done";
+  }
+  return task_path + ".done";
+}
+
+std::string EncodeResult(int64_t study_id, int point_index, int64_t first,
+                         const std::vector<IterationRecord>& records) {
+  Out p;
+  for (const IterationRecord& r : records) {
+    p.U64(r.iteration);
+    p.I64(r.stream_seed);
+    p.U32(static_cast<uint32_t>(r.layout.size()));
+    p.Bytes(r.layout);
+    p.I32(r.crashes);
+    p.F64(r.energy_loss_j);
+    p.F64(r.min_gap_m);
+    p.F64(r.min_ttc_s);
+    p.I32(r.steps);
+    p.I32(r.contacts);
+    p.I32(r.solver_solves);
+    p.I32(r.solver_fallbacks);
+    p.I64(r.solver_evaluations);
+    p.U32(static_cast<uint32_t>(r.crash_records.size()));
+    for (const simcore::CrashRecord& c : r.crash_records) {
+      p.I32(c.car);
+      p.F64(c.time_s);
+      p.F64(c.impact_speed_mps);
+      p.F64(c.energy_loss_j);
+      p.U8(static_cast<uint8_t>(c.striker_type));
+      p.U8(static_cast<uint8_t>(c.struck_type));
+    }
+  }
+  Out h;
+  h.Bytes(std::string_view(kMagic, sizeof kMagic));
+  h.U32(kResultFormat);
+  h.U32(0);
+  h.I64(study_id);
+  h.I64(point_index);
+  h.I64(first);
+  h.I64(static_cast<int64_t>(records.size()));
+  h.U64(p.str().size());
+  std::string out = std::move(h.str());
+  out += p.str();
+  out += study::Sha256Hex(out);
+  return out;
+}
+
+Status DecodeResult(std::string_view bytes, int64_t study_id, int point_index,
+                    int64_t first, int64_t count,
+                    std::vector<IterationRecord>* out) {
+  if (bytes.size() < kHeaderBytes + kChecksumBytes)
+    return Bad("truncated result file");
+  const std::string_view body = bytes.substr(0, bytes.size() - kChecksumBytes);
+  if (study::Sha256Hex(body) != bytes.substr(body.size()))
+    return Bad("checksum mismatch");
+  In in(body);
+  if (in.Bytes(sizeof kMagic) != std::string_view(kMagic, sizeof kMagic))
+    return Bad("not a result file");
+  const uint32_t format = in.U32();
+  if (format != kResultFormat) {
+    return Bad("format " + std::to_string(format) + " is not " +
+               std::to_string(kResultFormat));
+  }
+  (void)in.U32();
+  if (in.I64() != study_id || in.I64() != point_index || in.I64() != first ||
+      in.I64() != count) {
+    return Bad("the file is of another chunk");
+  }
+  if (in.U64() != in.left()) return Bad("payload size mismatch");
+  std::vector<IterationRecord> records(static_cast<size_t>(count));
+  for (int64_t i = 0; i < count; ++i) {
+    IterationRecord& r = records[static_cast<size_t>(i)];
+    r.iteration = in.U64();
+    r.stream_seed = in.I64();
+    const uint32_t layout = in.U32();
+    if (layout > kMaxLayout || layout > in.left()) return Bad("bad layout");
+    r.layout = std::string(in.Bytes(layout));
+    r.crashes = in.I32();
+    r.energy_loss_j = in.F64();
+    r.min_gap_m = in.F64();
+    r.min_ttc_s = in.F64();
+    r.steps = in.I32();
+    r.contacts = in.I32();
+    r.solver_solves = in.I32();
+    r.solver_fallbacks = in.I32();
+    r.solver_evaluations = in.I64();
+    const uint32_t crashes = in.U32();
+    if (crashes > kMaxLayout || crashes * kCrashBytes > in.left())
+      return Bad("bad crash count");
+    r.crash_records.resize(crashes);
+    for (simcore::CrashRecord& c : r.crash_records) {
+      c.car = in.I32();
+      c.time_s = in.F64();
+      c.impact_speed_mps = in.F64();
+      c.energy_loss_j = in.F64();
+      const uint8_t striker = in.U8(), struck = in.U8();
+      if (!ValidType(striker) || !ValidType(struck))
+        return Bad("bad vehicle type");
+      c.striker_type = static_cast<simcore::VehicleType>(striker);
+      c.struck_type = static_cast<simcore::VehicleType>(struck);
+    }
+    if (!in.ok()) return Bad("truncated records");
+    if (r.iteration != static_cast<uint64_t>(first + i))
+      return Bad("records out of order");
+  }
+  if (!in.ok() || in.left() != 0) return Bad("trailing bytes");
+  *out = std::move(records);
+  return Status::Ok();
+}
+
+Status WriteFileAtomic(const std::string& path, std::string_view data) {
+  const std::string tmp = path + ".tmp." + std::to_string(getpid());
+  const int fd =
+      open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) return Status::IoError(path, std::strerror(errno));
+  size_t done = 0;
+  while (done < data.size()) {
+    const ssize_t n = write(fd, data.data() + done, data.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int e = errno;
+      close(fd);
+      unlink(tmp.c_str());
+      return Status::IoError(path, std::strerror(e));
+    }
+    done += static_cast<size_t>(n);
+  }
+  // Synced before the rename: a reader on another node never sees the name
+  // of a file whose bytes are not there.
+  if (fsync(fd) != 0 || close(fd) != 0) {
+    const int e = errno;
+    unlink(tmp.c_str());
+    return Status::IoError(path, std::strerror(e));
+  }
+  if (rename(tmp.c_str(), path.c_str()) != 0) {
+    const int e = errno;
+    unlink(tmp.c_str());
+    return Status::IoError(path, std::strerror(e));
+  }
+  return Status::Ok();
+}
+
+Status ReadFileBounded(const std::string& path, size_t max_bytes,
+                       std::string* out) {
+  const int fd = open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) {
+    return errno == ENOENT ? Status::NotFound(path, "no such file")
+                           : Status::IoError(path, std::strerror(errno));
+  }
+  struct stat st {};
+  if (fstat(fd, &st) != 0 || static_cast<size_t>(st.st_size) > max_bytes) {
+    close(fd);
+    return Status::ResourceExhausted(
+        path, "larger than " + std::to_string(max_bytes) + " bytes");
+  }
+  std::string data(static_cast<size_t>(st.st_size), '\0');
+  size_t done = 0;
+  while (done < data.size()) {
+    const ssize_t n = read(fd, data.data() + done, data.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    done += static_cast<size_t>(n);
+  }
+  close(fd);
+  data.resize(done);
+  *out = std::move(data);
+  return Status::Ok();
+}
+
+Status RunTask(const std::string& spool_dir, const std::string& task_path,
+               const std::function<void(const std::string&)>& progress) {
+  const std::string marker_path = MarkerPathOf(task_path);
+  auto finish = [&](const Status& s) {
+    Marker m{s.ok() ? "ok" : "failed", s.ok() ? "" : s.ToString()};
+    Status w = WriteFileAtomic(marker_path, MarkerToJson(m));
+    return s.ok() ? w : s;
+  };
+  std::string text;
+  Status s = ReadFileBounded(task_path, kMaxTaskBytes, &text);
+  if (!s.ok()) return finish(s);
+  Task task;
+  s = ParseTask(text, &task);
+  if (!s.ok()) return finish(s);
+  simcore::Params params;
+  try {
+    s = study::ApplyParamsJson(nlohmann::json::parse(task.config_json),
+                               "config", &params);
+  } catch (const nlohmann::json::exception& e) {
+    s = Status::InvalidArgument("config", "unreadable");
+  }
+  if (!s.ok()) return finish(s);
+  const std::string results = spool_dir + "/" + task.results_dir;
+  std::error_code ec;
+  std::filesystem::create_directories(results, ec);
+  simcore::Simulator sim(params);
+  for (const TaskChunk& c : task.chunks) {
+    const std::string path = results + "/" + ResultName(c.point_index, c.first);
+    std::string existing;
+    std::vector<IterationRecord> records;
+    // A chunk delivered by an earlier attempt is not run again.
+    if (ReadFileBounded(path, kMaxResultBytes, &existing).ok() &&
+        DecodeResult(existing, task.study_id, c.point_index, c.first, c.count,
+                     &records)
+            .ok()) {
+      continue;
+    }
+    records.assign(static_cast<size_t>(c.count), IterationRecord{});
+    for (int64_t i = 0; i < c.count; ++i) {
+      sim.Run(c.algorithm, c.mpr, static_cast<uint64_t>(task.seed),
+              static_cast<uint64_t>(c.first + i),
+              &records[static_cast<size_t>(i)]);
+    }
+    s = WriteFileAtomic(
+        path, EncodeResult(task.study_id, c.point_index, c.first, records));
+    if (!s.ok()) return finish(s);
+    if (progress) {
+      progress(std::string(simcore::AlgorithmName(c.algorithm)) + " mpr " +
+               std::to_string(c.mpr) + " iterations " +
+               std::to_string(c.first) + ".." +
+               std::to_string(c.first + c.count - 1) + " written");
+    }
+  }
+  return finish(Status::Ok());
+}
+
+}  // namespace platoonlab::jobs::spool
