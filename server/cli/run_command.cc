@@ -19,6 +19,7 @@
 #include "store/migrations.h"
 #include "store/study_store.h"
 #include "study/clock.h"
+#include "study/cost_model.h"
 #include "study/study_row.h"
 #include "study/study_spec.h"
 
@@ -117,6 +118,12 @@ int RunCommand(int argc, char** argv) {
   spec.iterations = iterations;
   spec.seed = seed;
   if (!ApplySets(args, &spec.params)) return kExitUsage;
+  // The server's admission figures, before a run that may take long (the CLI
+  // refuses nothing: its user owns the machine).
+  const study::CostEstimate cost = study::EstimateCost(spec);
+  if (cost.core_seconds >= 1.0) {
+    std::cerr << "platoonlab: " << study::DescribeCost(cost) << "\n";
+  }
 
   // Everything is valid: only now is anything written. The records go through
   // the server's own store, so a CLI study is a study like any other: rows,

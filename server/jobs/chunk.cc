@@ -1,6 +1,12 @@
 #include "jobs/chunk.h"
 
+#include "study/cost_model.h"
+
 namespace platoonlab::jobs {
+
+// The cost model sizes a chunk's records by its largest chunk.
+static_assert(study::kCostChunkIterations >= kChunkIterations &&
+              study::kCostChunkIterations >= kTkedChunkIterations);
 
 int64_t ChunkSizeFor(simcore::Algorithm algorithm) {
   return algorithm == simcore::Algorithm::kTKED ? kTkedChunkIterations

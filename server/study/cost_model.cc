@@ -1,0 +1,244 @@
+#include "study/cost_model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+namespace platoonlab::study {
+namespace {
+
+using simcore::Algorithm;
+using simcore::Params;
+
+// Weights per vehicle-step, SD = 1. Measured on one core with
+//   build/platoonlab run --algorithms A --mpr 0.5,1 --iterations N
+//       --threads 1 --json out.json
+// as wall time / (sum over points of iterations x mean_steps_per_iteration x
+// n_vehicles) with the default parameters: SD 27 ns, DB 38 ns, SMC 42 ns,
+// TKED 4.8 us (H = 20, blocks = 4) and 18 us (H = 80, blocks = 16). The
+// weights round up (the figures vary by about 20 % between runs on a busy
+// machine).
+constexpr double kWeightSd = 1.0;
+constexpr double kWeightDb = 1.5;
+constexpr double kWeightSmc = 1.7;
+// TKED at the default tables (H x blocks = 80 cells) and evaluation cap.
+constexpr double kWeightTked = 180.0;
+constexpr double kTkedDefaultCells = 80.0;
+constexpr double kTkedDefaultEvaluations = 200.0;
+// TKED's time grows less than linearly in the table cells over the measured
+// range (16x the cells: 3.8x the time); the linear fit 0.8 + 0.2 x cells / 80
+// passes through both measurements and bounds the large tables from above,
+// where each evaluation's loops over H x blocks x ICVs dominate.
+constexpr double kTkedFixedShare = 0.8;
+
+constexpr int64_t kMiB = 1 << 20;
+
+// Bytes of one summary point in the document (dump(2) text), per part: an
+// upper bound from the longest text of each number (a double prints in at
+// most 24 characters, a count in at most 20) and its indentation.
+constexpr int64_t kSummaryPointBytes = 2048;
+constexpr int64_t kSummaryCarBytes = 320;
+constexpr int64_t kSummaryBinBytes = 2 * (10 + 24 + 2);
+constexpr int64_t kSummaryConfigBytes = 8192;
+
+// One trace sample: the struct, and its JSON object in the answer (nine
+// fields, names included, numbers of at most 24 characters).
+constexpr int64_t kTraceSampleBytes = sizeof(simcore::TraceSample);
+constexpr int64_t kTraceSampleJsonBytes = 320;
+
+int64_t SaturatingMul(int64_t a, int64_t b) {
+  if (a == 0 || b == 0) return 0;
+  if (a > INT64_MAX / b) return INT64_MAX;
+  return a * b;
+}
+
+double TkedTableFactor(const Params& p) {
+  const double cells =
+      static_cast<double>(HorizonSteps(p)) * std::max(1, p.tked.blocks);
+  const double evaluations =
+      std::max(1.0, static_cast<double>(p.tked.max_evaluations) /
+                        kTkedDefaultEvaluations);
+  return (kTkedFixedShare +
+          (1.0 - kTkedFixedShare) * cells / kTkedDefaultCells) *
+         evaluations;
+}
+
+std::string Mib(double bytes) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f MiB", bytes / kMiB);
+  return buf;
+}
+
+std::string Sci(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
+}
+
+}  // namespace
+
+int64_t MaxSteps(const Params& p) {
+  const double steps = std::ceil(p.time.t_max_s / p.time.dt_s - 1e-9);
+  return std::max<int64_t>(1, static_cast<int64_t>(std::min(steps, 1e15)));
+}
+
+int64_t HorizonSteps(const Params& p) {
+  const double h = std::round(p.tked.horizon_s / p.time.dt_s);
+  return std::max<int64_t>(1, static_cast<int64_t>(std::min(h, 1e15)));
+}
+
+int64_t EnergyBins(const Params& p) {
+  const double bins =
+      std::ceil(p.stats.energy_max_kj / p.stats.energy_bin_kj - 1e-9);
+  return std::max<int64_t>(1, static_cast<int64_t>(std::min(bins, 1e15)));
+}
+
+double AlgorithmWeight(Algorithm algorithm, const Params& params) {
+  switch (algorithm) {
+    case Algorithm::kDB:
+      return kWeightDb;
+    case Algorithm::kSD:
+      return kWeightSd;
+    case Algorithm::kSMC:
+      return kWeightSmc;
+    case Algorithm::kTKED:
+      return kWeightTked * TkedTableFactor(params);
+  }
+  return kWeightTked;
+}
+
+int64_t ChunkPeakBytes(Algorithm algorithm, const Params& p,
+                       int64_t iterations) {
+  const int64_t n = p.platoon.n_vehicles;
+  // The simulator: per car a dozen doubles and flags (pipeline, platoon,
+  // drivers), the V2V ring, and the delayed HV model's speed history of
+  // ceil(RT_max / dt) + 1 steps per car.
+  int64_t bytes = 64 * 1024 + n * 256 + 16 * (p.icv.comm_delay_steps + 1);
+  const int64_t reaction_steps = static_cast<int64_t>(
+      std::ceil(p.hv.reaction_time_s.max / p.time.dt_s - 1e-9));
+  if (p.hv.reaction == simcore::HvReaction::kDelayed)
+    bytes += 8 * n * (reaction_steps + 1);
+  if (algorithm == Algorithm::kTKED) {
+    // tked_problem.h: six (H + 1) x cols tables (cols <= n), two H x m
+    // scratch tables (m <= n - 1), the H x blocks step response; the plan
+    // (n x blocks) and NLopt's storage for the largest problem (dimension
+    // m x blocks; L-BFGS keeps 2 x lbfgs_memory vectors, the others a few).
+    const int64_t h = HorizonSteps(p);
+    const int64_t b = p.tked.blocks;
+    const int64_t dim = (n - 1) * b;
+    bytes += 8 * (6 * (h + 1) * n + 2 * h * (n - 1) + h * (b + 1) + n * b);
+    bytes += 8 * dim * (2 * p.tked.lbfgs_memory + 16);
+    // One nlopt::opt per dimension used (each holds a few dim-vectors).
+    bytes += 8 * 8 * b * (n - 1) * n / 2;
+  }
+  // The chunk's records: each with its layout (n bytes) and at most n - 1
+  // crash records; then the writer's copy of them.
+  const int64_t record =
+      static_cast<int64_t>(sizeof(simcore::IterationRecord)) + n + 32 +
+      (n - 1) * static_cast<int64_t>(sizeof(simcore::CrashRecord));
+  bytes += 2 * iterations * record;
+  return bytes;
+}
+
+int64_t SummaryBytesBound(const StudySpec& spec) {
+  const int64_t points =
+      static_cast<int64_t>(spec.algorithms.size() * spec.mprs.size());
+  const int64_t per_point = kSummaryPointBytes +
+                            kSummaryCarBytes * spec.params.platoon.n_vehicles +
+                            kSummaryBinBytes * (EnergyBins(spec.params) + 1);
+  return kSummaryConfigBytes + SaturatingMul(points, per_point);
+}
+
+TrajectoryCost EstimateTrajectory(Algorithm algorithm, const Params& p) {
+  TrajectoryCost t;
+  const int64_t n = p.platoon.n_vehicles;
+  const int64_t steps = MaxSteps(p);
+  t.samples = SaturatingMul(steps + 1, n);
+  t.cost = static_cast<double>(steps) * n * AlgorithmWeight(algorithm, p);
+  t.bytes = ChunkPeakBytes(algorithm, p, 1) +
+            SaturatingMul(t.samples, kTraceSampleBytes + kTraceSampleJsonBytes);
+  return t;
+}
+
+CostEstimate EstimateCost(const StudySpec& spec) {
+  CostEstimate e;
+  const Params& p = spec.params;
+  e.max_steps = MaxSteps(p);
+  const double cars = p.platoon.n_vehicles;
+  const double per_alg_steps = static_cast<double>(spec.iterations) *
+                               static_cast<double>(spec.mprs.size()) * cars *
+                               static_cast<double>(e.max_steps);
+  double vehicle_steps = 0.0;
+  for (Algorithm a : spec.algorithms) {
+    const double w = AlgorithmWeight(a, p);
+    vehicle_steps += per_alg_steps;
+    e.weighted_cost += per_alg_steps * w;
+    e.iteration_cost =
+        std::max(e.iteration_cost, cars * static_cast<double>(e.max_steps) * w);
+    const int64_t chunk = std::min(spec.iterations, kCostChunkIterations);
+    e.chunk_peak_bytes =
+        std::max(e.chunk_peak_bytes, ChunkPeakBytes(a, p, chunk));
+  }
+  e.vehicle_steps = static_cast<int64_t>(std::min(vehicle_steps, 9.2e18));
+  e.core_seconds = e.weighted_cost * kSdNanosPerStep * 1e-9;
+  e.summary_bytes = SummaryBytesBound(spec);
+  return e;
+}
+
+std::vector<CostViolation> CheckCost(const CostEstimate& e,
+                                     const CostLimits& limits) {
+  std::vector<CostViolation> out;
+  if (e.weighted_cost > limits.max_study_cost) {
+    out.push_back(
+        {"max_study_cost",
+         "iterations, mpr, algorithms, params.platoon.n_vehicles, "
+         "params.time.t_max_s, params.time.dt_s (TKED: params.tked.horizon_s, "
+         "params.tked.blocks, params.tked.max_evaluations)",
+         e.weighted_cost, limits.max_study_cost,
+         "the study's predicted cost is " + Sci(e.weighted_cost) +
+             " vehicle-steps (iterations x MPR points x cars x " +
+             std::to_string(e.max_steps) + " steps, weighted by algorithm; ~" +
+             Sci(e.core_seconds) + " s on one core); the server's limit is " +
+             Sci(limits.max_study_cost) + " (serve --max-study-cost)"});
+  }
+  if (e.chunk_peak_bytes > limits.max_chunk_bytes) {
+    out.push_back(
+        {"max_chunk_memory",
+         "params.platoon.n_vehicles, params.time.dt_s, params.tked.horizon_s, "
+         "params.tked.blocks, params.tked.lbfgs_memory, "
+         "params.hv.reaction_time_s.max",
+         static_cast<double>(e.chunk_peak_bytes),
+         static_cast<double>(limits.max_chunk_bytes),
+         "one chunk's predicted peak memory is " +
+             Mib(static_cast<double>(e.chunk_peak_bytes)) +
+             "; the server's limit is " +
+             Mib(static_cast<double>(limits.max_chunk_bytes)) +
+             " (serve --max-chunk-memory)"});
+  }
+  if (e.summary_bytes > limits.max_summary_bytes) {
+    out.push_back(
+        {"max_summary_bytes",
+         "algorithms, mpr, params.platoon.n_vehicles, "
+         "params.stats.energy_max_kj, params.stats.energy_bin_kj",
+         static_cast<double>(e.summary_bytes),
+         static_cast<double>(limits.max_summary_bytes),
+         "the summary document could grow to " +
+             Mib(static_cast<double>(e.summary_bytes)) +
+             " (points x (2 KiB + 320 B per car + 72 B per histogram bin)); "
+             "the limit is " +
+             Mib(static_cast<double>(limits.max_summary_bytes))});
+  }
+  return out;
+}
+
+std::string DescribeCost(const CostEstimate& e) {
+  return "predicted cost " + Sci(e.weighted_cost) + " vehicle-steps (" +
+         Sci(static_cast<double>(e.vehicle_steps)) + " unweighted, at most " +
+         std::to_string(e.max_steps) + " steps per iteration; ~" +
+         Sci(e.core_seconds) + " s on one core), one iteration at most " +
+         Sci(e.iteration_cost) + ", chunk peak memory " +
+         Mib(static_cast<double>(e.chunk_peak_bytes)) + ", summary at most " +
+         Mib(static_cast<double>(e.summary_bytes));
+}
+
+}  // namespace platoonlab::study
