@@ -3,14 +3,17 @@
 #define PLATOONLAB_API_HANDLERS_H_
 
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 
 #include "api/http_types.h"
 #include "api/router.h"
 #include "api/summary_cache.h"
+#include "api/trajectory_pool.h"
 #include "jobs/study_service.h"
 #include "store/writer.h"
+#include "study/cost_model.h"
 
 namespace platoonlab::api {
 
@@ -20,9 +23,24 @@ inline constexpr int kDefaultRecordPage =
     100;  // iterations/crashes per JSON page
 inline constexpr int kMaxRecordPage = 1000;
 
+// The HTTP layer's limits, as GET /api/v1/limits lists them (the HTTP layer
+// applies them; the API only reports them).
+struct TransportLimits {
+  int64_t max_body_bytes = 0;
+  int64_t max_header_bytes = 0;
+  int64_t max_headers = 0;
+  int64_t read_timeout_s = 0;
+  int64_t http_threads = 0;
+};
+
 struct ApiOptions {
-  bool auth = true;  // false: everyone is the local admin
+  bool auth = true;           // false: everyone is the local admin
+  bool metrics_auth = false;  // GET /metrics needs a token (when auth is on)
   std::function<std::string()> metrics_text;  // the body of GET /metrics
+  study::CostLimits limits;                   // admission by cost
+  TransportLimits transport;
+  int trajectory_workers = 2;  // [-] /trajectory computations at a time
+  int trajectory_queue = 2;    // [-] more waiting for a worker; then 503
 };
 
 class Handlers {
@@ -48,6 +66,7 @@ class Handlers {
   ApiResponse OpenApi(ApiRequest& req);
   ApiResponse Health(ApiRequest& req);
   ApiResponse Metrics(ApiRequest& req);
+  ApiResponse Limits(ApiRequest& req);
 
  private:
   ApiResponse Records(ApiRequest& req, bool crashes);
@@ -56,6 +75,7 @@ class Handlers {
   store::ReadPool* reads_;
   SummaryCache* summaries_;
   ApiOptions options_;
+  std::unique_ptr<TrajectoryPool> trajectories_;
 };
 
 }  // namespace platoonlab::api

@@ -34,6 +34,8 @@ const char* StatusTitle(int status) {
       return "Range Not Satisfiable";
     case 417:
       return "Expectation Failed";
+    case 421:
+      return "Misdirected Request";
     case 422:
       return "Unprocessable Content";
     case 429:
@@ -52,7 +54,8 @@ const char* StatusTitle(int status) {
 }
 
 std::string ProblemBody(int status, const std::string& detail,
-                        const std::vector<FieldError>& errors) {
+                        const std::vector<FieldError>& errors,
+                        const std::string& request_id) {
   Json j = Json::object();
   j["type"] = "about:blank";
   j["title"] = StatusTitle(status);
@@ -64,6 +67,7 @@ std::string ProblemBody(int status, const std::string& detail,
       list.push_back({{"field", e.field}, {"message", e.message}});
     j["errors"] = std::move(list);
   }
+  if (!request_id.empty()) j["request_id"] = request_id;
   return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) +
          "\n";
 }

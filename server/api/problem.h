@@ -38,8 +38,10 @@ int HttpStatusOf(const Status& s);
 ApiResponse StatusProblem(const Status& s,
                           const std::string& context = "storage error");
 // The body alone, for the HTTP layer's own error paths.
+// `request_id` (when not empty) becomes the member "request_id".
 std::string ProblemBody(int status, const std::string& detail,
-                        const std::vector<FieldError>& errors = {});
+                        const std::vector<FieldError>& errors = {},
+                        const std::string& request_id = "");
 
 }  // namespace platoonlab::api
 

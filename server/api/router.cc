@@ -1,9 +1,13 @@
 #include "api/router.h"
 
+#include <atomic>
+#include <cstdio>
 #include <exception>
+#include <random>
 
 #include "api/problem.h"
 #include "api/summary_cache.h"
+#include "api/summary_json.h"
 
 namespace platoonlab::api {
 
@@ -23,6 +27,41 @@ std::vector<std::string> Segments(const std::string& path) {
 }
 
 }  // namespace
+
+std::string NewRequestId() {
+  static const unsigned prefix = std::random_device{}();
+  static std::atomic<unsigned long long> counter{0};
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%08x-%llu", prefix, ++counter);
+  return buf;
+}
+
+ApiResponse Router::Dispatch(ApiRequest& req, std::string* route_name) const {
+  const std::string id = NewRequestId();
+  ApiResponse res = DispatchRoute(req, route_name);
+  if (res.status >= 500 && res.status != 503) {
+    // The detail may hold SQL, paths or library messages: the log keeps it.
+    std::string detail = res.body;
+    Json j = Json::parse(res.body, nullptr, false);
+    if (j.is_object() && j.contains("detail") && j["detail"].is_string())
+      detail = j["detail"].get<std::string>();
+    if (detail.size() > 1000) detail = detail.substr(0, 1000) + "...";
+    if (error_log_) {
+      error_log_("request " + id + " " + req.method + " " +
+                 req.path.substr(0, 200) + ": " + std::to_string(res.status) +
+                 " " + detail);
+    }
+    res.stream = nullptr;
+    res.content_type = kProblemContentType;
+    res.body = ProblemBody(
+        res.status,
+        "internal error; the server's log has the details under request id " +
+            id,
+        {}, id);
+  }
+  res.SetHeader("X-Request-Id", id);
+  return res;
+}
 
 void Router::Add(Route route) {
   std::vector<std::string> segments = Segments(route.pattern);
@@ -45,7 +84,8 @@ bool Router::Match(const Compiled& c, const std::vector<std::string>& path,
   return true;
 }
 
-ApiResponse Router::Dispatch(ApiRequest& req, std::string* route_name) const {
+ApiResponse Router::DispatchRoute(ApiRequest& req,
+                                  std::string* route_name) const {
   *route_name = "unmatched";
   const std::string method = req.method == "HEAD" ? "GET" : req.method;
   const Compiled* found = nullptr;

@@ -12,7 +12,9 @@ Handlers::Handlers(jobs::StudyService* service, store::ReadPool* reads,
     : service_(service),
       reads_(reads),
       summaries_(summaries),
-      options_(std::move(options)) {}
+      options_(std::move(options)),
+      trajectories_(std::make_unique<TrajectoryPool>(
+          options_.trajectory_workers, options_.trajectory_queue)) {}
 
 void Handlers::Register(Router* router) {
   auto bind = [this](ApiResponse (Handlers::*fn)(ApiRequest&)) {
@@ -21,9 +23,11 @@ void Handlers::Register(Router* router) {
   router->SetAuthenticator(
       [this](ApiRequest& req) { return Authenticate(req); });
   router->Add({"GET", "/healthz", bind(&Handlers::Health), false});
-  router->Add({"GET", "/metrics", bind(&Handlers::Metrics), false});
+  router->Add(
+      {"GET", "/metrics", bind(&Handlers::Metrics), options_.metrics_auth});
   router->Add({"GET", "/api/v1/openapi.json", bind(&Handlers::OpenApi), false});
   router->Add({"GET", "/api/v1/algorithms", bind(&Handlers::Algorithms), true});
+  router->Add({"GET", "/api/v1/limits", bind(&Handlers::Limits), true});
   router->Add({"GET", "/api/v1/studies", bind(&Handlers::ListStudies), true});
   router->Add({"POST", "/api/v1/studies", bind(&Handlers::CreateStudy), true});
   router->Add({"GET", "/api/v1/studies/{id}", bind(&Handlers::GetStudy), true});

@@ -4,6 +4,7 @@
 #include "api/json_response.h"
 #include "api/openapi.h"
 #include "api/query.h"
+#include "api/study_resource.h"
 #include "simcore/param_registry.h"
 #include "store/migrations.h"
 #include "store/token_store.h"
@@ -54,6 +55,36 @@ ApiResponse Handlers::Metrics(ApiRequest&) {
   r.content_type = "text/plain; version=0.0.4";
   r.body = options_.metrics_text ? options_.metrics_text() : "";
   return r;
+}
+
+ApiResponse Handlers::Limits(ApiRequest& req) {
+  if (auto bad = CheckQuery(req, {})) return *bad;
+  const study::CostLimits& c = options_.limits;
+  const TransportLimits& t = options_.transport;
+  const jobs::ServiceOptions& q = service_->options();
+  Json j = Json::object();
+  j["max_body_bytes"] = t.max_body_bytes;
+  j["max_header_bytes"] = t.max_header_bytes;
+  j["max_headers"] = t.max_headers;
+  j["read_timeout_s"] = t.read_timeout_s;
+  j["http_threads"] = t.http_threads;
+  j["max_json_depth"] = study::kMaxJsonDepth;
+  j["max_name_bytes"] = kMaxNameLength;
+  j["max_iterations_per_point"] = study::kMaxIterationsPerPoint;
+  j["max_mpr_points"] = study::kMaxMprPoints;
+  j["max_study_iterations"] = q.max_study_iterations;
+  j["max_active_studies"] = q.max_active_studies;
+  j["max_study_cost"] = c.max_study_cost;
+  j["max_chunk_memory_bytes"] = c.max_chunk_bytes;
+  j["max_summary_bytes"] = c.max_summary_bytes;
+  j["max_trajectory_cost"] = c.max_trajectory_cost;
+  j["max_trajectory_samples"] = c.max_trajectory_samples;
+  j["trajectory_workers"] = options_.trajectory_workers;
+  j["trajectory_queue"] = options_.trajectory_queue;
+  j["summary_cache_bytes"] = summaries_->capacity_bytes();
+  j["max_page_size"] = kMaxPageSize;
+  j["max_record_page"] = kMaxRecordPage;
+  return JsonResponse(200, j);
 }
 
 ApiResponse Handlers::OpenApi(ApiRequest&) {

@@ -5,6 +5,35 @@
 #include "api/study_resource.h"
 
 namespace platoonlab::api {
+namespace {
+
+// 422: the study is well-formed but beyond a limit. `errors` names the
+// parameters of each exceeded limit; `limits` gives the figures.
+ApiResponse CostProblem(const std::vector<study::CostViolation>& over) {
+  std::string detail = over[0].message;
+  for (size_t i = 1; i < over.size(); ++i) detail += "; " + over[i].message;
+  Json j = Json::object();
+  j["type"] = "about:blank";
+  j["title"] = StatusTitle(422);
+  j["status"] = 422;
+  j["detail"] = detail;
+  Json errors = Json::array();
+  Json limits = Json::array();
+  for (const study::CostViolation& v : over) {
+    errors.push_back({{"field", v.parameters}, {"message", v.message}});
+    limits.push_back({{"limit", v.limit},
+                      {"parameters", v.parameters},
+                      {"predicted", v.predicted},
+                      {"allowed", v.allowed}});
+  }
+  j["errors"] = std::move(errors);
+  j["limits"] = std::move(limits);
+  ApiResponse r = JsonResponse(422, j);
+  r.content_type = kProblemContentType;
+  return r;
+}
+
+}  // namespace
 
 ApiResponse Handlers::CreateStudy(ApiRequest& req) {
   // First: the HTTP layer parses a form body into the query parameters.
@@ -28,6 +57,11 @@ ApiResponse Handlers::CreateStudy(ApiRequest& req) {
   std::vector<FieldError> errors;
   ParseStudyRequest(req.body, &spec, &errors);
   if (!errors.empty()) return ValidationProblem(errors);
+  // Everything the server accepts it can finish: the cost model's figures
+  // against the server's limits, before anything is stored.
+  const std::vector<study::CostViolation> over =
+      study::CheckCost(study::EstimateCost(spec), options_.limits);
+  if (!over.empty()) return CostProblem(over);
 
   jobs::SubmitResult result;
   int64_t id = 0;

@@ -18,11 +18,8 @@ using study::StudySpec;
 constexpr const char* kFields[] = {"name",       "algorithms", "mpr",
                                    "iterations", "seed",       "params"};
 
-std::string Shown(const json& v) {
-  std::string s = v.dump(-1, ' ', false, json::error_handler_t::replace);
-  if (s.size() > 60) s = s.substr(0, 57) + "...";
-  return s;
-}
+// Never a dump of user data: a container is named by kind and size.
+std::string Shown(const json& v) { return study::FlatExcerpt(v); }
 
 // An integer in [lo, hi]; false (error appended) otherwise.
 bool ReadInteger(const json& v, const std::string& field, int64_t lo,
@@ -140,11 +137,24 @@ void ReadMpr(const json& v, StudySpec* spec, std::vector<FieldError>* errors) {
 
 void ParseStudyRequest(const std::string& body, StudySpec* spec,
                        std::vector<FieldError>* errors) {
+  // The nesting is bounded before the parser (or anything else) walks it.
+  Status depth = study::CheckJsonDepth(body, study::kMaxJsonDepth, "body");
+  if (!depth.ok()) {
+    errors->push_back({depth.field(), depth.message()});
+    return;
+  }
   json doc;
   try {
     doc = json::parse(body);
+  } catch (const json::parse_error& e) {
+    // nlohmann's message quotes the last token read, which may be long.
+    std::string what = e.what();
+    if (what.size() > 160) what = what.substr(0, 157) + "...";
+    errors->push_back({"body", "is not valid JSON: " + what});
+    return;
   } catch (const json::exception& e) {
-    errors->push_back({"body", std::string("is not valid JSON: ") + e.what()});
+    errors->push_back({"body", "is not valid JSON (at byte " +
+                                   std::to_string(body.size()) + ")"});
     return;
   }
   if (!doc.is_object()) {

@@ -5,6 +5,7 @@
 
 #include "api/summary_json.h"
 #include "simcore/stats.h"
+#include "study/cost_model.h"
 #include "study/study_plan.h"
 
 namespace platoonlab::api {
@@ -12,6 +13,7 @@ namespace platoonlab::api {
 struct SummaryCache::Aggregation {
   std::mutex mu;  // one builder at a time
   bool ready = false;
+  int64_t bytes = 0;  // estimated after each build
   study::StudyPlan plan;
   std::vector<simcore::PointAggregator>
       points;                 // algorithm-major, as the summary
@@ -30,7 +32,8 @@ std::string BodyEtag(const std::string& body) {
   return buf;
 }
 
-SummaryCache::SummaryCache(store::ReadPool* reads) : reads_(reads) {
+SummaryCache::SummaryCache(store::ReadPool* reads, int64_t capacity_bytes)
+    : reads_(reads), capacity_bytes_(capacity_bytes) {
   refresher_ = std::thread([this] { RefreshLoop(); });
 }
 
@@ -41,6 +44,36 @@ SummaryCache::~SummaryCache() {
     cv_.notify_all();
   }
   refresher_.join();
+}
+
+int64_t SummaryCache::bytes() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  int64_t total = 0;
+  for (const auto& [id, e] : entries_) total += e.bytes;
+  return total;
+}
+
+int64_t SummaryCache::evictions() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return evictions_;
+}
+
+void SummaryCache::EvictLocked(int64_t keep) {
+  int64_t total = 0;
+  for (const auto& [id, e] : entries_) total += e.bytes;
+  while (total > capacity_bytes_) {
+    auto victim = entries_.end();
+    for (auto it = entries_.begin(); it != entries_.end(); ++it) {
+      if (it->first == keep || it->second.building) continue;
+      if (victim == entries_.end() ||
+          it->second.last_use < victim->second.last_use)
+        victim = it;
+    }
+    if (victim == entries_.end()) return;  // only `keep` and builds are left
+    total -= victim->second.bytes;
+    entries_.erase(victim);
+    ++evictions_;
+  }
 }
 
 void SummaryCache::Forget(int64_t study_id) {
@@ -54,6 +87,7 @@ Status SummaryCache::Get(const study::StudyRow& study,
   {
     std::lock_guard<std::mutex> lock(mu_);
     Entry& e = entries_[study.id];
+    e.last_use = ++use_clock_;
     if (e.doc && e.doc->iterations_done == study.iterations_done &&
         e.doc->status == study.status) {
       *out = e.doc;
@@ -100,6 +134,12 @@ Status SummaryCache::Refresh(const study::StudyRow& study,
     e.built = std::chrono::steady_clock::now();
     e.build_time = e.built - start;
   }
+  // A finished study's document is final: its aggregation is not needed.
+  if (!study::IsActive(study.status)) e.aggregation.reset();
+  e.bytes = static_cast<int64_t>(e.doc->body.size()) +
+            (e.aggregation ? aggregation->bytes : 0);
+  e.last_use = ++use_clock_;
+  EvictLocked(study.id);
   *out = doc;
   return Status::Ok();
 }
@@ -199,6 +239,15 @@ Status SummaryCache::Build(const study::StudyRow& study, Aggregation* g,
     s = BuildFromScratch(study, &points);
   }
   if (!s.ok()) return s;
+  // Each point: its histogram and per-car counts, and at most three sketch
+  // buckets per record taken (energy per crash, min gap, min TTC).
+  int64_t taken = 0;
+  for (int64_t n : g->next) taken += n;
+  g->bytes = static_cast<int64_t>(g->points.size()) *
+                 (static_cast<int64_t>(sizeof(simcore::PointAggregator)) +
+                  8 * (study::EnergyBins(plan.params) +
+                       plan.params.platoon.n_vehicles + 1)) +
+             3 * 64 * taken;
   auto doc = std::make_shared<SummaryDoc>();
   doc->body = SummaryText(plan.seed, plan.params, points, !successful);
   doc->etag = BodyEtag(doc->body);

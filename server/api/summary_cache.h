@@ -30,6 +30,9 @@ namespace platoonlab::api {
 using simcore::Status;
 
 inline constexpr auto kPartialRefresh = std::chrono::milliseconds(1000);
+// [bytes] documents and running aggregations kept, least recently used
+// evicted first (an evicted study's next request rebuilds it).
+inline constexpr int64_t kSummaryCacheBytes = 128ll << 20;
 
 struct SummaryDoc {
   std::string body;
@@ -43,7 +46,8 @@ std::string BodyEtag(const std::string& body);
 
 class SummaryCache {
  public:
-  explicit SummaryCache(store::ReadPool* reads);
+  explicit SummaryCache(store::ReadPool* reads,
+                        int64_t capacity_bytes = kSummaryCacheBytes);
   ~SummaryCache();
   SummaryCache(const SummaryCache&) = delete;
   SummaryCache& operator=(const SummaryCache&) = delete;
@@ -52,6 +56,10 @@ class SummaryCache {
   Status Get(const study::StudyRow& study,
              std::shared_ptr<const SummaryDoc>* out);
   void Forget(int64_t study_id);
+  int64_t capacity_bytes() const { return capacity_bytes_; }
+  // What the kept entries hold now [bytes], and how many were evicted.
+  int64_t bytes() const;
+  int64_t evictions() const;
 
  private:
   // A study's points aggregated so far: each point has taken its records
@@ -63,7 +71,12 @@ class SummaryCache {
     std::chrono::steady_clock::time_point built;
     std::chrono::steady_clock::duration build_time{};
     bool building = false;
+    int64_t bytes = 0;      // the document and the aggregation, estimated
+    uint64_t last_use = 0;  // of use_clock_
   };
+  // Drops least recently used entries (not `keep`, none being built) until
+  // the kept bytes are within capacity_bytes_. Needs mu_.
+  void EvictLocked(int64_t keep);
   Status Build(const study::StudyRow& study, Aggregation* aggregation,
                std::shared_ptr<const SummaryDoc>* out);
   // Every stored record from the start (studies that stopped with gaps).
@@ -75,7 +88,10 @@ class SummaryCache {
   void RefreshLoop();
 
   store::ReadPool* reads_;
-  std::mutex mu_;
+  const int64_t capacity_bytes_;
+  mutable std::mutex mu_;
+  uint64_t use_clock_ = 0;  // mu_
+  int64_t evictions_ = 0;   // mu_
   std::condition_variable cv_;
   std::map<int64_t, Entry> entries_;    // guarded by mu_
   std::deque<study::StudyRow> wanted_;  // background rebuilds; mu_

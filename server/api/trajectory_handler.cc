@@ -1,13 +1,72 @@
 // /trajectory: one iteration of a study simulated again with its trace.
+#include <future>
+#include <memory>
 #include <set>
 
 #include "api/handlers.h"
 #include "api/json_response.h"
 #include "api/query.h"
 #include "api/record_codec.h"
+#include "simcore/format.h"
 #include "simcore/simulation.h"
+#include "study/cost_model.h"
 
 namespace platoonlab::api {
+namespace {
+
+using simcore::FormatNumber;
+
+// The answer's text, written sample by sample: the trace is the only large
+// part, and one small JSON object at a time keeps the memory to the trace and
+// the text (docs/api.md states the bound).
+std::string TrajectoryText(const study::StudyPlan& plan, simcore::Algorithm alg,
+                           double mpr, int64_t iteration) {
+  simcore::Simulator sim(plan.params);
+  simcore::IterationRecord record;
+  std::vector<simcore::TraceSample> trace;
+  sim.Run(alg, mpr, static_cast<uint64_t>(plan.seed),
+          static_cast<uint64_t>(iteration), &record, &trace);
+  Json cars = Json::array();
+  std::set<int> seen;
+  for (const simcore::TraceSample& t : trace) {
+    if (seen.insert(t.car).second) {
+      cars.push_back(
+          {{"car", t.car}, {"type", simcore::VehicleTypeName(t.type)}});
+    }
+  }
+  Json crash_list = Json::array();
+  for (const simcore::CrashRecord& c : record.crash_records)
+    crash_list.push_back(RowJson(c, CrashRecordColumns()));
+  Json doc = Json::object();
+  doc["algorithm"] = simcore::AlgorithmName(alg);
+  doc["mpr"] = mpr;
+  doc["iteration"] = iteration;
+  doc["stream_seed"] = record.stream_seed;
+  doc["dt_s"] = plan.params.time.dt_s;
+  doc["layout"] = record.layout;
+  doc["steps"] = record.steps;
+  doc["cars"] = std::move(cars);
+  doc["samples"] = Json::array();
+  doc["crashes"] = std::move(crash_list);
+  auto dump = [](const Json& j) {
+    return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  };
+  std::string text = dump(doc);
+  const std::string marker = "\"samples\":[]";
+  const size_t at = text.find(marker);
+  std::string samples = "\"samples\":[";
+  samples.reserve(trace.size() * 160);
+  for (size_t i = 0; i < trace.size(); ++i) {
+    if (i > 0) samples += ',';
+    samples += dump(RowJson(trace[i], TraceSampleColumns()));
+  }
+  samples += ']';
+  std::vector<simcore::TraceSample>().swap(trace);
+  text.replace(at, marker.size(), samples);
+  return text + "\n";
+}
+
+}  // namespace
 
 ApiResponse Handlers::Trajectory(ApiRequest& req) {
   if (auto bad = CheckQuery(req, {"algorithm", "mpr", "iteration"}))
@@ -40,36 +99,62 @@ ApiResponse Handlers::Trajectory(ApiRequest& req) {
   if (!errors.empty()) return ValidationProblem(errors);
 
   const double mpr = plan.mprs[mpr_index];
-  simcore::Simulator sim(plan.params);
-  simcore::IterationRecord record;
-  std::vector<simcore::TraceSample> trace;
-  sim.Run(alg, mpr, static_cast<uint64_t>(plan.seed),
-          static_cast<uint64_t>(iteration), &record, &trace);
-  Json cars = Json::array();
-  Json samples = Json::array();
-  std::set<int> seen;
-  for (const simcore::TraceSample& t : trace) {
-    if (seen.insert(t.car).second) {
-      cars.push_back(
-          {{"car", t.car}, {"type", simcore::VehicleTypeName(t.type)}});
-    }
-    samples.push_back(RowJson(t, TraceSampleColumns()));
+  // Bounded by the cost model before any work: the iteration's weighted
+  // steps and its samples (the trace, then one JSON object per sample).
+  const study::TrajectoryCost cost =
+      study::EstimateTrajectory(alg, plan.params);
+  const study::CostLimits& limits = options_.limits;
+  if (cost.cost > limits.max_trajectory_cost ||
+      cost.samples > limits.max_trajectory_samples) {
+    return Problem(
+        422, "this iteration may run " +
+                 std::to_string(study::MaxSteps(plan.params)) + " steps of " +
+                 std::to_string(plan.params.platoon.n_vehicles) +
+                 " cars: up to " + std::to_string(cost.samples) +
+                 " samples and a cost of " + FormatNumber(cost.cost) +
+                 " vehicle-steps; /trajectory answers at most " +
+                 std::to_string(limits.max_trajectory_samples) +
+                 " samples and " + FormatNumber(limits.max_trajectory_cost) +
+                 " vehicle-steps: run it with 'platoonlab trace' instead");
   }
-  Json crash_list = Json::array();
-  for (const simcore::CrashRecord& c : record.crash_records)
-    crash_list.push_back(RowJson(c, CrashRecordColumns()));
-  Json doc = Json::object();
-  doc["algorithm"] = simcore::AlgorithmName(alg);
-  doc["mpr"] = mpr;
-  doc["iteration"] = iteration;
-  doc["stream_seed"] = record.stream_seed;
-  doc["dt_s"] = plan.params.time.dt_s;
-  doc["layout"] = record.layout;
-  doc["steps"] = record.steps;
-  doc["cars"] = std::move(cars);
-  doc["samples"] = std::move(samples);
-  doc["crashes"] = std::move(crash_list);
-  return JsonResponse(200, doc);
+  // The answer is a function of the stored configuration and the query, so
+  // its ETag is known before the work (and If-None-Match spares it).
+  const std::string etag = BodyEtag(
+      "trajectory/1 " + row.config_json + " " + std::to_string(plan.seed) +
+      " " + simcore::AlgorithmName(alg) + " " + std::to_string(mpr_index) +
+      " " + std::to_string(iteration));
+  if (std::optional<std::string> inm = req.Header("if-none-match")) {
+    if (*inm == "*" || inm->find(etag) != std::string::npos) {
+      ApiResponse not_modified;
+      not_modified.status = 304;
+      not_modified.content_type.clear();
+      not_modified.SetHeader("ETag", etag);
+      return not_modified;
+    }
+  }
+
+  // Off the HTTP threads: a bounded pool (full: 503, try again).
+  auto result = std::make_shared<std::promise<std::string>>();
+  std::future<std::string> body = result->get_future();
+  const bool admitted =
+      trajectories_->TrySubmit([result, alg, mpr, iteration, plan] {
+        try {
+          result->set_value(TrajectoryText(plan, alg, mpr, iteration));
+        } catch (...) {
+          result->set_exception(std::current_exception());
+        }
+      });
+  if (!admitted) {
+    ApiResponse busy =
+        Problem(503, std::to_string(trajectories_->capacity()) +
+                         " trajectories are being computed; try again shortly");
+    busy.SetHeader("Retry-After", std::to_string(kRetryAfterS));
+    return busy;
+  }
+  ApiResponse r;
+  r.body = body.get();  // rethrows what the work threw (the router: 500)
+  r.SetHeader("ETag", etag);
+  return r;
 }
 
 }  // namespace platoonlab::api

@@ -4,7 +4,9 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <charconv>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -23,6 +25,7 @@
 #include "jobs/study_service.h"
 #include "store/writer.h"
 #include "study/clock.h"
+#include "study/cost_model.h"
 #include "study/study_status.h"
 
 namespace platoonlab::cli {
@@ -117,10 +120,10 @@ std::string MetricsText(jobs::StudyService* service, store::ReadPool* reads,
 }  // namespace
 
 int ServeCommand(int argc, char** argv) {
-  Args args(
-      {"--listen", "--db", "--workers", "--web", "--auth", "--http-threads",
-       "--max-study-iterations", "--max-active-studies"},
-      {});
+  Args args({"--listen", "--db", "--workers", "--web", "--auth",
+             "--http-threads", "--max-study-iterations", "--max-active-studies",
+             "--max-study-cost", "--max-chunk-memory"},
+            {"--metrics-auth"});
   if (!args.Parse(argc, argv, 2)) return UsageError("serve", args.error());
   http::HttpOptions http_options;
   if (!ParseListen(args.Get("--listen", "127.0.0.1:8080"), &http_options.host,
@@ -155,6 +158,26 @@ int ServeCommand(int argc, char** argv) {
                       &max_active)) {
     return kExitUsage;
   }
+  // Admission by cost (study/cost_model.h): weighted vehicle-steps per study
+  // ("1e12" or "1000000000000") and MiB per chunk.
+  study::CostLimits limits;
+  if (args.Has("--max-study-cost")) {
+    const std::string text = args.Get("--max-study-cost");
+    double v = 0.0;
+    const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
+    if (text.empty() || r.ec != std::errc() ||
+        r.ptr != text.data() + text.size() || !std::isfinite(v) || v < 1.0) {
+      return UsageError("--max-study-cost",
+                        "'" + text +
+                            "' is not a count of vehicle-steps of at least 1 "
+                            "(e.g. 1e12)");
+    }
+    limits.max_study_cost = v;
+  }
+  long long chunk_mib = limits.max_chunk_bytes >> 20;
+  if (!ParseIntOption(args, "--max-chunk-memory", 1, 1 << 20, &chunk_mib))
+    return kExitUsage;
+  limits.max_chunk_bytes = static_cast<int64_t>(chunk_mib) << 20;
   service_options.max_study_iterations = max_iterations;
   service_options.max_active_studies = max_active;
   http_options.threads = static_cast<int>(http_threads);
@@ -184,12 +207,21 @@ int ServeCommand(int argc, char** argv) {
   http::HttpMetrics http_metrics;
   api::ApiOptions api_options;
   api_options.auth = auth;
+  api_options.metrics_auth = args.Has("--metrics-auth");
+  api_options.limits = limits;
+  api_options.transport = {static_cast<int64_t>(http_options.max_body_bytes),
+                           static_cast<int64_t>(http_options.max_header_bytes),
+                           static_cast<int64_t>(http_options.max_headers),
+                           http_options.read_timeout_s, http_options.threads};
+  // Auth off trusts loopback callers: refuse a rebound Host (421).
+  http_options.loopback_host_only = !auth;
   api_options.metrics_text = [&] {
     return MetricsText(&service, &reads, &http_metrics);
   };
   api::Handlers handlers(&service, &reads, &summaries, api_options);
   api::Router router;
   handlers.Register(&router);
+  router.SetErrorLog(LogLine);
   http::StaticFiles files(web);
   if (files.enabled()) {
     router.SetFallback(

@@ -110,7 +110,51 @@ std::string Lower(std::string s) {
   return s;
 }
 
+bool IsIpv4Loopback(const std::string& h) {
+  // Four decimal octets, the first 127.
+  int parts = 0, value = -1;
+  std::string first;
+  for (size_t i = 0; i <= h.size(); ++i) {
+    if (i == h.size() || h[i] == '.') {
+      if (value < 0 || value > 255) return false;
+      if (parts == 0 && value != 127) return false;
+      ++parts;
+      value = -1;
+      continue;
+    }
+    if (!std::isdigit(static_cast<unsigned char>(h[i]))) return false;
+    value = (value < 0 ? 0 : value * 10) + (h[i] - '0');
+    if (value > 255) return false;
+  }
+  return parts == 4;
+}
+
 }  // namespace
+
+bool IsLoopbackHost(const std::string& host_header) {
+  std::string h = Lower(host_header);
+  if (!h.empty() && h[0] == '[') {
+    const size_t close = h.find(']');
+    if (close == std::string::npos) return false;
+    const std::string rest = h.substr(close + 1);
+    if (!rest.empty() && rest[0] != ':') return false;
+    return h.substr(1, close - 1) == "::1";
+  }
+  const size_t colon = h.find(':');
+  if (colon != std::string::npos) {
+    const std::string port = h.substr(colon + 1);
+    if (!std::all_of(port.begin(), port.end(),
+                     [](unsigned char c) { return std::isdigit(c); }))
+      return false;
+    h = h.substr(0, colon);
+  }
+  if (!h.empty() && h.back() == '.') h.pop_back();
+  const std::string suffix = ".localhost";
+  return h == "localhost" ||
+         (h.size() > suffix.size() &&
+          h.compare(h.size() - suffix.size(), suffix.size(), suffix) == 0) ||
+         IsIpv4Loopback(h);
+}
 
 HttpServer::HttpServer(const api::Router* router, HttpOptions options,
                        HttpMetrics* metrics, LineLog log)
@@ -159,6 +203,15 @@ void HttpServer::Configure() {
               " bytes in " + std::to_string(req.headers.size()) +
               " fields; the limits are " + std::to_string(o.max_header_bytes) +
               " bytes and " + std::to_string(o.max_headers) + " fields");
+    }
+    if (o.loopback_host_only && req.has_header("Host") &&
+        !IsLoopbackHost(req.get_header_value("Host"))) {
+      std::string host = req.get_header_value("Host");
+      if (host.size() > 60) host = host.substr(0, 60) + "...";
+      return reject(421, "Host '" + host +
+                             "' is not a loopback name or address; with auth "
+                             "off this server answers only requests for "
+                             "localhost, 127.0.0.1 or [::1]");
     }
     if (req.has_header("Transfer-Encoding")) {
       return reject(411,
@@ -255,16 +308,29 @@ void HttpServer::Configure() {
                                        : api::StatusTitle(res.status));
         return httplib::Server::HandlerResponse::Handled;
       }));
-  s.set_exception_handler([](const httplib::Request&, httplib::Response& res,
-                             std::exception_ptr ep) {
-    std::string what = "internal error";
+  s.set_exception_handler([this](const httplib::Request& req,
+                                 httplib::Response& res,
+                                 std::exception_ptr ep) {
+    std::string what = "unknown exception";
     try {
       if (ep) std::rethrow_exception(ep);
     } catch (const std::exception& e) {
-      what += std::string(": ") + e.what();
+      what = e.what();
     } catch (...) {
     }
-    SetProblem(res, 500, what);
+    // The message stays in the log; the answer carries only the id.
+    const std::string id = api::NewRequestId();
+    log_("request " + id + " " + req.method + " " + req.path.substr(0, 200) +
+         ": 500 " + what);
+    res.status = 500;
+    res.set_header("X-Request-Id", id);
+    res.set_content(
+        api::ProblemBody(500,
+                         "internal error; the server's log has the details "
+                         "under request id " +
+                             id,
+                         {}, id),
+        api::kProblemContentType);
   });
   s.set_logger([this](const httplib::Request& req,
                       const httplib::Response& res) {

@@ -4,7 +4,8 @@
 // header lines without bound, so one pre-routing guard rejects, before any body
 // byte is read: Transfer-Encoding (411), Content-Encoding (415), a missing
 // Content-Length on POST/PUT/PATCH (411), bodies above max_body_bytes (413) and
-// header sections above max_header_bytes (431).
+// header sections above max_header_bytes (431); with loopback_host_only, a
+// Host that is not a loopback name or address (421).
 #ifndef PLATOONLAB_HTTP_SERVER_H_
 #define PLATOONLAB_HTTP_SERVER_H_
 
@@ -39,7 +40,14 @@ struct HttpOptions {
   int keep_alive_timeout_s =
       2;  // [s] idle time before a kept-alive connection closes
   int keep_alive_max_requests = 1000;  // [-] requests per connection
+  // With auth off the server trusts its loopback callers, so a request whose
+  // Host is not a loopback name or address (a DNS-rebound page of another
+  // site) gets 421 before routing.
+  bool loopback_host_only = false;
 };
+
+// "localhost", "*.localhost", 127.0.0.0/8 and [::1], with or without a port.
+bool IsLoopbackHost(const std::string& host_header);
 
 using LineLog = std::function<void(const std::string&)>;
 

@@ -26,9 +26,62 @@ Json ConfigToJson(const simcore::Params& params) {
   return config;
 }
 
+std::string FlatExcerpt(const nlohmann::json& value) {
+  if (value.is_object()) {
+    return "an object of " + std::to_string(value.size()) + " field" +
+           (value.size() == 1 ? "" : "s");
+  }
+  if (value.is_array()) {
+    return "an array of " + std::to_string(value.size()) + " element" +
+           (value.size() == 1 ? "" : "s");
+  }
+  if (value.is_string()) {
+    const std::string& text = value.get_ref<const std::string&>();
+    if (text.size() <= 40) {
+      return nlohmann::json(text).dump(
+          -1, ' ', false, nlohmann::json::error_handler_t::replace);
+    }
+    return nlohmann::json(text.substr(0, 37))
+        .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace)
+        .insert(38, "...");
+  }
+  // A number, a boolean or null: one token.
+  return value.dump();
+}
+
+simcore::Status CheckJsonDepth(std::string_view text, int max_depth,
+                               const std::string& field) {
+  int depth = 0;
+  bool in_string = false;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (c == '\\') {
+        ++i;  // the escaped character, whatever it is
+      } else if (c == '"') {
+        in_string = false;
+      }
+      continue;
+    }
+    if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > max_depth) {
+        return simcore::Status::InvalidArgument(
+            field, "nests arrays and objects deeper than " +
+                       std::to_string(max_depth) + " levels (at byte " +
+                       std::to_string(i) + ")");
+      }
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+  return simcore::Status::Ok();
+}
+
 simcore::Status ApplyParamsJson(const nlohmann::json& overrides,
                                 const std::string& field_prefix,
-                                simcore::Params* params) {
+                                simcore::Params* params, ParamRanges ranges) {
   const std::string prefix = field_prefix.empty() ? "" : field_prefix + ".";
   if (!overrides.is_object()) {
     return simcore::Status::InvalidArgument(
@@ -45,15 +98,19 @@ simcore::Status ApplyParamsJson(const nlohmann::json& overrides,
     if (info->kind == ParamKind::kChoice) {
       if (!value.is_string()) {
         return simcore::Status::InvalidArgument(
-            prefix + key,
-            value.dump() + " is not a string; expected " + info->RangeText());
+            prefix + key, FlatExcerpt(value) + " is not a string; expected " +
+                              info->RangeText());
       }
       s = simcore::SetParamChoice(*params, *info, value.get<std::string>());
     } else {
       if (!value.is_number()) {
         return simcore::Status::InvalidArgument(
-            prefix + key,
-            value.dump() + " is not a number; expected " + info->RangeText());
+            prefix + key, FlatExcerpt(value) + " is not a number; expected " +
+                              info->RangeText());
+      }
+      if (ranges == ParamRanges::kAsStored) {
+        info->set(*params, value.get<double>());
+        continue;
       }
       s = simcore::SetParamValue(*params, *info, value.get<double>());
     }

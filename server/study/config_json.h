@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 #include <string>
+#include <string_view>
 
 #include "simcore/params.h"
 #include "simcore/status.h"
@@ -17,11 +18,33 @@ using Json = nlohmann::ordered_json;
 
 // {"platoon.n_vehicles": 11, ..., "hv.reaction": "onset"}: every parameter.
 Json ConfigToJson(const simcore::Params& params);
+// How ApplyParamsJson treats values outside today's ranges.
+enum class ParamRanges {
+  kCheck,  // a request: each value within the registry's range
+  // A stored study: each value as it was accepted, whatever today's ranges
+  // (they may have been tightened since); keys and types are still checked.
+  kAsStored,
+};
+
 // Applies {"key": value} overrides (numbers, or names for choice parameters).
 // Errors name "<field_prefix>.<key>", the value and the valid range.
 simcore::Status ApplyParamsJson(const nlohmann::json& overrides,
                                 const std::string& field_prefix,
-                                simcore::Params* params);
+                                simcore::Params* params,
+                                ParamRanges ranges = ParamRanges::kCheck);
+
+// Deepest nesting of arrays and objects accepted in a request body [-].
+inline constexpr int kMaxJsonDepth = 64;
+// Scans the bytes of a JSON text (strings skipped) for nesting deeper than
+// `max_depth`, before any parser or walker recurses on it. Errors name
+// `field` and the byte offset.
+simcore::Status CheckJsonDepth(std::string_view text, int max_depth,
+                               const std::string& field);
+
+// A short, flat excerpt of a value for an error message: scalars as JSON
+// (strings cut to 40 bytes), containers by kind and size ("an object of 3
+// fields"); never walks into a container.
+std::string FlatExcerpt(const nlohmann::json& value);
 
 }  // namespace platoonlab::study
 

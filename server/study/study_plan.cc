@@ -19,8 +19,10 @@ Status PlanFromRow(const StudyRow& row, StudyPlan* out) {
     }
     for (const auto& m : nlohmann::json::parse(row.mprs_json))
       p.mprs.push_back(m.get<double>());
+    // As accepted: a range tightened since must not strand a stored study
+    // (its RequestHash and idempotency key stay those of its request).
     Status s = ApplyParamsJson(nlohmann::json::parse(row.config_json), "config",
-                               &p.params);
+                               &p.params, ParamRanges::kAsStored);
     if (!s.ok()) return Status::Corruption(s.field(), s.message());
   } catch (const nlohmann::json::exception& e) {
     return Status::Corruption(

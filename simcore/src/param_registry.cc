@@ -89,7 +89,11 @@ std::vector<ParamInfo> BuildRegistry() {
       PL_INT("icv.comm_delay_steps", "steps", icv.comm_delay_steps, 0, 50,
              "V2V latency: the lead's state and brake event arrive this many "
              "steps late"),
-      PL_REAL("time.dt_s", "s", time.dt_s, 0, 1, true, false,
+      // At least 1 ms: the shortest times of the model (reaction times,
+      // actuator lag, V2V delay) are tenths of a second, which 1 ms resolves
+      // a hundred times over; a finer step changes no result and only
+      // multiplies the steps, TKED's horizon tables and the HV histories.
+      PL_REAL("time.dt_s", "s", time.dt_s, 0.001, 1, false, false,
               "simulation step (10 Hz in the paper); must be below "
               "kinematics.tau_s"),
       PL_REAL(

@@ -56,7 +56,9 @@ TEST(ParamRegistryTest, ErrorsNameKeyValueAndRange) {
   EXPECT_FALSE(SetParamFromText(p, "platoon.n_vehicles", "3.5").ok());
   EXPECT_FALSE(SetParamFromText(p, "platoon.n_vehicles", "1").ok());
   EXPECT_FALSE(SetParamFromText(p, "smc.c", "1").ok());      // [0, 1)
-  EXPECT_FALSE(SetParamFromText(p, "time.dt_s", "0").ok());  // (0, 1]
+  EXPECT_FALSE(SetParamFromText(p, "time.dt_s", "0").ok());  // [0.001, 1]
+  EXPECT_FALSE(SetParamFromText(p, "time.dt_s", "0.0005").ok());
+  EXPECT_TRUE(SetParamFromText(p, "time.dt_s", "0.001").ok());
   EXPECT_FALSE(SetParamFromText(p, "hv.reaction", "instant").ok());
 }
 
