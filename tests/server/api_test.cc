@@ -487,10 +487,10 @@ TEST_F(ApiTest, DashboardFilesWithTypesAndNoEscape) {
     EXPECT_TRUE(IsProblem(cli_->Get(bad), 404, &why)) << bad << ": " << why;
   }
   // The raw form of ".." (clients normalise it away).
-  std::string raw =
-      RawExchange(server_->port(),
-                  "GET /../../etc/passwd HTTP/1.1\r\nHost: x\r\nConnection: "
-                  "close\r\n\r\n");
+  std::string raw = RawExchange(
+      server_->port(),
+      "GET /../../etc/passwd HTTP/1.1\r\nHost: localhost\r\nConnection: "
+      "close\r\n\r\n");
   EXPECT_EQ(RawStatus(raw), 404) << raw.substr(0, 200);
   EXPECT_EQ(raw.find("root:"), std::string::npos);
 }

@@ -68,7 +68,7 @@ class HardeningTest : public ::testing::Test {
 };
 
 const std::string kPost =
-    "POST /api/v1/studies HTTP/1.1\r\nHost: x\r\nContent-Type: "
+    "POST /api/v1/studies HTTP/1.1\r\nHost: localhost\r\nContent-Type: "
     "application/json\r\n";
 
 TEST_F(HardeningTest, ChunkedBodyOf5MiBGets411UnreadAndNoMemory) {
@@ -151,14 +151,15 @@ TEST_F(HardeningTest, PostWithoutContentLengthGets411AndBadLengthsGet400) {
 
 TEST_F(HardeningTest, OversizedHeadersAreRefused) {
   // One 100 kB header line: httplib's own line limit, with our envelope.
-  std::string raw = RawExchange(server_->port(),
-                                "GET /healthz HTTP/1.1\r\nHost: x\r\nX-Big: " +
-                                    std::string(100000, 'a') + "\r\n\r\n",
-                                milliseconds(3000));
+  std::string raw =
+      RawExchange(server_->port(),
+                  "GET /healthz HTTP/1.1\r\nHost: localhost\r\nX-Big: " +
+                      std::string(100000, 'a') + "\r\n\r\n",
+                  milliseconds(3000));
   EXPECT_EQ(RawStatus(raw), 400) << raw.substr(0, 300);
   EXPECT_NE(raw.find("application/problem+json"), std::string::npos);
   // Many lines under the line limit, 64 kB together: 431 from the guard.
-  std::string many = "GET /healthz HTTP/1.1\r\nHost: x\r\n";
+  std::string many = "GET /healthz HTTP/1.1\r\nHost: localhost\r\n";
   for (int i = 0; i < 16; ++i)
     many +=
         "X-Pad-" + std::to_string(i) + ": " + std::string(4000, 'p') + "\r\n";
@@ -167,15 +168,15 @@ TEST_F(HardeningTest, OversizedHeadersAreRefused) {
   EXPECT_NE(ProblemDetail(raw).find("the limits are 16384 bytes"),
             std::string::npos);
   // Too many small fields.
-  std::string count = "GET /healthz HTTP/1.1\r\nHost: x\r\n";
+  std::string count = "GET /healthz HTTP/1.1\r\nHost: localhost\r\n";
   for (int i = 0; i < 150; ++i) count += "X-" + std::to_string(i) + ": 1\r\n";
   raw = RawExchange(server_->port(), count + "\r\n", milliseconds(3000));
   EXPECT_EQ(RawStatus(raw), 431) << raw.substr(0, 300);
   // A long request target: 414.
-  raw = RawExchange(
-      server_->port(),
-      "GET /" + std::string(10000, 'u') + " HTTP/1.1\r\nHost: x\r\n\r\n",
-      milliseconds(3000));
+  raw = RawExchange(server_->port(),
+                    "GET /" + std::string(10000, 'u') +
+                        " HTTP/1.1\r\nHost: localhost\r\n\r\n",
+                    milliseconds(3000));
   EXPECT_EQ(RawStatus(raw), 414) << raw.substr(0, 300);
   ExpectServing();
 }
@@ -183,9 +184,9 @@ TEST_F(HardeningTest, OversizedHeadersAreRefused) {
 TEST_F(HardeningTest, ReadTimeoutClosesAStalledRequest) {
   const auto t0 = Clock::now();
   bool closed = false;
-  const std::string raw =
-      RawExchange(server_->port(), "GET /healthz HTTP/1.1\r\nHost: x\r\n",
-                  milliseconds(9000), &closed, /*first_only=*/false);
+  const std::string raw = RawExchange(
+      server_->port(), "GET /healthz HTTP/1.1\r\nHost: localhost\r\n",
+      milliseconds(9000), &closed, /*first_only=*/false);
   const double s = std::chrono::duration<double>(Clock::now() - t0).count();
   EXPECT_TRUE(closed);
   EXPECT_GE(s, 4.5);
@@ -207,7 +208,7 @@ std::vector<std::string> Sequential(int port, int requests) {
   std::vector<std::string> answers;
   if (connect(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0)
     return answers;
-  const std::string req = "GET /healthz HTTP/1.1\r\nHost: x\r\n\r\n";
+  const std::string req = "GET /healthz HTTP/1.1\r\nHost: localhost\r\n\r\n";
   for (int i = 0; i < requests; ++i) {
     if (send(fd, req.data(), req.size(), MSG_NOSIGNAL) < 0) break;
     std::string out;
@@ -231,9 +232,9 @@ TEST_F(HardeningTest, KeepAliveIsLimitedInRequestsAndIdleTime) {
   // An idle kept-alive connection is closed after the keep-alive timeout (2 s).
   const auto t0 = Clock::now();
   bool closed = false;
-  const std::string raw =
-      RawExchange(server_->port(), "GET /healthz HTTP/1.1\r\nHost: x\r\n\r\n",
-                  milliseconds(6000), &closed, /*first_only=*/false);
+  const std::string raw = RawExchange(
+      server_->port(), "GET /healthz HTTP/1.1\r\nHost: localhost\r\n\r\n",
+      milliseconds(6000), &closed, /*first_only=*/false);
   const double s = std::chrono::duration<double>(Clock::now() - t0).count();
   EXPECT_EQ(RawStatus(raw), 200);
   EXPECT_TRUE(closed);
@@ -260,11 +261,11 @@ TEST_F(HardeningTest, ConnectionThreadsAreBounded) {
 }
 
 TEST_F(HardeningTest, ClientAddressComesFromTheSocketOnly) {
-  const std::string raw =
-      RawExchange(server_->port(),
-                  "GET /healthz?probe=addr HTTP/1.1\r\nHost: x\r\nREMOTE_ADDR: "
-                  "6.6.6.6\r\nX-Forwarded-For: "
-                  "6.6.6.6\r\nX-Real-IP: 6.6.6.6\r\nConnection: close\r\n\r\n");
+  const std::string raw = RawExchange(
+      server_->port(),
+      "GET /healthz?probe=addr HTTP/1.1\r\nHost: localhost\r\nREMOTE_ADDR: "
+      "6.6.6.6\r\nX-Forwarded-For: "
+      "6.6.6.6\r\nX-Real-IP: 6.6.6.6\r\nConnection: close\r\n\r\n");
   EXPECT_EQ(RawStatus(raw), 200);
   std::this_thread::sleep_for(milliseconds(100));
   const std::string log = server_->Log();
