@@ -14,22 +14,24 @@ using simcore::Params;
 //   build/platoonlab run --algorithms A --mpr 0.5,1 --iterations N
 //       --threads 1 --json out.json
 // as wall time / (sum over points of iterations x mean_steps_per_iteration x
-// n_vehicles) with the default parameters: SD 27 ns, DB 38 ns, SMC 42 ns,
-// TKED 4.8 us (H = 20, blocks = 4) and 18 us (H = 80, blocks = 16). The
+// n_vehicles): SD 27 ns, DB 38 ns, SMC 42 ns with the default parameters. The
 // weights round up (the figures vary by about 20 % between runs on a busy
 // machine).
 constexpr double kWeightSd = 1.0;
 constexpr double kWeightDb = 1.5;
 constexpr double kWeightSmc = 1.7;
-// TKED at the default tables (H x blocks = 80 cells) and evaluation cap.
-constexpr double kWeightTked = 180.0;
-constexpr double kTkedDefaultCells = 80.0;
+// TKED, the same way at MPR 1 (and 0.5): 4.8 us per vehicle-step at H = 20,
+// blocks = 4 (the defaults); 18 us at H = 80, blocks = 16; 890 us at
+// H = 10000 (dt = 1 ms, horizon 10 s), blocks = 1. An evaluation loops over
+// H x blocks per ICV (the step response) and over H x the pair and gradient
+// tables; the fit base + per_cell x H x (blocks + columns) passes through the
+// three (97 + 0.26 H (blocks + 11.5) SD-steps); the constants below round it
+// up by 15 %. Beyond the default evaluation cap a solve may run that many
+// more evaluations: the weight scales with max_evaluations / 200.
+constexpr double kTkedBase = 110.0;
+constexpr double kTkedPerCell = 0.3;
+constexpr double kTkedColumns = 11.5;
 constexpr double kTkedDefaultEvaluations = 200.0;
-// TKED's time grows less than linearly in the table cells over the measured
-// range (16x the cells: 3.8x the time); the linear fit 0.8 + 0.2 x cells / 80
-// passes through both measurements and bounds the large tables from above,
-// where each evaluation's loops over H x blocks x ICVs dominate.
-constexpr double kTkedFixedShare = 0.8;
 
 constexpr int64_t kMiB = 1 << 20;
 
@@ -52,15 +54,13 @@ int64_t SaturatingMul(int64_t a, int64_t b) {
   return a * b;
 }
 
-double TkedTableFactor(const Params& p) {
-  const double cells =
-      static_cast<double>(HorizonSteps(p)) * std::max(1, p.tked.blocks);
+double TkedWeight(const Params& p) {
+  const double h = static_cast<double>(HorizonSteps(p));
+  const double blocks = std::max(1, p.tked.blocks);
   const double evaluations =
       std::max(1.0, static_cast<double>(p.tked.max_evaluations) /
                         kTkedDefaultEvaluations);
-  return (kTkedFixedShare +
-          (1.0 - kTkedFixedShare) * cells / kTkedDefaultCells) *
-         evaluations;
+  return (kTkedBase + kTkedPerCell * h * (blocks + kTkedColumns)) * evaluations;
 }
 
 std::string Mib(double bytes) {
@@ -102,9 +102,9 @@ double AlgorithmWeight(Algorithm algorithm, const Params& params) {
     case Algorithm::kSMC:
       return kWeightSmc;
     case Algorithm::kTKED:
-      return kWeightTked * TkedTableFactor(params);
+      return TkedWeight(params);
   }
-  return kWeightTked;
+  return TkedWeight(params);
 }
 
 int64_t ChunkPeakBytes(Algorithm algorithm, const Params& p,

@@ -29,7 +29,9 @@ TEST(CostModel, TkedGrowsWithItsTables) {
   EXPECT_GT(base, 100 * AlgorithmWeight(simcore::Algorithm::kSD, p));
   p.tked.horizon_s = 8.0;
   p.tked.blocks = 16;
-  EXPECT_GT(AlgorithmWeight(simcore::Algorithm::kTKED, p), 3.5 * base);
+  // Measured: 3.8x the time per vehicle-step at 16x the table cells (the
+  // fit gives 3.79x).
+  EXPECT_GT(AlgorithmWeight(simcore::Algorithm::kTKED, p), 3.7 * base);
   EXPECT_GT(ChunkPeakBytes(simcore::Algorithm::kTKED, p, 8),
             ChunkPeakBytes(simcore::Algorithm::kTKED, simcore::Params{}, 8));
 }
