@@ -60,11 +60,16 @@ std::string ProblemBody(int status, const std::string& detail,
   j["type"] = "about:blank";
   j["title"] = StatusTitle(status);
   j["status"] = status;
-  j["detail"] = detail;
+  j["detail"] = detail.size() <= 1200 ? detail : detail.substr(0, 1200) + "...";
   if (!errors.empty()) {
     Json list = Json::array();
+    // Field names and messages may quote a request: each is cut short.
+    auto cut = [](const std::string& text, size_t at) {
+      return text.size() <= at ? text : text.substr(0, at) + "...";
+    };
     for (const FieldError& e : errors)
-      list.push_back({{"field", e.field}, {"message", e.message}});
+      list.push_back(
+          {{"field", cut(e.field, 200)}, {"message", cut(e.message, 600)}});
     j["errors"] = std::move(list);
   }
   if (!request_id.empty()) j["request_id"] = request_id;
@@ -114,7 +119,11 @@ int HttpStatusOf(const Status& s) {
 
 ApiResponse StatusProblem(const Status& s, const std::string& context) {
   const int status = HttpStatusOf(s);
-  ApiResponse r = Problem(status, context + ": " + s.message());
+  // The field, when the error has one (a 500's detail goes only to the log).
+  const std::string where = status >= 500 && status != 503 && !s.field().empty()
+                                ? s.field() + ": "
+                                : "";
+  ApiResponse r = Problem(status, context + ": " + where + s.message());
   if (status == 503) r.SetHeader("Retry-After", std::to_string(kRetryAfterS));
   return r;
 }

@@ -74,6 +74,7 @@ bool IsLoopback(const std::string& host) {
 }
 
 std::string MetricsText(jobs::StudyService* service, store::ReadPool* reads,
+                        const api::SummaryCache* summaries,
                         const http::HttpMetrics* http) {
   const jobs::StudyService::Stats st = service->stats();
   std::string out;
@@ -102,6 +103,12 @@ std::string MetricsText(jobs::StudyService* service, store::ReadPool* reads,
   gauge("platoonlab_writer_ops_total",
         "Write operations (chunks, studies, ...) committed.", "counter",
         static_cast<double>(st.writer_ops));
+  gauge("platoonlab_summary_cache_bytes",
+        "Bytes held by the summary cache (documents and aggregations).",
+        "gauge", static_cast<double>(summaries->bytes()));
+  gauge("platoonlab_summary_cache_evictions_total",
+        "Summaries evicted from the cache (least recently used first).",
+        "counter", static_cast<double>(summaries->evictions()));
   std::map<study::StudyStatus, int64_t> by_status;
   (void)reads->With(
       [&](store::StudyStore& s) { return s.CountByStatus(&by_status); });
@@ -122,7 +129,7 @@ std::string MetricsText(jobs::StudyService* service, store::ReadPool* reads,
 int ServeCommand(int argc, char** argv) {
   Args args({"--listen", "--db", "--workers", "--web", "--auth",
              "--http-threads", "--max-study-iterations", "--max-active-studies",
-             "--max-study-cost", "--max-chunk-memory"},
+             "--max-study-cost", "--max-chunk-memory", "--summary-cache-mib"},
             {"--metrics-auth"});
   if (!args.Parse(argc, argv, 2)) return UsageError("serve", args.error());
   http::HttpOptions http_options;
@@ -178,6 +185,9 @@ int ServeCommand(int argc, char** argv) {
   if (!ParseIntOption(args, "--max-chunk-memory", 1, 1 << 20, &chunk_mib))
     return kExitUsage;
   limits.max_chunk_bytes = static_cast<int64_t>(chunk_mib) << 20;
+  long long cache_mib = api::kSummaryCacheBytes >> 20;
+  if (!ParseIntOption(args, "--summary-cache-mib", 1, 1 << 20, &cache_mib))
+    return kExitUsage;
   service_options.max_study_iterations = max_iterations;
   service_options.max_active_studies = max_active;
   http_options.threads = static_cast<int>(http_threads);
@@ -200,7 +210,7 @@ int ServeCommand(int argc, char** argv) {
     return kExitFailure;
   }
   store::ReadPool reads(db_path);
-  api::SummaryCache summaries(&reads);
+  api::SummaryCache summaries(&reads, static_cast<int64_t>(cache_mib) << 20);
   jobs::LocalExecutor executor(static_cast<int>(workers));
   jobs::StudyService service(writer.get(), &reads, &executor, service_options,
                              LogLine);
@@ -216,7 +226,7 @@ int ServeCommand(int argc, char** argv) {
   // Auth off trusts loopback callers: refuse a rebound Host (421).
   http_options.loopback_host_only = !auth;
   api_options.metrics_text = [&] {
-    return MetricsText(&service, &reads, &http_metrics);
+    return MetricsText(&service, &reads, &summaries, &http_metrics);
   };
   api::Handlers handlers(&service, &reads, &summaries, api_options);
   api::Router router;

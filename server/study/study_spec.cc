@@ -34,6 +34,12 @@ std::vector<std::string_view> Split(std::string_view s, char sep) {
   }
 }
 
+// A piece of the request in a message: at most 40 bytes of it.
+std::string Excerpt(std::string_view text) {
+  if (text.size() <= 40) return std::string(text);
+  return std::string(text.substr(0, 37)) + "...";
+}
+
 // Rounds away the binary noise of from + i * step (0.30000000000000004 -> 0.3).
 double Tidy(double v) { return std::round(v * 1e12) / 1e12; }
 
@@ -54,7 +60,7 @@ Status CheckAlgorithmName(std::string_view name, std::string_view field,
       valid += simcore::AlgorithmName(x);
     }
     std::string message = "unknown algorithm '";
-    message.append(name);
+    message += Excerpt(name);
     message += "'; valid: " + valid;
     return Bad(field, std::move(message));
   }
@@ -71,7 +77,7 @@ Status ParseAlgorithmList(std::string_view csv, std::string_view field,
     if (!s.ok()) return s;
     if (std::find(out->begin(), out->end(), a) != out->end()) {
       std::string message = "algorithm '";
-      message.append(name);
+      message += Excerpt(name);
       message += "' is listed twice";
       return Bad(field, std::move(message));
     }
@@ -118,7 +124,7 @@ Status ParseMprText(std::string_view text, std::string_view field,
     if (parts.size() != 3 || !ParseDouble(parts[0], &v[0]) ||
         !ParseDouble(parts[1], &v[1]) || !ParseDouble(parts[2], &v[2])) {
       std::string message = "'";
-      message.append(text);
+      message += Excerpt(text);
       message +=
           "' is not from:to:step (e.g. 0:1:0.1) or a list (e.g. 0,0.5,1)";
       return Bad(field, std::move(message));
@@ -130,7 +136,7 @@ Status ParseMprText(std::string_view text, std::string_view field,
     double v;
     if (!ParseDouble(part, &v)) {
       std::string message = "'";
-      message.append(part);
+      message += Excerpt(part);
       message +=
           "' is not a number; expected from:to:step or a list of MPRs in [0, "
           "1]";

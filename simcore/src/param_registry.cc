@@ -219,7 +219,7 @@ Status SetParamChoice(Params& params, const ParamInfo& info,
     }
   }
   std::string message = "'";
-  message.append(name);
+  message.append(name.substr(0, 40));  // a request's value, cut short
   message += "' is not valid; expected ";
   message += info.RangeText();
   return Status::InvalidArgument(info.key, std::move(message));
@@ -240,7 +240,7 @@ Status SetParamFromText(Params& params, std::string_view key,
   if (text.empty() || r.ec != std::errc() || r.ptr != end ||
       !std::isfinite(value)) {
     std::string message = "'";
-    message.append(text);
+    message.append(text.substr(0, 40));
     message += "' is not a number; expected ";
     message += info->RangeText();
     return Status::InvalidArgument(info->key, std::move(message));
