@@ -11,7 +11,7 @@ constexpr const char* kDocument = R"json({
   "info": {
     "title": "PlatoonLab study service",
     "version": "1",
-    "description": "Monte Carlo studies of an 11-car platoon whose lead brakes hard: submit a study, follow its progress, read its summary, records and recomputed trajectories. Every error is application/problem+json (RFC 9457)."
+    "description": "Monte Carlo studies of an 11-car platoon whose lead brakes hard: submit a study, follow its progress, read its summary, records and recomputed trajectories. Every error is application/problem+json (RFC 9457); every answer carries X-Request-Id, and a 500 shows only that id (the server logs the cause). Limits (GET /api/v1/limits gives the running server's): body 1 MiB (413), header section 16 KiB or 100 fields (431), JSON nesting 64 levels (400), iterations per study and active studies per user (429), a study's predicted cost in weighted vehicle-steps, one chunk's peak memory and its summary's size bound (422, naming the parameters, the prediction and the limit), one traced iteration (422, use platoonlab trace), trajectories computed at once (503 with Retry-After). With auth off, a Host that is not a loopback name or address gets 421 (DNS rebinding)."
   },
   "servers": [{"url": "/"}],
   "components": {
@@ -36,7 +36,39 @@ constexpr const char* kDocument = R"json({
           "status": {"type": "integer", "minimum": 400, "maximum": 599},
           "detail": {"type": "string"},
           "errors": {"type": "array", "items": {"type": "object", "required": ["field", "message"], "additionalProperties": false,
-            "properties": {"field": {"type": "string"}, "message": {"type": "string"}}}}
+            "properties": {"field": {"type": "string"}, "message": {"type": "string"}}}},
+          "request_id": {"type": "string", "description": "500: the id under which the server logged the cause (also the X-Request-Id header)"},
+          "limits": {"type": "array", "description": "422 for cost: each exceeded limit", "items": {"type": "object", "required": ["limit", "parameters", "predicted", "allowed"], "additionalProperties": false,
+            "properties": {"limit": {"type": "string", "enum": ["max_study_cost", "max_chunk_memory", "max_summary_bytes"]}, "parameters": {"type": "string"},
+              "predicted": {"type": "number"}, "allowed": {"type": "number"}}}}
+        }
+      },
+      "Limits": {
+        "type": "object",
+        "required": ["max_body_bytes", "max_header_bytes", "max_headers", "read_timeout_s", "http_threads", "max_json_depth", "max_name_bytes", "max_iterations_per_point", "max_mpr_points", "max_study_iterations", "max_active_studies", "max_study_cost", "max_chunk_memory_bytes", "max_summary_bytes", "max_trajectory_cost", "max_trajectory_samples", "trajectory_workers", "trajectory_queue", "summary_cache_bytes", "max_page_size", "max_record_page"],
+        "additionalProperties": false,
+        "properties": {
+          "max_body_bytes": {"type": "integer", "description": "413 above"},
+          "max_header_bytes": {"type": "integer", "description": "431 above"},
+          "max_headers": {"type": "integer", "description": "431 above"},
+          "read_timeout_s": {"type": "integer"},
+          "http_threads": {"type": "integer"},
+          "max_json_depth": {"type": "integer", "description": "nesting of arrays and objects in a body; 400 above"},
+          "max_name_bytes": {"type": "integer"},
+          "max_iterations_per_point": {"type": "integer"},
+          "max_mpr_points": {"type": "integer"},
+          "max_study_iterations": {"type": "integer", "description": "429 above (serve --max-study-iterations)"},
+          "max_active_studies": {"type": "integer", "description": "per user; 429 above (serve --max-active-studies)"},
+          "max_study_cost": {"type": "number", "description": "weighted vehicle-steps (iterations x points x cars x ceil(t_max / dt), SD = 1); 422 above (serve --max-study-cost)"},
+          "max_chunk_memory_bytes": {"type": "integer", "description": "one chunk's predicted peak memory; 422 above (serve --max-chunk-memory)"},
+          "max_summary_bytes": {"type": "integer", "description": "bound of the summary document; 422 above"},
+          "max_trajectory_cost": {"type": "number", "description": "one traced iteration, weighted vehicle-steps; 422 above"},
+          "max_trajectory_samples": {"type": "integer", "description": "(steps + 1) x cars; 422 above"},
+          "trajectory_workers": {"type": "integer"},
+          "trajectory_queue": {"type": "integer", "description": "waiting beyond the workers; then 503 with Retry-After"},
+          "summary_cache_bytes": {"type": "integer", "description": "least recently used evicted beyond (serve --summary-cache-mib)"},
+          "max_page_size": {"type": "integer"},
+          "max_record_page": {"type": "integer"}
         }
       },
       "Health": {"type": "object", "required": ["status", "schema_version"],
@@ -187,7 +219,11 @@ constexpr const char* kDocument = R"json({
   "security": [{"bearer": []}],
   "paths": {
     "/healthz": {"get": {"summary": "liveness", "security": [], "responses": {"200": {"description": "up", "content": {"application/json": {"schema": {"$ref": "#/components/schemas/Health"}}}}}}},
-    "/metrics": {"get": {"summary": "Prometheus text format: queue depth, studies by status, iterations per second, HTTP requests by route and status, request latency histogram", "security": [], "responses": {"200": {"description": "metrics", "content": {"text/plain": {"schema": {"type": "string"}}}}}}},
+    "/metrics": {"get": {"summary": "Prometheus text format: queue depth, studies by status, iterations per second, summary cache bytes and evictions, HTTP requests by route and status, request latency histogram; needs a token with serve --metrics-auth", "security": [], "responses": {"200": {"description": "metrics", "content": {"text/plain": {"schema": {"type": "string"}}}},
+      "401": {"$ref": "#/components/responses/Problem"}}}},
+    "/api/v1/limits": {"get": {"summary": "every limit of this server", "responses": {
+      "200": {"description": "the limits", "content": {"application/json": {"schema": {"$ref": "#/components/schemas/Limits"}}}},
+      "401": {"$ref": "#/components/responses/Problem"}, "421": {"$ref": "#/components/responses/Problem"}}}},
     "/api/v1/openapi.json": {"get": {"summary": "this document", "security": [], "responses": {"200": {"description": "OpenAPI 3.1", "content": {"application/json": {"schema": {"type": "object"}}}}}}},
     "/api/v1/algorithms": {"get": {"summary": "the algorithms and every model parameter", "responses": {
       "200": {"description": "algorithms and parameters", "content": {"application/json": {"schema": {"$ref": "#/components/schemas/Algorithms"}}}},
@@ -201,8 +237,12 @@ constexpr const char* kDocument = R"json({
           "200": {"description": "the study an earlier request with the same Idempotency-Key created", "content": {"application/json": {"schema": {"$ref": "#/components/schemas/Study"}}}},
           "400": {"$ref": "#/components/responses/Problem"}, "401": {"$ref": "#/components/responses/Problem"},
           "411": {"$ref": "#/components/responses/Problem"}, "413": {"$ref": "#/components/responses/Problem"},
-          "415": {"$ref": "#/components/responses/Problem"}, "422": {"$ref": "#/components/responses/Problem"},
-          "429": {"$ref": "#/components/responses/Problem"}}},
+          "415": {"$ref": "#/components/responses/Problem"},
+          "421": {"$ref": "#/components/responses/Problem"},
+          "422": {"description": "an Idempotency-Key reused for another request, or a study beyond the cost limits (the member limits gives each prediction and limit)", "content": {"application/problem+json": {"schema": {"$ref": "#/components/schemas/Problem"}}}},
+          "429": {"$ref": "#/components/responses/Problem"}, "431": {"$ref": "#/components/responses/Problem"},
+          "500": {"$ref": "#/components/responses/Problem"},
+          "503": {"description": "storage busy or shutting down; try again after Retry-After", "headers": {"Retry-After": {"schema": {"type": "integer"}}}, "content": {"application/problem+json": {"schema": {"$ref": "#/components/schemas/Problem"}}}}}},
       "get": {"summary": "studies, newest first",
         "parameters": [
           {"name": "status", "in": "query", "schema": {"type": "string", "enum": "<study statuses>"}},
@@ -254,8 +294,11 @@ constexpr const char* kDocument = R"json({
           {"name": "algorithm", "in": "query", "required": true, "schema": {"type": "string", "enum": ["DB", "SD", "SMC", "TKED"]}},
           {"name": "mpr", "in": "query", "required": true, "schema": {"type": "number", "minimum": 0, "maximum": 1}},
           {"name": "iteration", "in": "query", "required": true, "schema": {"type": "integer", "minimum": 0}}],
-        "responses": {"200": {"description": "the trajectory", "content": {"application/json": {"schema": {"$ref": "#/components/schemas/Trajectory"}}}},
-          "400": {"$ref": "#/components/responses/Problem"}, "404": {"$ref": "#/components/responses/Problem"}}}}
+        "responses": {"200": {"description": "the trajectory", "headers": {"ETag": {"schema": {"type": "string"}}}, "content": {"application/json": {"schema": {"$ref": "#/components/schemas/Trajectory"}}}},
+          "304": {"description": "not modified (If-None-Match, checked before any work)"},
+          "400": {"$ref": "#/components/responses/Problem"}, "404": {"$ref": "#/components/responses/Problem"},
+          "422": {"description": "the iteration is beyond max_trajectory_cost or max_trajectory_samples: run platoonlab trace", "content": {"application/problem+json": {"schema": {"$ref": "#/components/schemas/Problem"}}}},
+          "503": {"description": "every trajectory worker and queue slot is taken; try again after Retry-After", "headers": {"Retry-After": {"schema": {"type": "integer"}}}, "content": {"application/problem+json": {"schema": {"$ref": "#/components/schemas/Problem"}}}}}}}
   }
 })json";
 

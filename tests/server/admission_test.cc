@@ -56,6 +56,9 @@ TEST(AdmissionTest, BeyondTheCostLimitsIs422NamingParametersAndFigures) {
         "max_trajectory_samples", "summary_cache_bytes", "trajectory_workers"})
     EXPECT_TRUE(l.contains(key)) << key;
   EXPECT_EQ(l["max_json_depth"], 64);
+  const json openapi = json::parse(cli->Get("/api/v1/openapi.json")->body);
+  auto schema_errors = ValidateSchema(openapi, SchemaRef("Limits"), l);
+  EXPECT_TRUE(schema_errors.empty()) << schema_errors[0];
 
   // Cost: 1000 iterations x 11 cars x 600 steps x 11 points x SD = 7.3e7, x
   // 10 for 10000 iterations: beyond 5e8.
@@ -74,6 +77,8 @@ TEST(AdmissionTest, BeyondTheCostLimitsIs422NamingParametersAndFigures) {
             std::string::npos);
   EXPECT_NE(p["errors"][0]["field"].get<std::string>().find("iterations"),
             std::string::npos);
+  schema_errors = ValidateSchema(openapi, SchemaRef("Problem"), p);
+  EXPECT_TRUE(schema_errors.empty()) << schema_errors[0];
 
   // Chunk memory: TKED's tables at H = 10 s / 1 ms = 10000 steps and 64 cars
   // (about 50 MiB per worker) above --max-chunk-memory 16.
