@@ -103,6 +103,13 @@ bad "not key=value" run --set sd.eps_m
 bad "unknown option '--bogus'" run --bogus 1
 bad "--seed" run --seed -5
 bad "--set time.dt_s" run --set time.dt_s=0.6
+bad "[0.001, 1]" run --set time.dt_s=0.0005
+
+# A run of more than a second prints the server's cost prediction first (the
+# run is then stopped: only the prediction is checked).
+timeout 2 "$BIN" run --algorithms TKED --mpr 1 --iterations 100000 --threads 1 \
+  --json "$T/long.json" > /dev/null 2> "$T/cost.txt"
+check "run prints the predicted cost" grep -q "predicted cost .* vehicle-steps .* chunk peak memory" "$T/cost.txt"
 
 echo "$passed passed, $failed failed"
 test "$failed" -eq 0
