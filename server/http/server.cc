@@ -129,6 +129,19 @@ bool IsIpv4Loopback(const std::string& h) {
   return parts == 4;
 }
 
+// The Host names the address the server listens on (a specific one, not a
+// wildcard): an address typed by the user, never a rebound DNS name.
+bool IsListenHost(const std::string& host_header, const std::string& listen) {
+  if (listen.empty() || listen == "0.0.0.0" || listen == "::") return false;
+  std::string h = Lower(host_header);
+  if (!h.empty() && h[0] == '[') {
+    const size_t close = h.find(']');
+    return close != std::string::npos &&
+           h.substr(1, close - 1) == Lower(listen);
+  }
+  return h.substr(0, h.find(':')) == Lower(listen);
+}
+
 }  // namespace
 
 bool IsLoopbackHost(const std::string& host_header) {
@@ -205,7 +218,8 @@ void HttpServer::Configure() {
               " bytes and " + std::to_string(o.max_headers) + " fields");
     }
     if (o.loopback_host_only && req.has_header("Host") &&
-        !IsLoopbackHost(req.get_header_value("Host"))) {
+        !IsLoopbackHost(req.get_header_value("Host")) &&
+        !IsListenHost(req.get_header_value("Host"), o.host)) {
       std::string host = req.get_header_value("Host");
       if (host.size() > 60) host = host.substr(0, 60) + "...";
       return reject(421, "Host '" + host +

@@ -42,7 +42,8 @@ struct HttpOptions {
   int keep_alive_max_requests = 1000;  // [-] requests per connection
   // With auth off the server trusts its loopback callers, so a request whose
   // Host is not a loopback name or address (a DNS-rebound page of another
-  // site) gets 421 before routing.
+  // site) gets 421 before routing; the address given to --listen itself is
+  // also accepted (a specific one, not 0.0.0.0 or ::).
   bool loopback_host_only = false;
 };
 
