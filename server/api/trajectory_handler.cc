@@ -51,19 +51,23 @@ std::string TrajectoryText(const study::StudyPlan& plan, simcore::Algorithm alg,
   auto dump = [](const Json& j) {
     return j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   };
-  std::string text = dump(doc);
+  // One string, written once: the document around an empty sample list,
+  // the samples spliced in as they are written (no second copy of the text).
+  const std::string frame = dump(doc);
   const std::string marker = "\"samples\":[]";
-  const size_t at = text.find(marker);
-  std::string samples = "\"samples\":[";
-  samples.reserve(trace.size() * 160);
+  const size_t at = frame.find(marker);
+  std::string text;
+  text.reserve(frame.size() + trace.size() * 170 + 2);
+  text.append(frame, 0, at);
+  text += "\"samples\":[";
   for (size_t i = 0; i < trace.size(); ++i) {
-    if (i > 0) samples += ',';
-    samples += dump(RowJson(trace[i], TraceSampleColumns()));
+    if (i > 0) text += ',';
+    text += dump(RowJson(trace[i], TraceSampleColumns()));
   }
-  samples += ']';
-  std::vector<simcore::TraceSample>().swap(trace);
-  text.replace(at, marker.size(), samples);
-  return text + "\n";
+  text += ']';
+  text.append(frame, at + marker.size());
+  text += '\n';
+  return text;
 }
 
 }  // namespace
