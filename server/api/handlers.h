@@ -70,6 +70,11 @@ class Handlers {
 
  private:
   ApiResponse Records(ApiRequest& req, bool crashes);
+  // The stored study of (owner, key) when `body` is the request that created
+  // it, read under the ranges it was accepted with; nullopt otherwise.
+  std::optional<ApiResponse> ReplayUnderWiderRanges(const std::string& body,
+                                                    const std::string& owner,
+                                                    const std::string& key);
 
   jobs::StudyService* service_;
   store::ReadPool* reads_;

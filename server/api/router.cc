@@ -39,7 +39,7 @@ std::string NewRequestId() {
 ApiResponse Router::Dispatch(ApiRequest& req, std::string* route_name) const {
   const std::string id = NewRequestId();
   ApiResponse res = DispatchRoute(req, route_name);
-  if (res.status >= 500 && res.status != 503) {
+  if (res.status == 500) {
     // The detail may hold SQL, paths or library messages: the log keeps it.
     std::string detail = res.body;
     Json j = Json::parse(res.body, nullptr, false);

@@ -3,6 +3,7 @@
 #include "api/json_response.h"
 #include "api/query.h"
 #include "api/study_resource.h"
+#include "study/request_hash.h"
 
 namespace platoonlab::api {
 namespace {
@@ -35,6 +36,28 @@ ApiResponse CostProblem(const std::vector<study::CostViolation>& over) {
 
 }  // namespace
 
+std::optional<ApiResponse> Handlers::ReplayUnderWiderRanges(
+    const std::string& body, const std::string& owner, const std::string& key) {
+  if (key.empty()) return std::nullopt;
+  study::StudySpec spec;
+  std::vector<FieldError> errors;
+  ParseStudyRequest(body, &spec, &errors, study::ParamRanges::kAsStored);
+  if (!errors.empty()) return std::nullopt;
+  std::optional<std::pair<std::string, int64_t>> found;
+  std::optional<study::StudyRow> row;
+  Status s = reads_->With([&](store::StudyStore& st) {
+    Status r = st.FindIdempotencyKey(owner, key, &found);
+    if (r.ok() && found && found->first == study::RequestHash(spec))
+      r = st.GetStudy(found->second, &row);
+    return r;
+  });
+  if (!s.ok() || !row) return std::nullopt;
+  ApiResponse r = JsonResponse(200, StudyToJson(*row));
+  r.SetHeader("Location", "/api/v1/studies/" + std::to_string(row->id));
+  r.SetHeader("Idempotent-Replayed", "true");
+  return r;
+}
+
 ApiResponse Handlers::CreateStudy(ApiRequest& req) {
   // First: the HTTP layer parses a form body into the query parameters.
   const std::string type = req.Header("content-type").value_or("");
@@ -56,7 +79,15 @@ ApiResponse Handlers::CreateStudy(ApiRequest& req) {
   study::StudySpec spec;
   std::vector<FieldError> errors;
   ParseStudyRequest(req.body, &spec, &errors);
-  if (!errors.empty()) return ValidationProblem(errors);
+  if (!errors.empty()) {
+    // A replay of a request accepted before a range was tightened still
+    // finds its study: same key, same request (hashed as it was stored).
+    if (std::optional<ApiResponse> replay =
+            ReplayUnderWiderRanges(req.body, req.principal.user, key)) {
+      return *replay;
+    }
+    return ValidationProblem(errors);
+  }
   // Everything the server accepts it can finish: the cost model's figures
   // against the server's limits, before anything is stored.
   const std::vector<study::CostViolation> over =

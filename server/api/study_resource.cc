@@ -136,7 +136,8 @@ void ReadMpr(const json& v, StudySpec* spec, std::vector<FieldError>* errors) {
 }  // namespace
 
 void ParseStudyRequest(const std::string& body, StudySpec* spec,
-                       std::vector<FieldError>* errors) {
+                       std::vector<FieldError>* errors,
+                       study::ParamRanges ranges) {
   // The nesting is bounded before the parser (or anything else) walks it.
   Status depth = study::CheckJsonDepth(body, study::kMaxJsonDepth, "body");
   if (!depth.ok()) {
@@ -210,10 +211,10 @@ void ParseStudyRequest(const std::string& body, StudySpec* spec,
   }
   if (doc.contains("params")) {
     simcore::Status s =
-        study::ApplyParamsJson(doc["params"], "params", &spec->params);
+        study::ApplyParamsJson(doc["params"], "params", &spec->params, ranges);
     if (!s.ok()) {
       errors->push_back({s.field(), s.message()});
-    } else {
+    } else if (ranges == study::ParamRanges::kCheck) {
       s = simcore::ValidateParams(spec->params);
       if (!s.ok()) errors->push_back({"params." + s.field(), s.message()});
     }

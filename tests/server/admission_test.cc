@@ -305,12 +305,35 @@ TEST(AdmissionTest, AStudyStoredUnderAWiderRangeResumesAsAccepted) {
     EXPECT_EQ(key->first, hash);
     EXPECT_EQ(key->second, id);
   }
-  // A new request with that step is refused with today's range.
-  auto r = Post(*cli, {{"algorithms", {"SD"}},
-                       {"mpr", {0.5}},
-                       {"iterations", 3},
-                       {"params", {{"time.dt_s", 0.0005}}}});
+  // The request that created it, replayed under its key, finds it.
+  const json request = {
+      {"algorithms", {"SD"}},
+      {"mpr", {0.5}},
+      {"iterations", 3},
+      {"params", {{"time.dt_s", 0.0005}, {"time.t_max_s", 1}}}};
+  httplib::Headers old_key = {{"Idempotency-Key", "old-key"}};
+  auto replay =
+      cli->Post("/api/v1/studies", old_key, request.dump(), "application/json");
+  ASSERT_EQ(replay->status, 200) << replay->body;
+  EXPECT_EQ(replay->get_header_value("Idempotent-Replayed"), "true");
+  EXPECT_EQ(json::parse(replay->body)["id"], id);
+  // A new request with that step is refused with today's range (and so is
+  // another request under the old key).
+  httplib::Headers other = {{"Idempotency-Key", "other-key"}};
+  auto r =
+      cli->Post("/api/v1/studies", other, request.dump(), "application/json");
   std::string why;
+  ASSERT_TRUE(IsProblem(r, 400, &why)) << why;
+  json changed = request;
+  changed["iterations"] = 4;
+  EXPECT_EQ(
+      cli->Post("/api/v1/studies", old_key, changed.dump(), "application/json")
+          ->status,
+      400);
+  r = Post(*cli, {{"algorithms", {"SD"}},
+                  {"mpr", {0.5}},
+                  {"iterations", 3},
+                  {"params", {{"time.dt_s", 0.0005}}}});
   ASSERT_TRUE(IsProblem(r, 400, &why)) << why;
   EXPECT_NE(r->body.find("params.time.dt_s"), std::string::npos) << r->body;
   EXPECT_NE(r->body.find("[0.001, 1]"), std::string::npos) << r->body;
