@@ -122,7 +122,8 @@ ApiResponse Handlers::Trajectory(ApiRequest& req) {
                  " vehicle-steps: run it with 'platoonlab trace' instead");
   }
   // The answer is a function of the stored configuration and the query, so
-  // its ETag is known before the work (and If-None-Match spares it).
+  // its ETag is known before the work (and If-None-Match spares it). A change
+  // of the model or of this document's fields must bump "trajectory/1".
   const std::string etag = BodyEtag(
       "trajectory/1 " + row.config_json + " " + std::to_string(plan.seed) +
       " " + simcore::AlgorithmName(alg) + " " + std::to_string(mpr_index) +
