@@ -19,7 +19,8 @@ commands:
   serve    the study service (REST API at /api/v1) and the dashboard at /:
            serve [--listen 127.0.0.1:8080] [--db platoonlab.sqlite] [--workers N] [--web web/]
                  [--auth auto|on|off] [--http-threads N] [--max-study-iterations N]
-                 [--max-active-studies N]
+                 [--max-active-studies N] [--max-study-cost VEHICLE_STEPS]
+                 [--max-chunk-memory MIB] [--summary-cache-mib MIB] [--metrics-auth]
   token    API tokens of a shared server (stored hashed; create prints the token last):
            token create --db FILE --user NAME [--admin] | token list --db FILE
            token revoke --db FILE --id N
