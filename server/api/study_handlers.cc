@@ -3,6 +3,7 @@
 #include "api/json_response.h"
 #include "api/query.h"
 #include "api/study_resource.h"
+#include "study/request_hash.h"
 
 namespace platoonlab::api {
 namespace {
@@ -23,7 +24,55 @@ Json StudyJson(const study::StudyRow& row, jobs::StudyService* service) {
   return j;
 }
 
+// 422: the study is well-formed but beyond a limit. `errors` names the
+// parameters of each exceeded limit; `limits` gives the figures.
+ApiResponse CostProblem(const std::vector<study::CostViolation>& over) {
+  std::string detail = over[0].message;
+  for (size_t i = 1; i < over.size(); ++i) detail += "; " + over[i].message;
+  Json j = Json::object();
+  j["type"] = "about:blank";
+  j["title"] = StatusTitle(422);
+  j["status"] = 422;
+  j["detail"] = detail;
+  Json errors = Json::array();
+  Json limits = Json::array();
+  for (const study::CostViolation& v : over) {
+    errors.push_back({{"field", v.parameters}, {"message", v.message}});
+    limits.push_back({{"limit", v.limit},
+                      {"parameters", v.parameters},
+                      {"predicted", v.predicted},
+                      {"allowed", v.allowed}});
+  }
+  j["errors"] = std::move(errors);
+  j["limits"] = std::move(limits);
+  ApiResponse r = JsonResponse(422, j);
+  r.content_type = kProblemContentType;
+  return r;
+}
+
 }  // namespace
+
+std::optional<ApiResponse> Handlers::ReplayUnderWiderRanges(
+    const std::string& body, const std::string& owner, const std::string& key) {
+  if (key.empty()) return std::nullopt;
+  study::StudySpec spec;
+  std::vector<FieldError> errors;
+  ParseStudyRequest(body, &spec, &errors, study::ParamRanges::kAsStored);
+  if (!errors.empty()) return std::nullopt;
+  std::optional<std::pair<std::string, int64_t>> found;
+  std::optional<study::StudyRow> row;
+  Status s = reads_->With([&](store::StudyStore& st) {
+    Status r = st.FindIdempotencyKey(owner, key, &found);
+    if (r.ok() && found && found->first == study::RequestHash(spec))
+      r = st.GetStudy(found->second, &row);
+    return r;
+  });
+  if (!s.ok() || !row) return std::nullopt;
+  ApiResponse r = JsonResponse(200, StudyJson(*row, service_));
+  r.SetHeader("Location", "/api/v1/studies/" + std::to_string(row->id));
+  r.SetHeader("Idempotent-Replayed", "true");
+  return r;
+}
 
 ApiResponse Handlers::CreateStudy(ApiRequest& req) {
   // First: the HTTP layer parses a form body into the query parameters.
@@ -46,7 +95,20 @@ ApiResponse Handlers::CreateStudy(ApiRequest& req) {
   study::StudySpec spec;
   std::vector<FieldError> errors;
   ParseStudyRequest(req.body, &spec, &errors);
-  if (!errors.empty()) return ValidationProblem(errors);
+  if (!errors.empty()) {
+    // A replay of a request accepted before a range was tightened still
+    // finds its study: same key, same request (hashed as it was stored).
+    if (std::optional<ApiResponse> replay =
+            ReplayUnderWiderRanges(req.body, req.principal.user, key)) {
+      return *replay;
+    }
+    return ValidationProblem(errors);
+  }
+  // Everything the server accepts it can finish: the cost model's figures
+  // against the server's limits, before anything is stored.
+  const std::vector<study::CostViolation> over =
+      study::CheckCost(study::EstimateCost(spec), options_.limits);
+  if (!over.empty()) return CostProblem(over);
 
   jobs::SubmitResult result;
   int64_t id = 0;

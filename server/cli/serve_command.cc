@@ -4,7 +4,9 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <charconv>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -25,6 +27,7 @@
 #include "jobs/study_service.h"
 #include "store/writer.h"
 #include "study/clock.h"
+#include "study/cost_model.h"
 #include "study/study_status.h"
 
 namespace platoonlab::cli {
@@ -101,6 +104,7 @@ bool IsLoopback(const std::string& host) {
 }
 
 std::string MetricsText(jobs::StudyService* service, store::ReadPool* reads,
+                        const api::SummaryCache* summaries,
                         const http::HttpMetrics* http) {
   const jobs::StudyService::Stats st = service->stats();
   std::string out;
@@ -129,6 +133,12 @@ std::string MetricsText(jobs::StudyService* service, store::ReadPool* reads,
   gauge("platoonlab_writer_ops_total",
         "Write operations (chunks, studies, ...) committed.", "counter",
         static_cast<double>(st.writer_ops));
+  gauge("platoonlab_summary_cache_bytes",
+        "Bytes held by the summary cache (documents and aggregations).",
+        "gauge", static_cast<double>(summaries->bytes()));
+  gauge("platoonlab_summary_cache_evictions_total",
+        "Summaries evicted from the cache (least recently used first).",
+        "counter", static_cast<double>(summaries->evictions()));
   std::map<study::StudyStatus, int64_t> by_status;
   (void)reads->With(
       [&](store::StudyStore& s) { return s.CountByStatus(&by_status); });
@@ -151,8 +161,9 @@ int ServeCommand(int argc, char** argv) {
       {"--listen", "--db", "--workers", "--web", "--auth", "--http-threads",
        "--max-study-iterations", "--max-active-studies", "--trust-proxy",
        "--executor", "--spool", "--slurm-partition", "--slurm-account",
-       "--slurm-max-running", "--slurm-chunks-per-task", "--slurm-sbatch-args"},
-      {});
+       "--slurm-max-running", "--slurm-chunks-per-task", "--slurm-sbatch-args",
+       "--max-study-cost", "--max-chunk-memory", "--summary-cache-mib"},
+      {"--metrics-auth"});
   if (!args.Parse(argc, argv, 2)) return UsageError("serve", args.error());
   http::HttpOptions http_options;
   if (!ParseListen(args.Get("--listen", "127.0.0.1:8080"), &http_options.host,
@@ -251,6 +262,29 @@ int ServeCommand(int argc, char** argv) {
         std::filesystem::read_symlink("/proc/self/exe", ec).string();
     slurm.log = LogLine;
   }
+  // Admission by cost (study/cost_model.h): weighted vehicle-steps per study
+  // ("1e12" or "1000000000000") and MiB per chunk.
+  study::CostLimits limits;
+  if (args.Has("--max-study-cost")) {
+    const std::string text = args.Get("--max-study-cost");
+    double v = 0.0;
+    const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
+    if (text.empty() || r.ec != std::errc() ||
+        r.ptr != text.data() + text.size() || !std::isfinite(v) || v < 1.0) {
+      return UsageError("--max-study-cost",
+                        "'" + text +
+                            "' is not a count of vehicle-steps of at least 1 "
+                            "(e.g. 1e12)");
+    }
+    limits.max_study_cost = v;
+  }
+  long long chunk_mib = limits.max_chunk_bytes >> 20;
+  if (!ParseIntOption(args, "--max-chunk-memory", 1, 1 << 20, &chunk_mib))
+    return kExitUsage;
+  limits.max_chunk_bytes = static_cast<int64_t>(chunk_mib) << 20;
+  long long cache_mib = api::kSummaryCacheBytes >> 20;
+  if (!ParseIntOption(args, "--summary-cache-mib", 1, 1 << 20, &cache_mib))
+    return kExitUsage;
   service_options.max_study_iterations = max_iterations;
   service_options.max_active_studies = max_active;
   http_options.threads = static_cast<int>(http_threads);
@@ -273,7 +307,7 @@ int ServeCommand(int argc, char** argv) {
     return kExitFailure;
   }
   store::ReadPool reads(db_path);
-  api::SummaryCache summaries(&reads);
+  api::SummaryCache summaries(&reads, static_cast<int64_t>(cache_mib) << 20);
   std::unique_ptr<jobs::ChunkExecutor> executor;
   if (executor_name == "slurm") {
     s = reads.With(
@@ -292,12 +326,21 @@ int ServeCommand(int argc, char** argv) {
   http::HttpMetrics http_metrics;
   api::ApiOptions api_options;
   api_options.auth = auth;
+  api_options.metrics_auth = args.Has("--metrics-auth");
+  api_options.limits = limits;
+  api_options.transport = {static_cast<int64_t>(http_options.max_body_bytes),
+                           static_cast<int64_t>(http_options.max_header_bytes),
+                           static_cast<int64_t>(http_options.max_headers),
+                           http_options.read_timeout_s, http_options.threads};
+  // Auth off trusts loopback callers: refuse a rebound Host (421).
+  http_options.loopback_host_only = !auth;
   api_options.metrics_text = [&] {
-    return MetricsText(&service, &reads, &http_metrics);
+    return MetricsText(&service, &reads, &summaries, &http_metrics);
   };
   api::Handlers handlers(&service, &reads, &summaries, api_options);
   api::Router router;
   handlers.Register(&router);
+  router.SetErrorLog(LogLine);
   http::StaticFiles files(web);
   if (files.enabled()) {
     router.SetFallback(

@@ -16,6 +16,8 @@
 // Accept-Encoding away from httplib (we compress ourselves: http/encoding.h).
 // A request that is rejected (by the guard or by httplib's parser) closes its
 // connection, so its unread body is never parsed as another request.
+// With loopback_host_only, a Host that is not a loopback name or address gets
+// 421.
 #ifndef PLATOONLAB_HTTP_SERVER_H_
 #define PLATOONLAB_HTTP_SERVER_H_
 
@@ -58,7 +60,15 @@ struct HttpOptions {
   // the client for logs, limits and the API. Empty: no proxy is trusted and
   // X-Forwarded-For is ignored.
   std::string trusted_proxy;
+  // With auth off the server trusts its loopback callers, so a request whose
+  // Host is not a loopback name or address (a DNS-rebound page of another
+  // site) gets 421 before routing; the address given to --listen itself is
+  // also accepted (a specific one, not 0.0.0.0 or ::).
+  bool loopback_host_only = false;
 };
+
+// "localhost", "*.localhost", 127.0.0.0/8 and [::1], with or without a port.
+bool IsLoopbackHost(const std::string& host_header);
 
 using LineLog = std::function<void(const std::string&)>;
 
