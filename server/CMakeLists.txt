@@ -59,7 +59,46 @@ platoonlab_layer(http PUBLIC platoonlab_api PRIVATE PkgConfig::HTTPLIB ZLIB::ZLI
 file(MAKE_DIRECTORY ${PLATOONLAB_LAYER_ROOT}/cli)
 file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR}/cli ${PLATOONLAB_LAYER_ROOT}/cli/cli SYMBOLIC)
 file(GLOB CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cc)
-add_executable(platoonlab ${CLI_SOURCES})
+# reproduce's report.html inlines the dashboard's Vega libraries and chart specs.
+set(WEB_DIR ${CMAKE_SOURCE_DIR}/web)
+set(REPORT_SCRIPTS
+    vega=${WEB_DIR}/node_modules/vega/build/vega.min.js
+    vega-lite=${WEB_DIR}/node_modules/vega-lite/build/vega-lite.min.js
+    vega-embed=${WEB_DIR}/node_modules/vega-embed/build/vega-embed.min.js
+    format.js=${WEB_DIR}/js/format.js
+    summary.js=${WEB_DIR}/js/summary.js
+    specs/base.js=${WEB_DIR}/js/specs/base.js
+    specs/study.js=${WEB_DIR}/js/specs/study.js)
+set(REPORT_SCRIPT_FILES "")
+foreach(entry ${REPORT_SCRIPTS})
+  string(REGEX REPLACE "^[^=]*=" "" path "${entry}")
+  list(APPEND REPORT_SCRIPT_FILES ${path})
+endforeach()
+if(NOT EXISTS ${WEB_DIR}/node_modules/vega/build/vega.min.js)
+  message(WARNING "web/node_modules is missing (run `npm ci` in web/): "
+                  "reproduce's report.html will have tables but no figures")
+  set(REPORT_SCRIPT_DEPENDS ${WEB_DIR}/js/specs/study.js)
+else()
+  set(REPORT_SCRIPT_DEPENDS ${REPORT_SCRIPT_FILES})
+endif()
+string(REPLACE ";" "\\;" REPORT_SCRIPTS_ARG "${REPORT_SCRIPTS}")
+set(EMBEDDED_REPORT ${CMAKE_CURRENT_BINARY_DIR}/embedded_report_scripts.cc)
+add_custom_command(
+  OUTPUT ${EMBEDDED_REPORT}
+  COMMAND ${CMAKE_COMMAND} "-DFILES=${REPORT_SCRIPTS_ARG}" -DOUT=${EMBEDDED_REPORT}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/embed_report.cmake
+  DEPENDS ${REPORT_SCRIPT_DEPENDS} ${CMAKE_CURRENT_SOURCE_DIR}/cli/embed_report.cmake
+  COMMENT "Embedding the report's scripts (web/node_modules, web/js)")
+find_package(Git QUIET)
+set(PLATOONLAB_GIT_COMMIT "")
+if(GIT_FOUND)
+  execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                  OUTPUT_VARIABLE PLATOONLAB_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE
+                  ERROR_QUIET)
+endif()
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/cli/reproduce_command.cc PROPERTIES
+  COMPILE_DEFINITIONS "PLATOONLAB_GIT_COMMIT=\"${PLATOONLAB_GIT_COMMIT}\"")
+add_executable(platoonlab ${CLI_SOURCES} ${EMBEDDED_REPORT})
 target_include_directories(platoonlab PRIVATE ${PLATOONLAB_LAYER_ROOT}/cli)
 target_link_libraries(platoonlab PRIVATE platoonlab_http)
 

@@ -15,6 +15,10 @@ commands:
   trace    one iteration's trajectory as CSV:
            trace --algorithm SD --mpr 0.5 --iteration 17 --seed 42 [--set key=value ...]
                  [--csv FILE|-]
+  reproduce  the paper's design (DB, SD, SMC, TKED x MPR 0:1:0.1), its claims checked:
+           reproduce --out DIR [--iterations 1000] [--tked-iterations 1000] [--seed 42]
+                     [--threads N] [--set key=value ...] [--calibrate KEY]
+           writes DIR/claims.json, DIR/report.md, DIR/report.html
   params   every model parameter: key, unit, default, range, description
   serve    the study service (REST API at /api/v1) and the dashboard at /:
            serve [--listen 127.0.0.1:8080] [--db platoonlab.sqlite] [--workers N] [--web web/]
@@ -44,12 +48,13 @@ int main(int argc, char** argv) {
   if (command == "run") return RunCommand(argc, argv);
   if (command == "trace") return TraceCommand(argc, argv);
   if (command == "params") return ParamsCommand(argc, argv);
+  if (command == "reproduce") return ReproduceCommand(argc, argv);
   if (command == "serve") return ServeCommand(argc, argv);
   if (command == "token") return TokenCommand(argc, argv);
   if (command == "backup") return BackupCommand(argc, argv);
   if (command == "worker") return WorkerCommand(argc, argv);
-  std::cerr
-      << "platoonlab: unknown command '" << command
-      << "' (valid: run, trace, params, serve, token, backup, worker, help)\n";
+  std::cerr << "platoonlab: unknown command '" << command
+            << "' (valid: run, reproduce, trace, params, serve, token, backup, "
+               "worker, help)\n";
   return 2;
 }

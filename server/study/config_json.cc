@@ -63,4 +63,17 @@ simcore::Status ApplyParamsJson(const nlohmann::json& overrides,
   return simcore::Status::Ok();
 }
 
+simcore::Status ApplyStoredConfig(const nlohmann::json& stored,
+                                  const std::string& field_prefix,
+                                  simcore::Params* params) {
+  if (stored.is_object()) {
+    for (const simcore::LegacyParam& legacy : simcore::LegacyParams()) {
+      if (stored.contains(std::string(legacy.key))) continue;
+      const ParamInfo* info = simcore::FindParam(legacy.key);
+      if (info) info->set(*params, legacy.value);
+    }
+  }
+  return ApplyParamsJson(stored, field_prefix, params);
+}
+
 }  // namespace platoonlab::study

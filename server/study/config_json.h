@@ -23,6 +23,14 @@ simcore::Status ApplyParamsJson(const nlohmann::json& overrides,
                                 const std::string& field_prefix,
                                 simcore::Params* params);
 
+// A stored study's configuration (its resolved parameters as stored): keys
+// the configuration lacks take the value they had when it was stored
+// (simcore::LegacyParams), not today's default, so that a study resumes under
+// the reading it was submitted with; then the stored values apply.
+simcore::Status ApplyStoredConfig(const nlohmann::json& stored,
+                                  const std::string& field_prefix,
+                                  simcore::Params* params);
+
 }  // namespace platoonlab::study
 
 #endif  // PLATOONLAB_STUDY_CONFIG_JSON_H_

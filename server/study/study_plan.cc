@@ -19,8 +19,8 @@ Status PlanFromRow(const StudyRow& row, StudyPlan* out) {
     }
     for (const auto& m : nlohmann::json::parse(row.mprs_json))
       p.mprs.push_back(m.get<double>());
-    Status s = ApplyParamsJson(nlohmann::json::parse(row.config_json), "config",
-                               &p.params);
+    Status s = ApplyStoredConfig(nlohmann::json::parse(row.config_json),
+                                 "config", &p.params);
     if (!s.ok()) return Status::Corruption(s.field(), s.message());
   } catch (const nlohmann::json::exception& e) {
     return Status::Corruption(

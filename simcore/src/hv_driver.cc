@@ -13,7 +13,9 @@ int ReactionSteps(double reaction_time_s, double dt_s) {
 HvDriver::HvDriver(const Params& params)
     : dt_s_(params.time.dt_s),
       delayed_(params.hv.reaction == HvReaction::kDelayed),
-      brake_light_mps2_(-params.hv.brake_light_threshold_mps2) {}
+      brake_light_mps2_(-params.hv.brake_light_threshold_mps2),
+      commanded_lights_(params.hv.brake_lights == BrakeLights::kCommanded),
+      looming_radps_(params.hv.looming_threshold_radps) {}
 
 void HvDriver::BeginIteration(const Platoon& platoon) {
   platoon_ = &platoon;
@@ -24,11 +26,12 @@ void HvDriver::BeginIteration(const Platoon& platoon) {
     reaction_steps_[i] = ReactionSteps(platoon.reaction_time_s[i], dt_s_);
     max_delay = std::max(max_delay, reaction_steps_[i]);
   }
+  brake_step_.assign(n, -1);
+  cue_step_.assign(n, -1);
   if (delayed_) {
     hist_len_ = max_delay + 1;
     v_hist_.assign(static_cast<size_t>(n) * hist_len_, platoon.v0_mps);
   } else {
-    brake_step_.assign(n, -1);
     v_now_.assign(n, platoon.v0_mps);
     v_prev_.assign(n, platoon.v0_mps);
   }

@@ -4,7 +4,10 @@
 //  - onset: RT_i delays the start of eq. (1). HV i reacts from step
 //    k_brake(i - 1) + ceil(RT_i / dt) on, k_brake(i - 1) being the first step
 //    at whose start its predecessor's brake lights were on; until then
-//    a_des = 0. Once reacting, both speeds are taken one step back.
+//    a_des = 0. Once reacting, both speeds are taken one step back. The
+//    lights come on below an actual deceleration or on a braking command
+//    (hv.brake_lights); with hv.looming_threshold_radps > 0 the clock also
+//    starts when the predecessor's image expands faster than the threshold.
 //  - delayed: eq. (1) with delta t = RT_i from step 0 on: both speeds
 //    ceil(RT_i / dt) steps back (v0 before step 0); brake lights play no part.
 // The simulator calls Sense at the start of every step and then Decide.
@@ -37,8 +40,15 @@ class HvDriver {
   void BeginIteration(const Platoon& platoon);
 
   // The start of step k: every car's brake lights (on from the first step at
-  // which a < -hv.brake_light_threshold_mps2) and the speeds of step k.
-  void Sense(int k, const double* v_mps, const double* a_mps2);
+  // which a < -hv.brake_light_threshold_mps2, or, when commanded, at which the
+  // previous step's a_des < 0), the HVs' cues and the speeds of step k.
+  void Sense(int k, const double* x_m, const double* v_mps,
+             const double* a_mps2, const double* a_des_prev);
+
+  // Per car: the step its lights came on / its reaction clock started, -1
+  // while not (onset reading; -1 throughout under the delayed reading).
+  const int* brake_steps() const { return brake_step_.data(); }
+  const int* cue_steps() const { return cue_step_.data(); }
 
   // Writes a_des[i] of step k, eq. (1) before the simulator's clamp, for each
   // HV index i in `hvs` (0-based car indices).
@@ -48,10 +58,13 @@ class HvDriver {
   const double dt_s_;
   const bool delayed_;
   const double brake_light_mps2_;  // lights on when a < this (= -threshold)
+  const bool commanded_lights_;
+  const double looming_radps_;  // 0: off
   const Platoon* platoon_ = nullptr;
   std::vector<int> reaction_steps_;  // ReactionSteps(RT_i) (0 for car 1)
   // Onset reading.
   std::vector<int> brake_step_;  // k_brake(i), -1 while the lights are off
+  std::vector<int> cue_step_;    // start of car i's reaction clock, -1 until
   std::vector<double> v_now_;    // speeds of the step last sensed
   std::vector<double> v_prev_;   // speeds of the step before it (v0 at k = 0)
   // Delayed reading: per car, a ring of its last hist_len_ speeds
@@ -62,7 +75,11 @@ class HvDriver {
 
 // Sense and Decide run every step: inline, so that they join the step loop.
 
-inline void HvDriver::Sense(int k, const double* v_mps, const double* a_mps2) {
+// The width the looming cue assumes for every car's rear [m].
+inline constexpr double kLoomingWidthM = 1.8;
+
+inline void HvDriver::Sense(int k, const double* x_m, const double* v_mps,
+                            const double* a_mps2, const double* a_des_prev) {
   const int n = platoon_->n;
   if (delayed_) {
     const int slot = k % hist_len_;
@@ -73,8 +90,25 @@ inline void HvDriver::Sense(int k, const double* v_mps, const double* a_mps2) {
     return;
   }
   int* const brake_step = brake_step_.data();
+  int* const cue_step = cue_step_.data();
   for (int i = 0; i < n; ++i) {
-    if (brake_step[i] < 0 && a_mps2[i] < brake_light_mps2_) brake_step[i] = k;
+    const bool on =
+        commanded_lights_ ? a_des_prev[i] < 0.0 : a_mps2[i] < brake_light_mps2_;
+    if (brake_step[i] < 0 && on) brake_step[i] = k;
+  }
+  const double* const length = platoon_->length_m.data();
+  for (int i = 1; i < n; ++i) {
+    if (cue_step[i] >= 0) continue;
+    if (brake_step[i - 1] >= 0) {
+      cue_step[i] = brake_step[i - 1];
+    } else if (looming_radps_ > 0.0) {
+      // Angular expansion of the predecessor's image: W dv / s^2.
+      const double closing = v_mps[i] - v_mps[i - 1];
+      const double s = BumperGap(x_m[i - 1], x_m[i], length[i - 1]);
+      if (closing > 0.0 &&
+          (s <= 0.0 || kLoomingWidthM * closing > looming_radps_ * s * s))
+        cue_step[i] = k;
+    }
   }
   v_prev_.swap(v_now_);
   std::copy_n(v_mps, n, v_now_.data());
@@ -102,11 +136,11 @@ inline void HvDriver::Decide(int k, std::span<const int> hvs,
     }
     return;
   }
-  const int* const brake_step = brake_step_.data();
+  const int* const cue_step = cue_step_.data();
   const double* const v_prev = v_prev_.data();
   for (int i : hvs) {
-    const int lights = brake_step[i - 1];
-    const bool reacting = lights >= 0 && k >= lights + reaction_steps[i];
+    const int cue = cue_step[i];
+    const bool reacting = cue >= 0 && k >= cue + reaction_steps[i];
     a_des[i] =
         reacting ? HvDesiredAccel(alpha[i], v_prev[i - 1], v_prev[i]) : 0.0;
   }

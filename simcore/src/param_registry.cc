@@ -81,7 +81,18 @@ std::vector<ParamInfo> BuildRegistry() {
       PL_REAL(
           "hv.brake_light_threshold_mps2", "m/s^2",
           hv.brake_light_threshold_mps2, 0, 10, false, false,
-          "a car's brake lights come on when its acceleration is below -this"),
+          "a car's brake lights come on when its acceleration is below -this "
+          "(hv.brake_lights = actual)"),
+      PL_CHOICE("hv.brake_lights", hv.brake_lights, BrakeLights,
+                ({"actual", "commanded"}),
+                "actual: lights on below -hv.brake_light_threshold_mps2 of "
+                "actual acceleration; commanded: on whenever the car commands "
+                "braking (a_des < 0)"),
+      PL_REAL("hv.looming_threshold_radps", "rad/s", hv.looming_threshold_radps,
+              0, 1, false, false,
+              "an HV's reaction clock also starts when its predecessor's "
+              "image expands faster than this (1.8 m width / gap^2 x closing "
+              "speed); 0 = off"),
       PL_CHOICE(
           "hv.reaction", hv.reaction, HvReaction, ({"onset", "delayed"}),
           "onset: RT delays the start of eq. (1) after the predecessor's brake "
@@ -138,6 +149,11 @@ std::vector<ParamInfo> BuildRegistry() {
           ({"lbfgs", "slsqp", "mma", "ccsaq"}),
           "TKED: NLopt's gradient-based algorithm (LD_LBFGS, LD_SLSQP, LD_MMA, "
           "LD_CCSAQ; all honour the bounds)"),
+      PL_CHOICE("tked.hv_prediction", tked.hv_prediction, TkedHvPrediction,
+                ({"open_loop", "hv_model"}),
+                "TKED: its HV neighbours predicted at their current "
+                "acceleration (open_loop) or by eq. (1) after a fixed onset "
+                "(hv_model, population-mean reaction time and sensitivity)"),
       PL_REAL("crash.contact_gap_m", "m", crash.contact_gap_m, 0, 1, true,
               false,
               "a contact happens when the gap falls below this while closing"),
@@ -182,6 +198,15 @@ std::string ParamInfo::FormatValue(double value) const {
 const std::vector<ParamInfo>& ParamRegistry() {
   static const std::vector<ParamInfo> registry = BuildRegistry();
   return registry;
+}
+
+std::span<const LegacyParam> LegacyParams() {
+  static constexpr LegacyParam kLegacy[] = {
+      {"hv.brake_lights", static_cast<double>(BrakeLights::kActual)},
+      {"hv.looming_threshold_radps", 0.0},
+      {"tked.hv_prediction", static_cast<double>(TkedHvPrediction::kOpenLoop)},
+  };
+  return kLegacy;
 }
 
 const ParamInfo* FindParam(std::string_view key) {

@@ -42,6 +42,7 @@ struct Pipeline {
   const Platoon* p = nullptr;
   int n = 0;
   std::vector<double> x_m, v_mps, a_mps2, a_des_mps2;
+  std::vector<double> v_prev_mps;  // speeds at the start of the previous step
   std::vector<VehicleType> types;
   std::vector<int> hvs;               // 0-based indices of the HVs, ascending
   std::vector<int> icvs;              // 0-based indices of the ICVs, ascending
@@ -59,6 +60,7 @@ void Pipeline::Begin(const Platoon& platoon, int icv_count) {
   n = platoon.n;
   const int comm_delay = prm.icv.comm_delay_steps;
   for (auto* vec : {&x_m, &v_mps, &a_mps2, &a_des_mps2}) vec->assign(n, 0.0);
+  v_prev_mps.assign(n, platoon.v0_mps);
   types = platoon.Types(icv_count);
   hvs.clear();
   hvs.reserve(n);
@@ -82,6 +84,9 @@ void Pipeline::Begin(const Platoon& platoon, int icv_count) {
   view.x_m = x_m.data();
   view.v_mps = v_mps.data();
   view.a_mps2 = a_mps2.data();
+  view.v_prev_mps = v_prev_mps.data();
+  view.brake_step = hv.brake_steps();
+  view.cue_step = hv.cue_steps();
   view.type = types.data();
   view.platoon = &platoon;
   view.lead_v_msg_mps = platoon.v0_mps;
@@ -99,7 +104,8 @@ void Pipeline::Begin(const Platoon& platoon, int icv_count) {
 void Pipeline::Sense(int k) {
   const double* const v = v_mps.data();
   const double* const a = a_mps2.data();
-  hv.Sense(k, v, a);
+  // a_des still holds the previous step's commands (0 before step 0).
+  hv.Sense(k, x_m.data(), v, a, a_des_mps2.data());
   // V2V: the lead's state of step k - comm_delay (the initial state before).
   const int comm_delay = prm.icv.comm_delay_steps;
   const int ring = comm_delay + 1;
@@ -134,6 +140,7 @@ void Pipeline::Integrate() {
   const double* const a_des = a_des_mps2.data();
   const double dt = prm.time.dt_s;
   const double tau = prm.kinematics.tau_s;
+  std::copy_n(v, n, v_prev_mps.data());
   for (int i = 0; i < n; ++i) {
     CarState s{x[i], v[i], a[i]};
     simcore::Integrate(dt, tau, a_des[i], &s);

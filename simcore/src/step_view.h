@@ -13,9 +13,16 @@ namespace simcore {
 struct StepView {
   int step = 0;  // k
   int n = 0;
-  const double* x_m = nullptr;     // positions at step k
-  const double* v_mps = nullptr;   // speeds at step k
-  const double* a_mps2 = nullptr;  // actual accelerations at step k
+  const double* x_m = nullptr;         // positions at step k
+  const double* v_mps = nullptr;       // speeds at step k
+  const double* a_mps2 = nullptr;      // actual accelerations at step k
+  const double* v_prev_mps = nullptr;  // speeds at step k - 1 (v0 at k = 0)
+  // Per car, the step at which its brake lights came on, and the step at which
+  // its driver's reaction clock started (its predecessor's lights or the
+  // looming cue; docs/model.md section 4); -1 while not. Both -1 everywhere
+  // under hv.reaction = delayed, where lights play no part.
+  const int* brake_step = nullptr;
+  const int* cue_step = nullptr;
   const VehicleType* type = nullptr;
   const Platoon* platoon =
       nullptr;  // masses, lengths, max decels, initial gaps

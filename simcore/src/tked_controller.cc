@@ -75,8 +75,6 @@ class TkedController final : public Controller {
     const int nb = problem_.blocks();
     const int m = static_cast<int>(group.size());
     const int dim = m * nb;
-    problem_.Build(view, group);
-
     // The previous plan shifted by one step, projected back onto the blocks.
     for (int r = 0; r < m; ++r) {
       double* old = &plan_[static_cast<size_t>(group[r]) * nb];
@@ -85,6 +83,9 @@ class TkedController final : public Controller {
         old[b] = ((len - 1) * old[b] + old[b + 1]) / len;
       }
     }
+    // The group's cars are consecutive, so its plans are too (ICV-major); the
+    // warm start fixes the HV neighbours' predicted onsets (hv_model).
+    problem_.Build(view, group, &plan_[static_cast<size_t>(group[0]) * nb]);
 
     if (problem_.ZeroPlanIsOptimal()) {
       // No pair closes: F = 0 at z = 0, F >= 0 everywhere and the

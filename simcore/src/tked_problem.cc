@@ -4,6 +4,7 @@
 #include <cmath>
 #include <vector>
 
+#include "hv_driver.h"
 #include "simcore/models.h"
 
 namespace simcore {
@@ -32,6 +33,8 @@ TkedProblem::TkedProblem(const Params& params) : params_(params) {
     }
   }
   // Free response: v(j) = v(0) + a(0) * dt * sum_{i<j} keep^i.
+  hv_alpha_ = params.hv.sensitivity_per_s.mean;
+  hv_delay_ = ReactionSteps(params.hv.reaction_time_s.mean, dt_);
   free_accel_sum_.resize(horizon_);
   double sum = 0.0, power = 1.0;
   for (int j = 1; j <= horizon_; ++j) {
@@ -48,7 +51,8 @@ int TkedProblem::Column(int car) const {
   return -1;
 }
 
-void TkedProblem::Build(const StepView& view, std::span<const int> group) {
+void TkedProblem::Build(const StepView& view, std::span<const int> group,
+                        const double* previous_plan) {
   const Platoon& p = *view.platoon;
   const int n = view.n;
   const int m = static_cast<int>(group.size());
@@ -99,12 +103,190 @@ void TkedProblem::Build(const StepView& view, std::span<const int> group) {
       fixed_speed_(j, c) = std::max(0.0, fixed_speed_(j - 1, c) + a * dt_);
     }
   }
+  hv_columns_.clear();
+  if (params_.tked.hv_prediction == TkedHvPrediction::kHvModel) {
+    BuildHvColumns(view, previous_plan);
+  }
   speed_ = fixed_speed_;
   pos_ = fixed_pos_;
   grad_v_.setZero(rows, cols);
   grad_x_.setZero(rows, cols);
   lin_speed_.resize(horizon_, m);
   grad_lin_.resize(horizon_, m);
+}
+
+// The onset of each HV neighbour is fixed here, once per solve, so that the
+// cost stays a smooth function of the plan (an onset that moved with the plan
+// would make it jump): from the HV's reaction clock if it has started, else
+// from the step at which the warm start turns its predecessor's lights on.
+void TkedProblem::BuildHvColumns(const StepView& view,
+                                 const double* previous_plan) {
+  const Platoon& p = *view.platoon;
+  const int m = static_cast<int>(group_.size());
+  const int cols = static_cast<int>(cars_.size());
+  const int rows = horizon_ + 1;
+  const int never = horizon_ + 1;
+  const bool delayed = params_.hv.reaction == HvReaction::kDelayed;
+  const bool commanded = params_.hv.brake_lights == BrakeLights::kCommanded;
+  const double keep =
+      (params_.kinematics.tau_s - dt_) / params_.kinematics.tau_s;
+  const double gain = dt_ / params_.kinematics.tau_s;
+  for (int c = m; c < cols; ++c) {
+    const int h = cars_[c];
+    if (view.type[h] != VehicleType::kHV) continue;
+    HvColumn col{c,     -1,
+                 never, view.v_prev_mps ? view.v_prev_mps[h] : view.v_mps[h],
+                 0.0,   p.max_decel_mps2[h]};
+    const int pred = h - 1;
+    col.pred_v_prev =
+        view.v_prev_mps ? view.v_prev_mps[pred] : view.v_mps[pred];
+    const int pc = Column(pred);
+    if (pc >= 0 && pc < m) col.pred_column = pc;
+    const int cue = view.cue_step ? view.cue_step[h] : -1;
+    if (delayed) {
+      col.onset = 0;  // eq. (1) acts throughout (the delay is not modelled)
+    } else if (cue >= 0) {
+      col.onset = std::max(0, cue + hv_delay_ - view.step);
+    } else if (col.pred_column >= 0 && previous_plan) {
+      // The predecessor's lights under the warm start: sensed at step j + 1
+      // after a braking command at j, or at the first j with a(j) < -b.
+      const double* z = previous_plan + col.pred_column * blocks_;
+      double a = view.a_mps2[pred];
+      for (int b = 0, j = 0; b < blocks_ && col.onset == never; ++b) {
+        for (; j < block_start_[b + 1]; ++j) {
+          if (commanded
+                  ? z[b] < 0.0
+                  : (j > 0 && a < -params_.hv.brake_light_threshold_mps2)) {
+            col.onset = std::min(never, (commanded ? j + 1 : j) + hv_delay_);
+            break;
+          }
+          a = keep * a + gain * z[b];
+        }
+      }
+    }
+    hv_columns_.push_back(col);
+  }
+  if (hv_columns_.empty()) return;
+  hv_acc_.setZero(rows, cols);
+  hv_gate_u_.setZero(rows, cols);
+  hv_gate_v_.setZero(rows, cols);
+  adj_v_.assign(rows, 0.0);
+  adj_x_.assign(rows, 0.0);
+  adj_a_.assign(rows, 0.0);
+  std::vector<double> vp(rows);
+  for (const HvColumn& col : hv_columns_) {
+    const int h = cars_[col.column];
+    hv_acc_(0, col.column) = view.a_mps2[h];
+    if (col.pred_column >= 0) {
+      // Under the zero plan (for ZeroPlanIsOptimal; Cost redoes it per plan).
+      for (int j = 0; j < rows; ++j)
+        vp[j] = std::max(free_speed_(j, col.pred_column), 0.0);
+    } else {
+      // The predecessor outside the group: open loop at its acceleration.
+      const int pred = h - 1;
+      vp[0] = view.v_mps[pred];
+      for (int j = 1; j < rows; ++j)
+        vp[j] = std::max(0.0, vp[j - 1] + view.a_mps2[pred] * dt_);
+    }
+    PredictHv(col.column, vp.data(), col.pred_v_prev,
+              fixed_speed_.data() + col.column * rows,
+              fixed_pos_.data() + col.column * rows);
+  }
+}
+
+void TkedProblem::PredictHv(int c, const double* vp, double vp_prev,
+                            double* speed, double* pos) const {
+  const int rows = horizon_ + 1;
+  const HvColumn* col = nullptr;
+  for (const HvColumn& q : hv_columns_) {
+    if (q.column == c) col = &q;
+  }
+  const double keep =
+      (params_.kinematics.tau_s - dt_) / params_.kinematics.tau_s;
+  const double gain = dt_ / params_.kinematics.tau_s;
+  const double a_max = params_.kinematics.a_max_mps2;
+  double* acc = hv_acc_.data() + c * rows;
+  double* gate_u = hv_gate_u_.data() + c * rows;
+  double* gate_v = hv_gate_v_.data() + c * rows;
+  for (int j = 0; j < horizon_; ++j) {
+    double u = 0.0;
+    gate_u[j] = 0.0;
+    if (j >= col->onset) {
+      // Eq. (1), speeds one step back (docs/model.md section 4).
+      const double dv = (j == 0 ? vp_prev : vp[j - 1]) -
+                        (j == 0 ? col->v_prev : speed[j - 1]);
+      u = hv_alpha_ * dv;
+      if (u <= -col->max_decel) {
+        u = -col->max_decel;
+      } else if (u >= a_max) {
+        u = a_max;
+      } else {
+        gate_u[j] = 1.0;
+      }
+    }
+    const double v_lin = speed[j] + dt_ * acc[j];
+    speed[j + 1] = std::max(v_lin, 0.0);
+    gate_v[j + 1] = v_lin > 0.0 ? 1.0 : 0.0;
+    pos[j + 1] = pos[j] + dt_ * speed[j];
+    acc[j + 1] = keep * acc[j] + gain * u;
+  }
+}
+
+void TkedProblem::BackpropHv(int c) const {
+  const int rows = horizon_ + 1;
+  const HvColumn* col = nullptr;
+  for (const HvColumn& q : hv_columns_) {
+    if (q.column == c) col = &q;
+  }
+  const double keep =
+      (params_.kinematics.tau_s - dt_) / params_.kinematics.tau_s;
+  const double gain = dt_ / params_.kinematics.tau_s;
+  const double* gate_u = hv_gate_u_.data() + c * rows;
+  const double* gate_v = hv_gate_v_.data() + c * rows;
+  double* gv = grad_v_.data();
+  const double* gx = grad_x_.data() + c * rows;
+  double* lv = adj_v_.data();
+  double* lx = adj_x_.data();
+  double* la = adj_a_.data();
+  for (int j = 0; j < rows; ++j) {
+    lv[j] = gv[c * rows + j];
+    lx[j] = gx[j];
+    la[j] = 0.0;
+  }
+  double* gv_pred = gv + col->pred_column * rows;
+  // Reverse of PredictHv's step j: lv, lx, la of j + 1 are complete here.
+  for (int j = horizon_ - 1; j >= 0; --j) {
+    lx[j] += lx[j + 1];
+    lv[j] += dt_ * lx[j + 1];
+    if (gate_v[j + 1] > 0.0) {
+      lv[j] += lv[j + 1];
+      la[j] += dt_ * lv[j + 1];
+    }
+    la[j] += keep * la[j + 1];
+    if (gate_u[j] > 0.0 && j >= 1) {
+      const double t = hv_alpha_ * gain * la[j + 1];
+      gv_pred[j - 1] += t;
+      lv[j - 1] -= t;
+    }
+  }
+}
+
+std::vector<double> TkedProblem::PredictedSpeeds(const double* z,
+                                                 int car) const {
+  Cost(z, nullptr);
+  const int c = Column(car);
+  const int rows = horizon_ + 1;
+  std::vector<double> v(rows, 0.0);
+  for (int j = 0; j < rows && c >= 0; ++j) v[j] = speed_(j, c);
+  return v;
+}
+
+int TkedProblem::PredictedOnset(int car) const {
+  const int c = Column(car);
+  for (const HvColumn& q : hv_columns_) {
+    if (q.column == c) return q.onset;
+  }
+  return -1;
 }
 
 void TkedProblem::Bounds(std::vector<double>* lower,
@@ -166,6 +348,13 @@ double TkedProblem::Cost(const double* z, double* grad) const {
     }
   }
 
+  // HVs behind the group (hv_model): eq. (1) on the predicted ICV speeds.
+  for (const HvColumn& col : hv_columns_) {
+    if (col.pred_column < 0) continue;
+    PredictHv(col.column, speed + col.pred_column * rows, col.pred_v_prev,
+              speed + col.column * rows, pos + col.column * rows);
+  }
+
   // Eq. (8) summed over eq. (11)'s pairs and the predicted steps 1..H.
   const double s_min = params_.tked.s_min_m;
   double cost = 0.0;
@@ -207,6 +396,11 @@ double TkedProblem::Cost(const double* z, double* grad) const {
     }
   }
   if (!grad) return cost;
+
+  // Through the HVs' recurrence into their predecessors' speeds.
+  for (const HvColumn& col : hv_columns_) {
+    if (col.pred_column >= 0) BackpropHv(col.column);
+  }
 
   double* chain = grad_lin_.data();  // H x m: d cost / d v_lin(j)
   for (int r = 0; r < m; ++r) {

@@ -21,7 +21,13 @@ namespace simcore {
 // ICV r at predicted step j is v_free(j) + (S z_r)(j), S = the step response of
 // the blocks (H x blocks, built once from dt, tau, H). Speeds are clipped at 0
 // and the positions integrate the clipped speeds, so that a predicted stop is a
-// stop; the lead and the HVs are predicted at their current acceleration.
+// stop; the lead is predicted at its current acceleration, and so are the HVs
+// under tked.hv_prediction = open_loop. Under hv_model each HV neighbour
+// follows eq. (1) with the population-mean sensitivity from an onset step
+// fixed by Build (its reaction clock plus the mean reaction time; a clock not
+// yet started starts when the previous plan turns its predecessor's lights
+// on), then eq. (13); the HV behind a run depends on the plan through its
+// predecessor's speed, and the gradient runs back through its recurrence.
 class TkedProblem {
  public:
   explicit TkedProblem(const Params& params);
@@ -38,7 +44,11 @@ class TkedProblem {
   // indices, ascending): the pairs (g - 1, g) and (g, g + 1) of every g in the
   // group, each once. Cars outside the group are predicted open loop, so a
   // group that is not adjacent to another ICV of the step is independent of it.
-  void Build(const StepView& view, std::span<const int> group);
+  // `previous_plan` (dimension() values, optional): the warm start, which
+  // fixes the predicted onset of an HV whose predecessor's lights are not yet
+  // on (hv_model only).
+  void Build(const StepView& view, std::span<const int> group,
+             const double* previous_plan = nullptr);
 
   int dimension() const { return static_cast<int>(group_.size()) * blocks_; }
   // Bounds of z: [-D_i, a_max] for every block of ICV i.
@@ -55,6 +65,13 @@ class TkedProblem {
   // and 0 at z = 0).
   bool ZeroPlanIsOptimal() const;
 
+  // The predicted speeds v(j), j = 0..H, of `car` (a car of the last Build)
+  // under plan z.
+  std::vector<double> PredictedSpeeds(const double* z, int car) const;
+  // The predicted step (0..H, or H + 1 for none) from which an HV column
+  // follows eq. (1); -1 for a column predicted open loop.
+  int PredictedOnset(int car) const;
+
  private:
   struct Pair {
     int pred;             // column of the predecessor in the trajectory tables
@@ -64,7 +81,28 @@ class TkedProblem {
   };
 
   int Column(int car) const;
+  // Eq. (1) after `onset`, then eq. (13), for HV column c, its predecessor's
+  // speeds `vp` (rows 0..H) and speed one step before now `vp_prev`; writes
+  // speed, position and the gates of the clamp and the stop into the tables.
+  void BuildHvColumns(const StepView& view, const double* previous_plan);
+  void PredictHv(int c, const double* vp, double vp_prev, double* speed,
+                 double* pos) const;
+  // The cost's gradient through HV column c's recurrence into its
+  // predecessor's column (grad_v_ of both).
+  void BackpropHv(int c) const;
 
+  // An HV column under hv_model.
+  struct HvColumn {
+    int column;
+    int pred_column;     // < m: an ICV of the group (plan-dependent); else -1
+    int onset;           // predicted step from which eq. (1) acts
+    double v_prev;       // its speed one step before now
+    double pred_v_prev;  // its predecessor's
+    double max_decel;    // D of the car
+  };
+  std::vector<HvColumn> hv_columns_;
+  double hv_alpha_ = 0.85;  // population-mean sensitivity
+  int hv_delay_ = 11;       // steps of the population-mean reaction time
   // Fixed by the parameters.
   const Params& params_;
   int horizon_ = 1;
@@ -89,6 +127,10 @@ class TkedProblem {
   // Scratch of Cost (mutable: Cost is logically const).
   mutable Eigen::MatrixXd speed_, pos_, grad_v_, grad_x_;  // (H + 1) x cols
   mutable Eigen::MatrixXd lin_speed_, grad_lin_;           // H x m
+  // (H + 1) x cols: HV columns' accelerations and the gates (1 where the
+  // clamp of eq. (1) / the stop passes the derivative).
+  mutable Eigen::MatrixXd hv_acc_, hv_gate_u_, hv_gate_v_;
+  mutable std::vector<double> adj_v_, adj_x_, adj_a_;  // H + 1
 };
 
 }  // namespace simcore

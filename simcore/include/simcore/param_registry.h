@@ -4,6 +4,7 @@
 #ifndef SIMCORE_PARAM_REGISTRY_H_
 #define SIMCORE_PARAM_REGISTRY_H_
 
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -37,6 +38,15 @@ struct ParamInfo {
 
 // Every parameter, in a stable order (grouped by part of the model).
 const std::vector<ParamInfo>& ParamRegistry();
+// Keys added after studies were first stored, each with the value (a choice's
+// index) under which a stored configuration that lacks the key was run: the
+// reading before the key existed, which may differ from today's default.
+struct LegacyParam {
+  std::string_view key;
+  double value;
+};
+std::span<const LegacyParam> LegacyParams();
+
 // nullptr when the key is unknown.
 const ParamInfo* FindParam(std::string_view key);
 

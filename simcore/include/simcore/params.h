@@ -25,6 +25,12 @@ struct UniformRange {
 
 enum class HeadwayMode { kTime = 0, kDistance = 1 };
 enum class HvReaction { kOnset = 0, kDelayed = 1 };
+// What turns a car's brake lights on (docs/model.md section 4): its actual
+// deceleration below the threshold, or any braking command (a_des < 0).
+enum class BrakeLights { kActual = 0, kCommanded = 1 };
+// How TKED predicts its HV neighbours (docs/tked.md section 1): at their
+// current acceleration, or by the HV model (eq. (1) after the onset).
+enum class TkedHvPrediction { kOpenLoop = 0, kHvModel = 1 };
 // The NLopt algorithm that solves TKED's problem (the registry's choice list of
 // tked.algorithm: lbfgs, slsqp, mma, ccsaq).
 enum class TkedAlgorithm { kLbfgs = 0, kSlsqp = 1, kMma = 2, kCcsaq = 3 };
@@ -62,6 +68,10 @@ struct HvParams {
   ClampedNormal reaction_time_s{1.1, 0.22, 0.1, 3.0};     // [s] RT_i
   ClampedNormal sensitivity_per_s{0.85, 0.2, 0.05, 3.0};  // [1/s] alpha_i
   double brake_light_threshold_mps2 = 0.5;  // [m/s^2] lights on when a < -this
+  BrakeLights brake_lights = BrakeLights::kCommanded;
+  // [rad/s] the reaction clock also starts when the predecessor's image grows
+  // faster than this (width / gap^2 * closing speed); 0 = off
+  double looming_threshold_radps = 0.0;
   HvReaction reaction = HvReaction::kOnset;
 };
 
@@ -93,6 +103,7 @@ struct TkedParams {
   int lbfgs_memory = 10;   // [-] L-BFGS stored correction pairs
   // NLopt's gradient-based algorithm
   TkedAlgorithm algorithm = TkedAlgorithm::kLbfgs;
+  TkedHvPrediction hv_prediction = TkedHvPrediction::kHvModel;
 };
 
 // Section 6: collisions.

@@ -1,0 +1,61 @@
+// A stored study resumes under the configuration it was stored with: keys
+// added since (simcore::LegacyParams) take the value of the reading before
+// they existed, not today's default.
+#include "study/study_plan.h"
+
+#include <gtest/gtest.h>
+
+#include "simcore/param_registry.h"
+#include "study/config_json.h"
+#include "study/study_row.h"
+
+namespace platoonlab::study {
+namespace {
+
+StudyRow RowWithConfig(const Json& config) {
+  StudySpec spec;
+  spec.algorithms = {simcore::Algorithm::kTKED};
+  spec.mprs = {0.8};
+  spec.iterations = 8;
+  StudyRow row = NewStudyRow(spec, "alice", "2026-12-01T00:00:00Z");
+  row.config_json = config.dump();
+  return row;
+}
+
+TEST(StoredConfigTest, KeysAbsentFromAStoredConfigTakeTheirLegacyValues) {
+  // A configuration as stored before the readings were parameters: every key
+  // of today's registry but the new ones.
+  Json old = ConfigToJson(simcore::Params{});
+  for (const simcore::LegacyParam& legacy : simcore::LegacyParams())
+    old.erase(std::string(legacy.key));
+  StudyPlan plan;
+  ASSERT_TRUE(PlanFromRow(RowWithConfig(old), &plan).ok());
+  EXPECT_EQ(plan.params.hv.brake_lights, simcore::BrakeLights::kActual);
+  EXPECT_EQ(plan.params.tked.hv_prediction,
+            simcore::TkedHvPrediction::kOpenLoop);
+  EXPECT_EQ(plan.params.hv.looming_threshold_radps, 0.0);
+  // ... and its summary's config says so.
+  const Json resolved = ConfigToJson(plan.params);
+  EXPECT_EQ(resolved["hv.brake_lights"], "actual");
+  EXPECT_EQ(resolved["tked.hv_prediction"], "open_loop");
+}
+
+TEST(StoredConfigTest, KeysPresentInAStoredConfigKeepTheirValues) {
+  Json config = ConfigToJson(simcore::Params{});
+  config["hv.brake_lights"] = "commanded";
+  config["tked.hv_prediction"] = "hv_model";
+  config["hv.looming_threshold_radps"] = 0.002;
+  StudyPlan plan;
+  ASSERT_TRUE(PlanFromRow(RowWithConfig(config), &plan).ok());
+  EXPECT_EQ(plan.params.hv.brake_lights, simcore::BrakeLights::kCommanded);
+  EXPECT_EQ(plan.params.tked.hv_prediction,
+            simcore::TkedHvPrediction::kHvModel);
+  EXPECT_EQ(plan.params.hv.looming_threshold_radps, 0.002);
+  // A new study's resolved configuration carries every key, so it never
+  // falls back to a legacy value.
+  for (const simcore::LegacyParam& legacy : simcore::LegacyParams())
+    EXPECT_TRUE(ConfigToJson(simcore::Params{}).contains(legacy.key));
+}
+
+}  // namespace
+}  // namespace platoonlab::study
