@@ -89,16 +89,15 @@ add_custom_command(
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/embed_report.cmake
   DEPENDS ${REPORT_SCRIPT_DEPENDS} ${CMAKE_CURRENT_SOURCE_DIR}/cli/embed_report.cmake
   COMMENT "Embedding the report's scripts (web/node_modules, web/js)")
-find_package(Git QUIET)
-set(PLATOONLAB_GIT_COMMIT "")
-if(GIT_FOUND)
-  execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse HEAD WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                  OUTPUT_VARIABLE PLATOONLAB_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE
-                  ERROR_QUIET)
-endif()
-set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/cli/reproduce_command.cc PROPERTIES
-  COMPILE_DEFINITIONS "PLATOONLAB_GIT_COMMIT=\"${PLATOONLAB_GIT_COMMIT}\"")
-add_executable(platoonlab ${CLI_SOURCES} ${EMBEDDED_REPORT})
+# The commit the binary is built from, for reproduce's provenance (checked at
+# every build; the file changes only with the commit).
+set(GIT_COMMIT_CC ${CMAKE_CURRENT_BINARY_DIR}/git_commit.cc)
+add_custom_target(platoonlab_git_commit
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DOUT=${GIT_COMMIT_CC}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/git_commit.cmake
+  BYPRODUCTS ${GIT_COMMIT_CC})
+add_executable(platoonlab ${CLI_SOURCES} ${EMBEDDED_REPORT} ${GIT_COMMIT_CC})
+add_dependencies(platoonlab platoonlab_git_commit)
 target_include_directories(platoonlab PRIVATE ${PLATOONLAB_LAYER_ROOT}/cli)
 target_link_libraries(platoonlab PRIVATE platoonlab_http)
 

@@ -1,5 +1,6 @@
 #include "cli/report.h"
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -96,18 +97,26 @@ std::string Html(const std::string& s) {
   return out;
 }
 
-// Text that sits inside <script>: no "</" can close the element early (in JS
-// and JSON, "<\/" reads as "</").
-std::string ScriptSafe(const std::string& s) {
+// Text that sits inside <script>: nothing in it may close the element early.
+// JSON: every "</" is written "<\/" (the same string in JSON). Scripts: only
+// "</script" (case-insensitive) is, which leaves regular expressions such as
+// /</g alone; the inlined libraries contain none (nor "<!--").
+std::string ScriptSafe(const std::string& s, bool json) {
   std::string out;
   out.reserve(s.size());
   for (size_t i = 0; i < s.size(); ++i) {
+    bool escape = false;
     if (s[i] == '<' && i + 1 < s.size() && s[i + 1] == '/') {
+      escape = json;
+      if (!json && i + 8 <= s.size()) {
+        std::string tag = s.substr(i + 2, 6);
+        for (char& c : tag) c = static_cast<char>(std::tolower(c));
+        escape = tag == "script";
+      }
+    }
+    if (escape) {
       out += "<\\/";
       ++i;
-    } else if (s[i] == '<' && s.compare(i, 4, "<!--") == 0) {
-      out += "<\\!--";
-      i += 3;
     } else {
       out += s[i];
     }
@@ -290,7 +299,7 @@ std::string ReportHtml(const ReportInput& in) {
     const std::string name = s.name;
     if (name == "vega" || name == "vega-lite" || name == "vega-embed") {
       have_libs = have_libs && s.text[0] != '\0';
-      o << "<script>" << ScriptSafe(s.text) << "</script>\n";
+      o << "<script>" << ScriptSafe(s.text, false) << "</script>\n";
     } else {
       bundle += "// web/js/" + name + "\n" + ModuleAsScript(s.text);
     }
@@ -321,10 +330,10 @@ std::string ReportHtml(const ReportInput& in) {
   }
   o << "<div id=\"figures\"></div>\n"
     << "<script type=\"application/json\" id=\"summary-data\">"
-    << ScriptSafe(in.summary.dump()) << "</script>\n";
+    << ScriptSafe(in.summary.dump(), true) << "</script>\n";
   if (have_libs) {
     o << "<script>\n"
-      << ScriptSafe(bundle) << "\n"
+      << ScriptSafe(bundle, false) << "\n"
       << ScriptSafe(R"js(
 // The paper's figures from the dashboard's own specs (web/js/specs/study.js).
 (function () {
@@ -350,7 +359,9 @@ std::string ReportHtml(const ReportInput& in) {
     document.body.setAttribute('data-figures', 'error');
   });
 })();
-)js") << "</script>\n";
+)js",
+                    false)
+      << "</script>\n";
   }
   o << "</body>\n</html>\n";
   return o.str();

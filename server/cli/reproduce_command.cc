@@ -27,11 +27,11 @@
 #ifndef PLATOONLAB_VERSION
 #define PLATOONLAB_VERSION "0.1.0"
 #endif
-#ifndef PLATOONLAB_GIT_COMMIT
-#define PLATOONLAB_GIT_COMMIT ""
-#endif
 
 namespace platoonlab::cli {
+
+extern const char* const kGitCommit;  // git_commit.cc, generated at build time
+
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -310,9 +310,8 @@ int ReproduceCommand(int argc, char** argv) {
       std::chrono::duration<double>(Clock::now() - start).count();
   study::Json provenance = {
       {"version", PLATOONLAB_VERSION},
-      {"git_commit", std::string(PLATOONLAB_GIT_COMMIT).empty()
-                         ? study::Json(nullptr)
-                         : study::Json(PLATOONLAB_GIT_COMMIT)},
+      {"git_commit", std::string(kGitCommit).empty() ? study::Json(nullptr)
+                                                     : study::Json(kGitCommit)},
       {"seed", seed},
       {"iterations", iterations},
       {"tked_iterations", tked_iterations},

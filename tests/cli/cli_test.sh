@@ -103,6 +103,21 @@ bad "not key=value" run --set sd.eps_m
 bad "unknown option '--bogus'" run --bogus 1
 bad "--seed" run --seed -5
 bad "--set time.dt_s" run --set time.dt_s=0.6
+bad_reproduce() {  # bad_reproduce "expected text" args...: exit 2, no --out directory
+  local want=$1
+  shift
+  "$BIN" reproduce "$@" > /dev/null 2> "$T/bad.txt"
+  local rc=$?
+  check "exit 2 for: reproduce $*" test "$rc" -eq 2
+  check "message '$want' for: reproduce $*" grep -qF -- "$want" "$T/bad.txt"
+  check "nothing written for: reproduce $*" test ! -e "$T/repro"
+}
+bad_reproduce "--out: required" --iterations 10
+bad_reproduce "--set hv.brake_lights" --out "$T/repro" --set hv.brake_lights=on
+bad_reproduce "--set tked.hv_prediction" --out "$T/repro" --set tked.hv_prediction=perfect
+bad_reproduce "--calibrate: 'hv.reaction' is not a real-valued parameter" --out "$T/repro" \
+  --calibrate hv.reaction
+bad_reproduce "--tked-iterations" --out "$T/repro" --tked-iterations 1
 
 echo "$passed passed, $failed failed"
 test "$failed" -eq 0

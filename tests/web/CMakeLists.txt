@@ -14,3 +14,10 @@ set_tests_properties(web_browser PROPERTIES LABELS web TIMEOUT 300)
 # web/js/api.js against a real server with tokens on.
 add_test(NAME web_api COMMAND ${NODE_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/api.test.mjs $<TARGET_FILE:platoonlab>)
 set_tests_properties(web_api PROPERTIES LABELS web TIMEOUT 120)
+
+# platoonlab reproduce end to end (~100 iterations per point): the three files,
+# claims.json's schema, report.html drawn offline in Chromium.
+add_test(NAME web_report
+  COMMAND ${NODE_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/report.test.mjs
+          $<TARGET_FILE:platoonlab> ${CMAKE_SOURCE_DIR}/web)
+set_tests_properties(web_report PROPERTIES LABELS web TIMEOUT 180)
