@@ -13,14 +13,20 @@ tked_iterations="${3:-1000}"
 command -v jq >/dev/null || { echo "needs jq (apt-get install jq)" >&2; exit 2; }
 mkdir -p "$out"
 
+# READINGS="actual open_loop 0;commanded hv_model 0" runs only those.
 readings=()
-for lights in actual commanded; do
-  for prediction in open_loop hv_model; do
-    for looming in 0 0.003; do
-      readings+=("$lights $prediction $looming")
+if [[ -n "${READINGS:-}" ]]; then
+  IFS=';' read -r -a readings <<<"$READINGS"
+fi
+if [[ ${#readings[@]} -eq 0 ]]; then
+  for lights in actual commanded; do
+    for prediction in open_loop hv_model; do
+      for looming in 0 0.003; do
+        readings+=("$lights $prediction $looming")
+      done
     done
   done
-done
+fi
 
 for r in "${readings[@]}"; do
   read -r lights prediction looming <<<"$r"
@@ -44,7 +50,8 @@ printf -- '---|\n'
 for r in "${readings[@]}"; do
   read -r lights prediction looming <<<"$r"
   dir="$out/lights=$lights,prediction=$prediction,looming=$looming"
-  printf '| %s | %s | %s | %.0f |' "$lights" "$prediction" "$looming" "$(cat "$dir/seconds")"
+  [[ -f "$dir/claims.json" ]] || continue
+  printf '| %s | %s | %s | %.0f |' "$lights" "$prediction" "$looming" "$(cat "$dir/seconds" 2>/dev/null || echo 0)"
   jq -r '[.claims[] | (.verdict + (if .readings then "/" + .readings.any_crash_probability.verdict else "" end))] | map(" " + . + " |") | join("")' \
     "$dir/claims.json" | tr -d '\n'
   jq -r '[.claims[] | select(.verdict == "pass")] | length | " \(.) |"' "$dir/claims.json"

@@ -210,20 +210,13 @@ TEST_P(TkedFrontToBackTest, CrashProbabilityFallsFromFrontToBack) {
   EXPECT_LT(c[9].ci95.hi, c[0].ci95.lo) << "car 11 vs car 2";
 }
 
-INSTANTIATE_TEST_SUITE_P(Mpr, TkedFrontToBackTest, ::testing::Values(0.2, 0.5));
-
-// MPR 0.8 is the paper's claim too, and the default model does not reproduce
-// it: front 309 vs back 298 crashes (seed 2024, 1000 iterations). An ICV with
-// an HV behind it brakes gently (braking raises the predicted F of that pair,
-// whose HV is predicted at its current acceleration); below the 0.5 m/s^2
-// brake-light threshold the HV never starts eq. (1) and runs into the ICVs
-// ahead. With hv.brake_light_threshold_mps2 = 0.01 the profile falls from front
-// to back. Kept, unchanged, as a disabled test until the model reading is
-// settled (docs/model.md section 9, "What the default model does not
-// reproduce"); run it with
-// --gtest_also_run_disabled_tests.
-INSTANTIATE_TEST_SUITE_P(DISABLED_ModelGap, TkedFrontToBackTest,
-                         ::testing::Values(0.8));
+// MPR 0.8 holds since the brake lights follow the command and TKED predicts
+// its HV neighbours with the HV model (docs/reproduction.md): under the former
+// reading (hv.brake_lights = actual, tked.hv_prediction = open_loop) an ICV
+// with an HV behind braked too gently to light up, the HV never reacted and
+// the profile was flat (front 309 vs back 298 crashes with this seed).
+INSTANTIATE_TEST_SUITE_P(Mpr, TkedFrontToBackTest,
+                         ::testing::Values(0.2, 0.5, 0.8));
 
 }  // namespace
 }  // namespace simcore
