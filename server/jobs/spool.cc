@@ -401,8 +401,8 @@ Status RunTask(const std::string& spool_dir, const std::string& task_path,
   if (!s.ok()) return finish(s);
   simcore::Params params;
   try {
-    s = study::ApplyParamsJson(nlohmann::json::parse(task.config_json),
-                               "config", &params);
+    s = study::ApplyStoredConfig(nlohmann::json::parse(task.config_json),
+                                 "config", &params);
   } catch (const nlohmann::json::exception& e) {
     s = Status::InvalidArgument("config", "unreadable");
   }
