@@ -4,7 +4,11 @@
 // prints p50/p99/max latency, errors, and the study's iterations/s meanwhile.
 //   platoonlab_bench --port PORT [--clients 16] [--seconds 10] [--token T]
 //                    [--study JSON] [--conditional] [--interval-ms MS]
+//                    [--wal FILE]
+// With --wal, also samples the size of FILE (the database's -wal) every 5 ms
+// while the clients poll and prints its maximum.
 #include <httplib.h>
+#include <sys/stat.h>
 
 #include <algorithm>
 #include <atomic>
@@ -28,6 +32,7 @@ struct Options {
   std::string token;
   bool conditional = false;  // send If-None-Match as the dashboard does
   int interval_ms = 0;  // pause of each client between two requests (0: none)
+  std::string wal;      // file whose size is sampled (empty: none)
   std::string study =
       R"({"name":"bench","algorithms":["SD","DB","SMC"],"mpr":{"from":0,"to":1,"step":0.1},)"
       R"("iterations":30000,"seed":1})";
@@ -69,6 +74,8 @@ int main(int argc, char** argv) {
       o.study = next();
     else if (a == "--conditional")
       o.conditional = true;
+    else if (a == "--wal")
+      o.wal = next();
     else if (a == "--interval-ms")
       o.interval_ms = std::atoi(next().c_str());
     else {
@@ -133,7 +140,18 @@ int main(int argc, char** argv) {
       }
     });
   }
+  std::atomic<int64_t> wal_max{0};
+  std::thread sampler([&] {
+    if (o.wal.empty()) return;
+    while (Clock::now() < end) {
+      struct stat st {};
+      if (stat(o.wal.c_str(), &st) == 0 && st.st_size > wal_max.load())
+        wal_max = st.st_size;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  });
   for (auto& t : threads) t.join();
+  sampler.join();
   const double elapsed =
       std::chrono::duration<double>(Clock::now() - t0).count();
   const int64_t done1 = Done(*admin, path);
@@ -164,5 +182,9 @@ int main(int argc, char** argv) {
       static_cast<long long>(status["iterations_total"].get<int64_t>()));
   std::printf("study throughput   %.0f iterations/s while polled\n",
               (done1 - done0) / elapsed);
+  if (!o.wal.empty()) {
+    std::printf("WAL maximum        %.2f MiB (%s)\n",
+                static_cast<double>(wal_max.load()) / (1 << 20), o.wal.c_str());
+  }
   return errors.load() == 0 ? 0 : 1;
 }

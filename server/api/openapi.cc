@@ -71,8 +71,8 @@ constexpr const char* kDocument = R"json({
           "max_record_page": {"type": "integer"}
         }
       },
-      "Health": {"type": "object", "required": ["status", "schema_version"],
-        "properties": {"status": {"type": "string", "enum": ["ok"]}, "schema_version": {"type": "integer"}}},
+      "Health": {"type": "object", "required": ["status", "schema_version"], "additionalProperties": false,
+        "properties": {"status": {"type": "string", "enum": ["ok", "degraded"]}, "reason": {"type": "string", "enum": ["database locked", "disk full", "I/O error"], "description": "present when degraded: the storage fault that holds commits back"}, "schema_version": {"type": "integer"}}},
       "Algorithms": {
         "type": "object",
         "required": ["algorithms", "parameters"],
@@ -225,7 +225,7 @@ constexpr const char* kDocument = R"json({
   },
   "security": [{"bearer": []}],
   "paths": {
-    "/healthz": {"get": {"summary": "liveness", "security": [], "responses": {"200": {"description": "up", "content": {"application/json": {"schema": {"$ref": "#/components/schemas/Health"}}}}}}},
+    "/healthz": {"get": {"summary": "liveness and storage health", "security": [], "responses": {"200": {"description": "up", "content": {"application/json": {"schema": {"$ref": "#/components/schemas/Health"}}}}, "503": {"description": "degraded: a storage fault (database locked elsewhere, disk full, I/O error) holds commits back; studies stay running with their progress frozen and go on by themselves once it passes (Retry-After)", "headers": {"Retry-After": {"schema": {"type": "integer"}}}, "content": {"application/json": {"schema": {"$ref": "#/components/schemas/Health"}}}}}}},
     "/metrics": {"get": {"summary": "Prometheus text format: queue depth, studies by status, iterations per second, summary cache bytes and evictions, HTTP requests by route and status, request latency histogram; needs a token with serve --metrics-auth", "security": [], "responses": {"200": {"description": "metrics", "content": {"text/plain": {"schema": {"type": "string"}}}},
       "401": {"$ref": "#/components/responses/Problem"}}}},
     "/api/v1/limits": {"get": {"summary": "every limit of this server", "responses": {

@@ -3,6 +3,7 @@
 #include "api/handlers.h"
 #include "api/json_response.h"
 #include "api/openapi.h"
+#include "api/problem.h"
 #include "api/query.h"
 #include "api/study_resource.h"
 #include "simcore/param_registry.h"
@@ -46,6 +47,17 @@ std::optional<ApiResponse> Handlers::Authenticate(ApiRequest& req) {
 }
 
 ApiResponse Handlers::Health(ApiRequest&) {
+  // Degraded while a storage fault holds commits back: studies stay running,
+  // their progress frozen, and resume by themselves once it passes.
+  const store::Writer::Health storage = service_->storage_health();
+  if (storage.fault != store::StorageFault::kNone) {
+    ApiResponse r =
+        JsonResponse(503, {{"status", "degraded"},
+                           {"reason", store::StorageFaultName(storage.fault)},
+                           {"schema_version", store::SchemaVersion()}});
+    r.SetHeader("Retry-After", std::to_string(kRetryAfterS));
+    return r;
+  }
   return JsonResponse(
       200, {{"status", "ok"}, {"schema_version", store::SchemaVersion()}});
 }

@@ -4,11 +4,14 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <charconv>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <iostream>
 #include <mutex>
 #include <thread>
@@ -37,6 +40,9 @@ namespace {
 // (not committed; a restart runs them again), so that the process exits in < 5
 // s.
 constexpr auto kShutdownGrace = std::chrono::milliseconds(2500);
+// How long a start-up step (opening, migrating, resuming) may take to notice a
+// SIGTERM before the process exits without finishing it.
+constexpr auto kStartUpGrace = std::chrono::milliseconds(2000);
 
 std::mutex g_log_mu;
 
@@ -139,6 +145,26 @@ std::string MetricsText(jobs::StudyService* service, store::ReadPool* reads,
   gauge("platoonlab_summary_cache_evictions_total",
         "Summaries evicted from the cache (least recently used first).",
         "counter", static_cast<double>(summaries->evictions()));
+  gauge("platoonlab_storage_degraded",
+        "1 while a storage fault holds commits back (see /healthz).", "gauge",
+        st.storage.fault != store::StorageFault::kNone ? 1 : 0);
+  gauge("platoonlab_storage_waiting_ops",
+        "Durable writes (chunk commits, attempts) waiting for a storage fault "
+        "to pass.",
+        "gauge", static_cast<double>(st.storage.waiting_ops));
+  out +=
+      "# HELP platoonlab_storage_faults_total Write transactions that met a "
+      "storage fault (rolled back, tried again).\n"
+      "# TYPE platoonlab_storage_faults_total counter\n";
+  for (const auto& [kind, n] :
+       {std::pair<const char*, uint64_t>{"locked", st.storage.faults_locked},
+        {"disk_full", st.storage.faults_disk_full},
+        {"io", st.storage.faults_io}}) {
+    std::snprintf(buf, sizeof buf,
+                  "platoonlab_storage_faults_total{kind=\"%s\"} %llu\n", kind,
+                  static_cast<unsigned long long>(n));
+    out += buf;
+  }
   std::map<study::StudyStatus, int64_t> by_status;
   (void)reads->With(
       [&](store::StudyStore& s) { return s.CountByStatus(&by_status); });
@@ -153,6 +179,75 @@ std::string MetricsText(jobs::StudyService* service, store::ReadPool* reads,
   }
   return out + service->executor()->MetricsText() + http->Text();
 }
+
+// The thread that waits for SIGINT/SIGTERM. Before the server is serving,
+// the main thread checks requested() between start-up steps; if a step does
+// not return within kStartUpGrace (a migration waiting for a lock), the
+// process exits at once, which is safe: every write is a transaction and no
+// chunk has run yet.
+class ShutdownSignal {
+ public:
+  ShutdownSignal() {
+    sigemptyset(&signals_);
+    sigaddset(&signals_, SIGINT);
+    sigaddset(&signals_, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &signals_, nullptr);
+    waiter_ = std::thread([this] { Wait(); });
+  }
+  ~ShutdownSignal() {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      done_ = true;
+      cv_.notify_all();
+    }
+    if (!requested_) pthread_kill(waiter_.native_handle(), SIGTERM);
+    waiter_.join();
+  }
+  bool requested() const { return requested_.load(); }
+  // From now on a signal calls `stop` (once); if one came already, at once.
+  void Serving(std::function<void()> stop) {
+    std::lock_guard<std::mutex> lock(mu_);
+    stop_ = std::move(stop);
+    serving_ = true;
+    cv_.notify_all();
+    if (requested_) stop_();
+  }
+  int ExitDuringStartUp() {
+    LogLine("stopped during start-up");
+    return kExitOk;
+  }
+
+ private:
+  void Wait() {
+    int sig = 0;
+    sigwait(&signals_, &sig);
+    std::unique_lock<std::mutex> lock(mu_);
+    if (done_) return;  // the command is returning by itself
+    requested_ = true;
+    LogLine(std::string("got ") + (sig == SIGINT ? "SIGINT" : "SIGTERM") +
+            (serving_ ? ", shutting down" : " during start-up, stopping"));
+    if (!serving_ &&
+        !cv_.wait_for(lock, kStartUpGrace, [&] { return serving_ || done_; })) {
+      LogLine("start-up did not stop in time; exiting");
+      std::_Exit(kExitOk);
+    }
+    // cpp-httplib ignores a stop() that comes before listen() has started:
+    // repeat it until the command returns.
+    while (serving_ && !done_) {
+      stop_();
+      cv_.wait_for(lock, std::chrono::milliseconds(100), [&] { return done_; });
+    }
+  }
+
+  sigset_t signals_;
+  std::thread waiter_;
+  std::mutex mu_;
+  std::condition_variable cv_;
+  bool serving_ = false;        // mu_
+  bool done_ = false;           // mu_
+  std::function<void()> stop_;  // mu_
+  std::atomic<bool> requested_{false};
+};
 
 }  // namespace
 
@@ -291,13 +386,10 @@ int ServeCommand(int argc, char** argv) {
   const std::string db_path = args.Get("--db", "platoonlab.sqlite");
   const std::string web = args.Get("--web", "web");
 
-  // SIGINT/SIGTERM go to one thread (below) that stops the server; every other
-  // thread inherits this mask.
-  sigset_t signals;
-  sigemptyset(&signals);
-  sigaddset(&signals, SIGINT);
-  sigaddset(&signals, SIGTERM);
-  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  // SIGINT/SIGTERM go to one thread that stops the server, from the first
+  // moment on: a signal during start-up (migrations, resume) is honoured too.
+  // Every other thread inherits this mask.
+  ShutdownSignal stop;
   signal(SIGPIPE, SIG_IGN);
 
   std::unique_ptr<store::Writer> writer;
@@ -306,6 +398,7 @@ int ServeCommand(int argc, char** argv) {
     std::cerr << "platoonlab: --db " << db_path << ": " << s.message() << "\n";
     return kExitFailure;
   }
+  if (stop.requested()) return stop.ExitDuringStartUp();
   store::ReadPool reads(db_path);
   api::SummaryCache summaries(&reads, static_cast<int64_t>(cache_mib) << 20);
   std::unique_ptr<jobs::ChunkExecutor> executor;
@@ -355,11 +448,13 @@ int ServeCommand(int argc, char** argv) {
     std::cerr << "platoonlab: " << s.field() << ": " << s.message() << "\n";
     return kExitFailure;
   }
-  s = service.Start();
+  if (stop.requested()) return stop.ExitDuringStartUp();
+  s = service.Start([&stop] { return stop.requested(); });
   if (!s.ok()) {
     std::cerr << "platoonlab: --db " << db_path << ": " << s.message() << "\n";
     return kExitFailure;
   }
+  if (stop.requested()) return stop.ExitDuringStartUp();
   LogLine(
       "serving " + db_path + " with " +
       (executor_name == "slurm"
@@ -372,13 +467,7 @@ int ServeCommand(int argc, char** argv) {
            : ", clients named by the proxy at " + http_options.trusted_proxy) +
       (files.enabled() ? ", dashboard from " + files.root() : ""));
 
-  std::thread waiter([&] {
-    int sig = 0;
-    sigwait(&signals, &sig);
-    LogLine(std::string("got ") + (sig == SIGINT ? "SIGINT" : "SIGTERM") +
-            ", shutting down");
-    server.Stop();
-  });
+  stop.Serving([&server] { server.Stop(); });
   const std::string shown =
       http_options.host == "0.0.0.0" || http_options.host == "::"
           ? "127.0.0.1"
@@ -389,9 +478,7 @@ int ServeCommand(int argc, char** argv) {
               port);
   std::fflush(stdout);
 
-  server.Listen();
-  kill(getpid(), SIGTERM);  // wakes the waiter if the server stopped by itself
-  waiter.join();
+  if (!stop.requested()) server.Listen();
   service.Shutdown(kShutdownGrace);
   writer->Stop();
   LogLine("stopped");

@@ -6,8 +6,12 @@
 // another machine: results may come back on any thread, in any order, late,
 // or twice (the ledger makes a second commit of the same chunk change
 // nothing), and a chunk an executor gives up on is reported as abandoned, to
-// be run again after a restart. An executor holds at most FreeSlots() more
-// chunks than it runs, so that the fair order is decided as late as possible.
+// be run again after a restart. The service hands an executor FreeSlots()
+// chunks plus a short look-ahead (two per unit of parallelism: each chunk's
+// attempt is committed before it is handed over), so that the fair order is
+// decided as late as possible. Before a chunk is handed over the service has
+// committed its attempt (store::StudyStore::StartAttempt); an executor that
+// runs chunks elsewhere counts its own task attempts the same way.
 #ifndef PLATOONLAB_JOBS_CHUNK_EXECUTOR_H_
 #define PLATOONLAB_JOBS_CHUNK_EXECUTOR_H_
 
@@ -47,20 +51,27 @@ class ChunkExecutor {
 
   // "local", ...: for logs and metrics.
   virtual const char* name() const = 0;
+  // True when its chunks run inside this process, so that a chunk can take
+  // the process down with it: the service then commits each chunk's attempt
+  // before handing it over (the crash-loop guard, store/attempts.cc). An
+  // executor whose chunks run elsewhere counts its own task attempts.
+  virtual bool counts_attempts() const { return true; }
   // Chunks it runs at once (for metrics and the commit backlog bound).
   virtual int parallelism() const = 0;
 
   // Starts the executor; `done` receives every chunk's outcome.
   virtual Status Start(Done done) = 0;
-  // How many more chunks Execute takes now.
+  // How many more chunks it could start now (Execute queues more).
   virtual int FreeSlots() = 0;
   // Queues `chunk` to run; returns at once, without calling `done` (the
   // caller may hold a lock that `done` takes).
   virtual void Execute(Chunk chunk) = 0;
-  // Gives up on the study's chunks not yet started (reported as cancelled).
+  // Gives up on the study's chunks: those not yet started at once, running
+  // ones at their next simulation step (all reported as cancelled), so that a
+  // DELETE stops the work within a second.
   virtual void Cancel(int64_t study_id) = 0;
-  // Gives up on every chunk, running ones at their next iteration (reported
-  // as cancelled): used when a shutdown's grace period is over.
+  // Gives up on every chunk, running ones at their next simulation step
+  // (reported as cancelled): used when a shutdown's grace period is over.
   virtual void Abandon() = 0;
   // Stops for good once nothing runs; Execute must not be called after it.
   virtual void Stop() = 0;

@@ -80,6 +80,34 @@ std::optional<Chunk> FairScheduler::Next() {
   return std::nullopt;
 }
 
+std::optional<Chunk> FairScheduler::Take(int64_t study_id, int point_index,
+                                         int64_t first) {
+  auto it = studies_.find(study_id);
+  if (it == studies_.end()) return std::nullopt;
+  Pending& p = it->second;
+  for (auto r = p.ranges.begin(); r != p.ranges.end(); ++r) {
+    if (r->point_index != point_index || first < r->from || first >= r->to)
+      continue;
+    Chunk c;
+    c.plan = p.plan;
+    c.point_index = point_index;
+    c.algorithm = p.plan->algorithm_of(point_index);
+    c.mpr_index = p.plan->mpr_index_of(point_index);
+    c.mpr = p.plan->mprs[c.mpr_index];
+    c.first = first;
+    c.count = std::min(ChunkSizeFor(c.algorithm), r->to - first);
+    // What is left of the range: before the chunk and after it.
+    const Range before{point_index, r->from, first};
+    const Range after{point_index, first + c.count, r->to};
+    r = p.ranges.erase(r);
+    if (after.from < after.to) r = p.ranges.insert(r, after);
+    if (before.from < before.to) p.ranges.insert(r, before);
+    if (p.ranges.empty()) studies_.erase(it);  // Next() skips its owner entry
+    return c;
+  }
+  return std::nullopt;
+}
+
 int64_t FairScheduler::pending_chunks() const {
   int64_t n = 0;
   for (const auto& [id, p] : studies_) {

@@ -28,6 +28,10 @@ class FairScheduler {
   void Remove(int64_t study_id);
   // The next chunk in fair order, if any.
   std::optional<Chunk> Next();
+  // The chunk of `study_id` that starts at iteration `first` of point
+  // `point_index`, out of turn (a chunk to run alone after a crash), if it is
+  // still pending.
+  std::optional<Chunk> Take(int64_t study_id, int point_index, int64_t first);
 
   bool Contains(int64_t study_id) const { return studies_.count(study_id) > 0; }
   int64_t pending_chunks() const;  // chunks not yet handed out

@@ -31,8 +31,9 @@ LocalExecutor::~LocalExecutor() {
 
 Status LocalExecutor::Start(Done done) {
   done_ = std::move(done);
+  for (int i = 0; i < workers_; ++i) slots_.push_back(std::make_unique<Slot>());
   for (int i = 0; i < workers_; ++i)
-    threads_.emplace_back([this] { WorkerLoop(); });
+    threads_.emplace_back([this, slot = slots_[i].get()] { WorkerLoop(slot); });
   return Status::Ok();
 }
 
@@ -62,6 +63,10 @@ void LocalExecutor::Cancel(int64_t study_id) {
         ++it;
       }
     }
+    // Running chunks of the study stop at their next step.
+    for (auto& slot : slots_) {
+      if (slot->study == study_id) slot->stop = true;
+    }
   }
   for (Chunk& c : dropped) done_(ChunkResult{std::move(c), {}}, Gone());
 }
@@ -71,6 +76,7 @@ void LocalExecutor::Abandon() {
   {
     std::lock_guard<std::mutex> lock(mu_);
     abandon_ = true;
+    for (auto& slot : slots_) slot->stop = true;
     dropped.swap(queue_);
     cv_.notify_all();
   }
@@ -89,7 +95,7 @@ void LocalExecutor::Stop() {
   threads_.clear();
 }
 
-void LocalExecutor::WorkerLoop() {
+void LocalExecutor::WorkerLoop(Slot* slot) {
   // Simulation yields the CPU to the request threads: the API stays responsive
   // with every core busy (Linux: a thread's own nice value).
   (void)setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)),
@@ -105,26 +111,32 @@ void LocalExecutor::WorkerLoop() {
       chunk = std::move(queue_.front());
       queue_.pop_front();
       ++running_;
+      slot->study = chunk.plan->id;
+      slot->stop = abandon_.load();
     }
     if (sim_plan != chunk.plan) {
       sim = std::make_unique<simcore::Simulator>(chunk.plan->params);
+      sim->set_cancel_flag(&slot->stop);
       sim_plan = chunk.plan;
     }
     std::vector<simcore::IterationRecord> records(
         static_cast<size_t>(chunk.count));
     bool abandoned = false;
-    for (int64_t i = 0; i < chunk.count; ++i) {
-      if (abandon_.load(std::memory_order_relaxed)) {
+    for (int64_t i = 0; i < chunk.count && !abandoned; ++i) {
+      if (slot->stop.load(std::memory_order_relaxed)) {
         abandoned = true;
         break;
       }
       sim->Run(chunk.algorithm, chunk.mpr,
                static_cast<uint64_t>(chunk.plan->seed),
                static_cast<uint64_t>(chunk.first + i), &records[i]);
+      abandoned = sim->cancelled();  // stopped mid-iteration: partial record
     }
     {
       std::lock_guard<std::mutex> lock(mu_);
       --running_;
+      slot->study = 0;
+      slot->stop = abandon_.load();
     }
     if (abandoned) {
       done_(ChunkResult{std::move(chunk), {}}, Gone());

@@ -7,6 +7,7 @@
 #include <atomic>
 #include <condition_variable>
 #include <deque>
+#include <memory>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -30,7 +31,13 @@ class LocalExecutor : public ChunkExecutor {
   void Stop() override;
 
  private:
-  void WorkerLoop();
+  // What one worker runs: the study of its chunk and the flag that stops it
+  // at the next step (simcore polls it).
+  struct Slot {
+    int64_t study = 0;  // mu_; 0 when idle
+    std::atomic<bool> stop{false};
+  };
+  void WorkerLoop(Slot* slot);
 
   const int workers_;
   Done done_;
@@ -40,6 +47,7 @@ class LocalExecutor : public ChunkExecutor {
   int running_ = 0;          // mu_
   bool stopping_ = false;    // mu_
   std::atomic<bool> abandon_{false};
+  std::vector<std::unique_ptr<Slot>> slots_;  // one per worker, made by Start
   std::vector<std::thread> threads_;
 };
 

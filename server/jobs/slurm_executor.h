@@ -67,6 +67,9 @@ class SlurmExecutor : public ChunkExecutor {
   ~SlurmExecutor() override;
 
   const char* name() const override { return "slurm"; }
+  // Its chunks run on cluster nodes, not in this process: it counts task
+  // attempts itself.
+  bool counts_attempts() const override { return false; }
   int parallelism() const override;
   Status Start(Done done) override;
   int FreeSlots() override;

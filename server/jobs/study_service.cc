@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "simcore/format.h"
 #include "study/clock.h"
 #include "study/request_hash.h"
 
@@ -25,7 +26,8 @@ StudyService::StudyService(store::Writer* writer, store::ReadPool* reads,
 
 StudyService::~StudyService() { Shutdown(std::chrono::milliseconds(0)); }
 
-Status StudyService::Start() {
+Status StudyService::Start(const std::function<bool()>& stop_requested) {
+  auto stopping = [&] { return stop_requested && stop_requested(); };
   std::vector<study::StudyRow> active;
   Status s = reads_->With(
       [&](store::StudyStore& st) { return st.ActiveStudies(&active); });
@@ -33,6 +35,7 @@ Status StudyService::Start() {
   // Every unfinished study is queued before the first chunk is handed out, so
   // that they start in fair order.
   for (const study::StudyRow& row : active) {
+    if (stopping()) return Status::Ok();
     auto plan = std::make_shared<study::StudyPlan>();
     s = study::PlanFromRow(row, plan.get());
     if (!s.ok()) {
@@ -56,6 +59,21 @@ Status StudyService::Start() {
          "/" + std::to_string(row.iterations_total) + " iterations stored)");
     Queue(plan, done);
   }
+  if (stopping()) return Status::Ok();
+  std::vector<std::pair<store::ChunkKey, int>> suspects;
+  s = reads_->With(
+      [&](store::StudyStore& st) { return st.UnfinishedAttempts(&suspects); });
+  if (!s.ok()) return s;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    for (const auto& [key, attempts] : suspects) suspects_.push_back(key);
+    isolating_ = !suspects_.empty();
+  }
+  if (!suspects.empty()) {
+    log_(std::to_string(suspects.size()) +
+         " chunk(s) were running when the server last stopped uncleanly: "
+         "each runs alone first");
+  }
   s = executor_->Start([this](ChunkResult result, const Status& status) {
     OnChunkDone(std::move(result), status);
   });
@@ -77,9 +95,11 @@ void StudyService::Shutdown(std::chrono::milliseconds grace) {
   std::unique_lock<std::mutex> lock(mu_);
   stopping_ = true;
   if (!idle_cv_.wait_for(lock, grace, [&] { return chunks_in_flight_ == 0; })) {
-    // The rest is abandoned and recomputed after a restart.
+    // The rest is abandoned and recomputed after a restart; commits held back
+    // by a storage fault are given up (their chunks rerun too).
     lock.unlock();
     executor_->Abandon();
+    writer_->StopRetrying();
     lock.lock();
     idle_cv_.wait(lock, [&] { return chunks_in_flight_ == 0; });
   }
@@ -89,48 +109,147 @@ void StudyService::Shutdown(std::chrono::milliseconds grace) {
   if (started) executor_->Stop();
 }
 
+namespace {
+
+// "chunk TKED at MPR 0.5, iterations 8..15": for the error of a study whose
+// chunk keeps killing the process.
+std::string ChunkName(const Chunk& c) {
+  return "chunk " + std::string(simcore::AlgorithmName(c.algorithm)) +
+         " at MPR " + simcore::FormatNumber(c.mpr) + ", iterations " +
+         std::to_string(c.first) + ".." + std::to_string(c.first + c.count - 1);
+}
+
+store::ChunkKey KeyOf(const Chunk& c) {
+  return {c.plan->id, c.point_index, c.first};
+}
+
+}  // namespace
+
 void StudyService::DispatchLocked() {
-  if (stopping_ || !started_executor_) return;
-  // FreeSlots is asked again after every chunk: an executor that groups chunks
-  // into tasks knows the size of a task only from the chunks it is given.
-  while (chunks_in_flight_ < max_in_flight_ && executor_->FreeSlots() > 0) {
+  if (stopping_ || !started_executor_ || writer_->degraded()) return;
+  if (isolating_) {
+    if (chunks_in_flight_ > 0) return;  // a suspect runs alone
+    while (!suspects_.empty()) {
+      const store::ChunkKey key = suspects_.front();
+      suspects_.pop_front();
+      std::optional<Chunk> chunk =
+          scheduler_.Take(key.study_id, key.point_index, key.first);
+      if (!chunk) continue;  // no longer pending
+      StartChunkLocked(std::move(*chunk));
+      return;
+    }
+    isolating_ = false;
+  }
+  // Chunks wait for their attempt's commit (one writer transaction, behind
+  // the commits of others): a look-ahead of two chunks per worker keeps the
+  // workers busy meanwhile.
+  const int look_ahead = 2 * std::max(1, executor_->parallelism());
+  // FreeSlots is asked again after every chunk: an executor that groups
+  // chunks into tasks knows the size of a task only from the chunks it is
+  // given.
+  while (chunks_in_flight_ < max_in_flight_ &&
+         executor_->FreeSlots() + look_ahead - starting_ > 0) {
     std::optional<Chunk> chunk = scheduler_.Next();
     if (!chunk) return;
-    const int64_t id = chunk->plan->id;
-    ++in_flight_[id];
-    ++chunks_in_flight_;
-    if (!started_[id]) {
-      started_[id] = true;
-      writer_->Submit(
-          [id, changed = std::make_shared<bool>(false)](store::StudyStore& st) {
-            return st.MarkRunning(id, study::NowUtc(), changed.get());
-          },
-          [this, id](const Status& s) {
-            if (s.ok()) log_("study " + std::to_string(id) + " running");
-          });
-    }
-    executor_->Execute(std::move(*chunk));
+    StartChunkLocked(std::move(*chunk));
   }
+}
+
+void StudyService::StartChunkLocked(Chunk chunk) {
+  const int64_t id = chunk.plan->id;
+  ++in_flight_[id];
+  ++chunks_in_flight_;
+  ++starting_;
+  if (!started_[id]) {
+    started_[id] = true;
+    writer_->Submit(
+        [id, changed = std::make_shared<bool>(false)](store::StudyStore& st) {
+          return st.MarkRunning(id, study::NowUtc(), changed.get());
+        },
+        [this, id](const Status& s) {
+          if (s.ok()) log_("study " + std::to_string(id) + " running");
+        });
+  }
+  if (!executor_->counts_attempts()) {
+    --starting_;
+    executor_->Execute(std::move(chunk));
+    return;
+  }
+  auto outcome = std::make_shared<store::AttemptOutcome>();
+  // (Named before the chunk moves into the second argument.)
+  const store::ChunkKey key = KeyOf(chunk);
+  std::string what = ChunkName(chunk);
+  writer_->SubmitDurable(
+      [key, what = std::move(what), outcome](store::StudyStore& st) {
+        return st.StartAttempt(key, what, study::NowUtc(), outcome.get());
+      },
+      [this, c = std::move(chunk), outcome](const Status& s) mutable {
+        OnAttemptStarted(std::move(c), s, *outcome);
+      });
+}
+
+void StudyService::OnAttemptStarted(Chunk chunk, const Status& s,
+                                    const store::AttemptOutcome& outcome) {
+  const int64_t id = chunk.plan->id;
+  std::unique_lock<std::mutex> lock(mu_);
+  --starting_;
+  if (s.ok() && outcome.gave_up) {
+    scheduler_.Remove(id);
+    started_.erase(id);
+    DropLocked(chunk, /*release_attempt=*/false);
+    lock.unlock();
+    log_("study " + std::to_string(id) + " failed: " + ChunkName(chunk) +
+         " was started " + std::to_string(outcome.attempt) +
+         " times without finishing");
+    return;
+  }
+  if (!s.ok() || stopping_ || dismissed_.count(id) > 0) {
+    DropLocked(chunk, /*release_attempt=*/s.ok());
+    return;
+  }
+  if (outcome.attempt > 1) {
+    log_("study " + std::to_string(id) + ": " + ChunkName(chunk) +
+         ", attempt " + std::to_string(outcome.attempt) + " of " +
+         std::to_string(store::kMaxChunkAttempts));
+  }
+  executor_->Execute(std::move(chunk));
+  DispatchLocked();  // after a storage fault passed, nothing else may call it
+}
+
+void StudyService::DropLocked(const Chunk& chunk, bool release_attempt) {
+  const int64_t id = chunk.plan->id;
+  if (release_attempt && executor_->counts_attempts()) {
+    writer_->SubmitDurable(
+        [key = KeyOf(chunk)](store::StudyStore& st) {
+          return st.ReleaseAttempt(key);
+        },
+        nullptr);
+  }
+  if (--in_flight_[id] == 0) {
+    in_flight_.erase(id);
+    dismissed_.erase(id);
+  }
+  --chunks_in_flight_;
+  idle_cv_.notify_all();
+  DispatchLocked();
 }
 
 void StudyService::OnChunkDone(ChunkResult result, const Status& status) {
   const Chunk& chunk = result.chunk;
   if (!status.ok()) {
-    // Abandoned: not committed, so the ledger leaves it for the next run.
+    // Abandoned on purpose (cancelled, shutting down): not committed, so the
+    // ledger leaves it for the next run, and the attempt does not count.
     // Any other error is the executor giving up on it (e.g. a cluster task
     // failed too often): the study fails with what the executor knows.
     const int64_t id = chunk.plan->id;
     const bool failed = status.code() != Status::Code::kCancelled;
     {
       std::lock_guard<std::mutex> lock(mu_);
-      if (--in_flight_[id] == 0) in_flight_.erase(id);
-      --chunks_in_flight_;
       if (failed) {
         scheduler_.Remove(id);
         started_.erase(id);
       }
-      idle_cv_.notify_all();
-      DispatchLocked();
+      DropLocked(chunk, /*release_attempt=*/true);
     }
     if (failed) {
       // The executor's other chunks of the study are of no use now.
@@ -149,7 +268,8 @@ void StudyService::OnChunkDone(ChunkResult result, const Status& status) {
       MakeChunkWrite(chunk.plan->id, chunk.point_index, chunk.algorithm,
                      chunk.mpr_index, chunk.mpr, std::move(result.records)));
   auto outcome = std::make_shared<store::ChunkOutcome>();
-  writer_->Submit(
+  // Durable: a storage fault holds the commit back until it passes.
+  writer_->SubmitDurable(
       [write, outcome](store::StudyStore& st) {
         return st.CommitChunk(*write, study::NowUtc(), outcome.get());
       },
@@ -166,7 +286,10 @@ void StudyService::OnCommitted(const Chunk& chunk, const Status& s,
   bool failed = false;
   {
     std::lock_guard<std::mutex> lock(mu_);
-    if (--in_flight_[id] == 0) in_flight_.erase(id);
+    if (--in_flight_[id] == 0) {
+      in_flight_.erase(id);
+      dismissed_.erase(id);
+    }
     --chunks_in_flight_;
     if (s.ok() && outcome.written) {
       committed_ += chunk.count;
@@ -278,6 +401,7 @@ Status StudyService::Cancel(int64_t id, bool purge, CancelResult* result) {
       std::lock_guard<std::mutex> lock(mu_);
       scheduler_.Remove(id);
       started_.erase(id);
+      if (in_flight_.count(id) > 0) dismissed_.insert(id);
     }
     executor_->Cancel(id);
     log_("study " + std::to_string(id) + " dismissed" +
@@ -305,6 +429,7 @@ StudyService::Stats StudyService::stats() {
   out.workers = executor_->parallelism();
   out.writer_batches = writer_->batches();
   out.writer_ops = writer_->ops();
+  out.storage = writer_->health();
   return out;
 }
 

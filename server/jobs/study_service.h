@@ -14,6 +14,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -56,8 +57,9 @@ class StudyService {
   StudyService& operator=(const StudyService&) = delete;
 
   // Queues every unfinished study found in the database and starts the
-  // executor.
-  Status Start();
+  // executor. When `stop_requested` (may be empty) turns true, it returns
+  // early without starting the executor (a signal during start-up).
+  Status Start(const std::function<bool()>& stop_requested = nullptr);
   // Stops handing out chunks; lets running chunks finish for `grace`, then
   // abandons them (not committed: a restart runs them again). Idempotent.
   void Shutdown(std::chrono::milliseconds grace);
@@ -70,6 +72,9 @@ class StudyService {
 
   const ServiceOptions& options() const { return options_; }
   ChunkExecutor* executor() const { return executor_; }
+  // The writer's view of the storage (/healthz: degraded while a fault holds
+  // commits back).
+  store::Writer::Health storage_health() { return writer_->health(); }
 
   // For /metrics.
   struct Stats {
@@ -80,6 +85,7 @@ class StudyService {
     int workers = 0;                   // the executor's parallelism
     uint64_t writer_batches = 0;
     uint64_t writer_ops = 0;
+    store::Writer::Health storage;
   };
   Stats stats();
 
@@ -87,8 +93,17 @@ class StudyService {
   void Queue(std::shared_ptr<const study::StudyPlan> plan,
              const std::vector<store::LedgerEntry>& done);
   // Hands chunks to the executor while it has free slots and the writer keeps
-  // up. Called with mu_ held.
+  // up (none while a storage fault holds commits back: memory stays bounded).
+  // Each chunk's attempt is committed first (store::StudyStore::StartAttempt),
+  // so that a process dying in the middle of it is counted. Called with mu_
+  // held.
   void DispatchLocked();
+  // Commits the chunk's attempt, then hands it to the executor.
+  void StartChunkLocked(Chunk chunk);
+  void OnAttemptStarted(Chunk chunk, const Status& s,
+                        const store::AttemptOutcome& outcome);
+  // The chunk will not be committed: its attempt is given back, its slot freed.
+  void DropLocked(const Chunk& chunk, bool release_attempt);
   // The executor's outcome of a chunk.
   void OnChunkDone(ChunkResult result, const Status& status);
   void OnCommitted(const Chunk& chunk, const Status& s,
@@ -108,7 +123,14 @@ class StudyService {
       in_flight_;  // study -> chunks being run or committed; mu_
   std::map<int64_t, bool> started_;  // studies already marked running; mu_
   int64_t chunks_in_flight_ = 0;     // mu_
-  bool stopping_ = false;            // mu_
+  int starting_ = 0;             // chunks whose attempt is being committed; mu_
+  std::set<int64_t> dismissed_;  // cancelled studies with chunks in flight; mu_
+  // Chunks that were running when the process last died (attempts not
+  // ended): each runs alone, before anything else, so that a crash is
+  // counted against the chunk that caused it and no other. mu_
+  std::deque<store::ChunkKey> suspects_;
+  bool isolating_ = false;  // suspects left or one in flight; mu_
+  bool stopping_ = false;   // mu_
   std::deque<std::pair<std::chrono::steady_clock::time_point, int64_t>>
       recent_;                     // mu_
   int64_t committed_ = 0;          // mu_

@@ -281,13 +281,23 @@ Status StudyStore::CommitChunk(const ChunkWrite& c, const std::string& now,
   s = progress->status();
   progress->Reset();
   if (!s.ok()) return s;
+  // The chunk's attempt (if its executor recorded one) has ended.
+  Statement* attempt = Cached(
+      R"sql(DELETE FROM chunk_attempts
+            WHERE study_id = ?1 AND point_index = ?2 AND first_iteration = ?3)sql",
+      &s);
+  if (!attempt) return s;
+  attempt->Bind(1, c.study_id).Bind(2, int64_t{c.point_index}).Bind(3, c.first);
+  s = attempt->Run();
+  if (!s.ok()) return s;
   out->written = true;
   return Status::Ok();
 }
 
 Status StudyStore::PurgeRecords(int64_t study_id) {
   Status s;
-  for (const char* sql : {"DELETE FROM crashes WHERE study_id = ?1",
+  for (const char* sql : {"DELETE FROM chunk_attempts WHERE study_id = ?1",
+                          "DELETE FROM crashes WHERE study_id = ?1",
                           "DELETE FROM iterations WHERE study_id = ?1",
                           "DELETE FROM chunks WHERE study_id = ?1",
                           R"sql(UPDATE studies SET

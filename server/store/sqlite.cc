@@ -1,8 +1,46 @@
 #include "store/sqlite.h"
 
+#include "store/fault_vfs.h"
+
 namespace platoonlab::store {
+namespace {
+
+thread_local StorageFault t_last_fault = StorageFault::kNone;
+
+}  // namespace
+
+const char* StorageFaultName(StorageFault fault) {
+  switch (fault) {
+    case StorageFault::kNone:
+      return "none";
+    case StorageFault::kLocked:
+      return "database locked";
+    case StorageFault::kDiskFull:
+      return "disk full";
+    case StorageFault::kIoError:
+      return "I/O error";
+  }
+  return "I/O error";
+}
+
+StorageFault LastStorageFault() { return t_last_fault; }
+void ClearLastStorageFault() { t_last_fault = StorageFault::kNone; }
 
 Status SqliteStatus(int rc, std::string message) {
+  switch (rc & 0xff) {
+    case SQLITE_BUSY:
+    case SQLITE_LOCKED:
+      t_last_fault = StorageFault::kLocked;
+      break;
+    case SQLITE_FULL:
+      t_last_fault = StorageFault::kDiskFull;
+      break;
+    case SQLITE_IOERR:
+      t_last_fault = StorageFault::kIoError;
+      break;
+    default:
+      break;
+  }
   // Extended codes carry the primary code in their low byte.
   switch (rc & 0xff) {
     case SQLITE_OK:
@@ -45,6 +83,7 @@ Connection& Connection::operator=(Connection&& other) noexcept {
 }
 
 Status Connection::Open(const std::string& path, bool create, Connection* out) {
+  InstallFaultVfsIfAsked();  // a test hook; nothing unless asked for
   Connection c;
   const int flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_NOMUTEX |
                     (create ? SQLITE_OPEN_CREATE : 0);
@@ -52,10 +91,15 @@ Status Connection::Open(const std::string& path, bool create, Connection* out) {
   if (rc != SQLITE_OK) {
     return SqliteStatus(rc, "cannot open '" + path + "': " + c.LastError());
   }
-  sqlite3_busy_timeout(c.db_, 10000);
-  for (const char* pragma :
-       {"PRAGMA journal_mode=WAL", "PRAGMA synchronous=FULL",
-        "PRAGMA foreign_keys=ON"}) {
+  sqlite3_busy_timeout(c.db_, kBusyTimeoutMs);
+  for (const std::string& pragma :
+       {std::string("PRAGMA journal_mode=WAL"),
+        std::string("PRAGMA synchronous=FULL"),
+        std::string("PRAGMA foreign_keys=ON"),
+        std::string("PRAGMA temp_store=MEMORY"),
+        "PRAGMA wal_autocheckpoint=" + std::to_string(kWalAutocheckpointPages),
+        "PRAGMA journal_size_limit=" +
+            std::to_string(kJournalSizeLimitBytes)}) {
     Status s = c.Exec(pragma);
     if (!s.ok()) return s;
   }

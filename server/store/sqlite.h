@@ -25,6 +25,28 @@ class Statement;
 // Field "db".
 Status SqliteStatus(int rc, std::string message);
 
+// A fault of the storage outside the process, as the writer reports it: the
+// database is locked elsewhere (BUSY/LOCKED after the busy timeout), the disk
+// is full (FULL), or reading or writing failed (IOERR). Such a fault passes
+// by itself; work waits for it instead of failing.
+enum class StorageFault { kNone, kLocked, kDiskFull, kIoError };
+// "database locked", "disk full", "I/O error" (/healthz's reason).
+const char* StorageFaultName(StorageFault fault);
+// The last BUSY/LOCKED/FULL/IOERR result this thread mapped through
+// SqliteStatus, and a reset of it (the writer classifies a failed batch).
+StorageFault LastStorageFault();
+void ClearLastStorageFault();
+
+// How long a connection waits for a lock held elsewhere before SQLITE_BUSY.
+inline constexpr int kBusyTimeoutMs = 10000;
+// The WAL's bounds: SQLite checkpoints it into the database once it holds
+// kWalAutocheckpointPages pages (4 KiB each: 4 MiB), and a WAL that was reset
+// after a checkpoint is cut back to kJournalSizeLimitBytes; the writer also
+// checkpoints (PASSIVE, never waiting for readers) every second it writes and
+// truncates the WAL to zero when idle (store/writer.cc).
+inline constexpr int kWalAutocheckpointPages = 1000;
+inline constexpr int64_t kJournalSizeLimitBytes = 64LL << 20;
+
 class Connection {
  public:
   Connection() = default;
@@ -36,8 +58,9 @@ class Connection {
   Connection(const Connection&) = delete;
   Connection& operator=(const Connection&) = delete;
 
-  // Opens (creating if asked) `path` with WAL, foreign keys, busy_timeout and
-  // synchronous=FULL.
+  // Opens (creating if asked) `path` with WAL, foreign keys, busy_timeout,
+  // synchronous=FULL, the WAL's bounds and temporary tables in memory (a full
+  // disk does not fail a read that sorts).
   static Status Open(const std::string& path, bool create, Connection* out);
 
   Status Exec(std::string_view sql);

@@ -84,6 +84,24 @@ struct RecordFilter {
   int limit = 100;
 };
 
+// Attempts of one chunk (study, point, first iteration): started and not ended
+// by a commit or on purpose. An executor records an attempt before the work
+// (StartAttempt, committed), so that a process that dies in the middle of it
+// leaves the count behind; a chunk with kMaxChunkAttempts such attempts is not
+// run again: its study fails, naming the chunk.
+inline constexpr int kMaxChunkAttempts = 3;
+
+struct ChunkKey {
+  int64_t study_id = 0;
+  int point_index = 0;
+  int64_t first = 0;
+};
+
+struct AttemptOutcome {
+  int attempt = 0;       // the number of the attempt just recorded (1, 2, ...)
+  bool gave_up = false;  // kMaxChunkAttempts were used: the study is now failed
+};
+
 class StudyStore {
  public:
   explicit StudyStore(Connection db) : db_(std::move(db)) {}
@@ -134,6 +152,18 @@ class StudyStore {
   Status PurgeRecords(int64_t study_id);
   Status MarkFailed(int64_t study_id, const std::string& error,
                     const std::string& now);
+  // Records one more attempt of `chunk` (described as `what` in the error),
+  // unless it already had kMaxChunkAttempts: then marks the study failed.
+  Status StartAttempt(const ChunkKey& chunk, const std::string& what,
+                      const std::string& now, AttemptOutcome* out);
+  // Gives the attempt back: the chunk was abandoned on purpose (cancelled, a
+  // clean shutdown), which does not count.
+  Status ReleaseAttempt(const ChunkKey& chunk);
+  // Attempts recorded for `chunk` and not ended (0 if none).
+  Status Attempts(const ChunkKey& chunk, int* out);
+  // Every chunk with attempts not ended, most attempts first: after a restart,
+  // the chunks that were running when the process died.
+  Status UnfinishedAttempts(std::vector<std::pair<ChunkKey, int>>* out);
 
  private:
   // One prepared statement per SQL text, reused.

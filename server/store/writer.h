@@ -3,6 +3,12 @@
 // BEGIN IMMEDIATE transaction, each op inside its own savepoint so that a
 // failing op does not take the others down. `done` callbacks run after the
 // commit.
+//
+// A storage fault outside the process (the database locked elsewhere beyond
+// the busy timeout, a full disk, an I/O error) fails no durable op: the batch
+// is rolled back and its durable ops are tried again with a growing pause
+// (50 ms doubling to 2 s) until the fault passes; ops of requests (Run) get
+// the fault as their answer (503). While a batch waits, health() says why.
 #ifndef PLATOONLAB_STORE_WRITER_H_
 #define PLATOONLAB_STORE_WRITER_H_
 
@@ -34,13 +40,32 @@ class Writer {
   // Queues `op`; `done` (may be empty) gets its status once the batch
   // committed.
   void Submit(Op op, Done done);
+  // The same for work that must not be lost to a passing storage fault (a
+  // chunk's commit, its attempt): tried again until it commits, until the op
+  // itself fails, or until StopRetrying()/Stop(). The op must give the same
+  // result when it runs again (a rolled-back batch left nothing behind).
+  void SubmitDurable(Op op, Done done);
   // Queues `op` and waits for its committed status.
   Status Run(Op op);
+  // Durable ops waiting for a fault to pass get the fault as their status at
+  // their next try, which does not wait for a lock held elsewhere either (a
+  // shutdown does not wait for a disk to be freed).
+  void StopRetrying();
   // Runs what is queued, then stops the thread. Later Submits fail.
   void Stop();
 
   uint64_t batches() const { return batches_.load(); }
   uint64_t ops() const { return ops_.load(); }
+
+  // For /healthz and /metrics.
+  struct Health {
+    StorageFault fault = StorageFault::kNone;  // of the batch now waiting
+    size_t waiting_ops = 0;  // durable ops held back by the fault
+    uint64_t faults_locked = 0, faults_disk_full = 0, faults_io = 0;  // batches
+  };
+  Health health();
+  // True while a batch waits for a fault to pass (no new work should start).
+  bool degraded() const { return degraded_.load(); }
 
  private:
   explicit Writer(Connection db) : store_(std::move(db)) {}
@@ -49,13 +74,18 @@ class Writer {
   struct Item {
     Op op;
     Done done;
+    bool durable = false;
   };
+  void Enqueue(Item item);
   StudyStore
       store_;  // touched by the writer thread only (and Open before it starts)
   std::mutex mu_;
   std::condition_variable cv_;
   std::deque<Item> queue_;  // guarded by mu_
   bool stopping_ = false;   // guarded by mu_
+  bool no_retry_ = false;   // guarded by mu_
+  Health health_;           // guarded by mu_
+  std::atomic<bool> degraded_{false};
   std::thread thread_;
   std::atomic<uint64_t> batches_{0}, ops_{0};
 };

@@ -245,6 +245,7 @@ void Simulator::RunPlatoon(Algorithm algorithm, const Platoon& p, int icv_count,
                            std::vector<TraceSample>* trace) {
   StepPipeline& step = *pipeline_;
   step.Begin(p, icv_count);
+  cancelled_ = false;
 
   out->iteration = iteration;
   out->stream_seed = p.stream_seed;
@@ -270,6 +271,12 @@ void Simulator::RunPlatoon(Algorithm algorithm, const Platoon& p, int icv_count,
   const int max_steps =
       static_cast<int>(std::lround(params_.time.t_max_s / dt));
   for (int k = 0; k < max_steps; ++k) {
+    // A TKED step solves an optimisation per ICV, so an iteration can take
+    // seconds: the stop is polled per step, not per iteration.
+    if (cancel_ && cancel_->load(std::memory_order_relaxed)) {
+      cancelled_ = true;
+      break;
+    }
     const double t_after = (k + 1) * dt;
     step.Sense(k);
     step.Decide(controller);

@@ -2,7 +2,6 @@
 // summary are bit-identical to an uninterrupted run (the CLI's, with --db and
 // --json).
 #include <gtest/gtest.h>
-#include <sqlite3.h>
 
 #include <thread>
 
@@ -10,47 +9,6 @@
 
 namespace platoonlab::testing {
 namespace {
-
-// Every iterations and crashes row of one study, as text (SQLite's REAL to text
-// is exact: %!.17g), in key order.
-std::vector<std::string> Rows(const std::string& db, int64_t study_id) {
-  sqlite3* h = nullptr;
-  EXPECT_EQ(sqlite3_open_v2(db.c_str(), &h, SQLITE_OPEN_READONLY, nullptr),
-            SQLITE_OK);
-  std::vector<std::string> rows;
-  for (
-      const char* sql :
-      {"SELECT algorithm, mpr_index, iteration, printf('%!.17g', mpr), "
-       "stream_seed, layout, "
-       "crashes, printf('%!.17g', energy_loss_j), printf('%!.17g', min_gap_m), "
-       "printf('%!.17g', min_ttc_s), steps, contacts, solver_solves, "
-       "solver_fallbacks, "
-       "solver_evaluations FROM iterations WHERE study_id = ?1 "
-       "ORDER BY algorithm, mpr_index, iteration",
-       "SELECT algorithm, mpr_index, iteration, car, printf('%!.17g', time_s), "
-       "printf('%!.17g', impact_speed_mps), printf('%!.17g', energy_loss_j), "
-       "striker_type, "
-       "struck_type FROM crashes WHERE study_id = ?1 ORDER BY algorithm, "
-       "mpr_index, "
-       "iteration, car"}) {
-    sqlite3_stmt* st = nullptr;
-    EXPECT_EQ(sqlite3_prepare_v2(h, sql, -1, &st, nullptr), SQLITE_OK)
-        << sqlite3_errmsg(h);
-    sqlite3_bind_int64(st, 1, study_id);
-    while (sqlite3_step(st) == SQLITE_ROW) {
-      std::string row;
-      for (int c = 0; c < sqlite3_column_count(st); ++c) {
-        const unsigned char* t = sqlite3_column_text(st, c);
-        row += (t ? reinterpret_cast<const char*>(t) : "NULL");
-        row += '|';
-      }
-      rows.push_back(std::move(row));
-    }
-    sqlite3_finalize(st);
-  }
-  sqlite3_close(h);
-  return rows;
-}
 
 TEST(ResumeTest, Kill9MidStudyThenRestartGivesTheUninterruptedResult) {
   TempDir dir;
@@ -101,7 +59,7 @@ TEST(ResumeTest, Kill9MidStudyThenRestartGivesTheUninterruptedResult) {
       << out;
   EXPECT_EQ(summary->body, ReadFile(ref_json));
   server.Stop();
-  const auto ours = Rows(server.db(), id), theirs = Rows(ref_db, 1);
+  const auto ours = StudyRows(server.db(), id), theirs = StudyRows(ref_db, 1);
   ASSERT_GT(ours.size(), 36000u);
   ASSERT_EQ(ours.size(), theirs.size());
   for (size_t i = 0; i < ours.size(); ++i)

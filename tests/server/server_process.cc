@@ -5,6 +5,7 @@
 #include <netinet/in.h>
 #include <poll.h>
 #include <signal.h>
+#include <sqlite3.h>
 #include <sys/prctl.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
@@ -79,6 +80,27 @@ std::string ServerProcess::Log() const {
 }
 
 bool ServerProcess::Start() {
+  Spawn();
+  const std::regex line(R"(dashboard at http://127\.0\.0\.1:(\d+)/)");
+  const auto deadline = Clock::now() + std::chrono::seconds(20);
+  while (Clock::now() < deadline) {
+    std::smatch m;
+    const std::string log = Log();
+    if (std::regex_search(log, m, line)) {
+      port_ = std::stoi(m[1]);
+      return true;
+    }
+    int status = 0;
+    if (waitpid(pid_, &status, WNOHANG) == pid_) {
+      pid_ = -1;
+      return false;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return false;
+}
+
+void ServerProcess::Spawn() {
   log_offset_ = ReadFile(dir_ + "/server.log").size();
   std::vector<std::string> args = {PlatoonlabBinary(),
                                    "serve",
@@ -105,23 +127,6 @@ bool ServerProcess::Start() {
     execv(argv[0], argv.data());
     _exit(127);
   }
-  const std::regex line(R"(dashboard at http://127\.0\.0\.1:(\d+)/)");
-  const auto deadline = Clock::now() + std::chrono::seconds(20);
-  while (Clock::now() < deadline) {
-    std::smatch m;
-    const std::string log = Log();
-    if (std::regex_search(log, m, line)) {
-      port_ = std::stoi(m[1]);
-      return true;
-    }
-    int status = 0;
-    if (waitpid(pid_, &status, WNOHANG) == pid_) {
-      pid_ = -1;
-      return false;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  return false;
 }
 
 int ServerProcess::Stop(std::chrono::milliseconds* took) {
@@ -238,6 +243,67 @@ std::string RawBody(const std::string& response) {
     body = body.substr(0, std::stoul(m[1]));
   }
   return body;
+}
+
+std::vector<std::string> StudyRows(const std::string& db, int64_t study_id) {
+  sqlite3* h = nullptr;
+  std::vector<std::string> rows;
+  if (sqlite3_open_v2(db.c_str(), &h, SQLITE_OPEN_READONLY, nullptr) !=
+      SQLITE_OK) {
+    sqlite3_close(h);
+    return rows;
+  }
+  for (
+      const char* sql :
+      {"SELECT algorithm, mpr_index, iteration, printf('%!.17g', mpr), "
+       "stream_seed, layout, "
+       "crashes, printf('%!.17g', energy_loss_j), printf('%!.17g', min_gap_m), "
+       "printf('%!.17g', min_ttc_s), steps, contacts, solver_solves, "
+       "solver_fallbacks, "
+       "solver_evaluations FROM iterations WHERE study_id = ?1 "
+       "ORDER BY algorithm, mpr_index, iteration",
+       "SELECT algorithm, mpr_index, iteration, car, printf('%!.17g', time_s), "
+       "printf('%!.17g', impact_speed_mps), printf('%!.17g', energy_loss_j), "
+       "striker_type, "
+       "struck_type FROM crashes WHERE study_id = ?1 ORDER BY algorithm, "
+       "mpr_index, "
+       "iteration, car"}) {
+    sqlite3_stmt* st = nullptr;
+    if (sqlite3_prepare_v2(h, sql, -1, &st, nullptr) != SQLITE_OK) {
+      rows.push_back(std::string("error: ") + sqlite3_errmsg(h));
+      continue;
+    }
+    sqlite3_bind_int64(st, 1, study_id);
+    while (sqlite3_step(st) == SQLITE_ROW) {
+      std::string row;
+      for (int c = 0; c < sqlite3_column_count(st); ++c) {
+        const unsigned char* t = sqlite3_column_text(st, c);
+        row += (t ? reinterpret_cast<const char*>(t) : "NULL");
+        row += '|';
+      }
+      rows.push_back(std::move(row));
+    }
+    sqlite3_finalize(st);
+  }
+  sqlite3_close(h);
+  return rows;
+}
+
+int64_t QueryInt(const std::string& db, const std::string& sql) {
+  sqlite3* h = nullptr;
+  int64_t v = 0;
+  if (sqlite3_open_v2(db.c_str(), &h, SQLITE_OPEN_READONLY, nullptr) ==
+      SQLITE_OK) {
+    sqlite3_busy_timeout(h, 5000);
+    sqlite3_stmt* st = nullptr;
+    if (sqlite3_prepare_v2(h, sql.c_str(), -1, &st, nullptr) == SQLITE_OK &&
+        sqlite3_step(st) == SQLITE_ROW) {
+      v = sqlite3_column_int64(st, 0);
+    }
+    sqlite3_finalize(st);
+  }
+  sqlite3_close(h);
+  return v;
 }
 
 json WaitForStudy(httplib::Client& cli, int64_t id,

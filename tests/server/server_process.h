@@ -37,6 +37,8 @@ class ServerProcess {
 
   // Starts the server and waits for its "dashboard at" line; false on failure.
   bool Start();
+  // Starts the server without waiting for anything (a start-up to interrupt).
+  void Spawn();
   // SIGTERM, then waits; returns the exit status (-1 on a timeout).
   int Stop(std::chrono::milliseconds* took = nullptr);
   void Kill9();
@@ -44,12 +46,15 @@ class ServerProcess {
 
   int port() const { return port_; }
   pid_t pid() const { return pid_; }
-  std::string db() const { return dir_ + "/t.sqlite"; }
+  std::string db() const { return db_.empty() ? dir_ + "/t.sqlite" : db_; }
+  // Puts the database elsewhere (the log stays in `dir`).
+  void set_db(std::string path) { db_ = std::move(path); }
   std::string Log() const;
   std::unique_ptr<httplib::Client> Client(const std::string& token = "") const;
 
  private:
   std::string dir_;
+  std::string db_;
   std::vector<std::string> extra_;
   pid_t pid_ = -1;
   int port_ = 0;
@@ -77,6 +82,12 @@ bool CompleteResponse(const std::string& raw);
 int RawStatus(const std::string& response);
 // The body of the first response (after the blank line).
 std::string RawBody(const std::string& response);
+
+// Every iterations and crashes row of one study in `db`, as text (SQLite's REAL
+// to text is exact: %!.17g), in key order: for bit-for-bit comparisons.
+std::vector<std::string> StudyRows(const std::string& db, int64_t study_id);
+// One integer from `sql` on `db` opened read-only (0 when there is no row).
+int64_t QueryInt(const std::string& db, const std::string& sql);
 
 // Polls GET /api/v1/studies/{id} until its status is not accepted/running.
 json WaitForStudy(httplib::Client& cli, int64_t id,

@@ -3,6 +3,7 @@
 #ifndef SIMCORE_SIMULATION_H_
 #define SIMCORE_SIMULATION_H_
 
+#include <atomic>
 #include <cstdint>
 #include <iterator>
 #include <memory>
@@ -40,6 +41,15 @@ class Simulator {
 
   const Params& params() const { return params_; }
 
+  // A cooperative stop: while `flag` (may be null; owned by the caller, who
+  // keeps it alive) is set, Run and RunPlatoon stop before the next step and
+  // cancelled() tells so; the record is then partial and must be dropped. The
+  // flag is only read (one relaxed load per step), so a run it never stops is
+  // bit-identical to a run without one.
+  void set_cancel_flag(const std::atomic<bool>* flag) { cancel_ = flag; }
+  // True when the last Run/RunPlatoon was stopped by the cancel flag.
+  bool cancelled() const { return cancelled_; }
+
  private:
   Controller* ControllerFor(Algorithm algorithm);
 
@@ -49,6 +59,8 @@ class Simulator {
   std::unique_ptr<Controller> controllers_[std::size(kAlgorithms)];
   struct StepPipeline;  // one iteration's state and the stages of a step
   std::unique_ptr<StepPipeline> pipeline_;
+  const std::atomic<bool>* cancel_ = nullptr;
+  bool cancelled_ = false;
 };
 
 // Convenience: one iteration with a fresh simulator.

@@ -1,0 +1,82 @@
+// The WAL stays bounded while clients poll a running study (reads in short
+// transactions, checkpoints by the writer), and is truncated once the writer
+// is idle. The long form is bench/wal_bench.sh (a 10^6-iteration study).
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+
+#include <atomic>
+#include <cstdio>
+#include <thread>
+
+#include "server_process.h"
+
+namespace platoonlab::testing {
+namespace {
+
+int64_t FileSize(const std::string& path) {
+  struct stat st {};
+  return stat(path.c_str(), &st) == 0 ? st.st_size : 0;
+}
+
+TEST(WalTest, SixteenPollersKeepTheWalBoundedAndIdleTruncatesIt) {
+  TempDir dir;
+  ServerProcess server(dir.path());
+  ASSERT_TRUE(server.Start()) << server.Log();
+  auto cli = server.Client();
+  auto res = cli->Post("/api/v1/studies",
+                       R"({"algorithms": ["SD", "DB"], "mpr": [0, 0.5, 1],
+                           "iterations": 1500, "seed": 3})",
+                       "application/json");
+  ASSERT_TRUE(res && res->status == 201) << (res ? res->body : "");
+  const std::string path =
+      "/api/v1/studies/" + json::parse(res->body)["id"].dump();
+
+  std::atomic<bool> done{false};
+  std::atomic<int64_t> wal_max{0}, requests{0}, errors{0};
+  const std::string wal = server.db() + "-wal";
+  std::thread sampler([&] {
+    while (!done) {
+      const int64_t n = FileSize(wal);
+      if (n > wal_max) wal_max = n;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  });
+  std::vector<std::thread> pollers;
+  for (int c = 0; c < 16; ++c) {
+    pollers.emplace_back([&, c] {
+      auto client = server.Client();
+      const std::string paths[] = {path, path + "/summary",
+                                   path + "/iterations?limit=100",
+                                   path + "/iterations?format=csv"};
+      for (int i = c; !done; ++i) {
+        auto r = client->Get(paths[i % 4].c_str());
+        ++requests;
+        if (!r || r->status != 200) ++errors;
+      }
+    });
+  }
+  const json study = WaitForStudy(*cli, json::parse(res->body)["id"],
+                                  std::chrono::seconds(90));
+  done = true;
+  for (auto& t : pollers) t.join();
+  sampler.join();
+  ASSERT_EQ(study["status"], "successful");
+  EXPECT_EQ(errors, 0);
+  std::printf("WAL maximum %.2f MiB over %lld requests of 16 pollers\n",
+              static_cast<double>(wal_max) / (1 << 20),
+              static_cast<long long>(requests.load()));
+  // journal_size_limit (64 MiB) bounds it; in practice the checkpoints keep it
+  // near the 4 MiB autocheckpoint.
+  EXPECT_LE(wal_max, int64_t{64} << 20);
+
+  // Idle: the writer truncates the WAL.
+  int64_t idle = FileSize(wal);
+  for (int i = 0; i < 100 && idle > 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    idle = FileSize(wal);
+  }
+  EXPECT_EQ(idle, 0) << "the WAL was not truncated once the writer was idle";
+}
+
+}  // namespace
+}  // namespace platoonlab::testing
