@@ -142,8 +142,11 @@ void StudyService::DispatchLocked() {
   }
   // Chunks wait for their attempt's commit (one writer transaction, behind
   // the commits of others): a look-ahead of two chunks per worker keeps the
-  // workers busy meanwhile.
-  const int look_ahead = 2 * std::max(1, executor_->parallelism());
+  // workers busy meanwhile. (An executor that counts no attempts gets
+  // exactly its free slots, so the fair order is decided as late as possible.)
+  const int look_ahead = executor_->counts_attempts()
+                             ? 2 * std::max(1, executor_->parallelism())
+                             : 0;
   // FreeSlots is asked again after every chunk: an executor that groups
   // chunks into tasks knows the size of a task only from the chunks it is
   // given.
