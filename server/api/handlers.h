@@ -63,6 +63,7 @@ class Handlers {
   ApiResponse Iterations(ApiRequest& req);
   ApiResponse Crashes(ApiRequest& req);
   ApiResponse Trajectory(ApiRequest& req);
+  ApiResponse Claims(ApiRequest& req);
   ApiResponse OpenApi(ApiRequest& req);
   ApiResponse Health(ApiRequest& req);
   ApiResponse Metrics(ApiRequest& req);

@@ -205,6 +205,25 @@ constexpr const char* kDocument = R"json({
       },
       "CrashList": {"type": "object", "required": ["crashes", "next"], "additionalProperties": false,
         "properties": {"crashes": {"type": "array", "items": {"$ref": "#/components/schemas/Crash"}}, "next": {"type": ["string", "null"]}}},
+      "Claims": {
+        "type": "object",
+        "description": "the paper's claims checked on the study's per-iteration records (docs/api.md, Claims)",
+        "required": ["schema", "claims", "provenance"],
+        "properties": {
+          "schema": {"type": "string", "enum": ["platoonlab.claims/1"]},
+          "claims": {"type": "array", "items": {"type": "object",
+            "required": ["id", "text", "source", "metric", "verdict", "evidence"],
+            "properties": {
+              "id": {"type": ["integer", "string"]},
+              "text": {"type": "string"},
+              "source": {"type": "string", "description": "the paper's section"},
+              "metric": {"type": "string"},
+              "verdict": {"type": "string", "enum": ["pass", "fail", "partial", "not_covered", "info"]},
+              "evidence": {"type": "object", "description": "the numbers, their 95 % CIs and the test used"}
+            }}},
+          "provenance": {"type": "object", "description": "version, seed, iterations and every resolved parameter"}
+        }
+      },
       "Trajectory": {
         "type": "object",
         "required": ["algorithm", "mpr", "iteration", "dt_s", "layout", "cars", "samples", "crashes"],
@@ -305,7 +324,16 @@ constexpr const char* kDocument = R"json({
           "304": {"description": "not modified (If-None-Match, checked before any work)"},
           "400": {"$ref": "#/components/responses/Problem"}, "404": {"$ref": "#/components/responses/Problem"},
           "422": {"description": "the iteration is beyond max_trajectory_cost or max_trajectory_samples: run platoonlab trace", "content": {"application/problem+json": {"schema": {"$ref": "#/components/schemas/Problem"}}}},
-          "503": {"description": "every trajectory worker and queue slot is taken; try again after Retry-After", "headers": {"Retry-After": {"schema": {"type": "integer"}}}, "content": {"application/problem+json": {"schema": {"$ref": "#/components/schemas/Problem"}}}}}}}
+          "503": {"description": "every trajectory worker and queue slot is taken; try again after Retry-After", "headers": {"Retry-After": {"schema": {"type": "integer"}}}, "content": {"application/problem+json": {"schema": {"$ref": "#/components/schemas/Problem"}}}}}}},
+    "/api/v1/studies/{id}/claims": {
+      "parameters": [{"$ref": "#/components/parameters/id"}],
+      "get": {"summary": "the paper's claims checked on a successful study (computed once when it finished; claims its algorithms and MPRs cannot decide are not_covered)",
+        "responses": {"200": {"description": "the claims document", "headers": {"ETag": {"schema": {"type": "string"}}},
+          "content": {"application/json": {"schema": {"$ref": "#/components/schemas/Claims"}}}},
+          "304": {"description": "not modified (If-None-Match)"},
+          "404": {"$ref": "#/components/responses/Problem"},
+          "409": {"$ref": "#/components/responses/Problem"},
+          "503": {"$ref": "#/components/responses/Problem"}}}}
   }
 })json";
 

@@ -2,7 +2,7 @@
 // needs a token. The handlers live by resource: service_handlers.cc (health,
 // metrics, OpenAPI, algorithms, authentication), study_handlers.cc (studies
 // and their summary), record_handlers.cc (iterations, crashes) and
-// trajectory_handler.cc.
+// trajectory_handler.cc and claims_handler.cc.
 #include "api/handlers.h"
 
 namespace platoonlab::api {
@@ -41,6 +41,8 @@ void Handlers::Register(Router* router) {
       {"GET", "/api/v1/studies/{id}/crashes", bind(&Handlers::Crashes), true});
   router->Add({"GET", "/api/v1/studies/{id}/trajectory",
                bind(&Handlers::Trajectory), true});
+  router->Add(
+      {"GET", "/api/v1/studies/{id}/claims", bind(&Handlers::Claims), true});
 }
 
 }  // namespace platoonlab::api

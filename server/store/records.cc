@@ -287,7 +287,8 @@ Status StudyStore::CommitChunk(const ChunkWrite& c, const std::string& now,
 
 Status StudyStore::PurgeRecords(int64_t study_id) {
   Status s;
-  for (const char* sql : {"DELETE FROM crashes WHERE study_id = ?1",
+  for (const char* sql : {"DELETE FROM claims WHERE study_id = ?1",
+                          "DELETE FROM crashes WHERE study_id = ?1",
                           "DELETE FROM iterations WHERE study_id = ?1",
                           "DELETE FROM chunks WHERE study_id = ?1",
                           R"sql(UPDATE studies SET

@@ -111,6 +111,11 @@ class StudyStore {
                         std::vector<IterationRow>* out);
   Status ListCrashes(int64_t study_id, const RecordFilter& filter,
                      std::vector<CrashRow>* out);
+  // The stored claims document of a study (migrations/0004_claims.sql), empty
+  // when none has been computed.
+  Status GetClaims(int64_t study_id, std::optional<std::string>* document);
+  // Successful studies with no claims document yet, oldest first.
+  Status StudiesWithoutClaims(std::vector<int64_t>* out);
   // The study of (owner, key) and the hash of the request that created it.
   Status FindIdempotencyKey(
       const std::string& owner, const std::string& key,
@@ -130,7 +135,11 @@ class StudyStore {
   Status MarkRunning(int64_t study_id, const std::string& now, bool* changed);
   // accepted/running -> dismissed; `changed` false when already terminal.
   Status Dismiss(int64_t study_id, const std::string& now, bool* changed);
-  // Deletes the records and the ledger of a study; its row stays, dismissed.
+  // Stores (or replaces) the claims document of a study.
+  Status PutClaims(int64_t study_id, const std::string& document,
+                   const std::string& now);
+  // Deletes the records, the ledger and the claims of a study; its row stays,
+  // dismissed.
   Status PurgeRecords(int64_t study_id);
   Status MarkFailed(int64_t study_id, const std::string& error,
                     const std::string& now);
