@@ -22,6 +22,7 @@
 #include "http/peers.h"
 #include "http/server.h"
 #include "http/static_files.h"
+#include "jobs/claims_builder.h"
 #include "jobs/local_executor.h"
 #include "jobs/slurm_executor.h"
 #include "jobs/study_service.h"
@@ -323,6 +324,8 @@ int ServeCommand(int argc, char** argv) {
   }
   jobs::StudyService service(writer.get(), &reads, executor.get(),
                              service_options, LogLine);
+  jobs::ClaimsBuilder claims(writer.get(), &reads, LogLine);
+  service.OnSuccessful([&claims](int64_t id) { claims.Add(id); });
   http::HttpMetrics http_metrics;
   api::ApiOptions api_options;
   api_options.auth = auth;
@@ -355,7 +358,8 @@ int ServeCommand(int argc, char** argv) {
     std::cerr << "platoonlab: " << s.field() << ": " << s.message() << "\n";
     return kExitFailure;
   }
-  s = service.Start();
+  s = claims.Start();
+  if (s.ok()) s = service.Start();
   if (!s.ok()) {
     std::cerr << "platoonlab: --db " << db_path << ": " << s.message() << "\n";
     return kExitFailure;
@@ -393,6 +397,7 @@ int ServeCommand(int argc, char** argv) {
   kill(getpid(), SIGTERM);  // wakes the waiter if the server stopped by itself
   waiter.join();
   service.Shutdown(kShutdownGrace);
+  claims.Stop();
   writer->Stop();
   LogLine("stopped");
   return kExitOk;

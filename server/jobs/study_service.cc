@@ -183,6 +183,7 @@ void StudyService::OnCommitted(const Chunk& chunk, const Status& s,
   if (outcome.completed) {
     log_("study " + std::to_string(id) + " successful (" +
          std::to_string(outcome.iterations_done) + " iterations)");
+    if (on_successful_) on_successful_(id);
   }
   if (failed) {
     const std::string error = "storing chunk failed: " + s.message();

@@ -70,6 +70,11 @@ class StudyService {
 
   const ServiceOptions& options() const { return options_; }
   ChunkExecutor* executor() const { return executor_; }
+  // Called (on the writer's thread, once per study) when a study's last chunk
+  // made it successful. Set before Start().
+  void OnSuccessful(std::function<void(int64_t)> fn) {
+    on_successful_ = std::move(fn);
+  }
 
   // For /metrics.
   struct Stats {
@@ -100,6 +105,7 @@ class StudyService {
   const ServiceOptions options_;
   const int64_t max_in_flight_;  // chunks run or awaiting their commit
   EventLog log_;
+  std::function<void(int64_t)> on_successful_;
 
   std::mutex mu_;
   std::condition_variable idle_cv_;  // a chunk was committed or abandoned

@@ -17,6 +17,8 @@
 
 #include "simcore/types.h"
 #include "store/sqlite.h"
+#include "study/claims.h"
+#include "study/study_plan.h"
 #include "study/study_row.h"
 #include "study/study_status.h"
 
@@ -114,6 +116,13 @@ class StudyStore {
   // The stored claims document of a study (migrations/0004_claims.sql), empty
   // when none has been computed.
   Status GetClaims(int64_t study_id, std::optional<std::string>* document);
+  // What the claims evaluator needs of every stored iteration of `plan`'s
+  // points (crashes, energy loss, each crash's car and energy), in one scan
+  // of the iterations and crashes tables. Memory: about 40 B per iteration
+  // and 16 B per crash (a study at the default cap of 1e6 iterations with two
+  // crashes each: ~80 MB; the paper's 44 000 iterations: ~3 MB). Corruption
+  // when a point is not exactly iterations 0..plan.iterations-1.
+  Status ReadClaimsInput(const study::StudyPlan& plan, study::ClaimsInput* out);
   // Successful studies with no claims document yet, oldest first.
   Status StudiesWithoutClaims(std::vector<int64_t>* out);
   // The study of (owner, key) and the hash of the request that created it.
@@ -135,7 +144,8 @@ class StudyStore {
   Status MarkRunning(int64_t study_id, const std::string& now, bool* changed);
   // accepted/running -> dismissed; `changed` false when already terminal.
   Status Dismiss(int64_t study_id, const std::string& now, bool* changed);
-  // Stores (or replaces) the claims document of a study.
+  // Stores (or replaces) the claims document of a study that is still
+  // successful (a purge in the meantime wins: nothing is stored).
   Status PutClaims(int64_t study_id, const std::string& document,
                    const std::string& now);
   // Deletes the records, the ledger and the claims of a study; its row stays,

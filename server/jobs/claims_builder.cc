@@ -1,0 +1,113 @@
+#include "jobs/claims_builder.h"
+
+#include <chrono>
+
+#include "study/claims.h"
+#include "study/clock.h"
+#include "study/study_plan.h"
+
+namespace platoonlab::jobs {
+
+using study::Json;
+
+ClaimsBuilder::ClaimsBuilder(store::Writer* writer, store::ReadPool* reads,
+                             std::function<void(const std::string&)> log)
+    : writer_(writer), reads_(reads), log_(std::move(log)) {}
+
+ClaimsBuilder::~ClaimsBuilder() { Stop(); }
+
+Status ClaimsBuilder::Start() {
+  std::vector<int64_t> missing;
+  Status s = reads_->With(
+      [&](store::StudyStore& st) { return st.StudiesWithoutClaims(&missing); });
+  if (!s.ok()) return s;
+  std::lock_guard<std::mutex> lock(mu_);
+  queue_.insert(queue_.end(), missing.begin(), missing.end());
+  stopping_ = false;
+  if (!thread_.joinable()) thread_ = std::thread([this] { Loop(); });
+  return Status::Ok();
+}
+
+void ClaimsBuilder::Add(int64_t study_id) {
+  std::lock_guard<std::mutex> lock(mu_);
+  queue_.push_back(study_id);
+  cv_.notify_one();
+}
+
+void ClaimsBuilder::Stop() {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    stopping_ = true;
+    cv_.notify_all();
+  }
+  if (thread_.joinable()) thread_.join();
+}
+
+void ClaimsBuilder::Loop() {
+  std::unique_lock<std::mutex> lock(mu_);
+  while (true) {
+    cv_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
+    if (stopping_) return;
+    const int64_t id = queue_.front();
+    queue_.pop_front();
+    lock.unlock();
+    const Status s = Build(id);
+    // Not retried here: the study stays without claims (GET /claims answers
+    // 503) and the next start tries again.
+    if (!s.ok())
+      log_("claims of study " + std::to_string(id) +
+           " failed: " + s.ToString());
+    lock.lock();
+  }
+}
+
+Status ClaimsBuilder::Build(int64_t study_id) {
+  const auto start = std::chrono::steady_clock::now();
+  std::optional<study::StudyRow> row;
+  study::StudyPlan plan;
+  study::ClaimsInput input;
+  bool wanted = false;
+  Status s = reads_->With([&](store::StudyStore& st) {
+    Status r = st.GetStudy(study_id, &row);
+    if (!r.ok() || !row || row->status != study::StudyStatus::kSuccessful)
+      return r;
+    std::optional<std::string> stored;
+    r = st.GetClaims(study_id, &stored);
+    if (!r.ok() || stored) return r;
+    r = study::PlanFromRow(*row, &plan);
+    if (!r.ok()) return r;
+    wanted = true;
+    return st.ReadClaimsInput(plan, &input);
+  });
+  if (!s.ok() || !wanted) return s;
+  size_t iterations = 0;
+  for (const study::PointRecords& p : input.points)
+    iterations += p.iterations.size();
+  Json doc = study::EvaluateClaims(input);
+  input = study::ClaimsInput();  // the records are not needed any more
+  // What the numbers were computed from (the CLI's reproduce adds its own).
+  Json provenance = Json::object();
+  provenance["study"] = study_id;
+  provenance["seed"] = row->seed;
+  provenance["iterations"] = row->iterations;
+  provenance["algorithms"] = Json::parse(row->algorithms_json, nullptr, false);
+  provenance["mpr"] = Json::parse(row->mprs_json, nullptr, false);
+  provenance["finished"] = row->finished_at.value_or("");
+  provenance["config"] = Json::parse(row->config_json, nullptr, false);
+  doc["provenance"] = std::move(provenance);
+  const std::string text =
+      doc.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+  s = writer_->Run([&](store::StudyStore& st) {
+    return st.PutClaims(study_id, text, study::NowUtc());
+  });
+  if (!s.ok()) return s;
+  const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(
+                      std::chrono::steady_clock::now() - start)
+                      .count();
+  log_("claims of study " + std::to_string(study_id) + " checked (" +
+       std::to_string(iterations) + " iterations in " + std::to_string(ms) +
+       " ms)");
+  return Status::Ok();
+}
+
+}  // namespace platoonlab::jobs
