@@ -140,6 +140,15 @@ async function main() {
       .filter((e) => !(e.labels && e.labels.length) && !e.getAttribute('aria-label')).map((e) => e.name || e.id));
     check('every form control has a label', unlabelled.length === 0, unlabelled.join(', '));
 
+    // The "Reproduce the paper" preset fills in the paper's design (not submitted here).
+    await page.click('#preset-paper');
+    const preset = await page.evaluate(() => ({
+      algorithms: [...document.querySelectorAll('#algorithms input[type=checkbox]:checked')].map((b) => b.value),
+      mpr: document.getElementById('mpr').value, iterations: document.getElementById('iterations').value,
+    }));
+    check('the "Reproduce the paper" preset selects DB, SD, SMC, TKED at MPR 0:1:0.1 with 1000 iterations',
+      preset.algorithms.join(',') === 'DB,SD,SMC,TKED' && preset.mpr === '0:1:0.1' && preset.iterations === '1000', JSON.stringify(preset));
+
     for (const a of algoNames) {
       const box = page.locator(`#algo-${a}`);
       if (['SD', 'DB'].includes(a)) await box.check(); else await box.uncheck();
@@ -254,6 +263,38 @@ async function main() {
       reached = await page.evaluate(() => !!document.activeElement?.closest('figure.chart') && document.activeElement.tagName === 'BUTTON');
     }
     check('a chart export button is reachable with the keyboard', reached);
+
+    // ---- Paper view: the claims table (stored when the study finished) and every figure.
+    let claimsRes = null;
+    for (const end = Date.now() + 20000; Date.now() < end; await sleep(100)) {
+      claimsRes = await fetch(`${base}/api/v1/studies/${encodeURIComponent(studyId)}/claims`);
+      if (claimsRes.status !== 503) break;
+    }
+    const claimsDoc = await claimsRes.json();
+    check('the finished study has its claims', claimsRes.status === 200 && claimsDoc.schema === 'platoonlab.claims/1',
+      `${claimsRes.status} ${JSON.stringify(claimsDoc).slice(0, 200)}`);
+    await page.click('a:text-is("The paper\'s claims")');
+    await page.waitForFunction(() => /\/paper$/.test(location.hash), null, { timeout: 5000 });
+    await page.waitForSelector('#claims table tbody tr', { timeout: 20000 });
+    await page.waitForFunction(() => {
+      const figs = [...document.querySelectorAll('#paper-figures figure.chart')];
+      return figs.length > 0 && figs.every((f) => f.dataset.rendered === 'true');
+    }, null, { timeout: 30000 });
+    const claimRows = await page.$$eval('#claims tbody tr', (trs) => trs.map((tr) => ({ id: tr.dataset.claim, verdict: tr.dataset.verdict })));
+    check('Paper view: one table row per claim, with its verdict', claimRows.length === claimsDoc.claims.length && claimRows.length === 14
+      && claimRows.every((r, i) => r.id === String(claimsDoc.claims[i].id) && r.verdict === claimsDoc.claims[i].verdict),
+    JSON.stringify(claimRows));
+    check('Paper view: a study without TKED leaves claim 5 not covered', claimRows.find((r) => r.id === '5')?.verdict === 'not_covered');
+    const paperCharts = await page.$$eval('#paper-figures figure.chart', (fs2) => fs2.map((f) => f.dataset.chart));
+    const paperExpected = ['paper-by-car-SD', 'paper-by-car-DB', 'paper-crash-rate', 'paper-energy', 'paper-histogram-0.5', 'paper-location-0.5'];
+    check('Paper view has every figure of the paper (MPR 0.5 is the study\'s one of 0.2/0.5/0.8)',
+      paperExpected.every((c) => paperCharts.includes(c)) && paperCharts.length === paperExpected.length, `charts: ${paperCharts.join(', ')}`);
+    for (const c of paperCharts) {
+      const m = await markCounts(page, c);
+      check(`Paper figure ${c} is drawn`, m && m.all > 0, JSON.stringify(m));
+    }
+    const loc = await markCounts(page, 'paper-location-0.5');
+    check('Paper view: crash location has a bar per car and algorithm', loc.rect === 2 * 10, JSON.stringify(loc));
 
     // ---- Studies list: the study with its progress, linked to its view.
     await page.goto(`${base}/#/studies`);

@@ -114,6 +114,12 @@ export function getSummary(id) {
   return request('GET', `${BASE}/studies/${encodeURIComponent(id)}/summary`);
 }
 
+// 409 while the study is not successful, 503 for the moment between its last
+// chunk and its stored claims.
+export function getClaims(id) {
+  return request('GET', `${BASE}/studies/${encodeURIComponent(id)}/claims`);
+}
+
 export function createStudy(body) {
   return request('POST', `${BASE}/studies`, { body });
 }

@@ -1,6 +1,7 @@
 // Routing and wiring: the hash names the view (#/new, #/studies, #/studies/{id},
-// #/compare?ids=a,b, #/replay/{id}?algorithm=&mpr=&iteration=), each view module
-// renders into <main> and returns a cleanup function that stops its polling.
+// #/studies/{id}/paper, #/compare?ids=a,b, #/replay/{id}?algorithm=&mpr=&iteration=),
+// each view module renders into <main> and returns a cleanup function that stops its
+// polling.
 
 import { getToken, setToken } from './api.js';
 import { parseRoute } from './routes.js';
@@ -8,10 +9,11 @@ import { h, clear, errorBox } from './dom.js';
 import * as newStudy from './views/new_study.js';
 import * as studies from './views/studies.js';
 import * as study from './views/study.js';
+import * as paper from './views/paper.js';
 import * as compare from './views/compare.js';
 import * as replay from './views/replay.js';
 
-const views = { new: newStudy, studies, study, compare, replay };
+const views = { new: newStudy, studies, study, paper, compare, replay };
 const app = document.getElementById('app');
 const notices = document.getElementById('notices');
 let cleanup = null;
@@ -39,7 +41,7 @@ function route() {
   clear(notices);
   clear(app);
   const r = parseRoute(location.hash);
-  markNav(r.name === 'study' || r.name === 'replay' ? 'studies' : r.name);
+  markNav(['study', 'paper', 'replay'].includes(r.name) ? 'studies' : r.name);
   const view = views[r.name];
   if (!view) {
     ctx.setTitle('Not found');

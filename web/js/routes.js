@@ -15,6 +15,7 @@ export function parseRoute(hash) {
   if (parts.length === 1 && parts[0] === 'new') return { name: 'new', query };
   if (parts.length === 1 && parts[0] === 'studies') return { name: 'studies', query };
   if (parts.length === 2 && parts[0] === 'studies') return { name: 'study', id: parts[1], query };
+  if (parts.length === 3 && parts[0] === 'studies' && parts[2] === 'paper') return { name: 'paper', id: parts[1], query };
   if (parts.length === 1 && parts[0] === 'compare') {
     const ids = (query.ids || '').split(',').map((s) => s.trim()).filter(Boolean);
     return { name: 'compare', ids, query };
@@ -24,6 +25,7 @@ export function parseRoute(hash) {
 }
 
 export function studyHash(id) { return `#/studies/${encodeURIComponent(id)}`; }
+export function paperHash(id) { return `#/studies/${encodeURIComponent(id)}/paper`; }
 export function compareHash(ids) { return `#/compare?ids=${ids.map(encodeURIComponent).join(',')}`; }
 export function replayHash(id, { algorithm, mpr, iteration } = {}) {
   const q = new URLSearchParams();

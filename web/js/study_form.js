@@ -1,6 +1,16 @@
 // The new-study form (views/new_study.js) without the DOM: MPR text, form values
 // -> POST body, the server's error fields -> form controls, parameter groups and hints.
 
+// "Reproduce the paper": its experiment design (Section 4), as form values. The paper
+// ran 1000 iterations per MPR (100 for TKED, for its cost); a study has one iteration
+// count for every point, so TKED gets 1000 as well: more, never fewer, than the paper.
+export const PAPER_PRESET = Object.freeze({
+  name: 'Reproduce the paper',
+  algorithms: Object.freeze(['DB', 'SD', 'SMC', 'TKED']),
+  mpr: '0:1:0.1',
+  iterations: '1000',
+});
+
 // "0:1:0.1" or "0, 0.5, 1" -> the API's mpr value; throws Error with a message.
 export function parseMprText(text) {
   const t = String(text || '').trim();

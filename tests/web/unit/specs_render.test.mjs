@@ -7,6 +7,7 @@ import { fileURLToPath, pathToFileURL } from 'node:url';
 import { crashRateSpec, crashByCarSpec, energySpec, histogramSpec, crashLocationSpec } from '../../../web/js/specs/study.js';
 import { compareCrashRateSpec } from '../../../web/js/specs/compare.js';
 import { spaceTimeSpec, speedSpec } from '../../../web/js/specs/replay.js';
+import { paperFigures } from '../../../web/js/specs/paper.js';
 import { summary, point, trajectory } from './fixtures.mjs';
 
 const modules = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../../../web/node_modules');
@@ -78,4 +79,16 @@ test('compare: one crash-rate line per study and algorithm', async () => {
   const { counts } = await marks(compareCrashRateSpec(entries));
   assert.equal(counts.line, 4);
   assert.equal(counts.area, 4);
+});
+
+test('the paper\'s figures (Paper view, report.html): every one renders its marks', async () => {
+  const figs = paperFigures(summary(['DB', 'SD', 'SMC', 'TKED'], [0, 0.2, 0.5, 0.8, 1]));
+  assert.equal(figs.length, 4 + 2 + 3 + 3);
+  for (const f of figs) {
+    const { counts } = await marks(f.spec);
+    const drawn = (counts.line || 0) + (counts.rect || 0);
+    assert.ok(drawn > 0, `${f.name}: ${JSON.stringify(counts)}`);
+    if (f.group === 'location') assert.equal(counts.rect, 4 * 10, f.name);
+    if (f.group === 'by-car') assert.equal(counts.line, 5, f.name);
+  }
 });

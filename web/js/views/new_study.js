@@ -3,7 +3,7 @@
 // its errors[{field, message}] are shown next to the fields they name.
 
 import { getAlgorithms, createStudy, ApiError } from '../api.js';
-import { buildStudyRequest, fieldTarget, groupParameters, parameterHint } from '../study_form.js';
+import { buildStudyRequest, fieldTarget, groupParameters, parameterHint, PAPER_PRESET } from '../study_form.js';
 import { studyHash } from '../routes.js';
 import { h, clear, errorBox } from '../dom.js';
 
@@ -83,7 +83,19 @@ function buildForm(catalogue, ctx) {
   }
 
   const submit = h('button', { type: 'submit', class: 'primary' }, 'Submit study');
+  // The paper's design in one click; the parameters stay as they are (defaults
+  // unless changed), the seed too.
+  const preset = h('button', { type: 'button', id: 'preset-paper' }, 'Reproduce the paper');
+  preset.addEventListener('click', () => {
+    name.value = PAPER_PRESET.name;
+    for (const box of algoSet.querySelectorAll('input[type=checkbox]')) box.checked = PAPER_PRESET.algorithms.includes(box.value);
+    mpr.value = PAPER_PRESET.mpr;
+    iterations.value = PAPER_PRESET.iterations;
+    submit.focus();
+  });
   form.append(
+    h('div', { class: 'actions preset' }, preset,
+      h('p', { class: 'hint' }, 'Fills in the paper\'s experiment: DB, SD, SMC and TKED at MPR 0, 0.1, …, 1 with 1000 iterations each (the paper ran 100 for TKED; one study runs every point alike).')),
     fieldBlock('study-name', 'Name (optional)', name),
     algoSet,
     fieldBlock('mpr', 'MPR (market penetration rate of ICVs)', mpr, 'A range from:to:step, inclusive (0:1:0.1 gives 0, 0.1, …, 1), or a list such as 0, 0.5, 1.'),

@@ -7,7 +7,7 @@
 
 import { getStudy, getSummary, cancelStudy, ApiError } from '../api.js';
 import { formatMpr, formatNumber, sameMpr } from '../format.js';
-import { replayHash, compareHash } from '../routes.js';
+import { replayHash, compareHash, paperHash } from '../routes.js';
 import { isActive, progressOf, progressLabel } from '../study_status.js';
 import { algorithmsOf, mprsOf, defaultMprChoices } from '../summary.js';
 import { crashByCarSpec, crashRateSpec, energySpec, histogramSpec, crashLocationSpec } from '../specs/study.js';
@@ -29,9 +29,10 @@ export function render(root, route, ctx) {
   const csvBtn = h('button', { type: 'button', disabled: true }, 'Download summary (CSV)');
   const replayLink = h('a', { class: 'button', href: replayHash(id) }, 'Replay an iteration');
   const compareLink = h('a', { class: 'button', href: compareHash([id]) }, 'Compare with other studies');
+  const paperLink = h('a', { class: 'button', href: paperHash(id) }, 'The paper\'s claims');
   const problems = h('div', { class: 'problems' });
   root.append(title, meta, pb.wrap, stateLine,
-    h('div', { class: 'actions' }, cancelBtn, jsonBtn, csvBtn, replayLink, compareLink), problems);
+    h('div', { class: 'actions' }, cancelBtn, jsonBtn, csvBtn, replayLink, compareLink, paperLink), problems);
 
   const figures = h('section', { class: 'figures', 'aria-label': 'Figures' });
   const byCarSection = h('section', { class: 'figure-group', id: 'fig-by-car' },
