@@ -110,6 +110,17 @@ test('a created study is polled with If-None-Match; an unchanged one answers 304
   assert.equal(first.data.points.length, 2);
   const traj = (await api.getTrajectory(created.id, { algorithm: 'SD', mpr: '1', iteration: 0 })).data;
   assert.equal(traj.cars.length, 11);
+  // The claims are stored a moment after the last chunk: 503 until then.
+  let claims = null;
+  for (let i = 0; i < 100 && !claims; i++) {
+    try { claims = await api.getClaims(created.id); } catch (e) {
+      assert.ok(e instanceof api.ApiError && e.status === 503, String(e));
+      await new Promise((r) => setTimeout(r, 50));
+    }
+  }
+  assert.equal(claims.status, 200);
+  assert.equal(claims.data.schema, 'platoonlab.claims/1');
+  assert.equal(claims.data.claims.length, 14);
 });
 
 test('every call resolves to {status, data, changed}; a 304 says so with the cached body', async () => {
@@ -143,4 +154,5 @@ test('every call resolves to {status, data, changed}; a 304 says so with the cac
   assert.equal(again.changed, false);
   assert.deepEqual(again.data, before.data);
   await assert.rejects(api.getStudy(999999), (e) => e instanceof api.ApiError && e.status === 404);
+  await assert.rejects(api.getClaims(id), (e) => e instanceof api.ApiError && e.status === 409 && /dismissed/.test(e.message));
 });
