@@ -24,6 +24,7 @@ Status ClaimsBuilder::Start() {
   std::lock_guard<std::mutex> lock(mu_);
   queue_.insert(queue_.end(), missing.begin(), missing.end());
   stopping_ = false;
+  stop_read_ = false;
   if (!thread_.joinable()) thread_ = std::thread([this] { Loop(); });
   return Status::Ok();
 }
@@ -38,6 +39,7 @@ void ClaimsBuilder::Stop() {
   {
     std::lock_guard<std::mutex> lock(mu_);
     stopping_ = true;
+    stop_read_ = true;
     cv_.notify_all();
   }
   if (thread_.joinable()) thread_.join();
@@ -54,9 +56,13 @@ void ClaimsBuilder::Loop() {
     const Status s = Build(id);
     // Not retried here: the study stays without claims (GET /claims answers
     // 503) and the next start tries again.
-    if (!s.ok())
+    if (s.code() == Status::Code::kCancelled) {
+      log_("claims of study " + std::to_string(id) +
+           " left for the next start (stopping)");
+    } else if (!s.ok()) {
       log_("claims of study " + std::to_string(id) +
            " failed: " + s.ToString());
+    }
     lock.lock();
   }
 }
@@ -77,13 +83,15 @@ Status ClaimsBuilder::Build(int64_t study_id) {
     r = study::PlanFromRow(*row, &plan);
     if (!r.ok()) return r;
     wanted = true;
-    return st.ReadClaimsInput(plan, &input);
+    return st.ReadClaimsInput(plan, &input, &stop_read_);
   });
   if (!s.ok() || !wanted) return s;
   size_t iterations = 0;
   for (const study::PointRecords& p : input.points)
     iterations += p.iterations.size();
+  const auto read = std::chrono::steady_clock::now();
   Json doc = study::EvaluateClaims(input);
+  const auto evaluated = std::chrono::steady_clock::now();
   input = study::ClaimsInput();  // the records are not needed any more
   // What the numbers were computed from (the CLI's reproduce adds its own).
   Json provenance = Json::object();
@@ -101,12 +109,15 @@ Status ClaimsBuilder::Build(int64_t study_id) {
     return st.PutClaims(study_id, text, study::NowUtc());
   });
   if (!s.ok()) return s;
-  const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(
-                      std::chrono::steady_clock::now() - start)
-                      .count();
+  auto ms = [](auto from, auto to) {
+    return std::to_string(
+        std::chrono::duration_cast<std::chrono::milliseconds>(to - from)
+            .count());
+  };
   log_("claims of study " + std::to_string(study_id) + " checked (" +
-       std::to_string(iterations) + " iterations in " + std::to_string(ms) +
-       " ms)");
+       std::to_string(iterations) + " iterations: read in " + ms(start, read) +
+       " ms, evaluated in " + ms(read, evaluated) + " ms, stored in " +
+       ms(evaluated, std::chrono::steady_clock::now()) + " ms)");
   return Status::Ok();
 }
 

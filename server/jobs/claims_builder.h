@@ -8,6 +8,7 @@
 #ifndef PLATOONLAB_JOBS_CLAIMS_BUILDER_H_
 #define PLATOONLAB_JOBS_CLAIMS_BUILDER_H_
 
+#include <atomic>
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
@@ -35,8 +36,8 @@ class ClaimsBuilder {
   Status Start();
   // Queues a study that has just become successful (any thread).
   void Add(int64_t study_id);
-  // Finishes the study being built and stops; the rest is built at the next
-  // Start(). Idempotent.
+  // Stops: a scan under way is cut short (within 4096 rows), an evaluation
+  // finishes; what is left is built at the next Start(). Idempotent.
   void Stop();
 
   // Reads, evaluates and stores the claims of one study (the thread's step);
@@ -51,8 +52,9 @@ class ClaimsBuilder {
   std::function<void(const std::string&)> log_;
   std::mutex mu_;
   std::condition_variable cv_;
-  std::deque<int64_t> queue_;  // guarded by mu_
-  bool stopping_ = false;      // mu_
+  std::deque<int64_t> queue_;           // guarded by mu_
+  bool stopping_ = false;               // mu_
+  std::atomic<bool> stop_read_{false};  // Stop() cuts a long scan short
   std::thread thread_;
 };
 

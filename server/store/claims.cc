@@ -21,7 +21,8 @@ Status StudyStore::GetClaims(int64_t study_id,
 }
 
 Status StudyStore::ReadClaimsInput(const study::StudyPlan& plan,
-                                   study::ClaimsInput* out) {
+                                   study::ClaimsInput* out,
+                                   const std::atomic<bool>* stop) {
   *out = study::ClaimsInput();
   out->cars = plan.params.platoon.n_vehicles;
   // Points in the plan's order (algorithm-major); rows come in key order.
@@ -56,7 +57,12 @@ Status StudyStore::ReadClaimsInput(const study::StudyPlan& plan,
   // Merge the two ordered streams: a crash belongs to the iteration of equal
   // key.
   bool have_crash = cr.Step();
-  while (it.Step()) {
+  for (int64_t rows = 1; it.Step(); ++rows) {
+    if (stop && rows % 4096 == 1 && stop->load()) {
+      return Status::FromCode(
+          Status::Code::kCancelled, "claims",
+          "stopped while reading study " + std::to_string(plan.id));
+    }
     const std::string alg = it.Text(0);
     const int64_t mpr_index = it.Int(1), iteration = it.Int(2);
     auto found = index.find({alg, mpr_index});

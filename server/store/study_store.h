@@ -6,6 +6,7 @@
 #ifndef PLATOONLAB_STORE_STUDY_STORE_H_
 #define PLATOONLAB_STORE_STUDY_STORE_H_
 
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -121,8 +122,10 @@ class StudyStore {
   // of the iterations and crashes tables. Memory: about 40 B per iteration
   // and 16 B per crash (a study at the default cap of 1e6 iterations with two
   // crashes each: ~80 MB; the paper's 44 000 iterations: ~3 MB). Corruption
-  // when a point is not exactly iterations 0..plan.iterations-1.
-  Status ReadClaimsInput(const study::StudyPlan& plan, study::ClaimsInput* out);
+  // when a point is not exactly iterations 0..plan.iterations-1; cancelled
+  // soon after `*stop` turns true (a server shutting down).
+  Status ReadClaimsInput(const study::StudyPlan& plan, study::ClaimsInput* out,
+                         const std::atomic<bool>* stop = nullptr);
   // Successful studies with no claims document yet, oldest first.
   Status StudiesWithoutClaims(std::vector<int64_t>* out);
   // The study of (owner, key) and the hash of the request that created it.

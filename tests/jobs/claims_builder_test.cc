@@ -2,7 +2,7 @@
 // file): what StudyStore::ReadClaimsInput reads back is exactly the simulator's
 // records, so the stored document equals study::EvaluateClaims on the records
 // in memory; a study is built once; Start() builds successful studies that
-// have no claims yet.
+// have no claims yet; a stopped builder stores nothing.
 #include "jobs/claims_builder.h"
 
 #include <gtest/gtest.h>
@@ -152,6 +152,10 @@ TEST_F(ClaimsBuilderTest, StartBuildsSuccessfulStudiesWithoutClaimsOnly) {
                   .ok());
   ClaimsBuilder builder(writer_.get(), reads_.get(),
                         [&](const std::string& line) { log_.push_back(line); });
+  // A stopped builder cuts its scan short and stores nothing.
+  builder.Stop();
+  EXPECT_EQ(builder.Build(done).code(), simcore::Status::Code::kCancelled);
+  EXPECT_FALSE(Stored(done));
   ASSERT_TRUE(builder.Start().ok());
   builder.Add(waiting);  // not successful: nothing happens
   for (int i = 0; i < 400 && !Stored(done); ++i)
