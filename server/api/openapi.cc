@@ -214,7 +214,7 @@ constexpr const char* kDocument = R"json({
           "claims": {"type": "array", "items": {"type": "object",
             "required": ["id", "text", "source", "metric", "verdict", "evidence"],
             "properties": {
-              "id": {"type": ["integer", "string"]},
+              "id": {"type": "string", "description": "the claim's number in docs/reproduction.md, as text"},
               "text": {"type": "string"},
               "source": {"type": "string", "description": "the paper's section"},
               "metric": {"type": "string"},

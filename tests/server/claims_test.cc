@@ -123,8 +123,7 @@ TEST_F(ClaimsTest, AFinishedStudysClaimsAreComputedOnceStoredAndServed) {
   ASSERT_EQ(doc["claims"].size(), 14u);
   std::set<std::string> ids, covered;
   for (const json& c : doc["claims"]) {
-    const std::string cid =
-        c["id"].is_string() ? c["id"].get<std::string>() : c["id"].dump();
+    const std::string cid = c["id"];
     ids.insert(cid);
     if (c["verdict"] != "not_covered") covered.insert(cid);
     // Claims 2, 4, 5, 6, 8 name TKED, which this study did not run.
