@@ -295,6 +295,11 @@ async function main() {
     }
     const loc = await markCounts(page, 'paper-location-0.5');
     check('Paper view: crash location has a bar per car and algorithm', loc.rect === 2 * 10, JSON.stringify(loc));
+    await page.setViewportSize({ width: 420, height: 800 });
+    await sleep(500);
+    const paperOverflow = await page.evaluate(() => document.documentElement.scrollWidth - window.innerWidth);
+    check('Paper view fits a 420 px wide window (the claims table scrolls in its box)', paperOverflow <= 1, `${paperOverflow} px too wide`);
+    await page.setViewportSize({ width: 1280, height: 800 });
 
     // ---- Studies list: the study with its progress, linked to its view.
     await page.goto(`${base}/#/studies`);
