@@ -25,6 +25,7 @@
 #include "http/peers.h"
 #include "http/server.h"
 #include "http/static_files.h"
+#include "jobs/claims_builder.h"
 #include "jobs/local_executor.h"
 #include "jobs/slurm_executor.h"
 #include "jobs/study_service.h"
@@ -416,6 +417,8 @@ int ServeCommand(int argc, char** argv) {
   }
   jobs::StudyService service(writer.get(), &reads, executor.get(),
                              service_options, LogLine);
+  jobs::ClaimsBuilder claims(writer.get(), &reads, LogLine);
+  service.OnSuccessful([&claims](int64_t id) { claims.Add(id); });
   http::HttpMetrics http_metrics;
   api::ApiOptions api_options;
   api_options.auth = auth;
@@ -449,7 +452,8 @@ int ServeCommand(int argc, char** argv) {
     return kExitFailure;
   }
   if (stop.requested()) return stop.ExitDuringStartUp();
-  s = service.Start([&stop] { return stop.requested(); });
+  s = claims.Start();
+  if (s.ok()) s = service.Start([&stop] { return stop.requested(); });
   if (!s.ok()) {
     std::cerr << "platoonlab: --db " << db_path << ": " << s.message() << "\n";
     return kExitFailure;
@@ -480,6 +484,7 @@ int ServeCommand(int argc, char** argv) {
 
   if (!stop.requested()) server.Listen();
   service.Shutdown(kShutdownGrace);
+  claims.Stop();
   writer->Stop();
   LogLine("stopped");
   return kExitOk;

@@ -75,6 +75,11 @@ class StudyService {
   // The writer's view of the storage (/healthz: degraded while a fault holds
   // commits back).
   store::Writer::Health storage_health() { return writer_->health(); }
+  // Called (on the writer's thread, once per study) when a study's last chunk
+  // made it successful. Set before Start().
+  void OnSuccessful(std::function<void(int64_t)> fn) {
+    on_successful_ = std::move(fn);
+  }
 
   // For /metrics.
   struct Stats {
@@ -115,6 +120,7 @@ class StudyService {
   const ServiceOptions options_;
   const int64_t max_in_flight_;  // chunks run or awaiting their commit
   EventLog log_;
+  std::function<void(int64_t)> on_successful_;
 
   std::mutex mu_;
   std::condition_variable idle_cv_;  // a chunk was committed or abandoned

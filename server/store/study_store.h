@@ -6,6 +6,7 @@
 #ifndef PLATOONLAB_STORE_STUDY_STORE_H_
 #define PLATOONLAB_STORE_STUDY_STORE_H_
 
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -17,6 +18,8 @@
 
 #include "simcore/types.h"
 #include "store/sqlite.h"
+#include "study/claims.h"
+#include "study/study_plan.h"
 #include "study/study_row.h"
 #include "study/study_status.h"
 
@@ -129,6 +132,20 @@ class StudyStore {
                         std::vector<IterationRow>* out);
   Status ListCrashes(int64_t study_id, const RecordFilter& filter,
                      std::vector<CrashRow>* out);
+  // The stored claims document of a study (migrations/0004_claims.sql), empty
+  // when none has been computed.
+  Status GetClaims(int64_t study_id, std::optional<std::string>* document);
+  // What the claims evaluator needs of every stored iteration of `plan`'s
+  // points (crashes, energy loss, each crash's car and energy), in one scan
+  // of the iterations and crashes tables. Memory: about 40 B per iteration
+  // and 16 B per crash (a study at the default cap of 1e6 iterations with two
+  // crashes each: ~80 MB; the paper's 44 000 iterations: ~3 MB). Corruption
+  // when a point is not exactly iterations 0..plan.iterations-1; cancelled
+  // soon after `*stop` turns true (a server shutting down).
+  Status ReadClaimsInput(const study::StudyPlan& plan, study::ClaimsInput* out,
+                         const std::atomic<bool>* stop = nullptr);
+  // Successful studies with no claims document yet, oldest first.
+  Status StudiesWithoutClaims(std::vector<int64_t>* out);
   // The study of (owner, key) and the hash of the request that created it.
   Status FindIdempotencyKey(
       const std::string& owner, const std::string& key,
@@ -148,7 +165,12 @@ class StudyStore {
   Status MarkRunning(int64_t study_id, const std::string& now, bool* changed);
   // accepted/running -> dismissed; `changed` false when already terminal.
   Status Dismiss(int64_t study_id, const std::string& now, bool* changed);
-  // Deletes the records and the ledger of a study; its row stays, dismissed.
+  // Stores (or replaces) the claims document of a study that is still
+  // successful (a purge in the meantime wins: nothing is stored).
+  Status PutClaims(int64_t study_id, const std::string& document,
+                   const std::string& now);
+  // Deletes the records, the ledger and the claims of a study; its row stays,
+  // dismissed.
   Status PurgeRecords(int64_t study_id);
   Status MarkFailed(int64_t study_id, const std::string& error,
                     const std::string& now);
