@@ -9,9 +9,34 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 add_compile_options(-Wall -Wextra)
 
-option(PLATOONLAB_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
-if(PLATOONLAB_SANITIZE)
+# PLATOONLAB_SANITIZE: OFF; ON or "address" (AddressSanitizer and
+# UndefinedBehaviorSanitizer); "thread" (ThreadSanitizer, build-tsan/ in
+# scripts/test.sh). Tests that measure time, memory or threads of a process
+# read PLATOONLAB_SANITIZER_NAME (tests/server/server_process.h).
+set(PLATOONLAB_SANITIZE OFF CACHE STRING "OFF, ON/address (ASan+UBSan) or thread (TSan)")
+set_property(CACHE PLATOONLAB_SANITIZE PROPERTY STRINGS OFF ON address thread)
+if(PLATOONLAB_SANITIZE STREQUAL "thread")
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+  set(PLATOONLAB_SANITIZER_NAME thread)
+elseif(PLATOONLAB_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+  set(PLATOONLAB_SANITIZER_NAME address)
+else()
+  set(PLATOONLAB_SANITIZER_NAME none)
+endif()
+
+# PLATOONLAB_FUZZ: the libFuzzer harnesses of tests/fuzz/ (clang only, with
+# ASan + UBSan), and only the libraries they need; tests/fuzz/run.sh drives them.
+option(PLATOONLAB_FUZZ "Build only the libFuzzer harnesses (CMAKE_CXX_COMPILER=clang++)" OFF)
+if(PLATOONLAB_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "PLATOONLAB_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++)")
+  endif()
+  # The libraries are instrumented for coverage; the harnesses add the driver.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -31,6 +56,11 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 add_subdirectory(simcore)
 add_subdirectory(server)
+
+if(PLATOONLAB_FUZZ)
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
 
 enable_testing()
 add_subdirectory(tests)

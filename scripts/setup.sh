@@ -18,8 +18,9 @@ done
 debs=(build-essential cmake ninja-build pkg-config libeigen3-dev libnlopt-cxx-dev
       libnlopt-dev libcpp-httplib-dev nlohmann-json3-dev libsqlite3-dev sqlite3
       libgtest-dev libssl-dev zlib1g-dev clang-format nodejs npm
-      nginx openssl slurm-wlm munge curl)  # nginx, openssl: the proxy tests (deploy/nginx/platoonlab.conf);
+      nginx openssl slurm-wlm munge curl  # nginx, openssl: the proxy tests (deploy/nginx/platoonlab.conf);
       # slurm-wlm, munge: the Slurm executor's test cluster
+      clang libclang-rt-14-dev llvm)  # clang + libFuzzer runtime + llvm-symbolizer: tests/fuzz/
 if [ "$want_browser" = 1 ]; then debs+=(chromium); fi
 
 missing=()

@@ -111,7 +111,9 @@ void ReadMpr(const json& v, StudySpec* spec, std::vector<FieldError>* errors) {
   bool ok = true;
   for (const auto& [key, value] : v.items()) {
     if (key != "from" && key != "to" && key != "step") {
-      errors->push_back({"mpr." + key, "unknown field; valid: from, to, step"});
+      errors->push_back(
+          {"mpr." + key.substr(0, 64) + (key.size() > 64 ? "..." : ""),
+           "unknown field; valid: from, to, step"});
       ok = false;
     }
   }
@@ -165,10 +167,14 @@ void ParseStudyRequest(const std::string& body, StudySpec* spec,
   for (const auto& [key, value] : doc.items()) {
     if (std::find(std::begin(kFields), std::end(kFields), key) ==
         std::end(kFields)) {
+      // The client's name, cut short; an empty one names the body.
+      std::string field = key.substr(0, 64);
+      if (field.size() < key.size()) field += "...";
       errors->push_back(
-          {key,
-           "unknown field; valid: name, algorithms, mpr, iterations, seed, "
-           "params"});
+          {key.empty() ? "body" : field,
+           std::string(key.empty() ? "has a member with an empty name; "
+                                   : "unknown field; ") +
+               "valid: name, algorithms, mpr, iterations, seed, params"});
     }
   }
   if (doc.contains("name")) {

@@ -90,8 +90,9 @@ simcore::Status ApplyParamsJson(const nlohmann::json& overrides,
   for (const auto& [key, value] : overrides.items()) {
     const ParamInfo* info = simcore::FindParam(key);
     if (!info) {
+      // The client's name, cut short (a known one is short).
       return simcore::Status::InvalidArgument(
-          prefix + key,
+          prefix + key.substr(0, 64) + (key.size() > 64 ? "..." : ""),
           "unknown parameter (GET /api/v1/algorithms lists them)");
     }
     simcore::Status s;
