@@ -8,7 +8,8 @@ add_executable(server_tests ${SERVER_TEST_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/s
 target_compile_definitions(server_tests PRIVATE
   PLATOONLAB_BINARY="$<TARGET_FILE:platoonlab>"
   PLATOONLAB_WEB_DIR="${CMAKE_SOURCE_DIR}/web"
-  PLATOONLAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  PLATOONLAB_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  PLATOONLAB_SANITIZER="${PLATOONLAB_SANITIZER_NAME}")
 target_link_libraries(server_tests PRIVATE platoonlab_http PkgConfig::HTTPLIB ZLIB::ZLIB
                       OpenSSL::SSL SQLite::SQLite3 GTest::gtest_main Threads::Threads)
 add_dependencies(server_tests platoonlab)

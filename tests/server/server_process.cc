@@ -2,6 +2,7 @@
 
 #include <arpa/inet.h>
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <poll.h>
 #include <signal.h>
@@ -73,6 +74,22 @@ ServerProcess::ServerProcess(std::string dir,
 
 ServerProcess::~ServerProcess() { Kill9(); }
 
+// A sanitizer's report in the server's log fails the test that ran it, even
+// when the test got every answer it expected.
+void ServerProcess::CheckSanitizerReports() const {
+  const std::string log = Log();
+  for (const char* mark :
+       {"WARNING: ThreadSanitizer:", "ERROR: AddressSanitizer:",
+        "ERROR: LeakSanitizer:", "runtime error:"}) {
+    const size_t at = log.find(mark);
+    if (at != std::string::npos) {
+      ADD_FAILURE() << "the server reported " << mark << "\n"
+                    << log.substr(at, 4000);
+      return;
+    }
+  }
+}
+
 std::string ServerProcess::Log() const {
   const std::string all = ReadFile(dir_ + "/server.log");
   return all.size() > log_offset_ ? all.substr(log_offset_) : "";
@@ -106,7 +123,7 @@ bool ServerProcess::Start() {
     _exit(127);
   }
   const std::regex line(R"(dashboard at http://127\.0\.0\.1:(\d+)/)");
-  const auto deadline = Clock::now() + std::chrono::seconds(20);
+  const auto deadline = Clock::now() + std::chrono::seconds(20) * kSlowdown;
   while (Clock::now() < deadline) {
     std::smatch m;
     const std::string log = Log();
@@ -133,6 +150,7 @@ int ServerProcess::Stop(std::chrono::milliseconds* took) {
   while (Clock::now() < deadline) {
     if (waitpid(pid_, &status, WNOHANG) == pid_) {
       pid_ = -1;
+      CheckSanitizerReports();
       if (took) {
         *took = std::chrono::duration_cast<std::chrono::milliseconds>(
             Clock::now() - start);
@@ -151,6 +169,7 @@ void ServerProcess::Kill9() {
   int status = 0;
   waitpid(pid_, &status, 0);
   pid_ = -1;
+  CheckSanitizerReports();
 }
 
 std::unique_ptr<httplib::Client> ServerProcess::Client(

@@ -11,11 +11,23 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace platoonlab::testing {
 
 using nlohmann::json;
+
+// The sanitizer the server under test was built with (PLATOONLAB_SANITIZE:
+// "none", "address" or "thread"). ThreadSanitizer runs the server 5-15x
+// slower, maps shadow memory as it touches memory and runs a thread of its
+// own: the tests that measure time, memory or threads of the process say
+// what still holds under it.
+inline constexpr std::string_view kSanitizer = PLATOONLAB_SANITIZER;
+inline constexpr bool kThreadSanitizer = kSanitizer == "thread";
+// How much longer a wait for work to finish may take (not a limit the
+// server promises: those stay as they are).
+inline constexpr int kSlowdown = kThreadSanitizer ? 15 : 1;
 
 // A fresh directory under $TMPDIR, removed with everything in it.
 class TempDir {
@@ -51,6 +63,8 @@ class ServerProcess {
  private:
   std::string dir_;
   std::vector<std::string> extra_;
+  void CheckSanitizerReports() const;
+
   pid_t pid_ = -1;
   int port_ = 0;
   size_t log_offset_ = 0;  // where this run's log starts
@@ -80,7 +94,8 @@ std::string RawBody(const std::string& response);
 
 // Polls GET /api/v1/studies/{id} until its status is not accepted/running.
 json WaitForStudy(httplib::Client& cli, int64_t id,
-                  std::chrono::milliseconds timeout = std::chrono::seconds(60));
+                  std::chrono::milliseconds timeout = std::chrono::seconds(60) *
+                                                      kSlowdown);
 
 // Checks `value` against schema `schema` of the OpenAPI document `doc`
 // (type, enum, required, properties, additionalProperties, items, $ref, oneOf,
