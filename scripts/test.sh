@@ -3,8 +3,11 @@
 # the layer and clang-format checks, the GoogleTest suites, the CLI contract, the server against a real process,
 # the dashboard's unit tests and its browser test in headless Chromium; then the
 # model's tests again under AddressSanitizer and UndefinedBehaviorSanitizer,
-# and the libFuzzer harnesses for PLATOONLAB_FUZZ_SECONDS each (default 30)
-# (PLATOONLAB_SKIP_SANITIZERS=1 skips both passes).
+# the libFuzzer harnesses for PLATOONLAB_FUZZ_SECONDS each (default 30), and the
+# jobs and server tests against a platoonlab built with ThreadSanitizer
+# (PLATOONLAB_SKIP_SANITIZERS=1 skips these three passes). The kill soak's
+# bounded form is one of the server tests; tests/server/kill_soak.sh is its
+# long form.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -21,4 +24,17 @@ if [ "${PLATOONLAB_SKIP_SANITIZERS:-0}" != 1 ]; then
 
   echo "== libFuzzer harnesses under ASan + UBSan" >&2
   tests/fuzz/run.sh "${PLATOONLAB_FUZZ_SECONDS:-30}"
+
+  echo "== jobs and server tests under TSan" >&2
+  cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPLATOONLAB_SANITIZE=thread >&2
+  cmake --build build-tsan -j"$(nproc)" --target jobs_tests server_tests platoonlab >&2
+  # A report fails the test that made it: the test binary's own by its exit
+  # code, the server's by ServerProcess finding it in the server's log.
+  # Not under TSan (no suppressions are needed): the kill soak, sized for
+  # release chunk times (tests/server/kill_soak_test.cc), and the test that
+  # grows a partial summary to the whole one, the same code as
+  # SummaryOfARunningStudyIsPartial at length.
+  TSAN_OPTIONS=halt_on_error=1:exitcode=66:second_deadlock_stack=1 \
+    ctest --test-dir build-tsan --output-on-failure -L 'jobs|server' --timeout 900 \
+      -E 'KillSoakTest|PartialSummariesGrowIntoTheCliDocument'
 fi

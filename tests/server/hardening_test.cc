@@ -72,6 +72,10 @@ const std::string kPost =
     "application/json\r\n";
 
 TEST_F(HardeningTest, ChunkedBodyOf5MiBGets411UnreadAndNoMemory) {
+  // Measured from a serving server: its threads start after the "dashboard
+  // at" line, and their stacks (with ThreadSanitizer's shadow of them, ~2 MiB
+  // more) would count as the body's otherwise.
+  ExpectServing();
   const long rss_before = ProcStatus(server_->pid(), "VmRSS");
   std::string req = kPost + "Transfer-Encoding: chunked\r\n\r\n";
   const std::string chunk(64 * 1024, 'a');
@@ -259,6 +263,9 @@ TEST_F(HardeningTest, KeepAliveIsLimitedInRequestsAndIdleTime) {
 }
 
 TEST_F(HardeningTest, ConnectionThreadsAreBounded) {
+  // The pool's threads start after the "dashboard at" line; once a request
+  // is answered they all run (under ThreadSanitizer that takes ~0.3 s).
+  ExpectServing();
   const long threads_before = ProcStatus(server_->pid(), "Threads");
   std::vector<std::thread> idle;
   for (int i = 0; i < 40; ++i) {
@@ -293,8 +300,10 @@ TEST_F(HardeningTest, ClientAddressComesFromTheSocketOnly) {
 
 TEST_F(HardeningTest, SigtermStopsWithin5sAndTheStudyResumes) {
   auto cli = server_->Client();
+  // ~3 s of work on two workers (as long under a sanitizer's slowdown).
+  const int iterations = 1500 / kSlowdown;
   const json body = {
-      {"algorithms", {"TKED"}}, {"mpr", {0.5}}, {"iterations", 1500}};
+      {"algorithms", {"TKED"}}, {"mpr", {0.5}}, {"iterations", iterations}};
   auto res = cli->Post("/api/v1/studies", body.dump(), "application/json");
   ASSERT_EQ(res->status, 201);
   const int64_t id = json::parse(res->body)["id"];
@@ -313,7 +322,7 @@ TEST_F(HardeningTest, SigtermStopsWithin5sAndTheStudyResumes) {
   ASSERT_TRUE(server_->Start());
   json done = WaitForStudy(*server_->Client(), id);
   EXPECT_EQ(done["status"], "successful");
-  EXPECT_EQ(done["iterations_done"], 1500);
+  EXPECT_EQ(done["iterations_done"], iterations);
   EXPECT_NE(server_->Log().find("study " + std::to_string(id) + " resumed"),
             std::string::npos);
 }
