@@ -180,13 +180,14 @@ TEST(FairShareTest, ASmallStudyStartsAtOnceBehindAHugeOne) {
           .dump(),
       kJson);
   ASSERT_EQ(res->status, 201);
-  json small =
-      WaitForStudy(*b, json::parse(res->body)["id"], std::chrono::seconds(20));
+  // The huge study is as much slower under a sanitizer as the small one.
+  json small = WaitForStudy(*b, json::parse(res->body)["id"],
+                            std::chrono::seconds(20) * kSlowdown);
   const double waited =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
           .count();
   EXPECT_EQ(small["status"], "successful");
-  EXPECT_LT(waited, 5.0);
+  EXPECT_LT(waited, 5.0 * kSlowdown);
   json big = json::parse(
       a->Get(("/api/v1/studies/" + std::to_string(huge_id)).c_str())->body);
   EXPECT_EQ(big["status"], "running");
