@@ -136,7 +136,7 @@ TEST(KillSoakTest, TenKillsLoseNothingAndDuplicateNothing) {
   // keeping two active at a time, so there is always work to interrupt
   // whatever the machine's speed: many 64-iteration chunks each, and every
   // fourth is cancelled once it has started.
-  constexpr int kPerOwner = 30;
+  constexpr int kPerOwner = 60;  // more than the kills leave time for
   std::vector<Planned> plan;
   const std::vector<std::vector<std::string>> algorithm_sets = {
       {"SD"}, {"DB", "SMC"}, {"SMC"}, {"SD", "DB"}, {"DB"}};
