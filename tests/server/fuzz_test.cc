@@ -98,7 +98,9 @@ class Generator {
     const int n = Int(0, 3);
     for (int i = 0; i < n; ++i) {
       const std::string key = Key();
-      if (Chance(0.5) && key.find('.') != std::string::npos) {
+      // (an earlier mutation may have replaced "params" by a non-object)
+      if (Chance(0.5) && key.find('.') != std::string::npos &&
+          s["params"].is_object()) {
         s["params"][key] = Value(2);
       } else {
         s[key] = Value(3);

@@ -20,7 +20,11 @@ int64_t FileSize(const std::string& path) {
 
 TEST(WalTest, SixteenPollersKeepTheWalBoundedAndIdleTruncatesIt) {
   TempDir dir;
-  ServerProcess server(dir.path());
+  // 16 clients from one address, each reconnecting as connections close: a
+  // per-address cap of 48 (3/4 of 64 threads) leaves them room; the default
+  // cap of 24 answers some reconnects with 503 while closing connections
+  // still count (the cap itself is tested in front_door_test.cc).
+  ServerProcess server(dir.path(), {"--http-threads", "64"});
   ASSERT_TRUE(server.Start()) << server.Log();
   auto cli = server.Client();
   auto res = cli->Post("/api/v1/studies",

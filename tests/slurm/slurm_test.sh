@@ -101,8 +101,8 @@ identical() {
 
 START=$SECONDS
 # Slow chunks (about a second each) for the cases that act while tasks run.
-SLOW='"params": {"platoon.n_vehicles": 32, "time.dt_s": 0.0005}'
-SLOW_RUN=(--set platoon.n_vehicles=32 --set time.dt_s=0.0005)
+SLOW='"params": {"platoon.n_vehicles": 64, "time.dt_s": 0.001}'
+SLOW_RUN=(--set platoon.n_vehicles=64 --set time.dt_s=0.001)
 
 # 1. Several task splits, all against the same reference.
 BODY='{"algorithms": ["SD", "DB", "SMC"], "mpr": [0, 1], "iterations": 100, "seed": 11}'
