@@ -736,10 +736,18 @@ Status HttpServer::Bind(int* bound_port) {
 }
 
 void HttpServer::Listen() {
-  server_->RaiseBacklog(options_.listen_backlog);
+  {
+    std::lock_guard<std::mutex> lock(listen_mu_);
+    if (stopped_) return;
+    server_->RaiseBacklog(options_.listen_backlog);
+  }
   server_->listen_after_bind();
 }
 
-void HttpServer::Stop() { server_->stop(); }
+void HttpServer::Stop() {
+  std::lock_guard<std::mutex> lock(listen_mu_);
+  stopped_ = true;
+  server_->stop();
+}
 
 }  // namespace platoonlab::http

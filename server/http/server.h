@@ -23,6 +23,7 @@
 
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <string>
 
 #include "api/router.h"
@@ -94,6 +95,11 @@ class HttpServer {
   LineLog log_;
   class Wall;  // the httplib::Server subclass (server.cc)
   std::unique_ptr<Wall> server_;
+  // Listen's backlog change and Stop's close of the listening socket run on
+  // different threads (a signal's thread stops the server): one lock orders
+  // them, and a Stop that comes first means Listen does not listen at all.
+  std::mutex listen_mu_;
+  bool stopped_ = false;
 };
 
 }  // namespace platoonlab::http
