@@ -255,7 +255,7 @@ class ShutdownSignal {
 int ServeCommand(int argc, char** argv) {
   Args args(
       {"--listen", "--db", "--workers", "--web", "--auth", "--http-threads",
-       "--max-study-iterations", "--max-active-studies", "--trust-proxy",
+       "--max-connections-per-address", "--max-study-iterations", "--max-active-studies", "--trust-proxy",
        "--executor", "--spool", "--slurm-partition", "--slurm-account",
        "--slurm-max-running", "--slurm-chunks-per-task", "--slurm-sbatch-args",
        "--max-study-cost", "--max-chunk-memory", "--summary-cache-mib"},
@@ -302,11 +302,14 @@ int ServeCommand(int argc, char** argv) {
                     (auth_mode == "auto" && !IsLoopback(http_options.host));
   long long workers = std::max(1u, std::thread::hardware_concurrency());
   long long http_threads = 32;
+  long long per_address = 0;  // 0: three quarters of --http-threads
   jobs::ServiceOptions service_options;
   long long max_iterations = service_options.max_study_iterations;
   long long max_active = service_options.max_active_studies;
   if (!ParseIntOption(args, "--workers", 1, 256, &workers) ||
       !ParseIntOption(args, "--http-threads", 2, 1024, &http_threads) ||
+      !ParseIntOption(args, "--max-connections-per-address", 0, 1024,
+                      &per_address) ||
       !ParseIntOption(args, "--max-study-iterations", 1, INT64_MAX,
                       &max_iterations) ||
       !ParseIntOption(args, "--max-active-studies", 1, 1'000'000,
@@ -384,6 +387,7 @@ int ServeCommand(int argc, char** argv) {
   service_options.max_study_iterations = max_iterations;
   service_options.max_active_studies = max_active;
   http_options.threads = static_cast<int>(http_threads);
+  http_options.max_connections_per_peer = static_cast<int>(per_address);
   const std::string db_path = args.Get("--db", "platoonlab.sqlite");
   const std::string web = args.Get("--web", "web");
 

@@ -143,9 +143,12 @@ TEST(StorageFaultTest, ALockHeldPastTheBusyTimeoutPausesWorkThenItResumes) {
   ServerProcess server(dir.path());
   ASSERT_TRUE(server.Start()) << server.Log();
   auto cli = server.Client();
+  // dt 10 ms: ten times the steps, so that the study is still being written
+  // when the lock is taken, on a quiet machine too (about 3 s of work).
   auto res = cli->Post("/api/v1/studies",
                        R"({"algorithms": ["SD"], "mpr": [0, 1],
-                           "iterations": 6000, "seed": 77})",
+                           "iterations": 6000, "seed": 77,
+                           "params": {"time.dt_s": 0.01}})",
                        "application/json");
   ASSERT_TRUE(res && res->status == 201) << (res ? res->body : "");
   const int64_t id = json::parse(res->body)["id"];
@@ -174,7 +177,9 @@ TEST(StorageFaultTest, ALockHeldPastTheBusyTimeoutPausesWorkThenItResumes) {
   ASSERT_TRUE(health);
   EXPECT_EQ(health->status, 200);
   ExpectSameAsCli(server, *cli, id,
-                  "--algorithms SD --mpr 0,1 --iterations 6000 --seed 77", dir);
+                  "--algorithms SD --mpr 0,1 --iterations 6000 --seed 77 "
+                  "--set time.dt_s=0.01",
+                  dir);
 }
 
 // Faults injected under SQLite (store/fault_vfs.h): failing writes, then

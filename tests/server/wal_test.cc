@@ -20,11 +20,13 @@ int64_t FileSize(const std::string& path) {
 
 TEST(WalTest, SixteenPollersKeepTheWalBoundedAndIdleTruncatesIt) {
   TempDir dir;
-  // 16 clients from one address, each reconnecting as connections close: a
-  // per-address cap of 48 (3/4 of 64 threads) leaves them room; the default
-  // cap of 24 answers some reconnects with 503 while closing connections
-  // still count (the cap itself is tested in front_door_test.cc).
-  ServerProcess server(dir.path(), {"--http-threads", "64"});
+  // 16 clients from one address, each reconnecting for every request. A
+  // connection counts against the per-address cap until its server thread has
+  // closed it, which on a loaded 2-core machine can be after the client has
+  // reconnected twice more: the cap (tested in front_door_test.cc) is lifted
+  // to every thread here, since this test is about the WAL.
+  ServerProcess server(dir.path(), {"--http-threads", "64",
+                                    "--max-connections-per-address", "64"});
   ASSERT_TRUE(server.Start()) << server.Log();
   auto cli = server.Client();
   auto res = cli->Post("/api/v1/studies",
@@ -55,7 +57,14 @@ TEST(WalTest, SixteenPollersKeepTheWalBoundedAndIdleTruncatesIt) {
       for (int i = c; !done; ++i) {
         auto r = client->Get(paths[i % 4].c_str());
         ++requests;
-        if (!r || r->status != 200) ++errors;
+        if (!r || r->status != 200) {
+          if (++errors <= 5) {
+            std::fprintf(stderr, "%s: %s %s\n", paths[i % 4].c_str(),
+                         r ? std::to_string(r->status).c_str()
+                           : httplib::to_string(r.error()).c_str(),
+                         r ? r->body.substr(0, 200).c_str() : "");
+          }
+        }
       }
     });
   }

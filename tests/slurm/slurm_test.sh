@@ -38,6 +38,9 @@ check() {
 start() {
   local name=$1 db=$2 spool=$3
   shift 3
+  # Emptied here, not by the redirection below: that one runs in the background
+  # child, and the loop could read a killed server's port before it.
+  : > "$T/$name.out"
   "$BIN" serve --listen 127.0.0.1:0 --db "$db" --executor slurm --spool "$spool" \
     --web none "$@" > "$T/$name.out" 2>> "$T/$name.err" &
   local pid=$!
