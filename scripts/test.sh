@@ -30,13 +30,14 @@ if [ "${PLATOONLAB_SKIP_SANITIZERS:-0}" != 1 ]; then
   cmake --build build-tsan -j"$(nproc)" --target jobs_tests server_tests platoonlab >&2
   # A report fails the test that made it: the test binary's own by its exit
   # code, the server's by ServerProcess finding it in the server's log.
-  # No suppressions are needed. Not under TSan, being minutes of the same code
+  # One suppression, for the uninstrumented httplib library (tests/tsan.supp
+  # says why). Not under TSan, being minutes of the same code
   # at 5-20x the cost: the kill soak (sized for release chunk times,
   # tests/server/kill_soak_test.cc) and ResumeTest (a study sized to be caught
   # mid-run by kill -9, then the CLI's run of it; HardeningTest's SIGTERM case
   # resumes a study under TSan), and the test growing a partial summary into
   # the whole one (SummaryOfARunningStudyIsPartial runs).
-  TSAN_OPTIONS=halt_on_error=1:exitcode=66:second_deadlock_stack=1 \
+  TSAN_OPTIONS="halt_on_error=1:exitcode=66:second_deadlock_stack=1:suppressions=$PWD/tests/tsan.supp" \
     ctest --test-dir build-tsan --output-on-failure -L 'jobs|server' --timeout 900 \
       -E 'KillSoakTest|ResumeTest|PartialSummariesGrowIntoTheCliDocument'
 fi

@@ -253,13 +253,27 @@ class ShutdownSignal {
 }  // namespace
 
 int ServeCommand(int argc, char** argv) {
-  Args args(
-      {"--listen", "--db", "--workers", "--web", "--auth", "--http-threads",
-       "--max-connections-per-address", "--max-study-iterations", "--max-active-studies", "--trust-proxy",
-       "--executor", "--spool", "--slurm-partition", "--slurm-account",
-       "--slurm-max-running", "--slurm-chunks-per-task", "--slurm-sbatch-args",
-       "--max-study-cost", "--max-chunk-memory", "--summary-cache-mib"},
-      {"--metrics-auth"});
+  Args args({"--listen",
+             "--db",
+             "--workers",
+             "--web",
+             "--auth",
+             "--http-threads",
+             "--max-connections-per-address",
+             "--max-study-iterations",
+             "--max-active-studies",
+             "--trust-proxy",
+             "--executor",
+             "--spool",
+             "--slurm-partition",
+             "--slurm-account",
+             "--slurm-max-running",
+             "--slurm-chunks-per-task",
+             "--slurm-sbatch-args",
+             "--max-study-cost",
+             "--max-chunk-memory",
+             "--summary-cache-mib"},
+            {"--metrics-auth"});
   if (!args.Parse(argc, argv, 2)) return UsageError("serve", args.error());
   http::HttpOptions http_options;
   if (!ParseListen(args.Get("--listen", "127.0.0.1:8080"), &http_options.host,

@@ -143,12 +143,15 @@ TEST(StorageFaultTest, ALockHeldPastTheBusyTimeoutPausesWorkThenItResumes) {
   ServerProcess server(dir.path());
   ASSERT_TRUE(server.Start()) << server.Log();
   auto cli = server.Client();
-  // dt 10 ms: ten times the steps, so that the study is still being written
-  // when the lock is taken, on a quiet machine too (about 3 s of work).
+  // dt 10 ms in the release build: ten times the steps, so that the study is
+  // still being written when the lock is taken, on a quiet machine too (about
+  // 3 s of work). Under TSan the default 100 ms is as slow.
+  const std::string dt = kThreadSanitizer ? "0.1" : "0.01";
   auto res = cli->Post("/api/v1/studies",
                        R"({"algorithms": ["SD"], "mpr": [0, 1],
                            "iterations": 6000, "seed": 77,
-                           "params": {"time.dt_s": 0.01}})",
+                           "params": {"time.dt_s": )" +
+                           dt + "}}",
                        "application/json");
   ASSERT_TRUE(res && res->status == 201) << (res ? res->body : "");
   const int64_t id = json::parse(res->body)["id"];
@@ -178,7 +181,8 @@ TEST(StorageFaultTest, ALockHeldPastTheBusyTimeoutPausesWorkThenItResumes) {
   EXPECT_EQ(health->status, 200);
   ExpectSameAsCli(server, *cli, id,
                   "--algorithms SD --mpr 0,1 --iterations 6000 --seed 77 "
-                  "--set time.dt_s=0.01",
+                  "--set time.dt_s=" +
+                      dt,
                   dir);
 }
 
