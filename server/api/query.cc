@@ -3,6 +3,7 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 
 #include "simcore/format.h"
@@ -198,7 +199,8 @@ bool ParseCursor(const std::string& text, bool crashes, store::RecordFilter* f,
   const bool ok = parts.size() == (crashes ? 4u : 3u) &&
                   simcore::ParseAlgorithm(parts[0]) &&
                   ParseInt(parts[1], &mi) && ParseInt(parts[2], &it) &&
-                  (!crashes || ParseInt(parts[3], &car)) && mi >= 0 && it >= 0;
+                  (!crashes || ParseInt(parts[3], &car)) && mi >= 0 &&
+                  mi <= INT32_MAX && it >= 0 && car >= 0 && car <= INT32_MAX;
   if (!ok) {
     errors->push_back({"cursor", Quote(text) + " is not a cursor of this list "
                                                "(use the 'next' link)"});
