@@ -31,6 +31,7 @@ struct TransportLimits {
   int64_t max_headers = 0;
   int64_t read_timeout_s = 0;
   int64_t http_threads = 0;
+  int64_t max_connections_per_address = 0;  // the cap in force
 };
 
 struct ApiOptions {

@@ -45,7 +45,7 @@ constexpr const char* kDocument = R"json({
       },
       "Limits": {
         "type": "object",
-        "required": ["max_body_bytes", "max_header_bytes", "max_headers", "read_timeout_s", "http_threads", "max_json_depth", "max_name_bytes", "max_iterations_per_point", "max_mpr_points", "max_study_iterations", "max_active_studies", "max_study_cost", "max_chunk_memory_bytes", "max_summary_bytes", "max_trajectory_cost", "max_trajectory_samples", "trajectory_workers", "trajectory_queue", "summary_cache_bytes", "max_page_size", "max_record_page"],
+        "required": ["max_body_bytes", "max_header_bytes", "max_headers", "read_timeout_s", "http_threads", "max_connections_per_address", "max_json_depth", "max_name_bytes", "max_iterations_per_point", "max_mpr_points", "max_study_iterations", "max_active_studies", "max_study_cost", "max_chunk_memory_bytes", "max_summary_bytes", "max_trajectory_cost", "max_trajectory_samples", "trajectory_workers", "trajectory_queue", "summary_cache_bytes", "max_page_size", "max_record_page"],
         "additionalProperties": false,
         "properties": {
           "max_body_bytes": {"type": "integer", "description": "413 above"},
@@ -53,6 +53,7 @@ constexpr const char* kDocument = R"json({
           "max_headers": {"type": "integer", "description": "431 above"},
           "read_timeout_s": {"type": "integer"},
           "http_threads": {"type": "integer"},
+          "max_connections_per_address": {"type": "integer", "description": "connections one client address may hold at once; more get 503 (serve --max-connections-per-address, by default three quarters of http_threads)"},
           "max_json_depth": {"type": "integer", "description": "nesting of arrays and objects in a body; 400 above"},
           "max_name_bytes": {"type": "integer"},
           "max_iterations_per_point": {"type": "integer"},

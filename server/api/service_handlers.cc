@@ -80,6 +80,7 @@ ApiResponse Handlers::Limits(ApiRequest& req) {
   j["max_headers"] = t.max_headers;
   j["read_timeout_s"] = t.read_timeout_s;
   j["http_threads"] = t.http_threads;
+  j["max_connections_per_address"] = t.max_connections_per_address;
   j["max_json_depth"] = study::kMaxJsonDepth;
   j["max_name_bytes"] = kMaxNameLength;
   j["max_iterations_per_point"] = study::kMaxIterationsPerPoint;

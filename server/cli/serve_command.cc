@@ -445,7 +445,9 @@ int ServeCommand(int argc, char** argv) {
   api_options.transport = {static_cast<int64_t>(http_options.max_body_bytes),
                            static_cast<int64_t>(http_options.max_header_bytes),
                            static_cast<int64_t>(http_options.max_headers),
-                           http_options.read_timeout_s, http_options.threads};
+                           http_options.read_timeout_s,
+                           http_options.threads,
+                           http_options.PerPeerLimit()};
   // Auth off trusts loopback callers: refuse a rebound Host (421).
   http_options.loopback_host_only = !auth;
   api_options.metrics_text = [&] {

@@ -326,8 +326,8 @@ class HttpServer::Wall : public httplib::Server {
  public:
   Wall(const HttpOptions& o, HttpMetrics* metrics, const LineLog* log)
       : options_(o),
-        peers_(PerPeerLimit(o)),
-        clients_(PerPeerLimit(o)),
+        peers_(o.PerPeerLimit()),
+        clients_(o.PerPeerLimit()),
         metrics_(metrics),
         log_(log) {}
 
@@ -344,11 +344,6 @@ class HttpServer::Wall : public httplib::Server {
   int per_peer_limit() const { return peers_.limit(); }
 
  private:
-  static int PerPeerLimit(const HttpOptions& o) {
-    if (o.max_connections_per_peer > 0) return o.max_connections_per_peer;
-    return std::max(1, o.threads - o.threads / 4);
-  }
-
   bool stopping() const { return svr_sock_ == INVALID_SOCKET; }
 
   // Overrides httplib's (a private virtual: overriding needs no access).

@@ -21,6 +21,7 @@
 #ifndef PLATOONLAB_HTTP_SERVER_H_
 #define PLATOONLAB_HTTP_SERVER_H_
 
+#include <algorithm>
 #include <functional>
 #include <memory>
 #include <mutex>
@@ -56,6 +57,11 @@ struct HttpOptions {
   // hold every thread. Through the trusted proxy the cap counts the proxied
   // client's requests in flight instead.
   int max_connections_per_peer = 0;
+  // The cap in force: max_connections_per_peer, or its default.
+  int PerPeerLimit() const {
+    return max_connections_per_peer > 0 ? max_connections_per_peer
+                                        : std::max(1, threads - threads / 4);
+  }
   // The reverse proxy's address (canonical, e.g. "127.0.0.1"): its
   // connections are exempt from the per-peer cap and its X-Forwarded-For names
   // the client for logs, limits and the API. Empty: no proxy is trusted and

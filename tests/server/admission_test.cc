@@ -39,7 +39,8 @@ TEST(AdmissionTest, BeyondTheCostLimitsIs422NamingParametersAndFigures) {
   TempDir dir;
   ServerProcess server(dir.path(),
                        {"--max-study-cost", "5e8", "--max-chunk-memory", "16",
-                        "--max-study-iterations", "100000"});
+                        "--max-study-iterations", "100000",
+                        "--max-connections-per-address", "7"});
   ASSERT_TRUE(server.Start()) << server.Log();
   auto cli = server.Client();
 
@@ -50,6 +51,7 @@ TEST(AdmissionTest, BeyondTheCostLimitsIs422NamingParametersAndFigures) {
   EXPECT_DOUBLE_EQ(l["max_study_cost"].get<double>(), 5e8);
   EXPECT_EQ(l["max_chunk_memory_bytes"], 16 << 20);
   EXPECT_EQ(l["max_study_iterations"], 100000);
+  EXPECT_EQ(l["max_connections_per_address"], 7);
   for (const char* key :
        {"max_body_bytes", "max_header_bytes", "max_headers", "max_json_depth",
         "max_active_studies", "max_summary_bytes", "max_trajectory_cost",
