@@ -10,6 +10,8 @@
 #   bench/front_bench.sh [BUILD_DIR] [--requests N] [--no-slow-clients]
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# shellcheck source=lib.sh
+source bench/lib.sh
 build=build
 if [ $# -gt 0 ] && [ "${1#--}" = "$1" ]; then build=$1; shift; fi
 requests=7
@@ -28,15 +30,7 @@ tmp=$(mktemp -d)
 pid=""
 trap '[ -z "$pid" ] || kill "$pid" 2>/dev/null || true; rm -rf "$tmp"' EXIT
 
-"$bin" serve --listen 127.0.0.1:0 --db "$tmp/bench.sqlite" --workers 2 --auth off \
-  --web web >"$tmp/out.log" 2>"$tmp/server.log" &
-pid=$!
-for _ in $(seq 100); do
-  port=$(sed -n 's|.*dashboard at http://127.0.0.1:\([0-9]*\)/.*|\1|p' "$tmp/out.log" 2>/dev/null || true)
-  [ -n "$port" ] && break
-  sleep 0.1
-done
-[ -n "${port:-}" ] || { echo "front_bench: the server did not start" >&2; cat "$tmp/server.log" >&2; exit 1; }
+start_serve server --db "$tmp/bench.sqlite" --workers 2 --auth off --web web
 base=http://127.0.0.1:$port/api/v1
 id=$(curl -s -X POST "$base/studies" -H 'Content-Type: application/json' \
   -d '{"algorithms": ["TKED"], "mpr": [0.5], "iterations": 2, "seed": 7}' |

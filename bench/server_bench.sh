@@ -7,6 +7,8 @@
 #   bench/server_bench.sh [BUILD_DIR] [--clients N] [--seconds S] [--conditional]
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# shellcheck source=lib.sh
+source bench/lib.sh
 build=build
 if [ $# -gt 0 ] && [ "${1#--}" = "$1" ]; then build=$1; shift; fi
 bin=$build/platoonlab
@@ -17,15 +19,7 @@ tmp=$(mktemp -d)
 pid=""
 trap '[ -z "$pid" ] || kill "$pid" 2>/dev/null || true; rm -rf "$tmp"' EXIT
 
-"$bin" serve --listen 127.0.0.1:0 --db "$tmp/bench.sqlite" --workers "$workers" --auth off \
-  --web web >"$tmp/out.log" 2>"$tmp/server.log" &
-pid=$!
-for _ in $(seq 100); do
-  port=$(sed -n 's|.*dashboard at http://127.0.0.1:\([0-9]*\)/.*|\1|p' "$tmp/out.log" 2>/dev/null || true)
-  [ -n "$port" ] && break
-  sleep 0.1
-done
-[ -n "${port:-}" ] || { echo "server_bench: the server did not start" >&2; cat "$tmp/server.log" >&2; exit 1; }
+start_serve server --db "$tmp/bench.sqlite" --workers "$workers" --auth off --web web
 
 echo "== platoonlab serve, $workers workers, polled (port $port)"
 "$bench" --port "$port" "$@" || status=$?

@@ -8,6 +8,8 @@
 #   bench/slurm_bench.sh [BUILD_DIR] [--iterations N] [--tiny-tasks N]
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# shellcheck source=lib.sh
+source bench/lib.sh
 build=build
 if [ $# -gt 0 ] && [ "${1#--}" = "$1" ]; then build=$1; shift; fi
 iterations=3031
@@ -31,15 +33,7 @@ cpus=$(nproc)
 serve() {  # NAME ARGS...: starts a server, sets port and pid
   local name=$1
   shift
-  "$bin" serve --listen 127.0.0.1:0 --db "$tmp/$name.sqlite" --web none "$@" \
-    >"$tmp/$name.out" 2>"$tmp/$name.err" &
-  pid=$!
-  port=""
-  for _ in $(seq 100); do
-    port=$(sed -n 's|.*dashboard at http://127.0.0.1:\([0-9]*\)/.*|\1|p' "$tmp/$name.out")
-    [ -n "$port" ] && break
-    sleep 0.1
-  done
+  start_serve "$name" --db "$tmp/$name.sqlite" --web none "$@"
 }
 
 timed_study() {  # BODY: seconds from POST to successful

@@ -6,6 +6,8 @@
 #   bench/wal_bench.sh [BUILD_DIR] [--seconds S] [--clients N]
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# shellcheck source=lib.sh
+source bench/lib.sh
 build=build
 if [ $# -gt 0 ] && [ "${1#--}" = "$1" ]; then build=$1; shift; fi
 bin=$build/platoonlab
@@ -15,15 +17,7 @@ tmp=$(mktemp -d)
 pid=""
 trap '[ -z "$pid" ] || kill "$pid" 2>/dev/null || true; rm -rf "$tmp"' EXIT
 
-"$bin" serve --listen 127.0.0.1:0 --db "$tmp/wal.sqlite" --workers "$(nproc)" --auth off \
-  --web web >"$tmp/out.log" 2>"$tmp/server.log" &
-pid=$!
-for _ in $(seq 100); do
-  port=$(sed -n 's|.*dashboard at http://127.0.0.1:\([0-9]*\)/.*|\1|p' "$tmp/out.log" 2>/dev/null || true)
-  [ -n "$port" ] && break
-  sleep 0.1
-done
-[ -n "${port:-}" ] || { echo "wal_bench: the server did not start" >&2; cat "$tmp/server.log" >&2; exit 1; }
+start_serve server --db "$tmp/wal.sqlite" --workers "$(nproc)" --auth off --web web
 
 study='{"name":"wal","algorithms":["SD","DB","SMC"],"mpr":{"from":0,"to":1,"step":0.1},"iterations":30303,"seed":1}'
 "$bench" --port "$port" --clients 16 --seconds 60 --study "$study" --wal "$tmp/wal.sqlite-wal" "$@" || status=$?
