@@ -188,19 +188,16 @@ void TkedProblem::BuildHvColumns(const StepView& view,
       for (int j = 1; j < rows; ++j)
         vp[j] = std::max(0.0, vp[j - 1] + view.a_mps2[pred] * dt_);
     }
-    PredictHv(col.column, vp.data(), col.pred_v_prev,
+    PredictHv(col, vp.data(), col.pred_v_prev,
               fixed_speed_.data() + col.column * rows,
               fixed_pos_.data() + col.column * rows);
   }
 }
 
-void TkedProblem::PredictHv(int c, const double* vp, double vp_prev,
-                            double* speed, double* pos) const {
+void TkedProblem::PredictHv(const HvColumn& col, const double* vp,
+                            double vp_prev, double* speed, double* pos) const {
   const int rows = horizon_ + 1;
-  const HvColumn* col = nullptr;
-  for (const HvColumn& q : hv_columns_) {
-    if (q.column == c) col = &q;
-  }
+  const int c = col.column;
   const double keep =
       (params_.kinematics.tau_s - dt_) / params_.kinematics.tau_s;
   const double gain = dt_ / params_.kinematics.tau_s;
@@ -211,13 +208,13 @@ void TkedProblem::PredictHv(int c, const double* vp, double vp_prev,
   for (int j = 0; j < horizon_; ++j) {
     double u = 0.0;
     gate_u[j] = 0.0;
-    if (j >= col->onset) {
+    if (j >= col.onset) {
       // Eq. (1), speeds one step back (docs/model.md section 4).
-      const double dv = (j == 0 ? vp_prev : vp[j - 1]) -
-                        (j == 0 ? col->v_prev : speed[j - 1]);
+      const double dv =
+          (j == 0 ? vp_prev : vp[j - 1]) - (j == 0 ? col.v_prev : speed[j - 1]);
       u = hv_alpha_ * dv;
-      if (u <= -col->max_decel) {
-        u = -col->max_decel;
+      if (u <= -col.max_decel) {
+        u = -col.max_decel;
       } else if (u >= a_max) {
         u = a_max;
       } else {
@@ -232,12 +229,9 @@ void TkedProblem::PredictHv(int c, const double* vp, double vp_prev,
   }
 }
 
-void TkedProblem::BackpropHv(int c) const {
+void TkedProblem::BackpropHv(const HvColumn& col) const {
   const int rows = horizon_ + 1;
-  const HvColumn* col = nullptr;
-  for (const HvColumn& q : hv_columns_) {
-    if (q.column == c) col = &q;
-  }
+  const int c = col.column;
   const double keep =
       (params_.kinematics.tau_s - dt_) / params_.kinematics.tau_s;
   const double gain = dt_ / params_.kinematics.tau_s;
@@ -253,7 +247,7 @@ void TkedProblem::BackpropHv(int c) const {
     lx[j] = gx[j];
     la[j] = 0.0;
   }
-  double* gv_pred = gv + col->pred_column * rows;
+  double* gv_pred = gv + col.pred_column * rows;
   // Reverse of PredictHv's step j: lv, lx, la of j + 1 are complete here.
   for (int j = horizon_ - 1; j >= 0; --j) {
     lx[j] += lx[j + 1];
@@ -351,7 +345,7 @@ double TkedProblem::Cost(const double* z, double* grad) const {
   // HVs behind the group (hv_model): eq. (1) on the predicted ICV speeds.
   for (const HvColumn& col : hv_columns_) {
     if (col.pred_column < 0) continue;
-    PredictHv(col.column, speed + col.pred_column * rows, col.pred_v_prev,
+    PredictHv(col, speed + col.pred_column * rows, col.pred_v_prev,
               speed + col.column * rows, pos + col.column * rows);
   }
 
@@ -399,7 +393,7 @@ double TkedProblem::Cost(const double* z, double* grad) const {
 
   // Through the HVs' recurrence into their predecessors' speeds.
   for (const HvColumn& col : hv_columns_) {
-    if (col.pred_column >= 0) BackpropHv(col.column);
+    if (col.pred_column >= 0) BackpropHv(col);
   }
 
   double* chain = grad_lin_.data();  // H x m: d cost / d v_lin(j)

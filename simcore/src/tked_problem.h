@@ -85,11 +85,12 @@ class TkedProblem {
   // speeds `vp` (rows 0..H) and speed one step before now `vp_prev`; writes
   // speed, position and the gates of the clamp and the stop into the tables.
   void BuildHvColumns(const StepView& view, const double* previous_plan);
-  void PredictHv(int c, const double* vp, double vp_prev, double* speed,
-                 double* pos) const;
-  // The cost's gradient through HV column c's recurrence into its
+  struct HvColumn;
+  void PredictHv(const HvColumn& col, const double* vp, double vp_prev,
+                 double* speed, double* pos) const;
+  // The cost's gradient through HV column col's recurrence into its
   // predecessor's column (grad_v_ of both).
-  void BackpropHv(int c) const;
+  void BackpropHv(const HvColumn& col) const;
 
   // An HV column under hv_model.
   struct HvColumn {
