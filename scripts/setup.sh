@@ -20,8 +20,10 @@ debs=(build-essential cmake ninja-build pkg-config libeigen3-dev libnlopt-cxx-de
       libgtest-dev libssl-dev zlib1g-dev clang-format nodejs npm
       nginx openssl slurm-wlm munge curl  # nginx, openssl: the proxy tests (deploy/nginx/platoonlab.conf);
       # slurm-wlm, munge: the Slurm executor's test cluster
-      jq clang libclang-rt-14-dev llvm)  # jq: scripts/reproduction_matrix.sh; clang + libFuzzer
+      jq clang libclang-rt-14-dev llvm  # jq: scripts/reproduction_matrix.sh; clang + libFuzzer
       # runtime + llvm-symbolizer: tests/fuzz/
+      python3-pytest python3-pandas python3-matplotlib python3-venv python3-pip)  # clients/python's
+      # tests, its example and its venv install
 if [ "$want_browser" = 1 ]; then debs+=(chromium); fi
 
 missing=()

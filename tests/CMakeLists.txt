@@ -34,6 +34,15 @@ add_test(NAME cli_contract
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:platoonlab>)
 set_tests_properties(cli_contract PROPERTIES LABELS cli TIMEOUT 300)
 
+# The Python client (clients/python) against the real server, under Debian's
+# /usr/bin/python3 and python3-pytest: once with pandas, once with it hidden.
+add_test(NAME python_client
+         COMMAND bash ${CMAKE_SOURCE_DIR}/clients/python/tests/run.sh $<TARGET_FILE:platoonlab>)
+add_test(NAME python_client_no_pandas
+         COMMAND bash ${CMAKE_SOURCE_DIR}/clients/python/tests/run.sh $<TARGET_FILE:platoonlab>)
+set_tests_properties(python_client python_client_no_pandas PROPERTIES LABELS python TIMEOUT 300)
+set_tests_properties(python_client_no_pandas PROPERTIES ENVIRONMENT PLATOONLAB_NO_PANDAS=1)
+
 # A real single-node Slurm cluster started by the script (needs root; exits 77,
 # skipped, otherwise).
 add_test(NAME slurm_executor
