@@ -132,3 +132,25 @@ def test_a_quota_without_retry_after_is_raised_at_once(auth_server: Server) -> N
     assert time.monotonic() - start < 2
     assert e.value.status == 429
     assert "2002" in e.value.detail and "2000" in e.value.detail
+
+
+def test_studies_pages_through_every_matching_study(auth_server: Server) -> None:
+    alice = platoonlab.Client(auth_server.url, token=auth_server.tokens["alice"])
+    bob = platoonlab.Client(auth_server.url, token=auth_server.tokens["bob"])
+    made = []
+    for i in range(5):  # one at a time: at most 4 active studies per user
+        made.append(alice.submit(algorithms="SD", mpr=0.5, iterations=3, name=f"page {i}")
+                    .wait(progress=False, timeout=60).id)
+    bob.submit(algorithms="SD", mpr=0.5, iterations=3, name="bob's").wait(progress=False, timeout=60)
+    listed = [s.id for s in alice.studies(owner="alice", page_size=2)]
+    everyone = [s["id"] for s in _get(f"{auth_server.url}/api/v1/studies?owner=alice&limit=100",
+                                      auth_server.tokens["alice"])["studies"]]
+    assert listed == everyone and len(listed) >= 5  # three pages or more of 2
+    assert listed[:5] == made[::-1]  # newest first
+    assert all(s["owner"] == "alice" for s in alice.studies(owner="alice", page_size=3))
+    successful = [s.id for s in bob.studies(status="successful", page_size=1)]
+    assert set(made) <= set(successful)
+    assert all(s.status == "successful" for s in bob.studies(status="successful"))
+    with pytest.raises(platoonlab.ValidationError) as e:
+        list(alice.studies(status="finished"))
+    assert e.value.field == "status"

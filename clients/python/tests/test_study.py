@@ -180,6 +180,10 @@ def test_trajectory_equals_cli_trace(twin: Twin) -> None:
             else:  # the CLI prints 6 decimals
                 assert math.isclose(s[name], float(text), abs_tol=5.1e-7), (name, s[name], text)
     crash_rows = rows(traj.crashes)
+    if not NO_PANDAS:  # with or without a crash, the columns of the schema
+        assert columns(traj.crashes) == [
+            "car", "time_s", "impact_speed_mps", "energy_loss_j", "striker_type", "struck_type"
+        ]
     recorded = [
         r for r in rows(twin.study.crashes(algorithm="SD", mpr=0.5)) if r["iteration"] == 3
     ]

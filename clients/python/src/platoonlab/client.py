@@ -8,6 +8,7 @@ otherwise, or with ``PLATOONLAB_NO_PANDAS=1``): see :mod:`platoonlab.tables`.
 from __future__ import annotations
 
 import os
+import ssl
 import time
 import uuid
 from dataclasses import dataclass, field
@@ -71,7 +72,9 @@ class Client:
     (default ``PLATOONLAB_TOKEN``) is sent as ``Authorization: Bearer``.
     ``timeout`` bounds each read of a socket, ``retry_for`` the total time a
     request may spend on retries (``Retry-After`` answers, dropped
-    connections) before it raises. Nothing is sent until a method is called.
+    connections) before it raises; ``ssl_context`` verifies an ``https://``
+    server (default: the system's certificates). Nothing is sent until a
+    method is called.
     """
 
     def __init__(
@@ -81,7 +84,7 @@ class Client:
         *,
         timeout: float = 60.0,
         retry_for: float = 60.0,
-        ssl_context: Any = None,
+        ssl_context: Optional[ssl.SSLContext] = None,
     ) -> None:
         url = url or os.environ.get("PLATOONLAB_URL") or DEFAULT_URL
         token = token if token is not None else (os.environ.get("PLATOONLAB_TOKEN") or None)
@@ -495,7 +498,9 @@ class Study:
             query={"algorithm": algorithm, "mpr": mpr, "iteration": iteration},
         ).json()
         samples = tables.to_table(doc.get("samples", []))
-        crashes = tables.to_table(doc.get("crashes", []))
+        # An iteration without a crash still has the table's columns.
+        crash_columns = tables.required_members(self._client.openapi(), "Crash")
+        crashes = tables.to_table(doc.get("crashes", []), crash_columns)
         meta = {k: v for k, v in doc.items() if k not in ("samples", "crashes")}
         return Trajectory(meta, samples, crashes)
 

@@ -21,7 +21,7 @@ from typing import IO, TYPE_CHECKING, Any, Iterable, Mapping, Optional, Sequence
 if TYPE_CHECKING:  # pragma: no cover
     import pandas
 
-__all__ = ["Table", "have_pandas", "flatten", "to_table", "read_csv", "column_types"]
+__all__ = ["Table", "have_pandas", "flatten", "to_table", "read_csv", "column_types", "required_members"]
 
 #: What the table-returning methods return (see the module's description).
 Table = Union["pandas.DataFrame", list[dict[str, Any]]]
@@ -129,6 +129,15 @@ def column_types(openapi: Optional[Mapping[str, Any]], schema: str) -> dict[str,
         if len(main) == 1 and main[0] in ("integer", "number", "string", "boolean"):
             out[name] = main[0] + ("?" if nullable else "")
     return out
+
+
+def required_members(openapi: Optional[Mapping[str, Any]], schema: str) -> list[str]:
+    """The ``required`` members of a schema of the OpenAPI document (the
+    columns of a record table that may have no row)."""
+    try:
+        return [str(x) for x in openapi["components"]["schemas"][schema]["required"]]  # type: ignore[index]
+    except (KeyError, TypeError):
+        return []
 
 
 def _infer(cell: str) -> Any:
