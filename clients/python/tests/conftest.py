@@ -49,7 +49,13 @@ def run_cli(*args: str, check: bool = True) -> subprocess.CompletedProcess[str]:
 class Server:
     """One ``platoonlab serve`` on 127.0.0.1 with its own database."""
 
-    def __init__(self, *args: str, env: Optional[dict[str, str]] = None, users: tuple[str, ...] = ()) -> None:
+    def __init__(
+        self,
+        *args: str,
+        env: Optional[dict[str, str]] = None,
+        users: tuple[str, ...] = (),
+        port: int = 0,
+    ) -> None:
         self.dir = Path(tempfile.mkdtemp(prefix="platoonlab-py-"))
         self.db = str(self.dir / "t.sqlite")
         self.tokens: dict[str, str] = {}
@@ -57,13 +63,14 @@ class Server:
             out = run_cli("token", "create", "--db", self.db, "--user", user).stdout
             self.tokens[user] = out.strip().splitlines()[-1].strip()
         self.args = list(args)
+        self.port = port
         self.env = {**os.environ, **(env or {})}
         self.proc: Optional[subprocess.Popen[str]] = None
         self.url = ""
         self.start()
 
     def start(self) -> None:
-        argv = [binary(), "serve", "--listen", "127.0.0.1:0", "--db", self.db]
+        argv = [binary(), "serve", "--listen", f"127.0.0.1:{self.port}", "--db", self.db]
         if "--workers" not in self.args:
             argv += ["--workers", "2"]
         argv += self.args
@@ -90,6 +97,12 @@ class Server:
             time.sleep(0.02)
         self.url = found[0]
 
+    def kill9(self) -> None:
+        assert self.proc is not None
+        self.proc.kill()
+        self.proc.wait()
+        self.log.close()
+
     def log_text(self) -> str:
         try:
             return (self.dir / "server.log").read_text()[-4000:]
@@ -97,6 +110,8 @@ class Server:
             return ""
 
     def stop(self) -> None:
+        if self.log.closed:
+            return
         if self.proc is not None and self.proc.poll() is None:
             self.proc.send_signal(signal.SIGTERM)
             try:

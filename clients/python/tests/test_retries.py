@@ -17,7 +17,7 @@ from typing import Iterator
 import pytest
 
 import platoonlab
-from conftest import Server
+from conftest import Server, run_cli
 
 
 def _read_message(sock: socket.socket) -> bytes:
@@ -186,3 +186,42 @@ def test_503_past_the_retry_time_is_raised(faulty: tuple[Server, Path]) -> None:
     finally:
         fault.unlink()
     assert _studies_named(server, "never") == []
+
+
+def test_wait_outlives_a_server_restart(tmp_path: Path) -> None:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    server = Server("--auth", "off", port=port)
+    try:
+        c = platoonlab.Client(server.url, retry_for=60)
+        study = c.submit(algorithms="SD", mpr=[0.2, 0.8], iterations=3000, name="restarted")
+        end = time.monotonic() + 60
+        while study.refresh().iterations_done == 0:  # some chunks committed
+            assert time.monotonic() < end, "the study did not start"
+            time.sleep(0.05)
+        if study.finished:
+            pytest.skip("the study finished before the kill (a very fast machine)")
+        server.kill9()
+        result: dict = {}
+
+        def wait() -> None:
+            try:
+                result["study"] = study.wait(progress=False, timeout=120)
+            except Exception as e:  # handed to the test below
+                result["error"] = e
+
+        t = threading.Thread(target=wait)
+        t.start()
+        time.sleep(1.0)  # wait() meets a refused connection meanwhile
+        server.start()
+        t.join(150)
+        assert "error" not in result, result.get("error")
+        assert result["study"].status == "successful"
+        # The resumed study's summary is the uninterrupted run's.
+        out = tmp_path / "cli.json"
+        run_cli("run", "--algorithms", "SD", "--mpr", "0.2,0.8", "--iterations", "3000",
+                "--json", str(out))
+        assert study.summary() == json.loads(out.read_text())
+    finally:
+        server.close()

@@ -16,7 +16,7 @@ from typing import Any, Iterable, Iterator, Mapping, Optional, Union
 
 from . import tables
 from ._http import Transport
-from .errors import Conflict, StudyFailed, WaitTimeout
+from .errors import Conflict, ConnectionFailed, StudyFailed, WaitTimeout
 from .progress import Progress
 from .tables import Table
 
@@ -338,14 +338,29 @@ class Study:
         With ``progress``, shows a bar (``tqdm`` when installed; a line on a
         terminal or in a notebook otherwise). Raises :class:`StudyFailed`
         with the server's ``error`` when the study ends ``failed`` (or
-        ``dismissed``), :class:`WaitTimeout` after ``timeout`` seconds.
+        ``dismissed``), :class:`WaitTimeout` after ``timeout`` seconds. A
+        server that cannot be reached (restarting: it resumes its studies) is
+        polled on for the client's ``retry_for`` seconds before
+        :class:`ConnectionFailed` is raised.
         """
         deadline = None if timeout is None else time.monotonic() + timeout
         bar = Progress(f"study {self.id}", self.iterations_total) if progress else None
         pause = 0.2
+        unreachable_since: Optional[float] = None
         try:
             while True:
-                self.refresh()
+                try:
+                    self.refresh()
+                    unreachable_since = None
+                except ConnectionFailed:
+                    # A server restarting (an upgrade, a crash) resumes its
+                    # studies: keep polling for up to retry_for seconds.
+                    now = time.monotonic()
+                    unreachable_since = unreachable_since or now
+                    if now - unreachable_since > self._http.retry_for:
+                        raise
+                    time.sleep(min(pause, 1.0))
+                    continue
                 if bar is not None:
                     bar.update(self.iterations_done, self.status)
                 if self.finished:
