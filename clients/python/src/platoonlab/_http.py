@@ -363,7 +363,7 @@ def _query_value(v: Any) -> str:
     if isinstance(v, bool):
         return "true" if v else "false"
     if isinstance(v, float):
-        return repr(v)
+        return float.__repr__(float(v))  # also for numpy's float64
     return str(v)
 
 

@@ -237,10 +237,11 @@ class Client:
 class Trajectory:
     """One iteration recomputed by the server (:meth:`Study.trajectory`).
 
-    ``document`` is the whole answer; ``samples`` (every car at every step:
-    t, car, type, x, v, a, a_des, gap, crash) and ``crashes`` are its tables;
-    other members (``layout``, ``dt_s``, ``steps``, ``stream_seed``, ``cars``)
-    are read as ``trajectory["layout"]``.
+    ``samples`` (every car at every step: t, car, type, x, v, a, a_des, gap,
+    crash) and ``crashes`` (as recorded) are the answer's tables;
+    ``document`` holds its other members (``algorithm``, ``mpr``,
+    ``iteration``, ``layout``, ``dt_s``, ``steps``, ``stream_seed``, ``cars``),
+    also read as ``trajectory["layout"]``.
     """
 
     document: dict[str, Any]
