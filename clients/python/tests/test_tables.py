@@ -53,3 +53,14 @@ def test_a_csv_column_the_schema_does_not_know_is_inferred() -> None:
     ]
     if NO_PANDAS:
         assert isinstance(tables.read_csv(io.StringIO("a\n1\n"), {}), list)
+
+
+def test_a_path_prefix_is_kept_in_front_of_paths_and_next_links() -> None:
+    http = platoonlab.Client("https://lab.example/platoonlab/")._http
+    assert http.base_url == "https://lab.example/platoonlab" and http.port == 443
+    assert http.target("/api/v1/studies", {"limit": 2, "owner": None}) == (
+        "/platoonlab/api/v1/studies?limit=2"
+    )
+    # The server's next links name its own paths; the prefix goes in front.
+    assert http.target("/api/v1/studies?limit=2&cursor=5") == "/platoonlab/api/v1/studies?limit=2&cursor=5"
+    assert http.target("/api/v1/x", {"mpr": 0.1, "purge": True}) == "/platoonlab/api/v1/x?mpr=0.1&purge=true"
