@@ -8,7 +8,7 @@ if [ $# -lt 1 ]; then
   echo "usage: $0 PLATOONLAB_BINARY [PYTEST ARGS]" >&2
   exit 2
 fi
-export PLATOONLAB_BINARY=$1
+export PLATOONLAB_BINARY=$(realpath -- "$1")
 shift
 cd "$(dirname "$0")/.." || exit 1
 export PYTHONDONTWRITEBYTECODE=1
