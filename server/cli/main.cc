@@ -3,10 +3,11 @@
 #include <iostream>
 
 #include "cli/commands.h"
+#include "cli/serve_options.h"
 
 namespace {
 
-constexpr const char* kUsage = R"(usage: platoonlab <command> [options]
+constexpr const char* kUsageHead = R"(usage: platoonlab <command> [options]
 
 commands:
   run      a study on the command line:
@@ -20,15 +21,10 @@ commands:
                      [--threads N] [--set key=value ...] [--calibrate KEY]
            writes DIR/claims.json, DIR/report.md, DIR/report.html
   params   every model parameter: key, unit, default, range, description
-  serve    the study service (REST API at /api/v1) and the dashboard at /:
-           serve [--listen 127.0.0.1:8080] [--db platoonlab.sqlite] [--workers N] [--web web/]
-                 [--auth auto|on|off] [--http-threads N] [--max-study-iterations N]
-                 [--max-active-studies N] [--trust-proxy ADDR] [--executor local|slurm]
-                 [--spool DIR] [--slurm-partition P] [--slurm-account A|owner=A,...]
-                 [--slurm-max-running M] [--slurm-chunks-per-task N] [--slurm-sbatch-args '...']
-                 [--max-study-cost VEHICLE_STEPS] [--max-chunk-memory MIB] [--summary-cache-mib MIB]
-                 [--metrics-auth] [--max-connections-per-address N]
-  token    API tokens of a shared server (stored hashed; create prints the token last):
+)";
+
+constexpr const char* kUsageTail =
+    R"(  token    API tokens of a shared server (stored hashed; create prints the token last):
            token create --db FILE --user NAME [--admin] | token list --db FILE
            token revoke --db FILE --id N
   backup   a consistent copy of a database, also while it is being served:
@@ -43,7 +39,7 @@ int main(int argc, char** argv) {
   using namespace platoonlab::cli;
   if (argc < 2 || !std::strcmp(argv[1], "help") ||
       !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h")) {
-    std::cout << kUsage;
+    std::cout << kUsageHead << ServeUsage() << kUsageTail;
     return argc < 2 ? 2 : 0;
   }
   const std::string command = argv[1];

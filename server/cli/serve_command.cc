@@ -21,6 +21,7 @@
 #include "api/summary_cache.h"
 #include "cli/args.h"
 #include "cli/commands.h"
+#include "cli/serve_options.h"
 #include "http/metrics.h"
 #include "http/peers.h"
 #include "http/server.h"
@@ -52,62 +53,6 @@ void LogLine(const std::string& line) {
   std::fprintf(stderr, "%s platoonlab: %s\n", study::NowUtc().c_str(),
                line.c_str());
   std::fflush(stderr);
-}
-
-bool ParseListen(const std::string& text, std::string* host, int* port) {
-  std::string h, p;
-  if (!text.empty() && text[0] == '[') {
-    const auto close = text.find("]:");
-    if (close == std::string::npos) return false;
-    h = text.substr(1, close - 1);
-    p = text.substr(close + 2);
-  } else {
-    const auto colon = text.rfind(':');
-    if (colon == std::string::npos) return false;
-    h = text.substr(0, colon);
-    p = text.substr(colon + 1);
-  }
-  if (h.empty() || p.empty() || p.size() > 5) return false;
-  for (char c : p) {
-    if (c < '0' || c > '9') return false;
-  }
-  const int v = std::stoi(p);
-  if (v > 65535) return false;
-  *host = h;
-  *port = v;
-  return true;
-}
-
-// --slurm-sbatch-args: words split on blanks, '...' and "..." kept whole.
-bool SplitWords(const std::string& text, std::vector<std::string>* out) {
-  std::string word;
-  bool in_word = false;
-  char quote = 0;
-  for (char c : text) {
-    if (quote) {
-      if (c == quote)
-        quote = 0;
-      else
-        word += c;
-    } else if (c == '\'' || c == '"') {
-      quote = c;
-      in_word = true;
-    } else if (c == ' ' || c == '\t' || c == '\n') {
-      if (in_word) out->push_back(word);
-      word.clear();
-      in_word = false;
-    } else {
-      word += c;
-      in_word = true;
-    }
-  }
-  if (quote) return false;
-  if (in_word) out->push_back(word);
-  return true;
-}
-
-bool IsLoopback(const std::string& host) {
-  return host == "localhost" || host == "::1" || host.rfind("127.", 0) == 0;
 }
 
 std::string MetricsText(jobs::StudyService* service, store::ReadPool* reads,
@@ -253,157 +198,20 @@ class ShutdownSignal {
 }  // namespace
 
 int ServeCommand(int argc, char** argv) {
-  Args args({"--listen",
-             "--db",
-             "--workers",
-             "--web",
-             "--auth",
-             "--http-threads",
-             "--max-connections-per-address",
-             "--max-study-iterations",
-             "--max-active-studies",
-             "--trust-proxy",
-             "--executor",
-             "--spool",
-             "--slurm-partition",
-             "--slurm-account",
-             "--slurm-max-running",
-             "--slurm-chunks-per-task",
-             "--slurm-sbatch-args",
-             "--max-study-cost",
-             "--max-chunk-memory",
-             "--summary-cache-mib"},
-            {"--metrics-auth"});
-  if (!args.Parse(argc, argv, 2)) return UsageError("serve", args.error());
-  http::HttpOptions http_options;
-  if (!ParseListen(args.Get("--listen", "127.0.0.1:8080"), &http_options.host,
-                   &http_options.port)) {
-    std::string message = "'";
-    message += args.Get("--listen");
-    message +=
-        "' is not HOST:PORT (e.g. 127.0.0.1:8080, 0.0.0.0:8080, [::1]:8080; "
-        "port 0 "
-        "picks a free one)";
-    return UsageError("--listen", message);
-  }
-  const std::string auth_mode = args.Get("--auth", "auto");
-  if (auth_mode != "auto" && auth_mode != "on" && auth_mode != "off") {
-    std::string message = "'";
-    message += auth_mode;
-    message += "' is not one of auto, on, off";
-    return UsageError("--auth", message);
-  }
-  if (args.Has("--trust-proxy")) {
-    http_options.trusted_proxy =
-        http::CanonicalAddress(args.Get("--trust-proxy"));
-    if (http_options.trusted_proxy.empty()) {
-      // (Built up with +=: GCC 12 warns about a chain of + here.)
-      std::string message = "'";
-      message += args.Get("--trust-proxy");
-      message += "' is not an IP address (the proxy's, e.g. 127.0.0.1)";
-      return UsageError("--trust-proxy", message);
-    }
-    // Behind a proxy every client arrives from the proxy's (often loopback)
-    // address: never auth off for the whole network.
-    if (auth_mode == "off") {
-      return UsageError("--auth",
-                        "--trust-proxy needs auth on (tokens): "
-                        "behind a proxy every client would be "
-                        "the local user");
-    }
-  }
-  const bool auth = auth_mode == "on" || !http_options.trusted_proxy.empty() ||
-                    (auth_mode == "auto" && !IsLoopback(http_options.host));
-  long long workers = std::max(1u, std::thread::hardware_concurrency());
-  long long http_threads = 32;
-  long long per_address = 0;  // 0: three quarters of --http-threads
-  jobs::ServiceOptions service_options;
-  long long max_iterations = service_options.max_study_iterations;
-  long long max_active = service_options.max_active_studies;
-  if (!ParseIntOption(args, "--workers", 1, 256, &workers) ||
-      !ParseIntOption(args, "--http-threads", 2, 1024, &http_threads) ||
-      !ParseIntOption(args, "--max-connections-per-address", 0, 1024,
-                      &per_address) ||
-      !ParseIntOption(args, "--max-study-iterations", 1, INT64_MAX,
-                      &max_iterations) ||
-      !ParseIntOption(args, "--max-active-studies", 1, 1'000'000,
-                      &max_active)) {
-    return kExitUsage;
-  }
-  const std::string executor_name = args.Get("--executor", "local");
-  if (executor_name != "local" && executor_name != "slurm") {
-    std::string message = "'";
-    message += executor_name;
-    message += "' is not one of local, slurm";
-    return UsageError("--executor", message);
-  }
-  jobs::SlurmOptions slurm;
-  long long slurm_running = slurm.max_running;
-  long long chunks_per_task = 0;
-  if (!ParseIntOption(args, "--slurm-max-running", 1, 100'000,
-                      &slurm_running) ||
-      !ParseIntOption(args, "--slurm-chunks-per-task", 1,
-                      jobs::kMaxChunksPerTask, &chunks_per_task)) {
-    return kExitUsage;
-  }
+  ServeOptions options;
+  if (!ParseServeOptions(argc, argv, &options)) return kExitUsage;
+  const http::HttpOptions& http_options = options.http;
+  const std::string& db_path = options.db_path;
+  const std::string& web = options.web;
+  const std::string& executor_name = options.executor;
+  const bool auth = options.auth;
+  jobs::SlurmOptions& slurm = options.slurm;
   if (executor_name == "slurm") {
-    if (!args.Has("--spool")) {
-      return UsageError("--spool",
-                        "is required with --executor slurm (a folder shared "
-                        "with the compute nodes)");
-    }
     std::error_code ec;
-    std::filesystem::create_directories(args.Get("--spool"), ec);
-    slurm.spool = std::filesystem::absolute(args.Get("--spool"), ec).string();
-    if (ec || !std::filesystem::is_directory(slurm.spool)) {
-      std::string message = "'";
-      message += args.Get("--spool");
-      message += "' is not a folder";
-      return UsageError("--spool", message);
-    }
-    slurm.partition = args.Get("--slurm-partition");
-    slurm.account = args.Get("--slurm-account");
-    std::map<std::string, std::string> accounts;
-    std::string error;
-    if (!jobs::ParseAccountMap(slurm.account, &accounts, &error))
-      return UsageError("--slurm-account", error);
-    if (!SplitWords(args.Get("--slurm-sbatch-args"), &slurm.sbatch_args))
-      return UsageError("--slurm-sbatch-args", "unbalanced quote");
-    slurm.max_running = static_cast<int>(slurm_running);
-    slurm.chunks_per_task = static_cast<int>(chunks_per_task);
     slurm.worker_program =
         std::filesystem::read_symlink("/proc/self/exe", ec).string();
     slurm.log = LogLine;
   }
-  // Admission by cost (study/cost_model.h): weighted vehicle-steps per study
-  // ("1e12" or "1000000000000") and MiB per chunk.
-  study::CostLimits limits;
-  if (args.Has("--max-study-cost")) {
-    const std::string text = args.Get("--max-study-cost");
-    double v = 0.0;
-    const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
-    if (text.empty() || r.ec != std::errc() ||
-        r.ptr != text.data() + text.size() || !std::isfinite(v) || v < 1.0) {
-      return UsageError("--max-study-cost",
-                        "'" + text +
-                            "' is not a count of vehicle-steps of at least 1 "
-                            "(e.g. 1e12)");
-    }
-    limits.max_study_cost = v;
-  }
-  long long chunk_mib = limits.max_chunk_bytes >> 20;
-  if (!ParseIntOption(args, "--max-chunk-memory", 1, 1 << 20, &chunk_mib))
-    return kExitUsage;
-  limits.max_chunk_bytes = static_cast<int64_t>(chunk_mib) << 20;
-  long long cache_mib = api::kSummaryCacheBytes >> 20;
-  if (!ParseIntOption(args, "--summary-cache-mib", 1, 1 << 20, &cache_mib))
-    return kExitUsage;
-  service_options.max_study_iterations = max_iterations;
-  service_options.max_active_studies = max_active;
-  http_options.threads = static_cast<int>(http_threads);
-  http_options.max_connections_per_peer = static_cast<int>(per_address);
-  const std::string db_path = args.Get("--db", "platoonlab.sqlite");
-  const std::string web = args.Get("--web", "web");
 
   // SIGINT/SIGTERM go to one thread that stops the server, from the first
   // moment on: a signal during start-up (migrations, resume) is honoured too.
@@ -419,7 +227,7 @@ int ServeCommand(int argc, char** argv) {
   }
   if (stop.requested()) return stop.ExitDuringStartUp();
   store::ReadPool reads(db_path);
-  api::SummaryCache summaries(&reads, static_cast<int64_t>(cache_mib) << 20);
+  api::SummaryCache summaries(&reads, options.summary_cache_bytes);
   std::unique_ptr<jobs::ChunkExecutor> executor;
   if (executor_name == "slurm") {
     s = reads.With(
@@ -431,25 +239,23 @@ int ServeCommand(int argc, char** argv) {
     }
     executor = std::make_unique<jobs::SlurmExecutor>(slurm);
   } else {
-    executor = std::make_unique<jobs::LocalExecutor>(static_cast<int>(workers));
+    executor = std::make_unique<jobs::LocalExecutor>(options.workers);
   }
   jobs::StudyService service(writer.get(), &reads, executor.get(),
-                             service_options, LogLine);
+                             options.service, LogLine);
   jobs::ClaimsBuilder claims(writer.get(), &reads, LogLine);
   service.OnSuccessful([&claims](int64_t id) { claims.Add(id); });
   http::HttpMetrics http_metrics;
   api::ApiOptions api_options;
   api_options.auth = auth;
-  api_options.metrics_auth = args.Has("--metrics-auth");
-  api_options.limits = limits;
+  api_options.metrics_auth = options.metrics_auth;
+  api_options.limits = options.limits;
   api_options.transport = {static_cast<int64_t>(http_options.max_body_bytes),
                            static_cast<int64_t>(http_options.max_header_bytes),
                            static_cast<int64_t>(http_options.max_headers),
                            http_options.read_timeout_s,
                            http_options.threads,
                            http_options.PerPeerLimit()};
-  // Auth off trusts loopback callers: refuse a rebound Host (421).
-  http_options.loopback_host_only = !auth;
   api_options.metrics_text = [&] {
     return MetricsText(&service, &reads, &summaries, &http_metrics);
   };
@@ -484,7 +290,7 @@ int ServeCommand(int argc, char** argv) {
       (executor_name == "slurm"
            ? "the slurm executor (server id " + slurm.server_id + ", spool " +
                  slurm.spool + ")"
-           : std::to_string(workers) + " workers") +
+           : std::to_string(options.workers) + " workers") +
       ", auth " + (auth ? "on" : "off") +
       (http_options.trusted_proxy.empty()
            ? ""
