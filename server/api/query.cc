@@ -7,6 +7,7 @@
 #include <cstdio>
 
 #include "simcore/format.h"
+#include "study/points.h"
 
 namespace platoonlab::api {
 namespace {
@@ -132,11 +133,10 @@ bool FindMpr(const study::StudyPlan& plan, const std::string& text, int* index,
   for (double m : plan.mprs)
     valid += (valid.empty() ? "" : ", ") + simcore::FormatNumber(m);
   if (ParseReal(text, &v)) {
-    for (size_t i = 0; i < plan.mprs.size(); ++i) {
-      if (std::fabs(plan.mprs[i] - v) < 1e-9) {
-        *index = static_cast<int>(i);
-        return true;
-      }
+    const int found = study::FindPoint(plan.mprs, v);
+    if (found >= 0) {
+      *index = found;
+      return true;
     }
   }
   errors->push_back(

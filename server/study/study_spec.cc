@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "simcore/format.h"
+#include "study/points.h"
 
 namespace platoonlab::study {
 namespace {
@@ -158,12 +159,8 @@ Status CheckMprList(const std::vector<double>& mprs, std::string_view field) {
       return Bad(field,
                  FormatNumber(mprs[i]) + " is outside the valid range [0, 1]");
     }
-    for (size_t j = 0; j < i; ++j) {
-      if (mprs[j] == mprs[i])
-        return Bad(field, FormatNumber(mprs[i]) + " is listed twice");
-    }
   }
-  return Status::Ok();
+  return CheckDistinctPoints(mprs, field);
 }
 
 Status CheckIterations(int64_t iterations, std::string_view field) {

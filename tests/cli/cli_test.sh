@@ -92,6 +92,10 @@ bad() {  # bad "expected text" args...
 bad "unknown algorithm 'XX'" run --algorithms SD,XX
 bad "1.5 is outside the valid range [0, 1]" run --mpr 0,1.5
 bad "--mpr.step" run --mpr 0:1:0
+# Points the ?mpr= filters could not tell apart (study/points.h): refused.
+bad "--mpr: 0.5 and 0.5000000000001 are closer than the tolerance 1e-09" run --mpr 0.5,0.5000000000001
+bad "--mpr: 5e-324 and 0 are closer than the tolerance 1e-09" run --mpr 5e-324,0
+bad "0.3 is listed twice" run --mpr 0.3,0.1,0.3
 bad "--mpr.step" run --mpr 0:1:-0.1
 bad "--iterations" run --iterations 0
 bad "[1, 10000000]" run --iterations 10000001
