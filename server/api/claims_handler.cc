@@ -3,6 +3,8 @@
 #include "api/handlers.h"
 #include "api/query.h"
 #include "api/study_resource.h"
+#include "study/claims.h"
+#include "study/study_plan.h"
 
 namespace platoonlab::api {
 
@@ -29,6 +31,16 @@ ApiResponse Handlers::Claims(ApiRequest& req) {
     return r;
   }
   ApiResponse r;
+  if (*document == study::kClaimsNotCovered) {
+    // Stored as a marker (a study that is not the paper's design): the
+    // document of no records, with this study's provenance.
+    study::StudyPlan plan;
+    s = study::PlanFromRow(row, &plan);
+    if (!s.ok()) return StatusProblem(s);
+    r.body = study::ClaimsDocumentText(
+        study::NotCoveredClaims(plan.params.platoon.n_vehicles), row);
+    return r;
+  }
   r.body = std::move(*document);
   return r;
 }

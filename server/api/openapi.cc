@@ -40,7 +40,12 @@ constexpr const char* kDocument = R"json({
           "request_id": {"type": "string", "description": "500: the id under which the server logged the cause (also the X-Request-Id header)"},
           "limits": {"type": "array", "description": "422 for cost: each exceeded limit", "items": {"type": "object", "required": ["limit", "parameters", "predicted", "allowed"], "additionalProperties": false,
             "properties": {"limit": {"type": "string", "enum": ["max_study_cost", "max_chunk_memory", "max_summary_bytes"]}, "parameters": {"type": "string"},
-              "predicted": {"type": "number"}, "allowed": {"type": "number"}}}}
+              "predicted": {"type": "number"}, "allowed": {"type": "number"}}}},
+          "quota": {"type": "string", "enum": ["max_stored_studies_per_owner", "max_stored_bytes_per_owner"], "description": "429 for what an owner keeps: the quota reached (no Retry-After: purge studies to free it)"},
+          "limit": {"type": "integer", "description": "429 for what an owner keeps: the quota in force for the owner"},
+          "stored_studies": {"type": "integer", "description": "429 for what an owner keeps: the owner's studies not purged"},
+          "stored_bytes": {"type": "integer", "description": "429 for what an owner keeps: the bytes counted for them"},
+          "purge": {"type": "string", "description": "429 for what an owner keeps: the request that frees it"}
         }
       },
       "Limits": {
@@ -60,6 +65,11 @@ constexpr const char* kDocument = R"json({
           "max_mpr_points": {"type": "integer"},
           "max_study_iterations": {"type": "integer", "description": "429 above (serve --max-study-iterations)"},
           "max_active_studies": {"type": "integer", "description": "per user; 429 above (serve --max-active-studies)"},
+          "max_stored_studies_per_owner": {"type": "integer", "description": "the caller's quota of studies kept (not purged); 429 at it (serve --max-stored-studies-per-owner, or platoonlab quota set)"},
+          "max_stored_bytes_per_owner": {"type": "integer", "description": "the caller's quota of bytes kept; 429 at it (serve --max-stored-mib-per-owner, or platoonlab quota set)"},
+          "stored_studies": {"type": "integer", "description": "the caller's studies not purged"},
+          "stored_bytes": {"type": "integer", "description": "the bytes counted for them (docs/api.md, Quotas)"},
+          "retention_days": {"type": ["number", "null"], "description": "dismissed and failed studies are purged this long after they finished (serve --retention-days); null: kept"},
           "max_study_cost": {"type": "number", "description": "weighted vehicle-steps (iterations x points x cars x ceil(t_max / dt), SD = 1); 422 above (serve --max-study-cost)"},
           "max_chunk_memory_bytes": {"type": "integer", "description": "one chunk's predicted peak memory; 422 above (serve --max-chunk-memory)"},
           "max_summary_bytes": {"type": "integer", "description": "bound of the summary document; 422 above"},

@@ -97,6 +97,18 @@ ApiResponse Handlers::Limits(ApiRequest& req) {
   j["summary_cache_bytes"] = summaries_->capacity_bytes();
   j["max_page_size"] = kMaxPageSize;
   j["max_record_page"] = kMaxRecordPage;
+  // The caller's stored-data quota (an admin's override, or the server's)
+  // and what the caller keeps.
+  jobs::StoredQuota stored;
+  Status s = service_->StoredQuotaOf(req.principal.user, &stored);
+  if (!s.ok()) return StatusProblem(s);
+  j["max_stored_studies_per_owner"] = stored.max_studies;
+  j["max_stored_bytes_per_owner"] = stored.max_bytes;
+  j["stored_studies"] = stored.use.studies;
+  j["stored_bytes"] = stored.use.bytes;
+  j["retention_days"] = service_->options().retention_days > 0
+                            ? Json(service_->options().retention_days)
+                            : Json(nullptr);
   return JsonResponse(200, j);
 }
 

@@ -50,6 +50,35 @@ ApiResponse CostProblem(const std::vector<study::CostViolation>& over) {
   return r;
 }
 
+// 429: the owner keeps as much as its stored-data quota allows. Not
+// transient (no Retry-After): a purge frees it at once.
+ApiResponse StoredQuotaProblem(const std::string& owner, bool studies,
+                               const jobs::StoredQuota& q) {
+  const char* quota =
+      studies ? "max_stored_studies_per_owner" : "max_stored_bytes_per_owner";
+  const int64_t limit = studies ? q.max_studies : q.max_bytes;
+  const std::string use = std::to_string(q.use.studies) + " studies (" +
+                          std::to_string(q.use.bytes) + " bytes)";
+  Json j = Json::object();
+  j["type"] = "about:blank";
+  j["title"] = StatusTitle(429);
+  j["status"] = 429;
+  j["detail"] = "user '" + owner + "' keeps " + use + "; the quota " + quota +
+                " is " + std::to_string(limit) +
+                (studies ? " studies" : " bytes") +
+                ": purge studies to free it (DELETE "
+                "/api/v1/studies/{id}?purge=true; dismissed and failed ones "
+                "first)";
+  j["quota"] = quota;
+  j["limit"] = limit;
+  j["stored_studies"] = q.use.studies;
+  j["stored_bytes"] = q.use.bytes;
+  j["purge"] = "DELETE /api/v1/studies/{id}?purge=true";
+  ApiResponse r = JsonResponse(429, j);
+  r.content_type = kProblemContentType;
+  return r;
+}
+
 }  // namespace
 
 std::optional<ApiResponse> Handlers::ReplayUnderWiderRanges(
@@ -112,7 +141,9 @@ ApiResponse Handlers::CreateStudy(ApiRequest& req) {
 
   jobs::SubmitResult result;
   int64_t id = 0;
-  Status s = service_->Submit(spec, req.principal.user, key, &result, &id);
+  jobs::StoredQuota quota;
+  Status s =
+      service_->Submit(spec, req.principal.user, key, &result, &id, &quota);
   if (!s.ok()) return StatusProblem(s);
   const auto& opt = service_->options();
   switch (result) {
@@ -128,6 +159,10 @@ ApiResponse Handlers::CreateStudy(ApiRequest& req) {
                               " active studies; the limit is " +
                               std::to_string(opt.max_active_studies) +
                               " (cancel one or wait for it to finish)");
+    case jobs::SubmitResult::kTooManyStoredStudies:
+      return StoredQuotaProblem(req.principal.user, true, quota);
+    case jobs::SubmitResult::kTooManyStoredBytes:
+      return StoredQuotaProblem(req.principal.user, false, quota);
     case jobs::SubmitResult::kKeyConflict:
       return Problem(422, "Idempotency-Key '" + key +
                               "' was used for a different request "

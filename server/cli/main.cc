@@ -27,6 +27,9 @@ constexpr const char* kUsageTail =
     R"(  token    API tokens of a shared server (stored hashed; create prints the token last):
            token create --db FILE --user NAME [--admin] | token list --db FILE
            token revoke --db FILE --id N
+  quota    an owner's stored-data quota, over serve's --max-stored-* (docs/api.md, "Quotas"):
+           quota set --db FILE --user NAME [--studies N] [--mib M]
+           quota show --db FILE [--user NAME]
   backup   a consistent copy of a database, also while it is being served:
            backup --db FILE --out FILE
   worker   one task of a cluster executor (run by the cluster, see docs/cluster.md):
@@ -50,9 +53,10 @@ int main(int argc, char** argv) {
   if (command == "serve") return ServeCommand(argc, argv);
   if (command == "token") return TokenCommand(argc, argv);
   if (command == "backup") return BackupCommand(argc, argv);
+  if (command == "quota") return QuotaCommand(argc, argv);
   if (command == "worker") return WorkerCommand(argc, argv);
   std::cerr << "platoonlab: unknown command '" << command
-            << "' (valid: run, reproduce, trace, params, serve, token, backup, "
-               "worker, help)\n";
+            << "' (valid: run, reproduce, trace, params, serve, token, quota, "
+               "backup, worker, help)\n";
   return 2;
 }

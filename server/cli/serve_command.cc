@@ -28,6 +28,7 @@
 #include "http/static_files.h"
 #include "jobs/claims_builder.h"
 #include "jobs/local_executor.h"
+#include "jobs/retention_sweep.h"
 #include "jobs/slurm_executor.h"
 #include "jobs/study_service.h"
 #include "store/writer.h"
@@ -245,6 +246,11 @@ int ServeCommand(int argc, char** argv) {
                              options.service, LogLine);
   jobs::ClaimsBuilder claims(writer.get(), &reads, LogLine);
   service.OnSuccessful([&claims](int64_t id) { claims.Add(id); });
+  std::unique_ptr<jobs::RetentionSweep> retention;
+  if (options.service.retention_days > 0) {
+    retention = std::make_unique<jobs::RetentionSweep>(
+        &service, &reads, options.service.retention_days, LogLine);
+  }
   http::HttpMetrics http_metrics;
   api::ApiOptions api_options;
   api_options.auth = auth;
@@ -285,6 +291,7 @@ int ServeCommand(int argc, char** argv) {
     return kExitFailure;
   }
   if (stop.requested()) return stop.ExitDuringStartUp();
+  if (retention) retention->Start();
   LogLine(
       "serving " + db_path + " with " +
       (executor_name == "slurm"
@@ -309,6 +316,7 @@ int ServeCommand(int argc, char** argv) {
   std::fflush(stdout);
 
   if (!stop.requested()) server.Listen();
+  if (retention) retention->Stop();
   service.Shutdown(kShutdownGrace);
   claims.Stop();
   writer->Stop();

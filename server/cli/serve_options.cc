@@ -83,6 +83,8 @@ const char* ServeUsage() {
                  [--slurm-max-running M] [--slurm-chunks-per-task N] [--slurm-sbatch-args '...']
                  [--max-study-cost VEHICLE_STEPS] [--max-chunk-memory MIB] [--summary-cache-mib MIB]
                  [--metrics-auth] [--max-connections-per-address N]
+                 [--max-stored-studies-per-owner N] [--max-stored-mib-per-owner MIB]
+                 [--retention-days D]
 )";
 }
 
@@ -106,7 +108,10 @@ bool ParseServeOptions(int argc, char** argv, ServeOptions* out) {
              "--slurm-sbatch-args",
              "--max-study-cost",
              "--max-chunk-memory",
-             "--summary-cache-mib"},
+             "--summary-cache-mib",
+             "--max-stored-studies-per-owner",
+             "--max-stored-mib-per-owner",
+             "--retention-days"},
             {"--metrics-auth"});
   if (!args.Parse(argc, argv, 2)) {
     UsageError("serve", args.error());
@@ -249,6 +254,34 @@ bool ParseServeOptions(int argc, char** argv, ServeOptions* out) {
   if (!ParseIntOption(args, "--summary-cache-mib", 1, 1 << 20, &cache_mib))
     return false;
   out->summary_cache_bytes = static_cast<int64_t>(cache_mib) << 20;
+  // What one owner keeps (docs/api.md, "Quotas"), and how long dismissed and
+  // failed studies are kept.
+  long long stored_studies = service_options.max_stored_studies_per_owner;
+  long long stored_mib = service_options.max_stored_bytes_per_owner >> 20;
+  if (!ParseIntOption(args, "--max-stored-studies-per-owner", 1, 1'000'000'000,
+                      &stored_studies) ||
+      !ParseIntOption(args, "--max-stored-mib-per-owner", 1, 1ll << 30,
+                      &stored_mib)) {
+    return false;
+  }
+  service_options.max_stored_studies_per_owner = stored_studies;
+  service_options.max_stored_bytes_per_owner = static_cast<int64_t>(stored_mib)
+                                               << 20;
+  if (args.Has("--retention-days")) {
+    const std::string text = args.Get("--retention-days");
+    double v = 0.0;
+    const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
+    if (text.empty() || r.ec != std::errc() ||
+        r.ptr != text.data() + text.size() || !std::isfinite(v) || !(v > 0.0) ||
+        v > 36500.0) {
+      UsageError("--retention-days",
+                 "'" + text +
+                     "' is not a number of days in (0, 36500] (e.g. 30, or "
+                     "0.5 for 12 hours)");
+      return false;
+    }
+    service_options.retention_days = v;
+  }
   service_options.max_study_iterations = max_iterations;
   service_options.max_active_studies = max_active;
   http_options.threads = static_cast<int>(http_threads);

@@ -92,23 +92,25 @@ Status ClaimsBuilder::Build(int64_t study_id) {
   const auto read = std::chrono::steady_clock::now();
   Json doc = study::EvaluateClaims(input);
   const auto evaluated = std::chrono::steady_clock::now();
+  const int cars = input.cars;
   input = study::ClaimsInput();  // the records are not needed any more
-  // What the numbers were computed from (the CLI's reproduce adds its own).
-  Json provenance = Json::object();
-  provenance["study"] = study_id;
-  provenance["seed"] = row->seed;
-  provenance["iterations"] = row->iterations;
-  provenance["algorithms"] = Json::parse(row->algorithms_json, nullptr, false);
-  provenance["mpr"] = Json::parse(row->mprs_json, nullptr, false);
-  provenance["finished"] = row->finished_at.value_or("");
-  provenance["config"] = Json::parse(row->config_json, nullptr, false);
-  doc["provenance"] = std::move(provenance);
-  const std::string text =
-      doc.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+  // A study that is not the paper's design has the document of no records:
+  // a marker of a few bytes is stored and the document is built on read.
+  const bool not_covered = doc == study::NotCoveredClaims(cars);
+  const std::string text = not_covered ? study::kClaimsNotCovered
+                                       : study::ClaimsDocumentText(doc, *row);
+  bool stored = false;
   s = writer_->Run([&](store::StudyStore& st) {
-    return st.PutClaims(study_id, text, study::NowUtc());
+    return st.PutClaims(study_id, text, study::NowUtc(), &stored);
   });
   if (!s.ok()) return s;
+  if (!stored) {
+    // A purge (or anything that made the study not successful) came first.
+    log_("claims of study " + std::to_string(study_id) +
+         " checked but not stored: the study is no longer successful "
+         "(purged)");
+    return Status::Ok();
+  }
   auto ms = [](auto from, auto to) {
     return std::to_string(
         std::chrono::duration_cast<std::chrono::milliseconds>(to - from)
@@ -117,7 +119,8 @@ Status ClaimsBuilder::Build(int64_t study_id) {
   log_("claims of study " + std::to_string(study_id) + " checked (" +
        std::to_string(iterations) + " iterations: read in " + ms(start, read) +
        " ms, evaluated in " + ms(read, evaluated) + " ms, stored in " +
-       ms(evaluated, std::chrono::steady_clock::now()) + " ms)");
+       ms(evaluated, std::chrono::steady_clock::now()) + " ms" +
+       (not_covered ? ", every claim not_covered" : "") + ")");
   return Status::Ok();
 }
 

@@ -40,10 +40,15 @@ Status StudyService::Start(const std::function<bool()>& stop_requested) {
     s = study::PlanFromRow(row, plan.get());
     if (!s.ok()) {
       const std::string error = s.ToString();
-      (void)writer_->Run([&](store::StudyStore& st) {
-        return st.MarkFailed(row.id, error, study::NowUtc());
-      });
-      log_("study " + std::to_string(row.id) + " failed: " + error);
+      bool changed = false;
+      if (writer_
+              ->Run([&](store::StudyStore& st) {
+                return st.MarkFailed(row.id, error, study::NowUtc(), &changed);
+              })
+              .ok() &&
+          changed) {
+        log_("study " + std::to_string(row.id) + " failed: " + error);
+      }
       continue;
     }
     std::vector<store::LedgerEntry> done;
@@ -257,13 +262,7 @@ void StudyService::OnChunkDone(ChunkResult result, const Status& status) {
     if (failed) {
       // The executor's other chunks of the study are of no use now.
       executor_->Cancel(id);
-      const std::string error = status.message();
-      log_("study " + std::to_string(id) + " failed: " + error);
-      writer_->Submit(
-          [id, error](store::StudyStore& st) {
-            return st.MarkFailed(id, error, study::NowUtc());
-          },
-          nullptr);
+      MarkFailedAndLog(id, status.message());
     }
     return;
   }
@@ -312,20 +311,15 @@ void StudyService::OnCommitted(const Chunk& chunk, const Status& s,
     if (on_successful_) on_successful_(id);
   }
   if (failed) {
-    const std::string error = "storing chunk failed: " + s.message();
-    log_("study " + std::to_string(id) + " failed: " + error);
-    writer_->Submit(
-        [id, error](store::StudyStore& st) {
-          return st.MarkFailed(id, error, study::NowUtc());
-        },
-        nullptr);
+    MarkFailedAndLog(id, "storing chunk failed: " + s.message());
   }
 }
 
 Status StudyService::Submit(const study::StudySpec& spec,
                             const std::string& owner,
                             const std::string& idempotency_key,
-                            SubmitResult* result, int64_t* id) {
+                            SubmitResult* result, int64_t* id,
+                            StoredQuota* quota) {
   const std::string now = study::NowUtc();
   study::StudyRow row = study::NewStudyRow(spec, owner, now);
   if (row.iterations_total > options_.max_study_iterations) {
@@ -354,6 +348,20 @@ Status StudyService::Submit(const study::StudySpec& spec,
       *result = SubmitResult::kTooManyActive;
       return Status::Ok();
     }
+    // What the owner keeps, read in the transaction that inserts: two
+    // submissions cannot both take the last place.
+    StoredQuota q;
+    r = ReadStoredQuota(st, owner, &q);
+    if (!r.ok()) return r;
+    if (quota) *quota = q;
+    if (q.use.studies >= q.max_studies) {
+      *result = SubmitResult::kTooManyStoredStudies;
+      return Status::Ok();
+    }
+    if (q.use.bytes >= q.max_bytes) {
+      *result = SubmitResult::kTooManyStoredBytes;
+      return Status::Ok();
+    }
     r = st.InsertStudy(row, id);
     if (!r.ok()) return r;
     if (!idempotency_key.empty()) {
@@ -372,6 +380,44 @@ Status StudyService::Submit(const study::StudySpec& spec,
        std::to_string(row.iterations_total) + " iterations)");
   Queue(plan, {});
   return Status::Ok();
+}
+
+void StudyService::MarkFailedAndLog(int64_t id, const std::string& error) {
+  // Logged once stored, and only when the study was still active: a cancel
+  // that came first keeps it dismissed, and the log says nothing else.
+  auto changed = std::make_shared<bool>(false);
+  writer_->Submit(
+      [id, error, changed](store::StudyStore& st) {
+        return st.MarkFailed(id, error, study::NowUtc(), changed.get());
+      },
+      [this, id, error, changed](const Status& s) {
+        if (!s.ok()) {
+          log_("study " + std::to_string(id) + " could not be marked failed (" +
+               error + "): " + s.ToString());
+        } else if (*changed) {
+          log_("study " + std::to_string(id) + " failed: " + error);
+        }
+      });
+}
+
+Status StudyService::ReadStoredQuota(store::StudyStore& st,
+                                     const std::string& owner,
+                                     StoredQuota* out) const {
+  std::optional<store::OwnerQuota> over;
+  Status s = st.GetOwnerQuota(owner, &over);
+  if (!s.ok()) return s;
+  out->max_studies = over && over->max_studies
+                         ? *over->max_studies
+                         : options_.max_stored_studies_per_owner;
+  out->max_bytes = over && over->max_bytes
+                       ? *over->max_bytes
+                       : options_.max_stored_bytes_per_owner;
+  return st.StoredUseOf(owner, &out->use);
+}
+
+Status StudyService::StoredQuotaOf(const std::string& owner, StoredQuota* out) {
+  return reads_->With(
+      [&](store::StudyStore& st) { return ReadStoredQuota(st, owner, out); });
 }
 
 Status StudyService::Cancel(int64_t id, bool purge, CancelResult* result) {

@@ -31,14 +31,30 @@ using simcore::Status;
 struct ServiceOptions {
   int64_t max_study_iterations = 1'000'000;  // [-] over all points of one study
   int64_t max_active_studies = 4;  // [-] accepted or running, per owner
+  // What one owner keeps (studies not purged, their stored bytes), unless an
+  // admin set an override for that owner (store::OwnerQuota).
+  int64_t max_stored_studies_per_owner = 10'000;           // [-]
+  int64_t max_stored_bytes_per_owner = int64_t{10} << 30;  // [bytes] 10 GiB
+  // [days] dismissed and failed studies finished longer ago are purged
+  // (jobs/retention_sweep.h); 0: kept until purged by hand.
+  double retention_days = 0;
+};
+
+// An owner's stored-data quota in force and what the owner keeps.
+struct StoredQuota {
+  int64_t max_studies = 0;
+  int64_t max_bytes = 0;
+  store::StoredUse use;
 };
 
 enum class SubmitResult {
   kCreated,
-  kReplayed,           // Idempotency-Key seen before with the same request
-  kKeyConflict,        // Idempotency-Key seen before with another request
-  kTooManyIterations,  // quota
-  kTooManyActive,      // quota
+  kReplayed,              // Idempotency-Key seen before with the same request
+  kKeyConflict,           // Idempotency-Key seen before with another request
+  kTooManyIterations,     // quota
+  kTooManyActive,         // quota
+  kTooManyStoredStudies,  // quota: max_stored_studies_per_owner
+  kTooManyStoredBytes,    // quota: max_stored_bytes_per_owner
 };
 
 enum class CancelResult { kDismissed, kAlreadyDismissed, kFinished, kNotFound };
@@ -65,9 +81,13 @@ class StudyService {
   void Shutdown(std::chrono::milliseconds grace);
 
   // Stores the study (the answer comes after the commit) and queues it.
+  // `quota` (optional) gets the owner's stored-data quota and use as the
+  // admission saw them.
   Status Submit(const study::StudySpec& spec, const std::string& owner,
                 const std::string& idempotency_key, SubmitResult* result,
-                int64_t* id);
+                int64_t* id, StoredQuota* quota = nullptr);
+  // The stored-data quota in force for `owner` and what it keeps.
+  Status StoredQuotaOf(const std::string& owner, StoredQuota* out);
   Status Cancel(int64_t id, bool purge, CancelResult* result);
 
   const ServiceOptions& options() const { return options_; }
@@ -95,6 +115,10 @@ class StudyService {
   Stats stats();
 
  private:
+  // Marks the study failed through the writer; logs it once that is stored.
+  void MarkFailedAndLog(int64_t id, const std::string& error);
+  Status ReadStoredQuota(store::StudyStore& st, const std::string& owner,
+                         StoredQuota* out) const;
   void Queue(std::shared_ptr<const study::StudyPlan> plan,
              const std::vector<store::LedgerEntry>& done);
   // Hands chunks to the executor while it has free slots and the writer keeps

@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "simcore/format.h"
+#include "store/stored_bytes.h"
 #include "store/study_store.h"
 
 namespace platoonlab::store {
@@ -116,7 +117,7 @@ Status StudyStore::StudiesWithoutClaims(std::vector<int64_t>* out) {
 }
 
 Status StudyStore::PutClaims(int64_t study_id, const std::string& document,
-                             const std::string& now) {
+                             const std::string& now, bool* stored) {
   Status s;
   Statement* st = Cached(
       R"sql(INSERT OR REPLACE INTO claims (study_id, document, computed_at)
@@ -127,7 +128,15 @@ Status StudyStore::PutClaims(int64_t study_id, const std::string& document,
   st->Bind(1, study_id)
       .Bind(2, std::string_view(document))
       .Bind(3, std::string_view(now));
-  return st->Run();
+  s = st->Run();
+  if (!s.ok()) return s;
+  *stored = db_.Changes() > 0;
+  if (!*stored) return Status::Ok();
+  Statement* bytes = Cached(
+      "UPDATE studies SET stored_bytes = stored_bytes + ?2 WHERE id = ?1", &s);
+  if (!bytes) return s;
+  bytes->Bind(1, study_id).Bind(2, ClaimsRowBytes(document, now));
+  return bytes->Run();
 }
 
 }  // namespace platoonlab::store

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "store/store_sql.h"
+#include "store/stored_bytes.h"
 #include "store/study_store.h"
 
 namespace platoonlab::store {
@@ -224,7 +225,9 @@ Status StudyStore::CommitChunk(const ChunkWrite& c, const std::string& now,
       &s);
   if (!crash) return s;
   const std::string_view alg = simcore::AlgorithmName(c.algorithm);
+  int64_t bytes = ChunkRowBytes(now);
   for (const IterationRecord& r : c.records) {
+    bytes += IterationRowBytes(alg, r);
     const int64_t it = static_cast<int64_t>(r.iteration);
     Statement& q = *ins;
     q.Bind(1, c.study_id)
@@ -244,6 +247,8 @@ Status StudyStore::CommitChunk(const ChunkWrite& c, const std::string& now,
     s = q.Run();
     if (!s.ok()) return s;
     for (const simcore::CrashRecord& k : r.crash_records) {
+      bytes += CrashRowBytes(alg, simcore::VehicleTypeName(k.striker_type),
+                             simcore::VehicleTypeName(k.struck_type));
       Statement& cq = *crash;
       cq.Bind(1, c.study_id)
           .Bind(2, alg)
@@ -264,12 +269,14 @@ Status StudyStore::CommitChunk(const ChunkWrite& c, const std::string& now,
                             THEN 'successful' ELSE 'running' END,
               started_at = COALESCE(started_at, ?3),
               finished_at = CASE WHEN iterations_done + ?2 >= iterations_total
-                                 THEN ?3 ELSE finished_at END
+                                 THEN ?3 ELSE finished_at END,
+              stored_bytes = stored_bytes + ?4
             WHERE id = ?1
             RETURNING iterations_done, status)sql",
       &s);
   if (!progress) return s;
   progress->Bind(1, c.study_id).Bind(2, count).Bind(3, std::string_view(now));
+  progress->Bind(4, bytes);
   bool row = progress->Step();
   if (row) {
     out->iterations_done = progress->Int(0);
@@ -302,9 +309,11 @@ Status StudyStore::PurgeRecords(int64_t study_id) {
                           "DELETE FROM iterations WHERE study_id = ?1",
                           "DELETE FROM chunks WHERE study_id = ?1",
                           R"sql(UPDATE studies SET
-                iterations_done = 0, status = 'dismissed',
+                iterations_done = 0, status = 'dismissed', stored_bytes = 0,
                 finished_at = COALESCE(finished_at,
-                                       strftime('%Y-%m-%dT%H:%M:%SZ', 'now'))
+                                       strftime('%Y-%m-%dT%H:%M:%SZ', 'now')),
+                purged_at = COALESCE(purged_at,
+                                     strftime('%Y-%m-%dT%H:%M:%SZ', 'now'))
               WHERE id = ?1)sql"}) {
     Statement* st = Cached(sql, &s);
     if (!st) return s;

@@ -3,6 +3,7 @@
 #include "store/study_store.h"
 
 #include "store/store_sql.h"
+#include "store/stored_bytes.h"
 
 namespace platoonlab::store {
 namespace {
@@ -124,8 +125,9 @@ Status StudyStore::InsertStudy(const StudyRow& r, int64_t* id) {
   Statement* st = Cached(
       R"sql(INSERT INTO studies (name, owner, status, seed, algorithms_json,
                                  mprs_json, iterations, config_json,
-                                 iterations_done, iterations_total, created_at)
-            VALUES (?1, ?2, 'accepted', ?3, ?4, ?5, ?6, ?7, 0, ?8, ?9))sql",
+                                 iterations_done, iterations_total, created_at,
+                                 stored_bytes)
+            VALUES (?1, ?2, 'accepted', ?3, ?4, ?5, ?6, ?7, 0, ?8, ?9, ?10))sql",
       &s);
   if (!st) return s;
   st->Bind(1, std::string_view(r.name))
@@ -135,6 +137,7 @@ Status StudyStore::InsertStudy(const StudyRow& r, int64_t* id) {
       .Bind(5, std::string_view(r.mprs_json));
   st->Bind(6, r.iterations).Bind(7, std::string_view(r.config_json));
   st->Bind(8, r.iterations_total).Bind(9, std::string_view(r.created_at));
+  st->Bind(10, StudyRowBytes(r));
   s = st->Run();
   if (!s.ok()) return s;
   *id = db_.LastInsertId();
@@ -171,7 +174,7 @@ Status StudyStore::Dismiss(int64_t study_id, const std::string& now,
 }
 
 Status StudyStore::MarkFailed(int64_t study_id, const std::string& error,
-                              const std::string& now) {
+                              const std::string& now, bool* changed) {
   Status s;
   Statement* st = Cached(
       R"sql(UPDATE studies SET status = 'failed', error = ?2, finished_at = ?3
@@ -181,7 +184,9 @@ Status StudyStore::MarkFailed(int64_t study_id, const std::string& error,
   st->Bind(1, study_id)
       .Bind(2, std::string_view(error))
       .Bind(3, std::string_view(now));
-  return st->Run();
+  s = st->Run();
+  if (changed) *changed = s.ok() && db_.Changes() > 0;
+  return s;
 }
 
 }  // namespace platoonlab::store

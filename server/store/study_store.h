@@ -105,6 +105,22 @@ struct AttemptOutcome {
   bool gave_up = false;  // kMaxChunkAttempts were used: the study is now failed
 };
 
+// What an owner keeps (docs/api.md, "Quotas"): studies not purged and the
+// bytes counted for them (stored_bytes, store/stored_bytes.h).
+struct StoredUse {
+  int64_t studies = 0;
+  int64_t bytes = 0;
+};
+
+// An admin's override of the server's stored-data quotas for one owner
+// (platoonlab quota set); an empty member keeps the server's own.
+struct OwnerQuota {
+  std::string owner;
+  std::optional<int64_t> max_studies;
+  std::optional<int64_t> max_bytes;
+  std::string updated_at;
+};
+
 class StudyStore {
  public:
   explicit StudyStore(Connection db) : db_(std::move(db)) {}
@@ -150,6 +166,16 @@ class StudyStore {
   Status FindIdempotencyKey(
       const std::string& owner, const std::string& key,
       std::optional<std::pair<std::string, int64_t>>* out);
+  // What `owner` keeps: studies not purged and their stored bytes.
+  Status StoredUseOf(const std::string& owner, StoredUse* out);
+  // The override of `owner`, empty when none was set.
+  Status GetOwnerQuota(const std::string& owner,
+                       std::optional<OwnerQuota>* out);
+  Status ListOwnerQuotas(std::vector<OwnerQuota>* out);
+  // Dismissed and failed studies, not purged, that finished (or, never
+  // started, were created) before `cutoff` (RFC 3339, UTC), oldest first.
+  Status ExpiredStudies(const std::string& cutoff, int limit,
+                        std::vector<int64_t>* out);
   // The random id this database's server was given once
   // (server_identity.cc).
   Status ServerId(std::string* out);
@@ -166,14 +192,20 @@ class StudyStore {
   // accepted/running -> dismissed; `changed` false when already terminal.
   Status Dismiss(int64_t study_id, const std::string& now, bool* changed);
   // Stores (or replaces) the claims document of a study that is still
-  // successful (a purge in the meantime wins: nothing is stored).
+  // successful (a purge in the meantime wins: nothing is stored, `stored`
+  // false). A study whose claims are all not_covered stores
+  // study::kClaimsNotCovered instead of the document (built on read).
   Status PutClaims(int64_t study_id, const std::string& document,
-                   const std::string& now);
+                   const std::string& now, bool* stored);
+  // Sets (or replaces) the override of `q.owner`.
+  Status SetOwnerQuota(const OwnerQuota& q);
   // Deletes the records, the ledger and the claims of a study; its row stays,
-  // dismissed.
+  // dismissed and marked purged (it no longer counts in its owner's quota).
   Status PurgeRecords(int64_t study_id);
+  // accepted/running -> failed; `changed` (optional) false when it was no
+  // longer active (dismissed in the meantime).
   Status MarkFailed(int64_t study_id, const std::string& error,
-                    const std::string& now);
+                    const std::string& now, bool* changed = nullptr);
   // Records one more attempt of `chunk` (described as `what` in the error),
   // unless it already had kMaxChunkAttempts: then marks the study failed.
   Status StartAttempt(const ChunkKey& chunk, const std::string& what,

@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "simcore/stats.h"
+#include "study/points.h"
 
 namespace platoonlab::study {
 
@@ -90,7 +91,7 @@ struct Context {
 
   const PointRecords* Find(const std::string& algorithm, double mpr) const {
     for (const PointRecords& p : input.points) {
-      if (p.algorithm == algorithm && std::fabs(p.mpr - mpr) < 1e-9 &&
+      if (p.algorithm == algorithm && SamePoint(p.mpr, mpr) &&
           !p.iterations.empty())
         return &p;
     }
@@ -105,7 +106,7 @@ struct Context {
       bool all = true;
       for (const std::string& a : algorithms) all = all && Find(a, p.mpr);
       bool seen = false;
-      for (double m : out) seen = seen || std::fabs(m - p.mpr) < 1e-9;
+      for (double m : out) seen = seen || SamePoint(m, p.mpr);
       if (all && !seen) out.push_back(p.mpr);
     }
     std::sort(out.begin(), out.end());
@@ -1063,6 +1064,27 @@ Json EvaluateClaims(const ClaimsInput& input) {
   doc["schema"] = kClaimsSchema;
   doc["claims"] = std::move(claims);
   return doc;
+}
+
+Json NotCoveredClaims(int cars) {
+  ClaimsInput none;
+  none.cars = cars;
+  return EvaluateClaims(none);
+}
+
+std::string ClaimsDocumentText(Json doc, const StudyRow& row) {
+  // What the numbers were computed from (the CLI's reproduce adds its own).
+  Json provenance = Json::object();
+  provenance["study"] = row.id;
+  provenance["seed"] = row.seed;
+  provenance["iterations"] = row.iterations;
+  provenance["algorithms"] = Json::parse(row.algorithms_json, nullptr, false);
+  provenance["mpr"] = Json::parse(row.mprs_json, nullptr, false);
+  provenance["finished"] = row.finished_at.value_or("");
+  provenance["config"] = Json::parse(row.config_json, nullptr, false);
+  doc["provenance"] = std::move(provenance);
+  return doc.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) +
+         "\n";
 }
 
 }  // namespace platoonlab::study

@@ -17,6 +17,7 @@
 
 #include "simcore/types.h"
 #include "study/config_json.h"
+#include "study/study_row.h"
 
 namespace platoonlab::study {
 
@@ -59,6 +60,19 @@ IterationOutcome OutcomeOf(const simcore::IterationRecord& record);
 // "evidence" are those of the crash_rate reading, "readings" holds both
 // ({"crash_rate": {...}, "any_crash_probability": {...}}).
 Json EvaluateClaims(const ClaimsInput& input);
+
+// What a server stores instead of the document when it is that of no records
+// at all (every claim not_covered: a study that is not the paper's design);
+// the document is built again on read (NotCoveredClaims).
+inline constexpr const char* kClaimsNotCovered = "not_covered";
+
+// EvaluateClaims of no records for a platoon of `cars` (lead included).
+Json NotCoveredClaims(int cars);
+
+// The stored study's claims document as served: `claims` (EvaluateClaims)
+// with the provenance of `row` (study, seed, iterations, algorithms, mpr,
+// finished, config), one line of JSON.
+std::string ClaimsDocumentText(Json claims, const StudyRow& row);
 
 }  // namespace platoonlab::study
 
