@@ -3,7 +3,7 @@
 #include "api/handlers.h"
 #include "api/query.h"
 #include "api/study_resource.h"
-#include "study/claims.h"
+#include "study/claims_marker.h"
 #include "study/study_plan.h"
 
 namespace platoonlab::api {
@@ -37,8 +37,7 @@ ApiResponse Handlers::Claims(ApiRequest& req) {
     study::StudyPlan plan;
     s = study::PlanFromRow(row, &plan);
     if (!s.ok()) return StatusProblem(s);
-    r.body = study::ClaimsDocumentText(
-        study::NotCoveredClaims(plan.params.platoon.n_vehicles), row);
+    r.body = study::ClaimsDocumentText(study::PointsOnlyClaims(plan), row);
     return r;
   }
   r.body = std::move(*document);

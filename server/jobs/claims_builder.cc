@@ -3,6 +3,7 @@
 #include <chrono>
 
 #include "study/claims.h"
+#include "study/claims_marker.h"
 #include "study/clock.h"
 #include "study/study_plan.h"
 
@@ -92,11 +93,14 @@ Status ClaimsBuilder::Build(int64_t study_id) {
   const auto read = std::chrono::steady_clock::now();
   Json doc = study::EvaluateClaims(input);
   const auto evaluated = std::chrono::steady_clock::now();
-  const int cars = input.cars;
   input = study::ClaimsInput();  // the records are not needed any more
-  // A study that is not the paper's design has the document of no records:
-  // a marker of a few bytes is stored and the document is built on read.
-  const bool not_covered = doc == study::NotCoveredClaims(cars);
+  // A study that is not the paper's design has a document that depends on its
+  // points alone (every claim not_covered): a marker of a few bytes is stored
+  // and the same document is built on read.
+  bool not_covered = true;
+  for (const Json& c : doc["claims"])
+    not_covered = not_covered && c.value("verdict", "") == "not_covered";
+  not_covered = not_covered && doc == study::PointsOnlyClaims(plan);
   const std::string text = not_covered ? study::kClaimsNotCovered
                                        : study::ClaimsDocumentText(doc, *row);
   bool stored = false;

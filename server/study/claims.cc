@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "simcore/stats.h"
+#include "study/claims_marker.h"
 #include "study/points.h"
 
 namespace platoonlab::study {
@@ -1064,6 +1065,19 @@ Json EvaluateClaims(const ClaimsInput& input) {
   doc["schema"] = kClaimsSchema;
   doc["claims"] = std::move(claims);
   return doc;
+}
+
+Json PointsOnlyClaims(const StudyPlan& plan) {
+  ClaimsInput input;
+  input.cars = plan.params.platoon.n_vehicles;
+  for (int p = 0; p < plan.points(); ++p) {
+    PointRecords pr;
+    pr.algorithm = std::string(simcore::AlgorithmName(plan.algorithm_of(p)));
+    pr.mpr = plan.mprs[static_cast<size_t>(plan.mpr_index_of(p))];
+    pr.iterations.emplace_back();
+    input.points.push_back(std::move(pr));
+  }
+  return EvaluateClaims(input);
 }
 
 Json NotCoveredClaims(int cars) {

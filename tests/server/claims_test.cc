@@ -191,6 +191,16 @@ TEST_F(ClaimsTest, AStudyThatCoversNoClaimIsAllNotCovered) {
     EXPECT_EQ(c["verdict"], "not_covered") << c.dump();
     EXPECT_TRUE(c["evidence"]["summary"].is_string()) << c.dump();
   }
+  // Stored as a word, not as the document; served whole, with the study's
+  // provenance, the same bytes at every request.
+  EXPECT_EQ(StoredClaims(server_->db(), id), "not_covered");
+  EXPECT_EQ(doc["provenance"]["study"], id);
+  EXPECT_EQ(doc["provenance"]["mpr"], json::array({0.3}));
+  EXPECT_EQ(doc["provenance"]["iterations"], 30);
+  EXPECT_TRUE(doc["provenance"]["config"].is_object());
+  auto again = cli_->Get(ClaimsPath(id).c_str());
+  ASSERT_TRUE(again && again->status == 200);
+  EXPECT_EQ(again->body, res->body);
 }
 
 TEST_F(ClaimsTest, AStudyThatIsNotSuccessfulAnswersAConflictNamingItsStatus) {
