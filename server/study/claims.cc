@@ -8,6 +8,8 @@
 #include <optional>
 
 #include "simcore/stats.h"
+#include "study/claims_marker.h"
+#include "study/points.h"
 
 namespace platoonlab::study {
 
@@ -90,7 +92,7 @@ struct Context {
 
   const PointRecords* Find(const std::string& algorithm, double mpr) const {
     for (const PointRecords& p : input.points) {
-      if (p.algorithm == algorithm && std::fabs(p.mpr - mpr) < 1e-9 &&
+      if (p.algorithm == algorithm && SamePoint(p.mpr, mpr) &&
           !p.iterations.empty())
         return &p;
     }
@@ -105,7 +107,7 @@ struct Context {
       bool all = true;
       for (const std::string& a : algorithms) all = all && Find(a, p.mpr);
       bool seen = false;
-      for (double m : out) seen = seen || std::fabs(m - p.mpr) < 1e-9;
+      for (double m : out) seen = seen || SamePoint(m, p.mpr);
       if (all && !seen) out.push_back(p.mpr);
     }
     std::sort(out.begin(), out.end());
@@ -1063,6 +1065,40 @@ Json EvaluateClaims(const ClaimsInput& input) {
   doc["schema"] = kClaimsSchema;
   doc["claims"] = std::move(claims);
   return doc;
+}
+
+Json PointsOnlyClaims(const StudyPlan& plan) {
+  ClaimsInput input;
+  input.cars = plan.params.platoon.n_vehicles;
+  for (int p = 0; p < plan.points(); ++p) {
+    PointRecords pr;
+    pr.algorithm = std::string(simcore::AlgorithmName(plan.algorithm_of(p)));
+    pr.mpr = plan.mprs[static_cast<size_t>(plan.mpr_index_of(p))];
+    pr.iterations.emplace_back();
+    input.points.push_back(std::move(pr));
+  }
+  return EvaluateClaims(input);
+}
+
+Json NotCoveredClaims(int cars) {
+  ClaimsInput none;
+  none.cars = cars;
+  return EvaluateClaims(none);
+}
+
+std::string ClaimsDocumentText(Json doc, const StudyRow& row) {
+  // What the numbers were computed from (the CLI's reproduce adds its own).
+  Json provenance = Json::object();
+  provenance["study"] = row.id;
+  provenance["seed"] = row.seed;
+  provenance["iterations"] = row.iterations;
+  provenance["algorithms"] = Json::parse(row.algorithms_json, nullptr, false);
+  provenance["mpr"] = Json::parse(row.mprs_json, nullptr, false);
+  provenance["finished"] = row.finished_at.value_or("");
+  provenance["config"] = Json::parse(row.config_json, nullptr, false);
+  doc["provenance"] = std::move(provenance);
+  return doc.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) +
+         "\n";
 }
 
 }  // namespace platoonlab::study
