@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 
+#include "api/auth_throttle.h"
 #include "api/http_types.h"
 #include "api/router.h"
 #include "api/summary_cache.h"
@@ -32,6 +33,11 @@ struct TransportLimits {
   int64_t read_timeout_s = 0;
   int64_t http_threads = 0;
   int64_t max_connections_per_address = 0;  // the cap in force
+  int64_t max_idle_connections = 0;
+  int64_t keep_alive_timeout_s = 0;
+  int64_t max_lagging_readers = 0;  // in force
+  int64_t min_send_rate_bytes_per_s = 0;
+  int64_t send_rate_window_s = 0;
 };
 
 struct ApiOptions {
@@ -83,6 +89,8 @@ class Handlers {
   SummaryCache* summaries_;
   ApiOptions options_;
   std::unique_ptr<TrajectoryPool> trajectories_;
+  std::unique_ptr<AuthThrottle> auth_throttle_ =
+      std::make_unique<AuthThrottle>();
 };
 
 }  // namespace platoonlab::api

@@ -4,6 +4,7 @@
 #ifndef PLATOONLAB_API_HTTP_TYPES_H_
 #define PLATOONLAB_API_HTTP_TYPES_H_
 
+#include <cstdint>
 #include <functional>
 #include <map>
 #include <optional>
@@ -53,6 +54,11 @@ struct ApiResponse {
   std::vector<std::pair<std::string, std::string>> headers;
   // When set, the body is produced piece by piece (CSV); `body` is ignored.
   std::function<bool(const ChunkSink&)> stream;
+  // When set (size > 0), the body is `sized_length` bytes read on demand
+  // from any offset (a static file): the server answers a byte range from it
+  // without holding the body; `body` and `stream` are ignored.
+  uint64_t sized_length = 0;
+  std::function<bool(uint64_t offset, uint64_t length, const ChunkSink&)> sized;
 
   void SetHeader(std::string name, std::string value) {
     headers.emplace_back(std::move(name), std::move(value));

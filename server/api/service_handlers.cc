@@ -33,15 +33,29 @@ std::optional<ApiResponse> Handlers::Authenticate(ApiRequest& req) {
         "an API token is required: Authorization: Bearer <token> "
         "(platoonlab token create --db FILE --user NAME)");
   if (h->size() < 8 || h->compare(0, 7, "Bearer ") != 0) {
+    auth_throttle_->Failed(req.remote_addr);
     return deny("the Authorization header must be 'Bearer <token>'");
   }
   const std::string token = h->substr(7);
+  if (int retry_s = 0;
+      auth_throttle_->Blocked(req.remote_addr, token, &retry_s)) {
+    ApiResponse r =
+        Problem(429, "too many failed authentications from " + req.remote_addr +
+                         " (more than " + std::to_string(AuthThrottle::kBurst) +
+                         "); retry after " + std::to_string(retry_s) + " s");
+    r.SetHeader("Retry-After", std::to_string(retry_s));
+    return r;
+  }
   std::optional<store::TokenRow> row;
   Status s = reads_->With([&](store::StudyStore& st) {
     return store::FindToken(st.connection(), token, &row);
   });
   if (!s.ok()) return StatusProblem(s);
-  if (!row) return deny("the API token is unknown or revoked");
+  if (!row) {
+    auth_throttle_->Failed(req.remote_addr);
+    return deny("the API token is unknown or revoked");
+  }
+  auth_throttle_->Succeeded(token);
   req.principal = {row->user, row->admin};
   return std::nullopt;
 }
@@ -81,6 +95,13 @@ ApiResponse Handlers::Limits(ApiRequest& req) {
   j["read_timeout_s"] = t.read_timeout_s;
   j["http_threads"] = t.http_threads;
   j["max_connections_per_address"] = t.max_connections_per_address;
+  j["max_idle_connections"] = t.max_idle_connections;
+  j["keep_alive_timeout_s"] = t.keep_alive_timeout_s;
+  j["max_lagging_readers"] = t.max_lagging_readers;
+  j["min_send_rate_bytes_per_s"] = t.min_send_rate_bytes_per_s;
+  j["send_rate_window_s"] = t.send_rate_window_s;
+  j["failed_auth_burst"] = AuthThrottle::kBurst;
+  j["failed_auth_refill_s"] = AuthThrottle::kRefill.count();
   j["max_json_depth"] = study::kMaxJsonDepth;
   j["max_name_bytes"] = kMaxNameLength;
   j["max_iterations_per_point"] = study::kMaxIterationsPerPoint;

@@ -27,7 +27,7 @@ commands:
                  [--spool DIR] [--slurm-partition P] [--slurm-account A|owner=A,...]
                  [--slurm-max-running M] [--slurm-chunks-per-task N] [--slurm-sbatch-args '...']
                  [--max-study-cost VEHICLE_STEPS] [--max-chunk-memory MIB] [--summary-cache-mib MIB]
-                 [--metrics-auth] [--max-connections-per-address N]
+                 [--metrics-auth] [--max-connections-per-address N] [--max-idle-connections N]
   token    API tokens of a shared server (stored hashed; create prints the token last):
            token create --db FILE --user NAME [--admin] | token list --db FILE
            token revoke --db FILE --id N

@@ -21,6 +21,7 @@
 #include "api/summary_cache.h"
 #include "cli/args.h"
 #include "cli/commands.h"
+#include "http/log_text.h"
 #include "http/metrics.h"
 #include "http/peers.h"
 #include "http/server.h"
@@ -49,8 +50,9 @@ std::mutex g_log_mu;
 
 void LogLine(const std::string& line) {
   std::lock_guard<std::mutex> lock(g_log_mu);
+  // One line of printable text, whatever a client put into it.
   std::fprintf(stderr, "%s platoonlab: %s\n", study::NowUtc().c_str(),
-               line.c_str());
+               http::EscapeForLog(line).c_str());
   std::fflush(stderr);
 }
 
@@ -260,6 +262,7 @@ int ServeCommand(int argc, char** argv) {
              "--auth",
              "--http-threads",
              "--max-connections-per-address",
+             "--max-idle-connections",
              "--max-study-iterations",
              "--max-active-studies",
              "--trust-proxy",
@@ -402,6 +405,10 @@ int ServeCommand(int argc, char** argv) {
   service_options.max_active_studies = max_active;
   http_options.threads = static_cast<int>(http_threads);
   http_options.max_connections_per_peer = static_cast<int>(per_address);
+  long long max_idle = http_options.max_idle_connections;
+  if (!ParseIntOption(args, "--max-idle-connections", 1, 100'000, &max_idle))
+    return kExitUsage;
+  http_options.max_idle_connections = static_cast<int>(max_idle);
   const std::string db_path = args.Get("--db", "platoonlab.sqlite");
   const std::string web = args.Get("--web", "web");
 
@@ -448,6 +455,14 @@ int ServeCommand(int argc, char** argv) {
                            http_options.read_timeout_s,
                            http_options.threads,
                            http_options.PerPeerLimit()};
+  api_options.transport.max_idle_connections =
+      http_options.max_idle_connections;
+  api_options.transport.keep_alive_timeout_s =
+      http_options.keep_alive_timeout_s;
+  api_options.transport.max_lagging_readers = http_options.LaggingLimit();
+  api_options.transport.min_send_rate_bytes_per_s =
+      static_cast<int64_t>(http_options.min_send_rate_bytes_s);
+  api_options.transport.send_rate_window_s = http_options.send_rate_window_s;
   // Auth off trusts loopback callers: refuse a rebound Host (421).
   http_options.loopback_host_only = !auth;
   api_options.metrics_text = [&] {

@@ -1,7 +1,9 @@
 #include "http/connection_stream.h"
 
+#include <linux/sockios.h>
 #include <netdb.h>
 #include <poll.h>
+#include <sys/ioctl.h>
 #include <sys/socket.h>
 
 #include <algorithm>
@@ -14,6 +16,8 @@ namespace platoonlab::http {
 namespace {
 
 constexpr std::chrono::milliseconds kSlice{100};
+// How long a full socket buffer may wait before its answer counts as lagging.
+constexpr std::chrono::milliseconds kLagAfter{200};
 
 void AddressOf(bool peer, int fd, std::string& ip, int& port) {
   sockaddr_storage ss{};
@@ -40,7 +44,45 @@ ConnectionStream::ConnectionStream(int fd, Limits limits,
   StartRequest();
 }
 
+ConnectionStream::~ConnectionStream() { StopLagging(); }
+
+bool ConnectionStream::StartLagging() {
+  if (lagging_) return true;
+  if (limits_.lagging) {
+    if (limits_.lagging->fetch_add(1) >= limits_.max_lagging) {
+      limits_.lagging->fetch_sub(1);
+      return false;
+    }
+  }
+  lagging_ = true;
+  window_end_ = Clock::now() + limits_.send_window;
+  window_start_bytes_ = Delivered();
+  return true;
+}
+
+size_t ConnectionStream::Delivered() const {
+  int queued = 0;  // sent but not yet acknowledged by the client
+  if (::ioctl(fd_, SIOCOUTQ, &queued) != 0 || queued < 0 ||
+      static_cast<size_t>(queued) > sent_total_)
+    return sent_total_;
+  return sent_total_ - static_cast<size_t>(queued);
+}
+
+void ConnectionStream::StopLagging() {
+  if (!lagging_) return;
+  lagging_ = false;
+  if (limits_.lagging) limits_.lagging->fetch_sub(1);
+}
+
+bool ConnectionStream::Ready() const {
+  if (buf_begin_ < buf_end_) return true;
+  pollfd p{fd_, POLLIN, 0};
+  return ::poll(&p, 1, 0) > 0;
+}
+
 void ConnectionStream::StartRequest() {
+  StopLagging();
+  slow_reader_ = false;
   deadline_ = Clock::now() + limits_.request_deadline;
   in_headers_ = true;
   header_bytes_ = line_bytes_ = lines_ = 0;
@@ -124,15 +166,46 @@ ssize_t ConnectionStream::read(char* ptr, size_t size) {
 
 ssize_t ConnectionStream::write(const char* ptr, size_t size) {
   for (;;) {
-    if (WaitFor(POLLOUT, Clock::now() + limits_.write_timeout) != Wait::kReady)
-      return -1;
+    if (lagging_ && Clock::now() >= window_end_) {
+      const double window_s =
+          std::chrono::duration<double>(limits_.send_window).count();
+      const size_t delivered = Delivered();
+      if (static_cast<double>(delivered - window_start_bytes_) <
+          static_cast<double>(limits_.min_send_rate) * window_s) {
+        slow_reader_ = true;
+        return -1;
+      }
+      window_end_ = Clock::now() + limits_.send_window;
+      window_start_bytes_ = delivered;
+    }
     // Non-blocking: a blocking send() of a large answer to a client that
     // reads slowly would wait without any timeout.
     const ssize_t n = ::send(fd_, ptr, size, MSG_NOSIGNAL | MSG_DONTWAIT);
-    if (n < 0 && (errno == EINTR || errno == EAGAIN || errno == EWOULDBLOCK))
+    if (n > 0) {
+      written_ += static_cast<size_t>(n);
+      sent_total_ += static_cast<size_t>(n);
+      return n;
+    }
+    if (n == 0 || (errno != EINTR && errno != EAGAIN && errno != EWOULDBLOCK))
+      return -1;
+    if (errno == EINTR) continue;
+    if (!lagging_) {
+      // The socket's buffer is full. A client that reads on empties it at
+      // once; one that has not within kLagAfter lags and needs a place.
+      const Wait w = WaitFor(POLLOUT, Clock::now() + kLagAfter);
+      if (w == Wait::kReady) continue;
+      if (w != Wait::kTimeout) return -1;
+      if (!StartLagging()) {
+        slow_reader_ = true;
+        return -1;
+      }
       continue;
-    if (n > 0) written_ += static_cast<size_t>(n);
-    return n;
+    }
+    const auto until =
+        std::min(Clock::now() + limits_.write_timeout, window_end_);
+    const Wait w = WaitFor(POLLOUT, until);
+    if (w == Wait::kReady) continue;
+    if (w != Wait::kTimeout || Clock::now() < window_end_) return -1;
   }
 }
 
@@ -141,8 +214,12 @@ bool ConnectionStream::is_readable() const {
          WaitFor(POLLIN, Clock::now() + limits_.read_timeout) == Wait::kReady;
 }
 
+// httplib asks before each piece of a chunked answer; the waiting (bounded by
+// the rate floor) happens in write().
 bool ConnectionStream::is_writable() const {
-  return WaitFor(POLLOUT, Clock::now() + limits_.write_timeout) == Wait::kReady;
+  if (slow_reader_) return false;
+  pollfd p{fd_, POLLOUT, 0};
+  return ::poll(&p, 1, 0) >= 0 && !(p.revents & (POLLERR | POLLHUP | POLLNVAL));
 }
 
 void ConnectionStream::get_remote_ip_and_port(std::string& ip,

@@ -6,11 +6,18 @@
 // header section's blank line, and gives up any wait within 100 ms of the
 // server stopping, so SIGTERM is not held up by slow clients. It lives as
 // long as the connection, so pipelined bytes stay buffered between requests.
+// A client that leaves the socket's buffer full for 200 ms reads slower than
+// the server writes: its answer is lagging and takes one of a fixed number of
+// places (none left: the write fails at once), and once lagging it must take
+// at least min_send_rate bytes/s over each send_window (bytes the client
+// acknowledged, not bytes the kernel buffered for it) or the write fails,
+// whatever the per-send timeout.
 #ifndef PLATOONLAB_HTTP_CONNECTION_STREAM_H_
 #define PLATOONLAB_HTTP_CONNECTION_STREAM_H_
 
 #include <httplib.h>
 
+#include <atomic>
 #include <chrono>
 #include <functional>
 #include <string>
@@ -28,23 +35,37 @@ class ConnectionStream : public httplib::Stream {
     size_t max_header_section =
         136 << 10;  // [bytes] request line and header fields read before the
                     // blank line; beyond: the read fails (400)
+    size_t min_send_rate = 16 << 10;              // [bytes/s] while lagging
+    std::chrono::milliseconds send_window{2000};  // what the rate is taken over
+    std::atomic<int>* lagging = nullptr;  // lagging answers now (shared)
+    int max_lagging = 0;                  // places for lagging answers
   };
 
   ConnectionStream(int fd, Limits limits, std::function<bool()> stopping);
+  ~ConnectionStream() override;
   ConnectionStream(const ConnectionStream&) = delete;
   ConnectionStream& operator=(const ConnectionStream&) = delete;
+
+  // A request's bytes are there now (buffered, or readable without waiting;
+  // also the end of the stream, which the next read reports).
+  bool Ready() const;
 
   // Waits up to `idle` for the next request's first byte; false when none
   // came, the client closed or the server is stopping.
   bool WaitForRequest(std::chrono::milliseconds idle);
   // A request starts: its deadline runs from now.
   void StartRequest();
+  // Its answer is written: a lagging place it held is free again.
+  void EndRequest() { StopLagging(); }
   // Why the current request's last read failed.
   bool deadline_passed() const { return deadline_passed_; }
   bool read_timed_out() const { return read_timed_out_; }  // or the deadline
   bool header_overflow() const { return header_overflow_; }
   // Bytes written since StartRequest (0: no answer has begun).
   size_t written() const { return written_; }
+  // The current answer's client read below the floor, or found no lagging
+  // place: the write failed and the connection is to close.
+  bool slow_reader() const { return slow_reader_; }
 
   bool is_readable() const override;
   bool is_writable() const override;
@@ -61,6 +82,12 @@ class ConnectionStream : public httplib::Stream {
   // Accounts for `n` bytes handed to httplib; false when they pass the
   // header section's cap.
   bool Account(const char* p, size_t n);
+  // A write would block: the answer becomes lagging (false: no place).
+  bool StartLagging();
+  void StopLagging();
+  // Bytes the client has acknowledged over the connection's life: what it
+  // has taken, not what the kernel holds for it.
+  size_t Delivered() const;
 
   const int fd_;
   const Limits limits_;
@@ -79,6 +106,11 @@ class ConnectionStream : public httplib::Stream {
   bool read_timed_out_ = false;
   bool header_overflow_ = false;
   size_t written_ = 0;
+  bool lagging_ = false;           // holds one of limits_.lagging's places
+  Clock::time_point window_end_;   // while lagging: when the rate is checked
+  size_t window_start_bytes_ = 0;  // Delivered() when the window began
+  size_t sent_total_ = 0;          // bytes sent on this connection
+  bool slow_reader_ = false;
 };
 
 }  // namespace platoonlab::http

@@ -19,6 +19,8 @@
 #include "api/problem.h"
 #include "http/connection_stream.h"
 #include "http/encoding.h"
+#include "http/log_text.h"
+#include "http/parker.h"
 #include "http/peers.h"
 #include "http/ranges.h"
 
@@ -45,7 +47,8 @@ thread_local Exchange* t_exchange = nullptr;
 
 // A fixed number of threads and a bounded queue: when every thread is busy and
 // the queue is full, the accept loop waits (the kernel's backlog holds the
-// rest).
+// rest). A job serves the requests whose bytes are there, then parks its
+// connection (http/parker.h) and ends.
 class BoundedPool : public httplib::TaskQueue {
  public:
   BoundedPool(int threads, int capacity)
@@ -59,6 +62,17 @@ class BoundedPool : public httplib::TaskQueue {
     space_cv_.wait(lock, [&] { return shutdown_ || jobs_.size() < capacity_; });
     jobs_.push_back(std::move(fn));
     job_cv_.notify_one();
+  }
+
+  // A parked connection whose next request has come: queued whatever the
+  // queue's length (the parker bounds how many there are); false once the
+  // pool shuts down.
+  bool Resume(std::function<void()> fn) {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (shutdown_) return false;
+    jobs_.push_back(std::move(fn));
+    job_cv_.notify_one();
+    return true;
   }
 
   void shutdown() override {
@@ -97,6 +111,26 @@ class BoundedPool : public httplib::TaskQueue {
   std::deque<std::function<void()>> jobs_;  // guarded by mu_
   bool shutdown_ = false;                   // guarded by mu_
   std::vector<std::thread> threads_;
+};
+
+// What httplib's listen loop owns and shuts down when the server stops: the
+// parker first (no more resumes; parked connections close), then the pool.
+class PoolHandle : public httplib::TaskQueue {
+ public:
+  PoolHandle(std::shared_ptr<BoundedPool> pool, ConnectionParker* parker)
+      : pool_(std::move(pool)), parker_(parker) {}
+  ~PoolHandle() override { shutdown(); }
+  void enqueue(std::function<void()> fn) override {
+    pool_->enqueue(std::move(fn));
+  }
+  void shutdown() override {
+    parker_->Stop();
+    pool_->shutdown();
+  }
+
+ private:
+  std::shared_ptr<BoundedPool> pool_;
+  ConnectionParker* parker_;
 };
 
 void SetProblem(httplib::Response& res, int status, const std::string& detail) {
@@ -178,6 +212,32 @@ void LingeringClose(int fd, const std::atomic<socket_t>& listening) {
   }
 }
 
+// The query of `target` as httplib decodes it, except that a pair splits at
+// its first '=' only: "?owner=x=alice" is owner "x=alice" (httplib 0.11.4
+// takes the last piece, "alice").
+httplib::Params QueryParams(const std::string& target) {
+  httplib::Params params;
+  const size_t q = target.find('?');
+  if (q == std::string::npos) return params;
+  std::string_view query(target);
+  query.remove_prefix(q + 1);
+  while (!query.empty()) {
+    const size_t amp = query.find('&');
+    const std::string_view pair = query.substr(0, amp);
+    const size_t eq = pair.find('=');
+    const std::string key(pair.substr(0, eq));
+    const std::string value(eq == std::string_view::npos ? std::string_view()
+                                                         : pair.substr(eq + 1));
+    if (!key.empty()) {
+      params.emplace(httplib::detail::decode_url(key, true),
+                     httplib::detail::decode_url(value, true));
+    }
+    if (amp == std::string_view::npos) break;
+    query.remove_prefix(amp + 1);
+  }
+  return params;
+}
+
 std::string HeaderOf(const api::ApiResponse& r, const std::string& name) {
   for (const auto& [k, v] : r.headers) {
     if (k == name) return v;
@@ -185,11 +245,54 @@ std::string HeaderOf(const api::ApiResponse& r, const std::string& name) {
   return {};
 }
 
+// A body of known size read on demand (a static file): the one byte range
+// asked for (206, or 416), else all of it, never compressed, from a bounded
+// buffer whatever its size.
+void DeliverSized(const httplib::Request& req, api::ApiResponse r,
+                  const Exchange* ex, httplib::Response& res) {
+  const uint64_t size = r.sized_length;
+  Slice slice{0, size};
+  res.status = r.status;
+  res.set_header("Accept-Ranges", "bytes");
+  const std::string etag = HeaderOf(r, "ETag");
+  const std::string if_range = req.get_header_value("If-Range");
+  if (ex && ex->range && r.status == 200 &&
+      (if_range.empty() || (!etag.empty() && if_range == etag))) {
+    std::optional<Slice> s = Resolve(*ex->range, size);
+    if (!s) {
+      SetProblem(res, 416,
+                 "the range is outside the " + std::to_string(size) +
+                     "-byte entity (one range per request; bytes=FIRST-LAST, "
+                     "FIRST- or -SUFFIX)");
+      res.set_header("Content-Range", "bytes */" + std::to_string(size));
+      return;
+    }
+    slice = *s;
+    res.status = 206;
+    res.set_header("Content-Range", ContentRange(slice, size));
+  }
+  for (auto& [k, v] : r.headers) res.set_header(k, v);
+  if (slice.length == 0) return;
+  auto read = std::move(r.sized);
+  const uint64_t base = slice.offset;
+  res.set_content_provider(
+      static_cast<size_t>(slice.length), r.content_type,
+      [read, base](size_t offset, size_t length, httplib::DataSink& sink) {
+        return read(base + offset, length, [&](std::string_view piece) {
+          return sink.write(piece.data(), piece.size());
+        });
+      });
+}
+
 // The router's answer as httplib's response: the one byte range if the
 // client asked for one (206, or 416 when it is outside the entity), else the
 // whole body, gzip-compressed at level 1 when the client accepts gzip.
 void Deliver(const httplib::Request& req, api::ApiResponse r,
              const Exchange* ex, httplib::Response& res) {
+  if (r.sized && r.sized_length > 0 && (r.status == 200 || r.status == 206)) {
+    DeliverSized(req, std::move(r), ex, res);
+    return;
+  }
   const bool whole_body = !r.stream && r.status == 200 &&
                           (req.method == "GET" || req.method == "HEAD");
   if (whole_body) r.SetHeader("Accept-Ranges", "bytes");
@@ -329,7 +432,9 @@ class HttpServer::Wall : public httplib::Server {
         peers_(o.PerPeerLimit()),
         clients_(o.PerPeerLimit()),
         metrics_(metrics),
-        log_(log) {}
+        log_(log),
+        parker_(o.max_idle_connections,
+                std::chrono::seconds(o.keep_alive_timeout_s)) {}
 
   // httplib 0.11.4 listens with a backlog of 5 (compiled into the library):
   // under load, new connections' SYNs are dropped and retried by clients only
@@ -340,10 +445,37 @@ class HttpServer::Wall : public httplib::Server {
     if (sock != INVALID_SOCKET) ::listen(sock, backlog);
   }
 
+  // The worker pool, shared between httplib's accept loop (new connections)
+  // and the parker (connections whose next request has come).
+  httplib::TaskQueue* NewTaskQueue() {
+    pool_ = std::make_shared<BoundedPool>(options_.threads,
+                                          options_.queued_connections);
+    return new PoolHandle(pool_, &parker_);
+  }
+
   PeerCounter& clients() { return clients_; }
   int per_peer_limit() const { return peers_.limit(); }
 
  private:
+  // One accepted connection, from its first request to its close; parked
+  // between requests, served by whichever worker its next request finds.
+  struct Connection {
+    Connection(int fd, std::string peer_address, bool by_proxy,
+               ConnectionStream::Limits limits, std::function<bool()> stopping,
+               size_t max_requests)
+        : sock(fd),
+          peer(std::move(peer_address)),
+          proxy(by_proxy),
+          strm(fd, limits, std::move(stopping)),
+          left(max_requests) {}
+    const int sock;
+    const std::string peer;
+    const bool proxy;
+    ConnectionStream strm;
+    size_t left;         // requests it may still make
+    bool reset = false;  // cut off: drop what the kernel still holds for it
+  };
+
   bool stopping() const { return svr_sock_ == INVALID_SOCKET; }
 
   // Overrides httplib's (a private virtual: overriding needs no access).
@@ -351,19 +483,19 @@ class HttpServer::Wall : public httplib::Server {
     const std::string peer = PeerAddress(sock);
     const bool proxy =
         !options_.trusted_proxy.empty() && peer == options_.trusted_proxy;
-    bool ret = false;
     if (!proxy && !peers_.Acquire(peer)) {
       Refuse(sock, peer);
-    } else {
-      ret = Serve(sock, proxy);
-      if (!proxy) peers_.Release(peer);
+      ::shutdown(sock, SHUT_RDWR);
+      ::close(sock);
+      return false;
     }
-    ::shutdown(sock, SHUT_RDWR);
-    ::close(sock);
-    return ret;
+    Run(std::make_shared<Connection>(
+        sock, peer, proxy, StreamLimits(), [this] { return stopping(); },
+        keep_alive_max_count_));
+    return true;
   }
 
-  bool Serve(socket_t sock, bool proxy) {
+  ConnectionStream::Limits StreamLimits() {
     ConnectionStream::Limits limits;
     limits.read_timeout = std::chrono::seconds(options_.read_timeout_s);
     limits.write_timeout = std::chrono::seconds(options_.write_timeout_s);
@@ -371,41 +503,81 @@ class HttpServer::Wall : public httplib::Server {
     // Room for a request line at httplib's limit (8 KiB) and header fields
     // well past ours, so that the guard can answer 431 with the sizes.
     limits.max_header_section = 8192 + 8 * options_.max_header_bytes;
-    ConnectionStream strm(sock, limits, [this] { return stopping(); });
-    const auto idle = std::chrono::seconds(options_.keep_alive_timeout_s);
-    size_t left = keep_alive_max_count_;
-    bool ret = false;
-    while (!stopping() && left > 0 && strm.WaitForRequest(idle)) {
+    limits.min_send_rate = options_.min_send_rate_bytes_s;
+    limits.send_window = std::chrono::seconds(options_.send_rate_window_s);
+    limits.lagging = &lagging_;
+    limits.max_lagging = options_.LaggingLimit();
+    return limits;
+  }
+
+  // Serves what has arrived, then parks the connection or closes it.
+  void Run(std::shared_ptr<Connection> c) {
+    if (!ServeReady(*c) || stopping()) {
+      Close(*c);
+      return;
+    }
+    parker_.Park(c->sock, [this, c](ConnectionParker::Wake why) {
+      if (why == ConnectionParker::Wake::kReadable && pool_ &&
+          pool_->Resume([this, c] { Run(c); }))
+        return;
+      Close(*c);
+    });
+  }
+
+  void Close(Connection& c) {
+    if (c.reset) {
+      // A reset, not a FIN behind megabytes the client will never read.
+      const linger abort{1, 0};
+      ::setsockopt(c.sock, SOL_SOCKET, SO_LINGER, &abort, sizeof abort);
+    } else {
+      ::shutdown(c.sock, SHUT_RDWR);
+    }
+    ::close(c.sock);
+    if (!c.proxy) peers_.Release(c.peer);
+  }
+
+  // The requests whose bytes are there, one after the other; true when the
+  // connection stays open and waits (parked) for its next request.
+  bool ServeReady(Connection& c) {
+    ConnectionStream& strm = c.strm;
+    while (!stopping() && c.left > 0) {
+      if (!strm.Ready()) return true;
       strm.StartRequest();
       Exchange ex;
-      ex.proxied = proxy;
+      ex.proxied = c.proxy;
       ex.stream = &strm;
       t_exchange = &ex;
       bool closed = false;
-      ret = process_request(strm, left == 1, closed,
-                            [&](httplib::Request& req) { Setup(req, ex); });
+      const bool ret =
+          process_request(strm, c.left == 1, closed,
+                          [&](httplib::Request& req) { Setup(req, ex); });
       t_exchange = nullptr;
+      strm.EndRequest();
       if (!ex.counted_client.empty()) clients_.Release(ex.counted_client);
       if (!ret && strm.written() == 0 && !stopping()) {
         // httplib gave up reading the request line without answering.
         if (strm.read_timed_out()) {
-          AnswerDeadline(sock, strm.deadline_passed());
-          break;
+          AnswerDeadline(c.sock, strm.deadline_passed());
+          return false;
         }
         if (strm.header_overflow()) {
-          WriteCanned(sock, 431, HeaderOverflowDetail());
-          LingeringClose(sock, svr_sock_);
-          break;
+          WriteCanned(c.sock, 431, HeaderOverflowDetail());
+          LingeringClose(c.sock, svr_sock_);
+          return false;
         }
       }
-      if (ex.close) {
-        LingeringClose(sock, svr_sock_);
-        break;
+      if (strm.slow_reader()) {
+        c.reset = true;  // its answer is cut short
+        return false;
       }
-      if (!ret || closed) break;
-      --left;
+      if (ex.close) {
+        LingeringClose(c.sock, svr_sock_);
+        return false;
+      }
+      if (!ret || closed) return false;
+      --c.left;
     }
-    return ret;
+    return false;
   }
 
   std::string HeaderOverflowDetail() const {
@@ -472,6 +644,7 @@ class HttpServer::Wall : public httplib::Server {
             ByteRange{static_cast<int64_t>(first), static_cast<int64_t>(last)};
     }
     req.ranges.clear();
+    req.params = QueryParams(req.target);
     ex.gzip = AcceptsGzip(JoinedHeader(req, "Accept-Encoding"));
     req.headers.erase("Accept-Encoding");
   }
@@ -483,7 +656,145 @@ class HttpServer::Wall : public httplib::Server {
   const LineLog* log_;
   std::atomic<int64_t> last_refusal_log_s_{0};
   std::atomic<int64_t> refused_since_log_{0};
+  std::atomic<int> lagging_{0};  // answers to clients that read slowly
+  ConnectionParker parker_;
+  std::shared_ptr<BoundedPool> pool_;  // set before the accept loop starts
 };
+
+namespace {
+
+// The guard: framing and size limits, before any body byte is read.
+httplib::Server::HandlerResponse Guard(const HttpOptions& o,
+                                       PeerCounter& clients,
+                                       const httplib::Request& req,
+                                       httplib::Response& res) {
+  Exchange* ex = t_exchange;
+  if (ex) {
+    ex->started = Clock::now();
+    ex->has_started = true;
+    ex->route = "guard";
+  }
+  auto reject = [&](int status, const std::string& detail) {
+    SetProblem(res, status, detail);
+    res.set_header("Connection", "close");
+    if (ex) ex->close = true;  // the body, if any, stays unread
+    return httplib::Server::HandlerResponse::Handled;
+  };
+  size_t header_bytes = 0;
+  for (const auto& [k, v] : req.headers)
+    header_bytes += k.size() + v.size() + 4;
+  if (req.headers.size() > o.max_headers + 4 ||
+      header_bytes > o.max_header_bytes) {
+    return reject(431, "the request's header section has " +
+                           std::to_string(header_bytes) + " bytes in " +
+                           std::to_string(req.headers.size()) +
+                           " fields; the limits are " +
+                           std::to_string(o.max_header_bytes) + " bytes and " +
+                           std::to_string(o.max_headers) + " fields");
+  }
+  // RFC 9112 section 3.2: exactly one Host on an HTTP/1.1 request.
+  const size_t hosts = req.get_header_value_count("Host");
+  if (hosts > 1) return reject(400, "Host is given more than once");
+  if (hosts == 0 && req.version == "HTTP/1.1")
+    return reject(400, "an HTTP/1.1 request needs a Host header");
+  if (o.loopback_host_only && req.has_header("Host") &&
+      !IsLoopbackHost(req.get_header_value("Host")) &&
+      !IsListenHost(req.get_header_value("Host"), o.host)) {
+    std::string host = req.get_header_value("Host");
+    if (host.size() > 60) host = host.substr(0, 60) + "...";
+    return reject(421, "Host '" + host +
+                           "' is not a loopback name or address; with auth "
+                           "off this server answers only requests for "
+                           "localhost, 127.0.0.1 or [::1]");
+  }
+  if (req.has_header("Transfer-Encoding")) {
+    return reject(411,
+                  "Transfer-Encoding request bodies are not accepted; send "
+                  "the body with "
+                  "Content-Length (at most " +
+                      std::to_string(o.max_body_bytes) + " bytes)");
+  }
+  if (req.has_header("Content-Encoding")) {
+    return reject(415, "Content-Encoding '" +
+                           req.get_header_value("Content-Encoding") +
+                           "' is not accepted; send the body uncompressed");
+  }
+  const size_t lengths = req.get_header_value_count("Content-Length");
+  if (lengths > 1) return reject(400, "Content-Length is given more than once");
+  if (lengths == 1) {
+    const std::string v = req.get_header_value("Content-Length");
+    if (v.empty() || v.size() > 18 ||
+        !std::all_of(v.begin(), v.end(),
+                     [](unsigned char c) { return std::isdigit(c); })) {
+      return reject(
+          400, "Content-Length '" + v.substr(0, 40) + "' is not a byte count");
+    }
+    if (std::stoull(v) > o.max_body_bytes) {
+      return reject(413, "the body has " + v + " bytes; the limit is " +
+                             std::to_string(o.max_body_bytes) + " bytes");
+    }
+  } else if (req.method == "POST" || req.method == "PUT" ||
+             req.method == "PATCH") {
+    return reject(411, req.method + " needs a Content-Length (at most " +
+                           std::to_string(o.max_body_bytes) + " bytes)");
+  }
+  if (req.has_header("Expect") &&
+      Lower(req.get_header_value("Expect")) != "100-continue") {
+    return reject(417, "Expect '" +
+                           req.get_header_value("Expect").substr(0, 40) +
+                           "' is not supported");
+  }
+  // Through the trusted proxy, one client may have as many requests in
+  // flight as a direct peer may have connections.
+  if (ex && ex->proxied) {
+    if (!clients.Acquire(req.remote_addr)) {
+      res.set_header("Retry-After", "1");
+      return reject(503, "the client " + req.remote_addr + " has " +
+                             std::to_string(clients.limit()) +
+                             " requests in flight already (the limit)");
+    }
+    ex->counted_client = req.remote_addr;
+  }
+  return httplib::Server::HandlerResponse::Unhandled;
+}
+
+// httplib's own answers (400 for a bad request line, 413, 414 ...) get the
+// envelope too.
+httplib::Server::HandlerResponse ErrorAnswer(const HttpOptions& o,
+                                             httplib::Response& res) {
+  if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
+  // httplib's own answer: the request was not read to its end.
+  if (Exchange* ex = t_exchange) ex->close = true;
+  res.set_header("Connection", "close");
+  const ConnectionStream* strm = t_exchange ? t_exchange->stream : nullptr;
+  if (strm && strm->deadline_passed()) {
+    SetProblem(res, 408,
+               "the request's headers and body did not arrive within " +
+                   std::to_string(o.request_deadline_s) + " s");
+    return httplib::Server::HandlerResponse::Handled;
+  }
+  if (strm && strm->read_timed_out()) {
+    SetProblem(res, 408,
+               "no byte of the request arrived for " +
+                   std::to_string(o.read_timeout_s) + " s");
+    return httplib::Server::HandlerResponse::Handled;
+  }
+  if (strm && strm->header_overflow()) {
+    SetProblem(res, 431,
+               "the request's header section is above the size limit "
+               "(" +
+                   std::to_string(o.max_header_bytes) + " bytes)");
+    return httplib::Server::HandlerResponse::Handled;
+  }
+  SetProblem(res, res.status,
+             res.status == 400   ? "the request is not valid HTTP/1.1"
+             : res.status == 413 ? "the body is above the size limit"
+             : res.status == 414 ? "the request target is too long"
+                                 : api::StatusTitle(res.status));
+  return httplib::Server::HandlerResponse::Handled;
+}
+
+}  // namespace
 
 HttpServer::HttpServer(const api::Router* router, HttpOptions options,
                        HttpMetrics* metrics, LineLog log)
@@ -497,128 +808,91 @@ HttpServer::HttpServer(const api::Router* router, HttpOptions options,
 
 HttpServer::~HttpServer() = default;
 
+// Everything that passed the guard goes to the router.
+void HttpServer::Dispatch(const httplib::Request& req,
+                          httplib::Response& res) const {
+  api::ApiRequest a;
+  a.method = req.method;
+  a.path = req.path;
+  a.remote_addr = req.remote_addr;  // the peer, or whom the proxy names
+  for (const auto& [k, v] : req.params) a.query.emplace(k, v);
+  for (const auto& [k, v] : req.headers) {
+    std::string lower = Lower(k);
+    if (IsPseudoHeader(lower)) continue;
+    a.headers.emplace(std::move(lower),
+                      v);  // the first of repeated fields wins
+  }
+  a.body = req.body;
+  std::string route;
+  api::ApiResponse r = router_->Dispatch(a, &route);
+  Exchange* ex = t_exchange;
+  if (ex) ex->route = route;
+  Deliver(req, std::move(r), ex, res);
+}
+
+void HttpServer::AnswerException(const httplib::Request& req,
+                                 httplib::Response& res,
+                                 std::exception_ptr ep) const {
+  std::string what = "unknown exception";
+  try {
+    if (ep) std::rethrow_exception(ep);
+  } catch (const std::exception& e) {
+    what = e.what();
+  } catch (...) {
+  }
+  // The message stays in the log; the answer carries only the id.
+  const std::string id = api::NewRequestId();
+  log_("request " + id + " " + req.method + " " + req.path.substr(0, 200) +
+       ": 500 " + what);
+  res.status = 500;
+  res.set_header("X-Request-Id", id);
+  res.set_content(
+      api::ProblemBody(500,
+                       "internal error; the server's log has the details "
+                       "under request id " +
+                           id,
+                       {}, id),
+      api::kProblemContentType);
+}
+
+// One line per answer (escaped by the log itself), and the metrics.
+void HttpServer::LogExchange(const httplib::Request& req,
+                             const httplib::Response& res) const {
+  const Exchange* ex = t_exchange;
+  const bool started = ex && ex->has_started;
+  const double seconds =
+      started
+          ? std::chrono::duration<double>(Clock::now() - ex->started).count()
+          : 0.0;
+  const std::string route = started ? ex->route : "invalid";
+  metrics_->Observe(route, req.method.empty() ? "-" : req.method, res.status,
+                    seconds);
+  std::string target = RedactTarget(req.target.empty() ? req.path : req.target);
+  if (target.size() > 200) target = target.substr(0, 200) + "...";
+  char ms[32];
+  std::snprintf(ms, sizeof ms, "%.2f", seconds * 1000.0);
+  const std::string& peer = req.remote_addr.empty() ? "-" : req.remote_addr;
+  log_("http " + peer + " \"" + req.method + " " + target + "\" " +
+       std::to_string(res.status) + " " + ms + " ms route=" + route);
+}
+
 void HttpServer::Configure() {
   httplib::Server& s = *server_;
   const HttpOptions o = options_;
-  s.new_task_queue = [o] {
-    return new BoundedPool(o.threads, o.queued_connections);
-  };
+  Wall* wall = server_.get();
+  s.new_task_queue = [wall] { return wall->NewTaskQueue(); };
   s.set_payload_max_length(o.max_body_bytes);
   // Read and write timeouts are applied by ConnectionStream; the keep-alive
   // settings also go into httplib's Keep-Alive answer header.
   s.set_keep_alive_timeout(o.keep_alive_timeout_s);
   s.set_keep_alive_max_count(static_cast<size_t>(o.keep_alive_max_requests));
   s.set_tcp_nodelay(true);
-
-  // The guard: framing and size limits, before any body byte is read.
-  Wall* wall = server_.get();
-  s.set_pre_routing_handler([o, wall](const httplib::Request& req,
-                                      httplib::Response& res) {
-    Exchange* ex = t_exchange;
-    if (ex) {
-      ex->started = Clock::now();
-      ex->has_started = true;
-      ex->route = "guard";
-    }
-    auto reject = [&](int status, const std::string& detail) {
-      SetProblem(res, status, detail);
-      res.set_header("Connection", "close");
-      if (ex) ex->close = true;  // the body, if any, stays unread
-      return httplib::Server::HandlerResponse::Handled;
-    };
-    size_t header_bytes = 0;
-    for (const auto& [k, v] : req.headers)
-      header_bytes += k.size() + v.size() + 4;
-    if (req.headers.size() > o.max_headers + 4 ||
-        header_bytes > o.max_header_bytes) {
-      return reject(
-          431,
-          "the request's header section has " + std::to_string(header_bytes) +
-              " bytes in " + std::to_string(req.headers.size()) +
-              " fields; the limits are " + std::to_string(o.max_header_bytes) +
-              " bytes and " + std::to_string(o.max_headers) + " fields");
-    }
-    if (o.loopback_host_only && req.has_header("Host") &&
-        !IsLoopbackHost(req.get_header_value("Host")) &&
-        !IsListenHost(req.get_header_value("Host"), o.host)) {
-      std::string host = req.get_header_value("Host");
-      if (host.size() > 60) host = host.substr(0, 60) + "...";
-      return reject(421, "Host '" + host +
-                             "' is not a loopback name or address; with auth "
-                             "off this server answers only requests for "
-                             "localhost, 127.0.0.1 or [::1]");
-    }
-    if (req.has_header("Transfer-Encoding")) {
-      return reject(411,
-                    "Transfer-Encoding request bodies are not accepted; send "
-                    "the body with "
-                    "Content-Length (at most " +
-                        std::to_string(o.max_body_bytes) + " bytes)");
-    }
-    if (req.has_header("Content-Encoding")) {
-      return reject(415, "Content-Encoding '" +
-                             req.get_header_value("Content-Encoding") +
-                             "' is not accepted; send the body uncompressed");
-    }
-    const size_t lengths = req.get_header_value_count("Content-Length");
-    if (lengths > 1)
-      return reject(400, "Content-Length is given more than once");
-    if (lengths == 1) {
-      const std::string v = req.get_header_value("Content-Length");
-      if (v.empty() || v.size() > 18 ||
-          !std::all_of(v.begin(), v.end(),
-                       [](unsigned char c) { return std::isdigit(c); })) {
-        return reject(400, "Content-Length '" + v.substr(0, 40) +
-                               "' is not a byte count");
-      }
-      if (std::stoull(v) > o.max_body_bytes) {
-        return reject(413, "the body has " + v + " bytes; the limit is " +
-                               std::to_string(o.max_body_bytes) + " bytes");
-      }
-    } else if (req.method == "POST" || req.method == "PUT" ||
-               req.method == "PATCH") {
-      return reject(411, req.method + " needs a Content-Length (at most " +
-                             std::to_string(o.max_body_bytes) + " bytes)");
-    }
-    if (req.has_header("Expect") &&
-        Lower(req.get_header_value("Expect")) != "100-continue") {
-      return reject(417, "Expect '" +
-                             req.get_header_value("Expect").substr(0, 40) +
-                             "' is not supported");
-    }
-    // Through the trusted proxy, one client may have as many requests in
-    // flight as a direct peer may have connections.
-    if (ex && ex->proxied) {
-      if (!wall->clients().Acquire(req.remote_addr)) {
-        res.set_header("Retry-After", "1");
-        return reject(503, "the client " + req.remote_addr + " has " +
-                               std::to_string(wall->clients().limit()) +
-                               " requests in flight already (the limit)");
-      }
-      ex->counted_client = req.remote_addr;
-    }
-    return httplib::Server::HandlerResponse::Unhandled;
-  });
-
-  // Everything that passed the guard goes to the router.
+  s.set_pre_routing_handler(
+      [o, wall](const httplib::Request& req, httplib::Response& res) {
+        return Guard(o, wall->clients(), req, res);
+      });
   auto dispatch = [this](const httplib::Request& req, httplib::Response& res) {
-    api::ApiRequest a;
-    a.method = req.method;
-    a.path = req.path;
-    a.remote_addr = req.remote_addr;  // the peer, or whom the proxy names
-    for (const auto& [k, v] : req.params) a.query.emplace(k, v);
-    for (const auto& [k, v] : req.headers) {
-      std::string lower = Lower(k);
-      if (IsPseudoHeader(lower)) continue;
-      a.headers.emplace(std::move(lower),
-                        v);  // the first of repeated fields wins
-    }
-    a.body = req.body;
-    std::string route;
-    api::ApiResponse r = router_->Dispatch(a, &route);
-    Exchange* ex = t_exchange;
-    if (ex) ex->route = route;
-    Deliver(req, std::move(r), ex, res);
+    Dispatch(req, res);
   };
   const std::string all = ".*";
   s.Get(all, dispatch);
@@ -627,87 +901,15 @@ void HttpServer::Configure() {
   s.Patch(all, dispatch);
   s.Delete(all, dispatch);
   s.Options(all, dispatch);
-
-  // httplib's own answers (400 for a bad request line, 413, 414 ...) get the
-  // envelope too.
   s.set_error_handler(httplib::Server::HandlerWithResponse(
       [o](const httplib::Request&, httplib::Response& res) {
-        if (!res.body.empty())
-          return httplib::Server::HandlerResponse::Unhandled;
-        // httplib's own answer: the request was not read to its end.
-        if (Exchange* ex = t_exchange) ex->close = true;
-        res.set_header("Connection", "close");
-        const ConnectionStream* strm =
-            t_exchange ? t_exchange->stream : nullptr;
-        if (strm && strm->deadline_passed()) {
-          SetProblem(res, 408,
-                     "the request's headers and body did not arrive within " +
-                         std::to_string(o.request_deadline_s) + " s");
-          return httplib::Server::HandlerResponse::Handled;
-        }
-        if (strm && strm->read_timed_out()) {
-          SetProblem(res, 408,
-                     "no byte of the request arrived for " +
-                         std::to_string(o.read_timeout_s) + " s");
-          return httplib::Server::HandlerResponse::Handled;
-        }
-        if (strm && strm->header_overflow()) {
-          SetProblem(res, 431,
-                     "the request's header section is above the size limit "
-                     "(" +
-                         std::to_string(o.max_header_bytes) + " bytes)");
-          return httplib::Server::HandlerResponse::Handled;
-        }
-        SetProblem(res, res.status,
-                   res.status == 400   ? "the request is not valid HTTP/1.1"
-                   : res.status == 413 ? "the body is above the size limit"
-                   : res.status == 414 ? "the request target is too long"
-                                       : api::StatusTitle(res.status));
-        return httplib::Server::HandlerResponse::Handled;
+        return ErrorAnswer(o, res);
       }));
-  s.set_exception_handler([this](const httplib::Request& req,
-                                 httplib::Response& res,
-                                 std::exception_ptr ep) {
-    std::string what = "unknown exception";
-    try {
-      if (ep) std::rethrow_exception(ep);
-    } catch (const std::exception& e) {
-      what = e.what();
-    } catch (...) {
-    }
-    // The message stays in the log; the answer carries only the id.
-    const std::string id = api::NewRequestId();
-    log_("request " + id + " " + req.method + " " + req.path.substr(0, 200) +
-         ": 500 " + what);
-    res.status = 500;
-    res.set_header("X-Request-Id", id);
-    res.set_content(
-        api::ProblemBody(500,
-                         "internal error; the server's log has the details "
-                         "under request id " +
-                             id,
-                         {}, id),
-        api::kProblemContentType);
-  });
+  s.set_exception_handler(
+      [this](const httplib::Request& req, httplib::Response& res,
+             std::exception_ptr ep) { AnswerException(req, res, ep); });
   s.set_logger([this](const httplib::Request& req,
-                      const httplib::Response& res) {
-    const Exchange* ex = t_exchange;
-    const bool started = ex && ex->has_started;
-    const double seconds =
-        started
-            ? std::chrono::duration<double>(Clock::now() - ex->started).count()
-            : 0.0;
-    const std::string route = started ? ex->route : "invalid";
-    metrics_->Observe(route, req.method.empty() ? "-" : req.method, res.status,
-                      seconds);
-    std::string target = req.target.empty() ? req.path : req.target;
-    if (target.size() > 200) target = target.substr(0, 200) + "...";
-    char ms[32];
-    std::snprintf(ms, sizeof ms, "%.2f", seconds * 1000.0);
-    const std::string& peer = req.remote_addr.empty() ? "-" : req.remote_addr;
-    log_("http " + peer + " \"" + req.method + " " + target + "\" " +
-         std::to_string(res.status) + " " + ms + " ms route=" + route);
-  });
+                      const httplib::Response& res) { LogExchange(req, res); });
 }
 
 Status HttpServer::Bind(int* bound_port) {

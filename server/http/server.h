@@ -17,11 +17,16 @@
 // A request that is rejected (by the guard or by httplib's parser) closes its
 // connection, so its unread body is never parsed as another request.
 // With loopback_host_only, a Host that is not a loopback name or address gets
-// 421.
+// 421. Framing per RFC 9112: a second Host, or none on HTTP/1.1, gets 400.
+// Between requests a connection is parked (http/parker.h) and holds no
+// thread; a client that reads its answer too slowly is cut off
+// (http/connection_stream.h). Log lines carry the target with sensitive
+// query values redacted (http/log_text.h).
 #ifndef PLATOONLAB_HTTP_SERVER_H_
 #define PLATOONLAB_HTTP_SERVER_H_
 
 #include <algorithm>
+#include <exception>
 #include <functional>
 #include <memory>
 #include <mutex>
@@ -30,6 +35,11 @@
 #include "api/router.h"
 #include "http/metrics.h"
 #include "simcore/status.h"
+
+namespace httplib {
+struct Request;
+struct Response;
+}  // namespace httplib
 
 namespace platoonlab::http {
 
@@ -50,6 +60,20 @@ struct HttpOptions {
   int keep_alive_timeout_s =
       2;  // [s] idle time before a kept-alive connection closes
   int keep_alive_max_requests = 1000;  // [-] requests per connection
+  // [-] connections parked between requests (they hold no thread); more:
+  // the longest-idle closes
+  int max_idle_connections = 1024;
+  // A client that reads an answer slower than it is written is lagging: at
+  // most max_lagging_readers answers lag at once (0: half of `threads`), and
+  // one that takes less than min_send_rate_bytes_s over send_rate_window_s
+  // is cut short and its connection closed.
+  int max_lagging_readers = 0;
+  size_t min_send_rate_bytes_s = 16 << 10;  // [bytes/s]
+  int send_rate_window_s = 2;               // [s]
+  int LaggingLimit() const {
+    return max_lagging_readers > 0 ? max_lagging_readers
+                                   : std::max(1, threads / 2);
+  }
   int request_deadline_s = 10;  // [s] from a request's first byte to the end of
                                 // its body; then 408 and the connection closes
   // [-] connections one client address may hold at once (more: 503 and
@@ -95,6 +119,11 @@ class HttpServer {
 
  private:
   void Configure();
+  void Dispatch(const httplib::Request& req, httplib::Response& res) const;
+  void AnswerException(const httplib::Request& req, httplib::Response& res,
+                       std::exception_ptr ep) const;
+  void LogExchange(const httplib::Request& req,
+                   const httplib::Response& res) const;
   const api::Router* router_;
   HttpOptions options_;
   HttpMetrics* metrics_;

@@ -1,9 +1,17 @@
 #include "http/static_files.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <map>
+#include <memory>
+#include <optional>
 #include <sstream>
+#include <vector>
 
 #include "api/problem.h"
 
@@ -47,6 +55,30 @@ StaticFiles::StaticFiles(const std::string& root) {
   if (!ec && fs::is_directory(p, ec)) root_ = p.string();
 }
 
+namespace {
+
+// Files up to this size are answered from memory (and may be compressed);
+// larger ones are read piece by piece as they are sent.
+constexpr uint64_t kWholeFileBytes = 256 << 10;
+constexpr size_t kPieceBytes = 64 << 10;
+
+// A name the folder does not publish: "", ".", ".." and every dotfile or
+// dot-folder (.git, .env, .gitignore), and names with NUL or a backslash.
+bool Unpublished(const std::string& seg) {
+  return seg.empty() || seg[0] == '.' ||
+         seg.find_first_of(std::string("\\\0", 2)) != std::string::npos;
+}
+
+struct OpenFile {
+  explicit OpenFile(int f) : fd(f) {}
+  ~OpenFile() { ::close(fd); }
+  OpenFile(const OpenFile&) = delete;
+  OpenFile& operator=(const OpenFile&) = delete;
+  const int fd;
+};
+
+}  // namespace
+
 api::ApiResponse StaticFiles::Serve(const api::ApiRequest& req) const {
   const auto not_found = [&] {
     return api::Problem(404, "no resource at " + req.path);
@@ -54,32 +86,71 @@ api::ApiResponse StaticFiles::Serve(const api::ApiRequest& req) const {
   if (root_.empty() || req.path.empty() || req.path[0] != '/')
     return not_found();
   std::string rel = req.path == "/" ? "index.html" : req.path.substr(1);
-  // Every segment must be an ordinary name: no "", ".", ".." and no NUL or
-  // backslash.
+  if (rel.back() == '/') return not_found();
   std::stringstream segments(rel);
   for (std::string seg; std::getline(segments, seg, '/');) {
-    if (seg.empty() || seg == "." || seg == ".." ||
-        seg.find_first_of(std::string("\\\0", 2)) != std::string::npos) {
-      return not_found();
-    }
+    if (Unpublished(seg)) return not_found();
   }
-  if (rel.back() == '/') return not_found();
   std::error_code ec;
   const fs::path file = fs::canonical(fs::path(root_) / rel, ec);
   if (ec) return not_found();
   const std::string f = file.string();
   if (f.compare(0, root_.size() + 1, root_ + "/") != 0)
     return not_found();  // a link out
-  if (!fs::is_regular_file(file, ec))
+  // A link inside may lead to a dotfile: the resolved path is checked too.
+  std::stringstream resolved(f.substr(root_.size() + 1));
+  for (std::string seg; std::getline(resolved, seg, '/');) {
+    if (Unpublished(seg)) return not_found();
+  }
+  // Non-blocking: a FIFO put in the folder does not hold the thread in
+  // open(); only a regular file is read.
+  const int fd = ::open(f.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+  if (fd < 0) return not_found();
+  auto open_file = std::make_shared<OpenFile>(fd);
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode))
     return not_found();  // directories: no listing
-  std::ifstream in(file, std::ios::binary);
-  if (!in) return not_found();
   api::ApiResponse r;
-  r.body.assign(std::istreambuf_iterator<char>(in),
-                std::istreambuf_iterator<char>());
   r.content_type = MimeTypeFor(f);
   r.SetHeader("Cache-Control", "no-cache");
   r.SetHeader("X-Content-Type-Options", "nosniff");
+  // The version of the file: its size and modification time.
+  char etag[64];
+  std::snprintf(
+      etag, sizeof etag, "\"%llx-%llx\"",
+      static_cast<unsigned long long>(st.st_size),
+      static_cast<unsigned long long>(st.st_mtim.tv_sec) * 1000000000ull +
+          static_cast<unsigned long long>(st.st_mtim.tv_nsec));
+  r.SetHeader("ETag", etag);
+  if (std::optional<std::string> inm = req.Header("if-none-match");
+      inm && (*inm == "*" || inm->find(etag) != std::string::npos)) {
+    api::ApiResponse not_modified;
+    not_modified.status = 304;
+    not_modified.content_type.clear();
+    not_modified.SetHeader("ETag", etag);
+    return not_modified;
+  }
+  const uint64_t size = static_cast<uint64_t>(st.st_size);
+  if (size <= kWholeFileBytes) {
+    r.body.resize(size);
+    size_t got = 0;
+    while (got < size) {
+      const ssize_t n =
+          ::pread(fd, r.body.data() + got, size - got, static_cast<off_t>(got));
+      if (n <= 0) return not_found();  // it shrank or went away
+      got += static_cast<size_t>(n);
+    }
+    return r;
+  }
+  r.sized_length = size;
+  r.sized = [open_file](uint64_t offset, uint64_t length,
+                        const api::ChunkSink& sink) {
+    std::vector<char> piece(std::min<uint64_t>(length, kPieceBytes));
+    const ssize_t n = ::pread(open_file->fd, piece.data(), piece.size(),
+                              static_cast<off_t>(offset));
+    if (n <= 0) return false;  // truncated while being sent
+    return sink(std::string_view(piece.data(), static_cast<size_t>(n)));
+  };
   return r;
 }
 

@@ -1,6 +1,8 @@
 // The dashboard folder served at / (index.html at /): regular files below the
-// root only - no directory listings, no way out with "..", MIME types by
-// extension (.js/.mjs as text/javascript).
+// root only - no directory listings, no dotfiles or dot-folders, no way out
+// with ".." or a link, MIME types by extension (.js/.mjs as text/javascript),
+// an ETag from the file's size and modification time. A file above 256 KiB is
+// read piece by piece as it is sent (bounded memory whatever its size).
 #ifndef PLATOONLAB_HTTP_STATIC_FILES_H_
 #define PLATOONLAB_HTTP_STATIC_FILES_H_
 

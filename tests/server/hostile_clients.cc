@@ -44,10 +44,15 @@ struct ClientConn::Tls {
 
 std::unique_ptr<ClientConn> ClientConn::Open(const Target& target,
                                              const std::string& source,
-                                             const std::string& alpn) {
+                                             const std::string& alpn,
+                                             int receive_buffer) {
   std::unique_ptr<ClientConn> c(new ClientConn());
   c->fd_ = socket(AF_INET, SOCK_STREAM, 0);
   if (c->fd_ < 0) return nullptr;
+  if (receive_buffer > 0) {
+    setsockopt(c->fd_, SOL_SOCKET, SO_RCVBUF, &receive_buffer,
+               sizeof receive_buffer);
+  }
   const int one = 1;
   setsockopt(c->fd_, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
   timeval tv{3, 0};
@@ -239,6 +244,79 @@ std::vector<Tricklers::Closed> Tricklers::Stop() {
     if (closed_at_[i] >= 0) out.push_back({closed_at_[i], received_[i]});
   }
   conns_.clear();
+  return out;
+}
+
+struct KeepAlivers::Worker {
+  std::atomic<bool> stop{false};
+  std::thread thread;
+};
+
+KeepAlivers::KeepAlivers(const Target& target,
+                         const std::vector<std::string>& sources, int count,
+                         milliseconds interval)
+    : interval_(interval), worker_(std::make_unique<Worker>()) {
+  for (int i = 0; i < count && !sources.empty(); ++i) {
+    std::unique_ptr<ClientConn> c =
+        ClientConn::Open(target, sources[i % sources.size()]);
+    if (c) conns_.push_back(std::move(c));
+  }
+  received_.resize(conns_.size());
+  closed_.assign(conns_.size(), false);
+  worker_->thread = std::thread([this] { Run(); });
+}
+
+KeepAlivers::~KeepAlivers() { Stop(); }
+
+void KeepAlivers::Run() {
+  const std::string req = "GET /healthz HTTP/1.1\r\nHost: localhost\r\n\r\n";
+  while (!worker_->stop) {
+    const auto next = Clock::now() + interval_;
+    for (size_t i = 0; i < conns_.size() && !worker_->stop; ++i) {
+      if (!closed_[i] && !conns_[i]->Send(req)) closed_[i] = true;
+    }
+    while (!worker_->stop && Clock::now() < next) {
+      for (size_t i = 0; i < conns_.size(); ++i) {
+        if (!closed_[i] && !conns_[i]->Receive(&received_[i], milliseconds(0)))
+          closed_[i] = true;
+      }
+      std::this_thread::sleep_for(milliseconds(20));
+    }
+  }
+}
+
+KeepAlivers::Counts KeepAlivers::Stop() {
+  worker_->stop = true;
+  if (worker_->thread.joinable()) worker_->thread.join();
+  Counts n;
+  for (size_t i = 0; i < received_.size(); ++i) {
+    for (size_t at = received_[i].find("HTTP/1.1 200"); at != std::string::npos;
+         at = received_[i].find("HTTP/1.1 200", at + 1))
+      ++n.answers;
+    if (closed_[i]) ++n.closed;
+  }
+  conns_.clear();
+  return n;
+}
+
+std::vector<std::unique_ptr<ClientConn>> NonReaders(
+    const Target& target, const std::vector<std::string>& sources, int count,
+    const std::string& path) {
+  std::vector<std::unique_ptr<ClientConn>> out;
+  const std::string req =
+      "GET " + path + " HTTP/1.1\r\nHost: localhost\r\n\r\n";
+  for (int i = 0; i < count && !sources.empty(); ++i) {
+    std::unique_ptr<ClientConn> c =
+        ClientConn::Open(target, sources[i % sources.size()], "", 4096);
+    if (c && c->Send(req)) out.push_back(std::move(c));
+  }
+  return out;
+}
+
+std::vector<std::string> LoopbackAddresses(int third, int count) {
+  std::vector<std::string> out;
+  for (int i = 1; i <= count; ++i)
+    out.push_back("127.0." + std::to_string(third) + "." + std::to_string(i));
   return out;
 }
 

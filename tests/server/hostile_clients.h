@@ -21,9 +21,11 @@ struct Target {
 // address, e.g. 127.0.0.2, for a second client).
 class ClientConn {
  public:
+  // `receive_buffer` > 0: SO_RCVBUF before connecting (a tiny window).
   static std::unique_ptr<ClientConn> Open(const Target& target,
                                           const std::string& source,
-                                          const std::string& alpn = "");
+                                          const std::string& alpn = "",
+                                          int receive_buffer = 0);
   ~ClientConn();
   ClientConn(const ClientConn&) = delete;
   ClientConn& operator=(const ClientConn&) = delete;
@@ -81,6 +83,42 @@ class Tricklers {
   struct Worker;
   std::unique_ptr<Worker> worker_;
 };
+
+// `count` keep-alive connections, spread over `sources`, that each ask for
+// /healthz every `interval` and read the answers, on one thread, until
+// Stop(): connections that mostly wait for their next request.
+class KeepAlivers {
+ public:
+  KeepAlivers(const Target& target, const std::vector<std::string>& sources,
+              int count, std::chrono::milliseconds interval);
+  ~KeepAlivers();
+  int opened() const { return static_cast<int>(conns_.size()); }
+  // Stops; how many answers arrived, and how many connections the server
+  // closed.
+  struct Counts {
+    int answers = 0;
+    int closed = 0;
+  };
+  Counts Stop();
+
+ private:
+  void Run();
+  std::vector<std::unique_ptr<ClientConn>> conns_;
+  std::vector<std::string> received_;
+  std::vector<bool> closed_;
+  std::chrono::milliseconds interval_;
+  struct Worker;
+  std::unique_ptr<Worker> worker_;
+};
+
+// `count` connections, spread over `sources`, with a receive buffer of 4 KiB,
+// that each ask for `path` and never read a byte of the answer.
+std::vector<std::unique_ptr<ClientConn>> NonReaders(
+    const Target& target, const std::vector<std::string>& sources, int count,
+    const std::string& path);
+
+// "127.0.<third>.1" ... "127.0.<third>.<count>".
+std::vector<std::string> LoopbackAddresses(int third, int count);
 
 struct ProbeStats {
   double p50_ms = 0, p99_ms = 0, max_ms = 0;

@@ -12,6 +12,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <filesystem>
 #include <fstream>
 #include <thread>
 
@@ -147,10 +148,13 @@ class Nginx {
 
 class ProxyTest : public ::testing::Test {
  protected:
+  // Before the server starts (another web folder ...).
+  virtual void Prepare(ServerProcess*) {}
   void SetUp() override {
     server_ = std::make_unique<ServerProcess>(
         server_dir_.path(),
         std::vector<std::string>{"--trust-proxy", "127.0.0.1"});
+    Prepare(server_.get());
     ASSERT_TRUE(server_->Start()) << server_->Log();
     nginx_ = std::make_unique<Nginx>(nginx_dir_.path());
     nginx_->Configure(server_->port());
@@ -312,6 +316,47 @@ TEST_F(ProxyTest, SlowClientsThroughTheProxy) {
   for (const auto& c : closed) EXPECT_GT(c.after_s, 8.5);
   // None of them reached the service.
   EXPECT_EQ(server_->Log().find("408"), std::string::npos);
+}
+
+// The web folder with an 8 MiB data file besides the dashboard's index.
+class ProxyHeldConnectionsTest : public ProxyTest {
+ protected:
+  void Prepare(ServerProcess* server) override {
+    const std::string web = web_dir_.path();
+    std::ofstream(web + "/index.html") << "<!doctype html><title>t</title>\n";
+    std::ofstream(web + "/data.bin").close();
+    std::filesystem::resize_file(web + "/data.bin", 8u << 20);
+    server->set_web(web);
+  }
+  TempDir web_dir_;
+};
+
+TEST_F(ProxyHeldConnectionsTest, IdleAndNonReadingClientsThroughTheProxy) {
+  // 300 kept-alive TLS connections from 30 addresses, a request each every
+  // 1.5 s, and 36 clients on 3 addresses that never read an 8 MiB answer:
+  // nginx holds both (a socket each; the answers go to its buffers), so the
+  // service's threads stay free.
+  KeepAlivers idle(nginx_->https(), LoopbackAddresses(3, 30), 300,
+                   milliseconds(1500));
+  ASSERT_EQ(idle.opened(), 300);
+  auto stuck =
+      NonReaders(nginx_->https(), LoopbackAddresses(4, 3), 36, "/data.bin");
+  ASSERT_EQ(stuck.size(), 36u);
+  std::this_thread::sleep_for(milliseconds(300));
+  const ProbeStats probes =
+      Probe(nginx_->https(), "127.0.0.2", 40, milliseconds(50));
+  std::printf(
+      "[ held connections ] through nginx: 40 probes from 127.0.0.2 beside 300 "
+      "kept-alive TLS connections and 36 non-readers: p50 %.1f ms, p99 %.1f "
+      "ms, max %.1f ms, failed %d\n",
+      probes.p50_ms, probes.p99_ms, probes.max_ms, probes.failed);
+  EXPECT_EQ(probes.failed, 0);
+  EXPECT_LT(probes.p99_ms, 1000.0);
+  milliseconds took{};
+  EXPECT_EQ(server_->Stop(&took), 0) << server_->Log();
+  EXPECT_LT(took.count(), 5000);
+  const KeepAlivers::Counts counts = idle.Stop();
+  EXPECT_GE(counts.answers, 300);
 }
 
 }  // namespace

@@ -126,7 +126,7 @@ void ServerProcess::Spawn() {
                                    "--db",
                                    db(),
                                    "--web",
-                                   WebDir()};
+                                   web_.empty() ? WebDir() : web_};
   bool has_workers = false;
   for (const auto& a : extra_) has_workers = has_workers || a == "--workers";
   if (!has_workers) args.insert(args.end(), {"--workers", "2"});

@@ -61,12 +61,15 @@ class ServerProcess {
   std::string db() const { return db_.empty() ? dir_ + "/t.sqlite" : db_; }
   // Puts the database elsewhere (the log stays in `dir`).
   void set_db(std::string path) { db_ = std::move(path); }
+  // Serves another dashboard folder (--web) than the repository's web/.
+  void set_web(std::string path) { web_ = std::move(path); }
   std::string Log() const;
   std::unique_ptr<httplib::Client> Client(const std::string& token = "") const;
 
  private:
   std::string dir_;
   std::string db_;
+  std::string web_;
   std::vector<std::string> extra_;
   void CheckSanitizerReports() const;
 
