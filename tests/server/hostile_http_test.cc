@@ -81,8 +81,7 @@ TEST_F(HostileHttpTest, IdleAndNonReadingClientsHoldNoThread) {
   auto limits = server_->Client()->Get("/api/v1/limits");
   ASSERT_TRUE(limits);
   const json l = json::parse(limits->body);
-  ASSERT_TRUE(l.contains("max_idle_connections")) << limits->body;
-  EXPECT_GE(l["max_idle_connections"].get<int>(), 300);
+  EXPECT_GE(l.value("max_idle_connections", 0), 300) << limits->body;
   // 300 keep-alive connections from 30 addresses, one request each every
   // 1.5 s (the keep-alive timeout is 2 s), and 36 clients on 3 addresses
   // that ask for a 200 MB file with a 4 KiB window and never read.
