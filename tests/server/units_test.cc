@@ -7,6 +7,7 @@
 #include "api/problem.h"
 #include "api/router.h"
 #include "api/study_resource.h"
+#include "http/log_text.h"
 #include "http/static_files.h"
 #include "jobs/fair_scheduler.h"
 #include "server_process.h"
@@ -245,6 +246,30 @@ TEST(StatusCodeTest, SqliteCodesMapToStatusCodesAndStatusCodesToHttp) {
       api::StatusProblem(simcore::Status::Corruption("db", "bad page"));
   EXPECT_EQ(broken.status, 500);
   EXPECT_TRUE(broken.headers.empty());
+}
+
+TEST(LogTextTest, ControlBytesAreEscapedAndUtf8Kept) {
+  EXPECT_EQ(http::EscapeForLog("GET /\x1b[2J\x07\r\nx"),
+            "GET /\\x1b[2J\\x07\\x0d\\x0ax");
+  EXPECT_EQ(http::EscapeForLog("a\\b\x7f"), "a\\\\b\\x7f");
+  EXPECT_EQ(http::EscapeForLog("Stra\xc3\x9f"
+                               "e \xe2\x82\xac"),
+            "Stra\xc3\x9f"
+            "e \xe2\x82\xac");  // UTF-8 stays
+  EXPECT_EQ(http::EscapeForLog("\xc2\x9b"
+                               "31m"),
+            "\\xc2\\x9b31m");  // C1 CSI
+  EXPECT_EQ(http::EscapeForLog("\x9b\xff\xc0\xaf"), "\\x9b\\xff\\xc0\\xaf");
+}
+
+TEST(LogTextTest, SensitiveQueryValuesAreRedacted) {
+  EXPECT_EQ(http::RedactTarget("/a?token=s1&limit=5&ACCESS_TOKEN=s2"),
+            "/a?token=REDACTED&limit=5&ACCESS_TOKEN=REDACTED");
+  EXPECT_EQ(
+      http::RedactTarget("/a?api%5Fkey=s&x_token=t&password=p&q=secret"),
+      "/a?api%5Fkey=REDACTED&x_token=REDACTED&password=REDACTED&q=secret");
+  EXPECT_EQ(http::RedactTarget("/no/query"), "/no/query");
+  EXPECT_EQ(http::RedactTarget("/a?token"), "/a?token");
 }
 
 }  // namespace
