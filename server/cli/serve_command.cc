@@ -22,6 +22,7 @@
 #include "cli/args.h"
 #include "cli/commands.h"
 #include "cli/serve_options.h"
+#include "http/log_text.h"
 #include "http/metrics.h"
 #include "http/peers.h"
 #include "http/server.h"
@@ -51,8 +52,9 @@ std::mutex g_log_mu;
 
 void LogLine(const std::string& line) {
   std::lock_guard<std::mutex> lock(g_log_mu);
+  // One line of printable text, whatever a client put into it.
   std::fprintf(stderr, "%s platoonlab: %s\n", study::NowUtc().c_str(),
-               line.c_str());
+               http::EscapeForLog(line).c_str());
   std::fflush(stderr);
 }
 
@@ -262,6 +264,14 @@ int ServeCommand(int argc, char** argv) {
                            http_options.read_timeout_s,
                            http_options.threads,
                            http_options.PerPeerLimit()};
+  api_options.transport.max_idle_connections =
+      http_options.max_idle_connections;
+  api_options.transport.keep_alive_timeout_s =
+      http_options.keep_alive_timeout_s;
+  api_options.transport.max_lagging_readers = http_options.LaggingLimit();
+  api_options.transport.min_send_rate_bytes_per_s =
+      static_cast<int64_t>(http_options.min_send_rate_bytes_s);
+  api_options.transport.send_rate_window_s = http_options.send_rate_window_s;
   api_options.metrics_text = [&] {
     return MetricsText(&service, &reads, &summaries, &http_metrics);
   };

@@ -82,7 +82,7 @@ const char* ServeUsage() {
                  [--spool DIR] [--slurm-partition P] [--slurm-account A|owner=A,...]
                  [--slurm-max-running M] [--slurm-chunks-per-task N] [--slurm-sbatch-args '...']
                  [--max-study-cost VEHICLE_STEPS] [--max-chunk-memory MIB] [--summary-cache-mib MIB]
-                 [--metrics-auth] [--max-connections-per-address N]
+                 [--metrics-auth] [--max-connections-per-address N] [--max-idle-connections N]
                  [--max-stored-studies-per-owner N] [--max-stored-mib-per-owner MIB]
                  [--retention-days D]
 )";
@@ -96,6 +96,7 @@ bool ParseServeOptions(int argc, char** argv, ServeOptions* out) {
              "--auth",
              "--http-threads",
              "--max-connections-per-address",
+             "--max-idle-connections",
              "--max-study-iterations",
              "--max-active-studies",
              "--trust-proxy",
@@ -286,6 +287,10 @@ bool ParseServeOptions(int argc, char** argv, ServeOptions* out) {
   service_options.max_active_studies = max_active;
   http_options.threads = static_cast<int>(http_threads);
   http_options.max_connections_per_peer = static_cast<int>(per_address);
+  long long max_idle = http_options.max_idle_connections;
+  if (!ParseIntOption(args, "--max-idle-connections", 1, 100'000, &max_idle))
+    return false;
+  http_options.max_idle_connections = static_cast<int>(max_idle);
   out->db_path = args.Get("--db", "platoonlab.sqlite");
   out->web = args.Get("--web", "web");
   return true;
