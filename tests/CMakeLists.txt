@@ -36,8 +36,12 @@ set_tests_properties(cli_contract PROPERTIES LABELS cli TIMEOUT 300)
 
 # A real single-node Slurm cluster started by the script (needs root; exits 77,
 # skipped, otherwise).
+# spool_poison writes well-formed result files with impossible values.
+add_executable(spool_poison slurm/spool_poison.cc)
+target_link_libraries(spool_poison PRIVATE platoonlab_jobs)
 add_test(NAME slurm_executor
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_test.sh $<TARGET_FILE:platoonlab>)
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_test.sh $<TARGET_FILE:platoonlab>
+                 $<TARGET_FILE:spool_poison>)
 set_tests_properties(slurm_executor PROPERTIES LABELS slurm TIMEOUT 600 SKIP_RETURN_CODE 77
                      RUN_SERIAL TRUE)
 

@@ -73,7 +73,7 @@ constexpr const char* kDocument = R"json({
         }
       },
       "Health": {"type": "object", "required": ["status", "schema_version"], "additionalProperties": false,
-        "properties": {"status": {"type": "string", "enum": ["ok", "degraded"]}, "reason": {"type": "string", "enum": ["database locked", "disk full", "I/O error"], "description": "present when degraded: the storage fault that holds commits back"}, "schema_version": {"type": "integer"}}},
+        "properties": {"status": {"type": "string", "enum": ["ok", "degraded"]}, "reason": {"type": "string", "enum": ["database locked", "disk full", "I/O error", "spool stalled"], "description": "present when degraded: the storage fault that holds commits back, or (serve --executor slurm) a spool call stuck past its deadline"}, "schema_version": {"type": "integer"}}},
       "Algorithms": {
         "type": "object",
         "required": ["algorithms", "parameters"],

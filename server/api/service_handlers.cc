@@ -58,6 +58,16 @@ ApiResponse Handlers::Health(ApiRequest&) {
     r.SetHeader("Retry-After", std::to_string(kRetryAfterS));
     return r;
   }
+  // Degraded too while the executor cannot make progress (a stalled spool).
+  const std::string problem = service_->executor()->HealthProblem();
+  if (!problem.empty()) {
+    ApiResponse r =
+        JsonResponse(503, {{"status", "degraded"},
+                           {"reason", problem},
+                           {"schema_version", store::SchemaVersion()}});
+    r.SetHeader("Retry-After", std::to_string(kRetryAfterS));
+    return r;
+  }
   return JsonResponse(
       200, {{"status", "ok"}, {"schema_version", store::SchemaVersion()}});
 }

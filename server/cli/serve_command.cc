@@ -32,6 +32,7 @@
 #include "store/writer.h"
 #include "study/clock.h"
 #include "study/cost_model.h"
+#include "study/prometheus_text.h"
 #include "study/study_status.h"
 
 namespace platoonlab::cli {
@@ -114,71 +115,58 @@ std::string MetricsText(jobs::StudyService* service, store::ReadPool* reads,
                         const api::SummaryCache* summaries,
                         const http::HttpMetrics* http) {
   const jobs::StudyService::Stats st = service->stats();
-  std::string out;
-  char buf[256];
-  auto gauge = [&](const char* name, const char* help, const char* type,
-                   double v) {
-    std::snprintf(buf, sizeof buf, "# HELP %s %s\n# TYPE %s %s\n%s %.10g\n",
-                  name, help, name, type, name, v);
-    out += buf;
-  };
-  gauge("platoonlab_queue_depth", "Chunks waiting for a worker.", "gauge",
-        static_cast<double>(st.pending_chunks));
-  gauge("platoonlab_chunks_in_flight", "Chunks being run or committed.",
-        "gauge", static_cast<double>(st.chunks_in_flight));
-  gauge("platoonlab_workers", "Simulation worker threads.", "gauge",
-        st.workers);
-  gauge("platoonlab_iterations_per_second",
-        "Iterations committed per second over the last 10 s.", "gauge",
-        st.iterations_per_second);
-  gauge("platoonlab_iterations_committed_total",
-        "Iterations committed since start.", "counter",
-        static_cast<double>(st.iterations_committed));
-  gauge("platoonlab_writer_batches_total",
-        "Write transactions of the writer connection.", "counter",
-        static_cast<double>(st.writer_batches));
-  gauge("platoonlab_writer_ops_total",
-        "Write operations (chunks, studies, ...) committed.", "counter",
-        static_cast<double>(st.writer_ops));
-  gauge("platoonlab_summary_cache_bytes",
-        "Bytes held by the summary cache (documents and aggregations).",
-        "gauge", static_cast<double>(summaries->bytes()));
-  gauge("platoonlab_summary_cache_evictions_total",
-        "Summaries evicted from the cache (least recently used first).",
-        "counter", static_cast<double>(summaries->evictions()));
-  gauge("platoonlab_storage_degraded",
-        "1 while a storage fault holds commits back (see /healthz).", "gauge",
-        st.storage.fault != store::StorageFault::kNone ? 1 : 0);
-  gauge("platoonlab_storage_waiting_ops",
-        "Durable writes (chunk commits, attempts) waiting for a storage fault "
-        "to pass.",
-        "gauge", static_cast<double>(st.storage.waiting_ops));
-  out +=
-      "# HELP platoonlab_storage_faults_total Write transactions that met a "
-      "storage fault (rolled back, tried again).\n"
-      "# TYPE platoonlab_storage_faults_total counter\n";
+  study::PrometheusText p;
+  p.Metric("platoonlab_queue_depth", "Chunks waiting for a worker.", "gauge",
+           static_cast<double>(st.pending_chunks));
+  p.Metric("platoonlab_chunks_in_flight", "Chunks being run or committed.",
+           "gauge", static_cast<double>(st.chunks_in_flight));
+  p.Metric("platoonlab_workers", "Simulation worker threads.", "gauge",
+           st.workers);
+  p.Metric("platoonlab_iterations_per_second",
+           "Iterations committed per second over the last 10 s.", "gauge",
+           st.iterations_per_second);
+  p.Metric("platoonlab_iterations_committed_total",
+           "Iterations committed since start.", "counter",
+           static_cast<double>(st.iterations_committed));
+  p.Metric("platoonlab_writer_batches_total",
+           "Write transactions of the writer connection.", "counter",
+           static_cast<double>(st.writer_batches));
+  p.Metric("platoonlab_writer_ops_total",
+           "Write operations (chunks, studies, ...) committed.", "counter",
+           static_cast<double>(st.writer_ops));
+  p.Metric("platoonlab_summary_cache_bytes",
+           "Bytes held by the summary cache (documents and aggregations).",
+           "gauge", static_cast<double>(summaries->bytes()));
+  p.Metric("platoonlab_summary_cache_evictions_total",
+           "Summaries evicted from the cache (least recently used first).",
+           "counter", static_cast<double>(summaries->evictions()));
+  p.Metric("platoonlab_storage_degraded",
+           "1 while a storage fault holds commits back (see /healthz).",
+           "gauge", st.storage.fault != store::StorageFault::kNone ? 1 : 0);
+  p.Metric("platoonlab_storage_waiting_ops",
+           "Durable writes (chunk commits, attempts) waiting for a storage "
+           "fault to pass.",
+           "gauge", static_cast<double>(st.storage.waiting_ops));
+  p.Family("platoonlab_storage_faults_total",
+           "Write transactions that met a storage fault (rolled back, tried "
+           "again).",
+           "counter");
   for (const auto& [kind, n] :
        {std::pair<const char*, uint64_t>{"locked", st.storage.faults_locked},
         {"disk_full", st.storage.faults_disk_full},
         {"io", st.storage.faults_io}}) {
-    std::snprintf(buf, sizeof buf,
-                  "platoonlab_storage_faults_total{kind=\"%s\"} %llu\n", kind,
-                  static_cast<unsigned long long>(n));
-    out += buf;
+    p.Sample("platoonlab_storage_faults_total", {{"kind", kind}},
+             static_cast<double>(n));
   }
   std::map<study::StudyStatus, int64_t> by_status;
   (void)reads->With(
       [&](store::StudyStore& s) { return s.CountByStatus(&by_status); });
-  out +=
-      "# HELP platoonlab_studies Studies by status.\n# TYPE platoonlab_studies "
-      "gauge\n";
+  p.Family("platoonlab_studies", "Studies by status.", "gauge");
   for (study::StudyStatus status : study::kAllStudyStatuses) {
-    std::snprintf(buf, sizeof buf, "platoonlab_studies{status=\"%s\"} %lld\n",
-                  study::Name(status),
-                  static_cast<long long>(by_status[status]));
-    out += buf;
+    p.Sample("platoonlab_studies", {{"status", study::Name(status)}},
+             static_cast<double>(by_status[status]));
   }
-  return out + service->executor()->MetricsText() + http->Text();
+  return p.str() + service->executor()->MetricsText() + http->Text();
 }
 
 // The thread that waits for SIGINT/SIGTERM. Before the server is serving,

@@ -33,6 +33,8 @@ int WorkerCommand(int argc, char** argv) {
   }
   if (!s.ok()) {
     std::cerr << "platoonlab: worker: " << s.ToString() << "\n";
+    // A task refused before anything was written.
+    if (s.code() == simcore::Status::Code::kInvalidArgument) return kExitUsage;
     return kExitFailure;
   }
   return kExitOk;

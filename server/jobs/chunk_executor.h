@@ -80,6 +80,9 @@ class ChunkExecutor {
   virtual std::vector<ExecutorJob> Jobs(int64_t /*study_id*/) { return {}; }
   // The executor's own /metrics lines (Prometheus text).
   virtual std::string MetricsText() { return ""; }
+  // Why it cannot make progress now (/healthz's reason, e.g. "spool
+  // stalled"); empty when healthy.
+  virtual std::string HealthProblem() { return ""; }
 };
 
 }  // namespace platoonlab::jobs

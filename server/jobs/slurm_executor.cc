@@ -1,14 +1,19 @@
 #include "jobs/slurm_executor.h"
 
+#include <fcntl.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 
+#include "jobs/spool_check.h"
+#include "jobs/spool_fs.h"
 #include "jobs/subprocess.h"
 #include "study/config_json.h"
+#include "study/prometheus_text.h"
 
 namespace platoonlab::jobs {
 namespace {
@@ -25,34 +30,21 @@ constexpr size_t kBatchesShown = 20;
 constexpr double kSecondsPerVehicleStep = 25e-9;
 constexpr double kTkedFactor = 2000.0;
 
+// "chunk SD at MPR 0.5, iterations 0..63"
+std::string ChunkName(const Chunk& c) {
+  char mpr[32];
+  std::snprintf(mpr, sizeof mpr, "%g", c.mpr);
+  return "chunk " + std::string(simcore::AlgorithmName(c.algorithm)) +
+         " at MPR " + mpr + ", iterations " + std::to_string(c.first) + ".." +
+         std::to_string(c.first + c.count - 1);
+}
+
+bool IsStalled(const Status& s) { return s.code() == Status::Code::kBusy; }
+
 Status Gone() {
   return Status::Cancelled("chunk",
                            "abandoned (the study was cancelled or the server "
                            "is stopping)");
-}
-
-std::string ShellQuote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) {
-    if (c == '\'')
-      out += "'\\''";
-    else
-      out += c;
-  }
-  return out + "'";
-}
-
-std::string Lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(c));
-  return s;
-}
-
-std::string Trim(std::string s) {
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back())))
-    s.pop_back();
-  size_t i = 0;
-  while (i < s.size() && std::isspace(static_cast<unsigned char>(s[i]))) ++i;
-  return s.substr(i);
 }
 
 int64_t NowMs() {
@@ -62,33 +54,6 @@ int64_t NowMs() {
 }
 
 }  // namespace
-
-bool ParseAccountMap(const std::string& text,
-                     std::map<std::string, std::string>* out,
-                     std::string* error) {
-  out->clear();
-  if (text.empty()) return true;
-  if (text.find('=') == std::string::npos) {
-    (*out)["*"] = text;
-    return true;
-  }
-  size_t start = 0;
-  while (start <= text.size()) {
-    size_t end = text.find(',', start);
-    if (end == std::string::npos) end = text.size();
-    const std::string item = text.substr(start, end - start);
-    const size_t eq = item.find('=');
-    if (eq == std::string::npos || eq == 0 || eq + 1 == item.size()) {
-      *error = "'" + item +
-               "' is not OWNER=ACCOUNT (use ACCOUNT alone, or "
-               "owner=account,...,*=account)";
-      return false;
-    }
-    (*out)[item.substr(0, eq)] = item.substr(eq + 1);
-    start = end + 1;
-  }
-  return true;
-}
 
 int DefaultChunksPerTask(const study::StudyPlan& plan,
                          simcore::Algorithm algorithm, double target_seconds) {
@@ -103,7 +68,7 @@ int DefaultChunksPerTask(const study::StudyPlan& plan,
 }
 
 SlurmExecutor::SlurmExecutor(SlurmOptions options)
-    : options_(std::move(options)) {
+    : options_(std::move(options)), io_(options_.spool_deadline) {
   std::string error;
   (void)ParseAccountMap(options_.account, &accounts_, &error);
   k_hint_ = options_.chunks_per_task > 0 ? options_.chunks_per_task : 64;
@@ -139,12 +104,6 @@ std::string SlurmExecutor::ResultPath(const Chunk& c) const {
          spool::ResultName(c.point_index, c.first);
 }
 
-std::string SlurmExecutor::AccountFor(const std::string& owner) const {
-  auto it = accounts_.find(owner);
-  if (it == accounts_.end()) it = accounts_.find("*");
-  return it == accounts_.end() ? "" : it->second;
-}
-
 int SlurmExecutor::ChunksPerTask(const Chunk& c) const {
   if (options_.chunks_per_task > 0) return options_.chunks_per_task;
   // Tasks of minutes, but a study spreads over every task slot.
@@ -163,11 +122,15 @@ int SlurmExecutor::ChunksPerTask(const Chunk& c) const {
 
 Status SlurmExecutor::Start(Done done) {
   done_ = std::move(done);
-  std::error_code ec;
-  fs::create_directories(options_.spool + "/" + options_.server_id, ec);
-  if (ec)
-    return Status::IoError("--spool", options_.spool + ": " + ec.message());
-  Adopt();
+  const std::string root = options_.spool + "/" + options_.server_id;
+  Status s = io_.Run([root] {
+    std::error_code ec;
+    fs::create_directories(root, ec);
+    return ec ? Status::IoError("--spool", root + ": " + ec.message())
+              : Status::Ok();
+  });
+  if (!s.ok() && !IsStalled(s)) return s;
+  if (s.ok()) Adopt();
   thread_ = std::thread([this] { Loop(); });
   return Status::Ok();
 }
@@ -175,40 +138,61 @@ Status SlurmExecutor::Start(Done done) {
 void SlurmExecutor::Adopt() {
   // Tasks without a marker may still be queued or running: their chunks are
   // attached to them instead of being submitted again, if squeue still knows
-  // them (decided at the first snapshot).
-  std::error_code ec;
-  const fs::path root = options_.spool + "/" + options_.server_id;
-  std::vector<TaskPtr> found;
-  for (const auto& study_dir : fs::directory_iterator(root, ec)) {
-    if (!study_dir.is_directory()) continue;
-    std::error_code ec2;
-    for (const auto& batch_dir : fs::directory_iterator(study_dir, ec2)) {
-      const std::string batch = batch_dir.path().filename().string();
-      if (!batch_dir.is_directory() || batch.empty() || batch[0] != 'b')
-        continue;
-      std::error_code ec3;
-      for (const auto& f : fs::directory_iterator(batch_dir, ec3)) {
-        if (f.path().extension() != ".task") continue;
-        const std::string path = f.path().string();
-        if (fs::exists(spool::MarkerPathOf(path), ec3)) continue;
-        std::string text;
-        spool::Task t;
-        if (!spool::ReadFileBounded(path, spool::kMaxTaskBytes, &text).ok() ||
-            !spool::ParseTask(text, &t).ok() ||
-            t.server_id != options_.server_id) {
-          continue;
+  // them (decided at the first snapshot). Only regular files are read.
+  struct Found {
+    std::vector<std::pair<std::string, spool::Task>> tasks;  // (path, task)
+  };
+  const std::string root = options_.spool + "/" + options_.server_id;
+  Found result;
+  Status s = io_.Call<Found>(
+      [root](Found* out) {
+        std::error_code ec;
+        for (const auto& study_dir : fs::directory_iterator(root, ec)) {
+          if (!study_dir.is_directory() || study_dir.is_symlink()) continue;
+          std::error_code ec2;
+          for (const auto& batch_dir : fs::directory_iterator(study_dir, ec2)) {
+            const std::string batch = batch_dir.path().filename().string();
+            if (!batch_dir.is_directory() || batch_dir.is_symlink() ||
+                batch.empty() || batch[0] != 'b')
+              continue;
+            std::error_code ec3;
+            for (const auto& f : fs::directory_iterator(batch_dir, ec3)) {
+              if (f.path().extension() != ".task") continue;
+              const std::string path = f.path().string();
+              std::string text;
+              spool::Task t;
+              if (spool::ReadFileBounded(spool::MarkerPathOf(path), 1 << 16,
+                                         &text)
+                      .code() != Status::Code::kNotFound)
+                continue;  // ended (or a marker that is not a file)
+              if (!spool::ReadFileBounded(path, spool::kMaxTaskBytes, &text)
+                       .ok() ||
+                  !spool::ParseTask(text, &t).ok())
+                continue;
+              out->tasks.emplace_back(path, std::move(t));
+            }
+          }
         }
-        auto task = std::make_shared<Task>();
-        task->study = t.study_id;
-        task->batch = batch;
-        task->index = std::atoi(f.path().stem().string().c_str());
-        task->attempt = t.attempt;
-        task->adopted = true;
-        for (const spool::TaskChunk& c : t.chunks)
-          task->covers.insert({t.study_id, c.point_index, c.first});
-        found.push_back(std::move(task));
-      }
-    }
+        return Status::Ok();
+      },
+      &result);
+  if (!s.ok()) {
+    Log("reading the spool's unfinished tasks: " + s.ToString());
+    return;
+  }
+  std::vector<TaskPtr> found;
+  for (auto& [path_text, t] : result.tasks) {
+    if (t.server_id != options_.server_id) continue;
+    const fs::path path(path_text);
+    auto task = std::make_shared<Task>();
+    task->study = t.study_id;
+    task->batch = path.parent_path().filename().string();
+    task->index = std::atoi(path.stem().string().c_str());
+    task->attempt = t.attempt;
+    task->adopted = true;
+    for (const spool::TaskChunk& c : t.chunks)
+      task->covers.insert({t.study_id, c.point_index, c.first});
+    found.push_back(std::move(task));
   }
   if (!found.empty())
     Log(std::to_string(found.size()) + " unfinished tasks found in the spool");
@@ -259,7 +243,7 @@ void SlurmExecutor::Cancel(int64_t study_id) {
     all_.erase(study_id);
     for (const TaskPtr& t : tasks_[study_id]) {
       if (!t->job_id.empty()) jobs.insert(t->job_id);
-      t->ended = true;
+      t->state = TaskState::kEnded;
     }
     tasks_.erase(study_id);
     for (const TaskPtr& t : adopted_) {
@@ -267,7 +251,9 @@ void SlurmExecutor::Cancel(int64_t study_id) {
     }
     std::erase_if(adopted_,
                   [&](const TaskPtr& t) { return t->study == study_id; });
+    // A batch cancelled before (a purge after a failure) is not asked again.
     for (Batch& b : batches_[study_id]) {
+      if (b.cancelled || b.removed) continue;
       if (!b.job_id.empty()) jobs.insert(b.job_id);
       b.cancelled = true;
     }
@@ -287,9 +273,13 @@ void SlurmExecutor::Cancel(int64_t study_id) {
           std::to_string(jobs.size()) + " jobs");
     }
   }
-  // Its task files and results are of no use now.
-  std::error_code ec;
-  fs::remove_all(StudyPath(study_id), ec);
+  // Its task files and results are of no use now (removed on the spool's
+  // thread: a stalled spool holds up no caller).
+  io_.Post([dir = StudyPath(study_id)] {
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+    return Status::Ok();
+  });
 }
 
 void SlurmExecutor::Abandon() {
@@ -319,7 +309,13 @@ void SlurmExecutor::Stop() {
     stopping_ = true;
     cv_.notify_all();
   }
+  // A spool call stuck in the kernel does not hold the poller back.
+  io_.Stop();
   if (thread_.joinable()) thread_.join();
+}
+
+std::string SlurmExecutor::HealthProblem() {
+  return io_.stalled() ? "spool stalled" : "";
 }
 
 void SlurmExecutor::Loop() {
@@ -340,7 +336,7 @@ void SlurmExecutor::Loop() {
   }
 }
 
-bool SlurmExecutor::Snapshot(Snap* out) {
+bool SlurmExecutor::Snapshot(SqueueSnapshot* out) {
   out->clear();
   CommandResult r;
   Status s = RunProgram(
@@ -350,28 +346,16 @@ bool SlurmExecutor::Snapshot(Snap* out) {
     Log("squeue failed: " + (s.ok() ? Trim(r.err) : s.ToString()));
     return false;
   }
-  const std::string prefix = "platoonlab-" + options_.server_id + "-";
-  size_t start = 0;
-  while (start < r.out.size()) {
-    size_t end = r.out.find('\n', start);
-    if (end == std::string::npos) end = r.out.size();
-    const std::string line = r.out.substr(start, end - start);
-    start = end + 1;
-    const size_t bar1 = line.find('|');
-    const size_t bar2 = line.find('|', bar1 + 1);
-    if (bar1 == std::string::npos || bar2 == std::string::npos) continue;
-    const std::string id = Trim(line.substr(0, bar1));
-    const std::string state = Lower(line.substr(bar1 + 1, bar2 - bar1 - 1));
-    const std::string name = Trim(line.substr(bar2 + 1));
-    if (name.rfind(prefix, 0) != 0) continue;
-    const size_t us = id.find('_');
-    if (us == std::string::npos) continue;
-    const std::string index = id.substr(us + 1);
-    if (index.empty() || !std::isdigit(static_cast<unsigned char>(index[0])))
-      continue;  // "123_[4-7]": -r lists pending tasks one by one
-    (*out)[name][std::atoi(index.c_str())] = {id.substr(0, us), state};
-  }
+  ParseSqueue(r.out, "platoonlab-" + options_.server_id + "-", out);
   return true;
+}
+
+const std::pair<std::string, SqueueState>* SlurmExecutor::QueueView::Find(
+    const Task& t, const std::string& name) const {
+  auto it = snap.find(name);
+  if (it == snap.end()) return nullptr;
+  auto jt = it->second.find(t.index);
+  return jt == it->second.end() ? nullptr : &jt->second;
 }
 
 void SlurmExecutor::Tick() {
@@ -386,54 +370,140 @@ void SlurmExecutor::Tick() {
   }
   // 1. What the queue holds now; results and markers are read after it, so a
   //    task absent from it and without a marker has vanished.
-  Snap snap;
-  const bool have = Snapshot(&snap);
-  uint64_t seq = 0;
-  auto find = [&](const Task& t) -> const std::pair<std::string, std::string>* {
-    auto it = snap.find(JobName(t.study, t.batch));
-    if (it == snap.end()) return nullptr;
-    auto jt = it->second.find(t.index);
-    return jt == it->second.end() ? nullptr : &jt->second;
-  };
-  std::vector<std::pair<EntryPtr, Status>> gone;
-  {
-    std::lock_guard<std::mutex> lock(mu_);
-    seq = ++snapshot_seq_;
-    int running = 0, pending = 0;
-    if (have) {
-      for (auto& [study, tasks] : tasks_) {
-        for (const TaskPtr& t : tasks) {
-          if (const auto* hit = find(*t)) {
-            t->job_id = hit->first;
-            t->state = hit->second;
-          }
-          if (t->state == "running" || t->state == "completing")
-            ++running;
-          else
-            ++pending;
-        }
-      }
-      for (const TaskPtr& t : adopted_) {
-        if (const auto* hit = find(*t)) {
-          t->job_id = hit->first;
-          t->state = hit->second;
-        } else {
-          t->ended = true;  // not in the queue: nothing to adopt
-        }
-      }
-      std::erase_if(adopted_, [](const TaskPtr& t) { return t->ended; });
-      tasks_running_ = running;
-      tasks_pending_ = pending;
-    }
-    // Settled entries leave the registry.
-    for (auto it = all_.begin(); it != all_.end();) {
-      std::erase_if(it->second, [](const EntryPtr& e) { return e->settled; });
-      it = it->second.empty() ? all_.erase(it) : std::next(it);
-    }
+  QueueView view;
+  ObserveQueue(&view);
+  // 2. New chunks: delivered already, joined to an adopted task, or cut into
+  //    new tasks.
+  std::vector<Delivery> deliveries;
+  Groups groups;
+  const bool fresh_ok = SortFresh(&deliveries, &groups);
+  if (fresh_ok) SubmitGroups(std::move(groups));
+  // 3. Live tasks: markers first (a marker is written after every result of
+  //    its task), then results. A stalled spool says nothing about a task:
+  //    none is settled on what it could not read.
+  std::vector<Check> checks;
+  const bool live_ok = fresh_ok && CheckLiveTasks(&checks, &deliveries);
+  if (!live_ok) checks.clear();
+  std::vector<std::pair<EntryPtr, Status>> failures;
+  const std::vector<std::string> finished =
+      SettleTasks(view, checks, deliveries, &failures);
+  HandOver(std::move(deliveries));
+  Settle(std::move(failures));
+  for (const std::string& dir : finished) {
+    io_.Post([dir] {
+      std::error_code ec;
+      fs::remove_all(dir, ec);
+      return Status::Ok();
+    });
   }
+}
 
-  // 2. New chunks: delivered already (a result in the spool), covered by an
-  //    adopted task still queued, or cut into new tasks.
+void SlurmExecutor::ObserveQueue(QueueView* view) {
+  view->have = Snapshot(&view->snap);
+  std::lock_guard<std::mutex> lock(mu_);
+  view->seq = ++snapshot_seq_;
+  if (view->have) {
+    int running = 0, pending = 0;
+    for (auto& [study, tasks] : tasks_) {
+      for (const TaskPtr& t : tasks) {
+        if (const auto* hit = view->Find(*t, JobName(t->study, t->batch))) {
+          t->job_id = hit->first;
+          t->state = hit->second == SqueueState::kRunning ? TaskState::kRunning
+                                                          : TaskState::kPending;
+        }
+        if (t->state == TaskState::kRunning)
+          ++running;
+        else
+          ++pending;
+      }
+    }
+    for (const TaskPtr& t : adopted_) {
+      if (const auto* hit = view->Find(*t, JobName(t->study, t->batch))) {
+        t->job_id = hit->first;
+        t->state = hit->second == SqueueState::kRunning ? TaskState::kRunning
+                                                        : TaskState::kPending;
+      } else {
+        t->state = TaskState::kEnded;  // not in the queue: nothing to adopt
+      }
+    }
+    std::erase_if(adopted_, [](const TaskPtr& t) { return t->ended(); });
+    tasks_running_ = running;
+    tasks_pending_ = pending;
+  }
+  // Settled entries leave the registry.
+  for (auto it = all_.begin(); it != all_.end();) {
+    std::erase_if(it->second, [](const EntryPtr& e) { return e->settled; });
+    it = it->second.empty() ? all_.erase(it) : std::next(it);
+  }
+}
+
+SlurmExecutor::ResultRead SlurmExecutor::ReadResult(const EntryPtr& e,
+                                                    Delivery* d) {
+  const Chunk& c = e->chunk;
+  struct Read {
+    bool found = false;
+    std::string rejected;  // why, when found and refused
+    std::vector<simcore::IterationRecord> records;
+    double mtime = 0;
+  };
+  const std::string path = ResultPath(c);
+  const std::string rejected_dir = options_.spool + "/rejected";
+  const std::string aside = rejected_dir + "/" + options_.server_id + "-s" +
+                            std::to_string(c.plan->id) + "-" +
+                            spool::ResultName(c.point_index, c.first) + "." +
+                            std::to_string(NowMs());
+  const int64_t study = c.plan->id, first = c.first, count = c.count;
+  const int point = c.point_index, cars = c.plan->params.platoon.n_vehicles;
+  Read r;
+  Status s = io_.Call<Read>(
+      [=](Read* out) {
+        std::string bytes;
+        Status st =
+            spool::ReadFileBounded(path, spool::kMaxResultBytes, &bytes);
+        if (st.code() == Status::Code::kNotFound) return Status::Ok();
+        out->found = true;
+        if (st.ok())
+          st = spool::DecodeResult(bytes, study, point, first, count,
+                                   &out->records);
+        if (st.ok()) st = spool::CheckRecords(out->records, first, count, cars);
+        if (!st.ok()) {
+          out->rejected = st.message();
+          out->records.clear();
+          // Kept for whoever looks into it, out of the way of the rerun.
+          std::error_code ec;
+          fs::create_directories(rejected_dir, ec);
+          if (rename(path.c_str(), aside.c_str()) != 0) unlink(path.c_str());
+          return Status::Ok();
+        }
+        struct stat info {};
+        if (stat(path.c_str(), &info) == 0) {
+          out->mtime = static_cast<double>(info.st_mtim.tv_sec) +
+                       static_cast<double>(info.st_mtim.tv_nsec) * 1e-9;
+        }
+        return Status::Ok();
+      },
+      &r);
+  if (!s.ok()) return ResultRead::kStalled;
+  if (!r.found) return ResultRead::kNone;
+  if (!r.rejected.empty()) {
+    Log(path + ": " + r.rejected + " (moved to " + aside + "; " + ChunkName(c) +
+        " runs again)");
+    std::lock_guard<std::mutex> lock(mu_);
+    e->rejected = r.rejected;
+    ++results_rejected_;
+    return ResultRead::kRejected;
+  }
+  d->entry = e;
+  d->path = path;
+  d->records = std::move(r.records);
+  if (r.mtime > 0)
+    d->age_seconds =
+        std::max(0.0, static_cast<double>(NowMs()) / 1e3 - r.mtime);
+  return ResultRead::kDelivered;
+}
+
+bool SlurmExecutor::SortFresh(std::vector<Delivery>* deliveries,
+                              Groups* groups) {
   std::vector<std::pair<EntryPtr, int>> fresh;
   {
     std::lock_guard<std::mutex> lock(mu_);
@@ -443,64 +513,80 @@ void SlurmExecutor::Tick() {
     retry_.clear();
     forming_ = static_cast<int>(fresh.size());
   }
-  std::vector<Delivery> deliveries;
   std::vector<bool> ready(fresh.size(), false);
-  for (size_t i = 0; i < fresh.size(); ++i) {
-    const Chunk& c = fresh[i].first->chunk;
-    const std::string path = ResultPath(c);
-    std::string bytes;
+  bool ok = true;
+  for (size_t i = 0; ok && i < fresh.size(); ++i) {
     Delivery d;
-    if (spool::ReadFileBounded(path, spool::kMaxResultBytes, &bytes).ok() &&
-        spool::DecodeResult(bytes, c.plan->id, c.point_index, c.first, c.count,
-                            &d.records)
-            .ok()) {
-      d.entry = fresh[i].first;
-      d.path = path;
-      deliveries.push_back(std::move(d));
-      ready[i] = true;
+    switch (ReadResult(fresh[i].first, &d)) {
+      case ResultRead::kDelivered:
+        deliveries->push_back(std::move(d));
+        ready[i] = true;
+        break;
+      case ResultRead::kStalled:
+        ok = false;
+        break;
+      case ResultRead::kNone:
+      case ResultRead::kRejected:
+        break;
     }
   }
-  // Groups of (study, attempt), in the fair order the chunks came in.
-  std::vector<std::pair<std::pair<int64_t, int>, std::vector<EntryPtr>>> groups;
+  std::lock_guard<std::mutex> lock(mu_);
+  forming_ = 0;
+  if (!ok) {
+    // Nothing is submitted while the spool stalls: back in the queue.
+    ++spool_stalls_;
+    for (auto it = fresh.rbegin(); it != fresh.rend(); ++it) {
+      if (it->first->settled) continue;
+      if (it->second == 1)
+        queue_.push_front(std::move(it->first));
+      else
+        retry_.emplace_front(std::move(it->first), it->second);
+    }
+    deliveries->clear();
+    return false;
+  }
+  for (size_t i = 0; i < fresh.size(); ++i) {
+    EntryPtr& e = fresh[i].first;
+    if (e->settled || ready[i]) continue;
+    const Chunk& c = e->chunk;
+    const ChunkKey key{c.plan->id, c.point_index, c.first};
+    bool attached = false;
+    if (fresh[i].second == 1) {
+      for (auto it = adopted_.begin(); it != adopted_.end(); ++it) {
+        if (!(*it)->covers.count(key)) continue;
+        (*it)->entries.push_back(e);
+        auto& live = tasks_[c.plan->id];
+        if (std::find(live.begin(), live.end(), *it) == live.end())
+          live.push_back(*it);
+        attached = true;
+        break;
+      }
+    }
+    if (attached) continue;
+    e->attempt = fresh[i].second;
+    const std::pair<int64_t, int> g{c.plan->id, fresh[i].second};
+    auto it = std::find_if(groups->begin(), groups->end(),
+                           [&](const auto& x) { return x.first == g; });
+    if (it == groups->end()) {
+      groups->push_back({g, {}});
+      it = std::prev(groups->end());
+    }
+    it->second.push_back(e);
+  }
+  // Claimed adopted tasks are live tasks now.
+  std::erase_if(adopted_, [&](const TaskPtr& t) {
+    auto live = tasks_.find(t->study);
+    return live != tasks_.end() &&
+           std::find(live->second.begin(), live->second.end(), t) !=
+               live->second.end();
+  });
+  return true;
+}
+
+void SlurmExecutor::SubmitGroups(Groups groups) {
   int free_tasks = 0;
   {
     std::lock_guard<std::mutex> lock(mu_);
-    forming_ = 0;
-    for (size_t i = 0; i < fresh.size(); ++i) {
-      EntryPtr& e = fresh[i].first;
-      if (e->settled || ready[i]) continue;
-      const Chunk& c = e->chunk;
-      const ChunkKey key{c.plan->id, c.point_index, c.first};
-      bool attached = false;
-      if (fresh[i].second == 1) {
-        for (auto it = adopted_.begin(); it != adopted_.end(); ++it) {
-          if (!(*it)->covers.count(key)) continue;
-          (*it)->entries.push_back(e);
-          auto& live = tasks_[c.plan->id];
-          if (std::find(live.begin(), live.end(), *it) == live.end())
-            live.push_back(*it);
-          attached = true;
-          break;
-        }
-      }
-      if (attached) continue;
-      e->attempt = fresh[i].second;
-      const std::pair<int64_t, int> g{c.plan->id, fresh[i].second};
-      auto it = std::find_if(groups.begin(), groups.end(),
-                             [&](const auto& x) { return x.first == g; });
-      if (it == groups.end()) {
-        groups.push_back({g, {}});
-        it = std::prev(groups.end());
-      }
-      it->second.push_back(e);
-    }
-    // Claimed adopted tasks are live tasks now.
-    std::erase_if(adopted_, [&](const TaskPtr& t) {
-      auto live = tasks_.find(t->study);
-      return live != tasks_.end() &&
-             std::find(live->second.begin(), live->second.end(), t) !=
-                 live->second.end();
-    });
     int live = 0;
     for (const auto& [study, tasks] : tasks_)
       live += static_cast<int>(tasks.size());
@@ -536,169 +622,174 @@ void SlurmExecutor::Tick() {
         retry_.emplace_front(std::move(it->first), it->second);
     }
   }
+}
 
-  // 3. Live tasks: markers first (a marker is written after every result of
-  //    its task), then results.
-  struct Check {
-    TaskPtr task;
-    std::vector<EntryPtr> entries;
-    bool has_marker = false;
-    spool::Marker marker;
-  };
-  std::vector<Check> checks;
+bool SlurmExecutor::CheckLiveTasks(std::vector<Check>* checks,
+                                   std::vector<Delivery>* deliveries) {
   {
     std::lock_guard<std::mutex> lock(mu_);
     for (auto& [study, tasks] : tasks_) {
       for (const TaskPtr& t : tasks)
-        checks.push_back({t, t->entries, false, {}});
+        checks->push_back({t, t->entries, false, {}});
     }
   }
-  for (Check& ch : checks) {
-    const std::string task_path = StudyPath(ch.task->study) + "/" +
-                                  ch.task->batch + "/" +
-                                  std::to_string(ch.task->index) + ".task";
+  for (Check& ch : *checks) {
+    const std::string marker_path =
+        spool::MarkerPathOf(StudyPath(ch.task->study) + "/" + ch.task->batch +
+                            "/" + std::to_string(ch.task->index) + ".task");
     std::string text;
-    if (spool::ReadFileBounded(spool::MarkerPathOf(task_path), 1 << 16, &text)
-            .ok()) {
-      ch.has_marker = spool::ParseMarker(text, &ch.marker).ok();
-      if (!ch.has_marker) ch.marker = {"failed", "unreadable marker"};
+    Status s = io_.Call<std::string>(
+        [marker_path](std::string* out) {
+          return spool::ReadFileBounded(marker_path, 1 << 16, out);
+        },
+        &text);
+    if (IsStalled(s) || s.code() == Status::Code::kCancelled) {
+      std::lock_guard<std::mutex> lock(mu_);
+      ++spool_stalls_;
+      return false;
+    }
+    if (s.code() != Status::Code::kNotFound) {
+      // A marker that is not a regular file, or unreadable, ends the task.
       ch.has_marker = true;
+      if (!s.ok() || !spool::ParseMarker(text, &ch.marker).ok())
+        ch.marker = {"failed", "unreadable marker"};
     }
     for (const EntryPtr& e : ch.entries) {
-      const Chunk& c = e->chunk;
-      const std::string path = ResultPath(c);
-      std::string bytes;
-      Status s = spool::ReadFileBounded(path, spool::kMaxResultBytes, &bytes);
-      if (!s.ok()) continue;
       Delivery d;
-      s = spool::DecodeResult(bytes, c.plan->id, c.point_index, c.first,
-                              c.count, &d.records);
-      if (!s.ok()) {
-        // Not ingested: the chunk counts as undelivered.
-        Log(path + ": " + s.message() + " (removed)");
-        std::error_code ec;
-        fs::remove(path, ec);
+      const ResultRead r = ReadResult(e, &d);
+      if (r == ResultRead::kStalled) {
         std::lock_guard<std::mutex> lock(mu_);
-        ++results_rejected_;
-        continue;
+        ++spool_stalls_;
+        return false;
       }
-      struct stat st {};
-      if (stat(path.c_str(), &st) == 0) {
-        const double mtime = static_cast<double>(st.st_mtim.tv_sec) +
-                             static_cast<double>(st.st_mtim.tv_nsec) * 1e-9;
-        d.age_seconds =
-            std::max(0.0, static_cast<double>(NowMs()) / 1e3 - mtime);
-      }
-      d.entry = e;
-      d.path = path;
-      deliveries.push_back(std::move(d));
+      if (r == ResultRead::kDelivered) deliveries->push_back(std::move(d));
     }
   }
-  std::vector<std::pair<EntryPtr, Status>> failures;
+  return true;
+}
+
+std::string SlurmExecutor::EndReason(const Task& t, const Check& ch) const {
+  const std::string where =
+      "slurm task " +
+      (t.job_id.empty() ? JobName(t.study, t.batch) : t.job_id) + "_" +
+      std::to_string(t.index);
+  std::string what;
+  if (!ch.has_marker) {
+    what = where +
+           " left the queue without its results (node failure, preemption, "
+           "time limit or killed)";
+  } else if (ch.marker.state == "ok") {
+    what = where + " ended without a valid result for " +
+           std::to_string(t.entries.size()) + " chunks";
+  } else {
+    what = where + " failed: " + ch.marker.message;
+  }
+  // The chunks whose result files were refused, with the reason.
+  int named = 0;
+  for (const EntryPtr& e : t.entries) {
+    if (e->rejected.empty()) continue;
+    if (named++ == 3) {
+      what += "; ...";
+      break;
+    }
+    what += "; " + ChunkName(e->chunk) + ": result rejected: " + e->rejected;
+  }
+  return what;
+}
+
+std::vector<std::string> SlurmExecutor::SettleTasks(
+    const QueueView& view, std::vector<Check>& checks,
+    std::vector<Delivery>& deliveries,
+    std::vector<std::pair<EntryPtr, Status>>* failures) {
   std::vector<std::string> finished_batches;
-  {
-    std::lock_guard<std::mutex> lock(mu_);
-    std::set<Entry*> delivered;
-    for (Delivery& d : deliveries) {
-      if (d.entry->settled) {
-        d.entry = nullptr;  // cancelled meanwhile
-        continue;
-      }
-      d.entry->settled = true;
-      delivered.insert(d.entry.get());
-      ++results_ingested_;
-      ingest_seconds_sum_ += d.age_seconds;
+  std::lock_guard<std::mutex> lock(mu_);
+  std::set<Entry*> delivered;
+  for (Delivery& d : deliveries) {
+    if (d.entry->settled) {
+      d.entry = nullptr;  // cancelled meanwhile
+      continue;
     }
-    for (Check& ch : checks) {
-      Task& t = *ch.task;
-      if (t.ended) continue;  // cancelled meanwhile
-      std::erase_if(t.entries, [&](const EntryPtr& e) {
-        return e->settled || delivered.count(e.get());
-      });
-      const bool in_queue = find(t) != nullptr;
-      const bool vanished = have && !in_queue && t.submitted_seq < seq;
-      if (!ch.has_marker && !vanished) continue;
-      t.ended = true;
-      if (t.entries.empty()) continue;
-      ++tasks_failed_;
-      t.failed = true;
-      const std::string where =
-          "slurm task " +
-          (t.job_id.empty() ? JobName(t.study, t.batch) : t.job_id) + "_" +
-          std::to_string(t.index);
-      const std::string what =
-          !ch.has_marker ? where +
-                               " left the queue without its results (node "
-                               "failure, preemption, time limit or killed)"
-          : ch.marker.state == "ok"
-              ? where + " ended without a valid result for " +
-                    std::to_string(t.entries.size()) + " chunks"
-              : where + " failed: " + ch.marker.message;
-      if (t.attempt < options_.max_attempts) {
-        ++tasks_resubmitted_;
-        Log(what + "; resubmitting " + std::to_string(t.entries.size()) +
-            " chunks (attempt " + std::to_string(t.attempt + 1) + " of " +
-            std::to_string(options_.max_attempts) + ")");
-        for (EntryPtr& e : t.entries) retry_.emplace_back(e, t.attempt + 1);
-      } else {
-        Log(what + "; giving up after " + std::to_string(t.attempt) +
-            " attempts");
-        for (EntryPtr& e : t.entries) {
-          e->settled = true;
-          failures.emplace_back(
-              e, Status::Internal(
-                     "slurm", what + " (attempt " + std::to_string(t.attempt) +
-                                  " of " +
-                                  std::to_string(options_.max_attempts) + ")"));
-        }
-      }
-      t.entries.clear();
-    }
-    for (auto it = tasks_.begin(); it != tasks_.end();) {
-      std::erase_if(it->second, [](const TaskPtr& t) { return t->ended; });
-      it = it->second.empty() ? tasks_.erase(it) : std::next(it);
-    }
-    // A batch whose tasks all ended well has nothing left to look at.
-    for (auto& [study, batches] : batches_) {
-      for (Batch& b : batches) {
-        if (b.removed || b.cancelled) continue;
-        bool all_ok = true;
-        for (const TaskPtr& t : b.tasks) all_ok &= t->ended && !t->failed;
-        if (all_ok) {
-          b.removed = true;
-          finished_batches.push_back(StudyPath(study) + "/" + b.name);
-        }
-      }
-    }
-    if (!retry_.empty()) cv_.notify_all();
+    d.entry->settled = true;
+    delivered.insert(d.entry.get());
+    ++results_ingested_;
+    ingest_seconds_sum_ += d.age_seconds;
   }
+  for (Check& ch : checks) {
+    Task& t = *ch.task;
+    if (t.ended()) continue;  // cancelled meanwhile
+    std::erase_if(t.entries, [&](const EntryPtr& e) {
+      return e->settled || delivered.count(e.get());
+    });
+    const bool in_queue = view.Find(t, JobName(t.study, t.batch)) != nullptr;
+    const bool vanished = view.have && !in_queue && t.submitted_seq < view.seq;
+    if (!ch.has_marker && !vanished) continue;
+    t.state = TaskState::kEnded;
+    if (t.entries.empty()) continue;
+    ++tasks_failed_;
+    t.state = TaskState::kFailed;
+    const std::string what = EndReason(t, ch);
+    if (t.attempt < options_.max_attempts) {
+      ++tasks_resubmitted_;
+      Log(what + "; resubmitting " + std::to_string(t.entries.size()) +
+          " chunks (attempt " + std::to_string(t.attempt + 1) + " of " +
+          std::to_string(options_.max_attempts) + ")");
+      for (EntryPtr& e : t.entries) retry_.emplace_back(e, t.attempt + 1);
+    } else {
+      Log(what + "; giving up after " + std::to_string(t.attempt) +
+          " attempts");
+      for (EntryPtr& e : t.entries) {
+        e->settled = true;
+        failures->emplace_back(
+            e, Status::Internal(
+                   "slurm", what + " (attempt " + std::to_string(t.attempt) +
+                                " of " + std::to_string(options_.max_attempts) +
+                                ")"));
+      }
+    }
+    t.entries.clear();
+  }
+  for (auto it = tasks_.begin(); it != tasks_.end();) {
+    std::erase_if(it->second, [](const TaskPtr& t) { return t->ended(); });
+    it = it->second.empty() ? tasks_.erase(it) : std::next(it);
+  }
+  // A batch whose tasks all ended well has nothing left to look at.
+  for (auto& [study, batches] : batches_) {
+    for (Batch& b : batches) {
+      if (b.removed || b.cancelled) continue;
+      bool all_ok = true;
+      for (const TaskPtr& t : b.tasks) all_ok &= t->state == TaskState::kEnded;
+      if (all_ok) {
+        b.removed = true;
+        finished_batches.push_back(StudyPath(study) + "/" + b.name);
+      }
+    }
+  }
+  if (!retry_.empty()) cv_.notify_all();
+  return finished_batches;
+}
+
+void SlurmExecutor::HandOver(std::vector<Delivery> deliveries) {
   for (Delivery& d : deliveries) {
     if (!d.entry) continue;
     done_(ChunkResult{d.entry->chunk, std::move(d.records)}, Status::Ok());
-    std::error_code ec;
-    fs::remove(d.path, ec);
-  }
-  Settle(std::move(failures));
-  for (const std::string& dir : finished_batches) {
-    std::error_code ec;
-    fs::remove_all(dir, ec);
+    io_.Post([path = d.path] {
+      unlink(path.c_str());
+      return Status::Ok();
+    });
   }
 }
 
-void SlurmExecutor::SubmitBatch(int64_t study, const std::string& owner,
-                                int attempt,
-                                std::vector<std::vector<EntryPtr>> tasks) {
+Status SlurmExecutor::WriteBatchFiles(
+    int64_t study, const std::string& dir, const std::string& owner,
+    int attempt, const std::vector<std::vector<EntryPtr>>& tasks) {
   const auto& plan = *tasks.front().front()->chunk.plan;
-  std::string name;
-  {
-    std::lock_guard<std::mutex> lock(mu_);
-    name = "b" + std::to_string(NowMs()) + "-" + std::to_string(++batch_seq_);
-  }
-  const std::string dir = StudyPath(study) + "/" + name;
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  fs::create_directories(StudyPath(study) + "/results", ec);
-  Status s = ec ? Status::IoError(dir, ec.message()) : Status::Ok();
+  const std::string results = StudyPath(study) + "/results";
+  Status s = io_.Run([dir, results] {
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (!ec) fs::create_directories(results, ec);
+    return ec ? Status::IoError(dir, ec.message()) : Status::Ok();
+  });
   const std::string config = study::ConfigToJson(plan.params).dump();
   for (size_t i = 0; s.ok() && i < tasks.size(); ++i) {
     spool::Task t;
@@ -714,18 +805,33 @@ void SlurmExecutor::SubmitBatch(int64_t study, const std::string& owner,
       t.chunks.push_back(
           {c.point_index, c.algorithm, c.mpr_index, c.mpr, c.first, c.count});
     }
-    s = spool::WriteFileAtomic(dir + "/" + std::to_string(i) + ".task",
-                               spool::TaskToJson(t));
+    const std::string path = dir + "/" + std::to_string(i) + ".task";
+    s = io_.Run([path, text = spool::TaskToJson(t)] {
+      return spool::WriteFileAtomic(path, text);
+    });
   }
-  if (s.ok()) {
-    s = spool::WriteFileAtomic(
-        dir + "/run.sh",
-        "#!/bin/sh\n# One array task of a platoonlab study (docs/cluster.md).\n"
-        "exec " +
-            ShellQuote(options_.worker_program) + " worker --spool " +
-            ShellQuote(options_.spool) + " --task " + ShellQuote(dir) +
-            "/\"$SLURM_ARRAY_TASK_ID\".task\n");
+  if (!s.ok()) return s;
+  const std::string script =
+      "#!/bin/sh\n# One array task of a platoonlab study (docs/cluster.md).\n"
+      "exec " +
+      ShellQuote(options_.worker_program) + " worker --spool " +
+      ShellQuote(options_.spool) + " --task " + ShellQuote(dir) +
+      "/\"$SLURM_ARRAY_TASK_ID\".task\n";
+  return io_.Run([path = dir + "/run.sh", script] {
+    return spool::WriteFileAtomic(path, script);
+  });
+}
+
+void SlurmExecutor::SubmitBatch(int64_t study, const std::string& owner,
+                                int attempt,
+                                std::vector<std::vector<EntryPtr>> tasks) {
+  std::string name;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    name = "b" + std::to_string(NowMs()) + "-" + std::to_string(++batch_seq_);
   }
+  const std::string dir = StudyPath(study) + "/" + name;
+  Status s = WriteBatchFiles(study, dir, owner, attempt, tasks);
   std::string job_id;
   const std::string array = "0-" + std::to_string(tasks.size() - 1) + "%" +
                             std::to_string(std::max(1, options_.max_running));
@@ -740,7 +846,7 @@ void SlurmExecutor::SubmitBatch(int64_t study, const std::string& owner,
     };
     if (!options_.partition.empty())
       argv.push_back("--partition=" + options_.partition);
-    const std::string account = AccountFor(owner);
+    const std::string account = AccountFor(accounts_, owner);
     if (!account.empty()) argv.push_back("--account=" + account);
     argv.insert(argv.end(), options_.sbatch_args.begin(),
                 options_.sbatch_args.end());
@@ -818,24 +924,27 @@ std::vector<ExecutorJob> SlurmExecutor::Jobs(int64_t study_id) {
   auto it = batches_.find(study_id);
   if (it == batches_.end()) return out;
   for (const Batch& b : it->second) {
-    bool running = false, pending = false, failed = false, all_ended = true;
+    bool running = false, pending = false, failed = false;
     for (const TaskPtr& t : b.tasks) {
-      if (t->ended) {
-        failed |= t->failed;
-        continue;
+      switch (t->state) {
+        case TaskState::kRunning:
+          running = true;
+          break;
+        case TaskState::kPending:
+          pending = true;
+          break;
+        case TaskState::kFailed:
+          failed = true;
+          break;
+        case TaskState::kEnded:
+          break;
       }
-      all_ended = false;
-      if (t->state == "running" || t->state == "completing")
-        running = true;
-      else
-        pending = true;
     }
-    std::string state = b.cancelled ? "cancelled"
+    const char* state = b.cancelled ? "cancelled"
                         : running   ? "running"
                         : pending   ? "pending"
                         : failed    ? "failed"
                                     : "finished";
-    if (!all_ended && b.cancelled) state = "cancelled";
     out.push_back({b.job_id, b.array, state});
   }
   return out;
@@ -843,39 +952,40 @@ std::vector<ExecutorJob> SlurmExecutor::Jobs(int64_t study_id) {
 
 std::string SlurmExecutor::MetricsText() {
   std::lock_guard<std::mutex> lock(mu_);
-  std::string out;
-  char buf[256];
-  auto line = [&](const char* name, const char* help, const char* type,
-                  double v) {
-    std::snprintf(buf, sizeof buf, "# HELP %s %s\n# TYPE %s %s\n%s %.10g\n",
-                  name, help, name, type, name, v);
-    out += buf;
-  };
-  line("platoonlab_slurm_tasks_submitted_total",
-       "Array tasks submitted with sbatch.", "counter",
-       static_cast<double>(tasks_submitted_));
-  line("platoonlab_slurm_tasks_running", "Array tasks running (last squeue).",
-       "gauge", tasks_running_);
-  line("platoonlab_slurm_tasks_pending", "Array tasks queued (last squeue).",
-       "gauge", tasks_pending_);
-  line("platoonlab_slurm_tasks_failed_total",
-       "Array tasks that ended with chunks undelivered.", "counter",
-       static_cast<double>(tasks_failed_));
-  line("platoonlab_slurm_tasks_resubmitted_total",
-       "Failed or vanished tasks submitted again.", "counter",
-       static_cast<double>(tasks_resubmitted_));
-  line("platoonlab_slurm_submit_errors_total", "sbatch calls that failed.",
-       "counter", static_cast<double>(submit_errors_));
-  line("platoonlab_slurm_results_rejected_total",
-       "Result files refused (checksum, format).", "counter",
-       static_cast<double>(results_rejected_));
-  line("platoonlab_slurm_ingest_latency_seconds_sum",
-       "Seconds from a result file's arrival to its hand-off to the writer.",
-       "counter", ingest_seconds_sum_);
-  line("platoonlab_slurm_ingest_latency_seconds_count",
-       "Result files handed to the writer.", "counter",
-       static_cast<double>(results_ingested_));
-  return out;
+  study::PrometheusText p;
+  p.Metric("platoonlab_slurm_tasks_submitted_total",
+           "Array tasks submitted with sbatch.", "counter",
+           static_cast<double>(tasks_submitted_));
+  p.Metric("platoonlab_slurm_tasks_running",
+           "Array tasks running (last squeue).", "gauge", tasks_running_);
+  p.Metric("platoonlab_slurm_tasks_pending",
+           "Array tasks queued (last squeue).", "gauge", tasks_pending_);
+  p.Metric("platoonlab_slurm_tasks_failed_total",
+           "Array tasks that ended with chunks undelivered.", "counter",
+           static_cast<double>(tasks_failed_));
+  p.Metric("platoonlab_slurm_tasks_resubmitted_total",
+           "Failed or vanished tasks submitted again.", "counter",
+           static_cast<double>(tasks_resubmitted_));
+  p.Metric("platoonlab_slurm_submit_errors_total", "sbatch calls that failed.",
+           "counter", static_cast<double>(submit_errors_));
+  p.Metric("platoonlab_slurm_results_rejected_total",
+           "Result files refused (checksum, format, values) and moved to "
+           "SPOOL/rejected/.",
+           "counter", static_cast<double>(results_rejected_));
+  p.Metric("platoonlab_slurm_spool_stalls_total",
+           "Polls cut short by a spool call past its deadline.", "counter",
+           static_cast<double>(spool_stalls_));
+  p.Metric("platoonlab_slurm_spool_stalled",
+           "1 while a spool call is stuck past its deadline (see /healthz).",
+           "gauge", io_.stalled() ? 1 : 0);
+  p.Metric(
+      "platoonlab_slurm_ingest_latency_seconds_sum",
+      "Seconds from a result file's arrival to its hand-off to the writer.",
+      "counter", ingest_seconds_sum_);
+  p.Metric("platoonlab_slurm_ingest_latency_seconds_count",
+           "Result files handed to the writer.", "counter",
+           static_cast<double>(results_ingested_));
+  return p.str();
 }
 
 }  // namespace platoonlab::jobs

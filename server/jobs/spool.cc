@@ -10,6 +10,8 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "jobs/spool_check.h"
+#include "jobs/spool_fs.h"
 #include "simcore/simulation.h"
 #include "study/config_json.h"
 #include "study/sha256.h"
@@ -327,98 +329,94 @@ Status DecodeResult(std::string_view bytes, int64_t study_id, int point_index,
 }
 
 Status WriteFileAtomic(const std::string& path, std::string_view data) {
-  const std::string tmp = path + ".tmp." + std::to_string(getpid());
-  const int fd =
-      open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) return Status::IoError(path, std::strerror(errno));
-  size_t done = 0;
-  while (done < data.size()) {
-    const ssize_t n = write(fd, data.data() + done, data.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const int e = errno;
-      close(fd);
-      unlink(tmp.c_str());
-      return Status::IoError(path, std::strerror(e));
-    }
-    done += static_cast<size_t>(n);
-  }
-  // Synced before the rename: a reader on another node never sees the name
-  // of a file whose bytes are not there.
-  if (fsync(fd) != 0 || close(fd) != 0) {
-    const int e = errno;
-    unlink(tmp.c_str());
-    return Status::IoError(path, std::strerror(e));
-  }
-  if (rename(tmp.c_str(), path.c_str()) != 0) {
-    const int e = errno;
-    unlink(tmp.c_str());
-    return Status::IoError(path, std::strerror(e));
-  }
-  return Status::Ok();
+  const size_t slash = path.rfind('/');
+  if (slash == std::string::npos)
+    return WriteFileAtomicAt(AT_FDCWD, path, data);
+  Fd dir(open(slash == 0 ? "/" : path.substr(0, slash).c_str(),
+              O_RDONLY | O_DIRECTORY | O_CLOEXEC));
+  if (dir.get() < 0) return Status::IoError(path, std::strerror(errno));
+  Status s = WriteFileAtomicAt(dir.get(), path.substr(slash + 1), data);
+  return s.ok() ? s : Status::FromCode(s.code(), path, s.message());
 }
 
 Status ReadFileBounded(const std::string& path, size_t max_bytes,
                        std::string* out) {
-  const int fd = open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) {
-    return errno == ENOENT ? Status::NotFound(path, "no such file")
-                           : Status::IoError(path, std::strerror(errno));
-  }
-  struct stat st {};
-  if (fstat(fd, &st) != 0 || static_cast<size_t>(st.st_size) > max_bytes) {
-    close(fd);
-    return Status::ResourceExhausted(
-        path, "larger than " + std::to_string(max_bytes) + " bytes");
-  }
-  std::string data(static_cast<size_t>(st.st_size), '\0');
-  size_t done = 0;
-  while (done < data.size()) {
-    const ssize_t n = read(fd, data.data() + done, data.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) break;
-    done += static_cast<size_t>(n);
-  }
-  close(fd);
-  data.resize(done);
-  *out = std::move(data);
-  return Status::Ok();
+  Status s = ReadFileAt(AT_FDCWD, path, max_bytes, out);
+  return s.ok() ? s : Status::FromCode(s.code(), path, s.message());
 }
+
+namespace {
+
+// "<spool>/a/b/3.task" -> ("a/b", "3.task"); false outside the spool.
+bool SplitUnder(const std::string& spool_dir, const std::string& path,
+                std::string* dir, std::string* name) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const std::string root = fs::absolute(spool_dir, ec).lexically_normal();
+  const std::string full = fs::absolute(path, ec).lexically_normal();
+  if (ec || full.size() <= root.size() + 1 ||
+      full.compare(0, root.size(), root) != 0 || full[root.size()] != '/')
+    return false;
+  const std::string rel = full.substr(root.size() + 1);
+  const size_t slash = rel.rfind('/');
+  if (slash == std::string::npos || slash == 0) return false;
+  *dir = rel.substr(0, slash);
+  *name = rel.substr(slash + 1);
+  return !name->empty();
+}
+
+}  // namespace
 
 Status RunTask(const std::string& spool_dir, const std::string& task_path,
                const std::function<void(const std::string&)>& progress) {
-  const std::string marker_path = MarkerPathOf(task_path);
-  auto finish = [&](const Status& s) {
-    Marker m{s.ok() ? "ok" : "failed", s.ok() ? "" : s.ToString()};
-    Status w = WriteFileAtomic(marker_path, MarkerToJson(m));
-    return s.ok() ? w : s;
-  };
+  // Nothing is written (no marker, no result) for a task that cannot be
+  // read, lies outside the spool or has values the server would refuse:
+  // InvalidArgument. Every path is resolved from the spool root without
+  // following a symlink.
+  std::string task_dir, task_name;
+  if (!SplitUnder(spool_dir, task_path, &task_dir, &task_name)) {
+    return Status::InvalidArgument(
+        "--task",
+        "'" + task_path + "' is not a file inside --spool " + spool_dir);
+  }
+  Fd root, dir;
+  Status s = OpenRoot(spool_dir, &root);
+  if (s.ok()) s = OpenDirUnder(root.get(), task_dir, false, &dir);
   std::string text;
-  Status s = ReadFileBounded(task_path, kMaxTaskBytes, &text);
-  if (!s.ok()) return finish(s);
+  if (s.ok()) s = ReadFileAt(dir.get(), task_name, kMaxTaskBytes, &text);
+  if (!s.ok()) return Status::InvalidArgument("--task", s.ToString());
+  const std::string marker_name = MarkerPathOf(task_name);
+  auto finish = [&](const Status& st) {
+    Marker m{st.ok() ? "ok" : "failed", st.ok() ? "" : st.ToString()};
+    Status w = WriteFileAtomicAt(dir.get(), marker_name, MarkerToJson(m));
+    return st.ok() ? w : st;
+  };
+  // A task file that does not parse (damaged) gets a marker saying why.
   Task task;
   s = ParseTask(text, &task);
-  if (!s.ok()) return finish(s);
-  simcore::Params params;
-  try {
-    s = study::ApplyStoredConfig(nlohmann::json::parse(task.config_json),
-                                 "config", &params);
-  } catch (const nlohmann::json::exception& e) {
-    s = Status::InvalidArgument("config", "unreadable");
+  if (!s.ok()) {
+    return finish(
+        Status::InvalidArgument("--task", task_path + ": " + s.ToString()));
   }
+  simcore::Params params;
+  s = CheckTask(task, &params);
+  if (!s.ok()) {
+    return Status::InvalidArgument("--task", task_path + ": " + s.ToString());
+  }
+  Fd results;
+  s = OpenDirUnder(root.get(), task.results_dir, true, &results);
   if (!s.ok()) return finish(s);
-  const std::string results = spool_dir + "/" + task.results_dir;
-  std::error_code ec;
-  std::filesystem::create_directories(results, ec);
   simcore::Simulator sim(params);
   for (const TaskChunk& c : task.chunks) {
-    const std::string path = results + "/" + ResultName(c.point_index, c.first);
+    const std::string name = ResultName(c.point_index, c.first);
     std::string existing;
     std::vector<IterationRecord> records;
     // A chunk delivered by an earlier attempt is not run again.
-    if (ReadFileBounded(path, kMaxResultBytes, &existing).ok() &&
+    if (ReadFileAt(results.get(), name, kMaxResultBytes, &existing).ok() &&
         DecodeResult(existing, task.study_id, c.point_index, c.first, c.count,
                      &records)
+            .ok() &&
+        CheckRecords(records, c.first, c.count, params.platoon.n_vehicles)
             .ok()) {
       continue;
     }
@@ -428,8 +426,9 @@ Status RunTask(const std::string& spool_dir, const std::string& task_path,
               static_cast<uint64_t>(c.first + i),
               &records[static_cast<size_t>(i)]);
     }
-    s = WriteFileAtomic(
-        path, EncodeResult(task.study_id, c.point_index, c.first, records));
+    s = WriteFileAtomicAt(
+        results.get(), name,
+        EncodeResult(task.study_id, c.point_index, c.first, records));
     if (!s.ok()) return finish(s);
     if (progress) {
       progress(std::string(simcore::AlgorithmName(c.algorithm)) + " mpr " +

@@ -85,15 +85,22 @@ Status DecodeResult(std::string_view bytes, int64_t study_id, int point_index,
                     int64_t first, int64_t count,
                     std::vector<simcore::IterationRecord>* out);
 
-// Writes `path` aside (path.tmp.<pid>), syncs it, then renames it into place.
+// Writes `path` aside (a fresh path.tmp.<pid>, O_EXCL | O_NOFOLLOW), syncs
+// it, then renames it into place (jobs/spool_fs.h).
 Status WriteFileAtomic(const std::string& path, std::string_view data);
-// NotFound when missing; ResourceExhausted beyond `max_bytes`.
+// A regular file only, opened O_NOFOLLOW | O_NONBLOCK (a FIFO never blocks):
+// NotFound when missing; IoError for a symlink, FIFO, device or folder;
+// ResourceExhausted beyond `max_bytes`.
 Status ReadFileBounded(const std::string& path, size_t max_bytes,
                        std::string* out);
 
 // Runs the task file at `task_path` (`platoonlab worker`): every chunk whose
 // valid result is not in the spool yet, then writes the marker. `progress`
-// gets one line per chunk.
+// gets one line per chunk. Every path is resolved under `spool_dir` without
+// following symlinks. A task outside the spool, unreadable, or with values
+// the server would refuse (jobs/spool_check.h) is InvalidArgument naming
+// the value, and nothing is written (a task file that does not parse gets
+// a failed marker).
 Status RunTask(const std::string& spool_dir, const std::string& task_path,
                const std::function<void(const std::string&)>& progress);
 

@@ -312,6 +312,9 @@ void StudyService::OnCommitted(const Chunk& chunk, const Status& s,
     if (on_successful_) on_successful_(id);
   }
   if (failed) {
+    // The executor's other chunks of the study are of no use now (a
+    // cluster's jobs are cancelled).
+    executor_->Cancel(id);
     const std::string error = "storing chunk failed: " + s.message();
     log_("study " + std::to_string(id) + " failed: " + error);
     writer_->Submit(
@@ -411,6 +414,9 @@ Status StudyService::Cancel(int64_t id, bool purge, CancelResult* result) {
     log_("study " + std::to_string(id) + " dismissed" +
          (purge ? " and purged" : ""));
   } else if (purge && *result == CancelResult::kAlreadyDismissed) {
+    // A failed study may still have work at the executor (jobs a cluster
+    // had not ended): cancelled with the purge.
+    executor_->Cancel(id);
     log_("study " + std::to_string(id) + " purged");
   }
   return Status::Ok();
