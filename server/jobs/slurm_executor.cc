@@ -741,9 +741,9 @@ std::vector<std::string> SlurmExecutor::SettleTasks(
         e->settled = true;
         failures->emplace_back(
             e, Status::Internal(
-                   "slurm", what + " (attempt " + std::to_string(t.attempt) +
-                                " of " + std::to_string(options_.max_attempts) +
-                                ")"));
+                   "slurm", ChunkName(e->chunk) + ": " + what + " (attempt " +
+                                std::to_string(t.attempt) + " of " +
+                                std::to_string(options_.max_attempts) + ")"));
       }
     }
     t.entries.clear();

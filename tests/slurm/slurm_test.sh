@@ -2,10 +2,14 @@
 # The Slurm executor against a real single-node Slurm cluster that this script
 # starts (munged, slurmctld, slurmd as processes; tests/slurm/cluster.sh) and
 # stops: studies identical to `platoonlab run` for several task splits, cancel,
-# a killed array task, a killed server, two owners at once.
-#   tests/slurm/slurm_test.sh build/platoonlab
+# a killed array task, a killed server, two owners at once; and a hostile
+# spool: a FIFO and poisoned result files planted at result paths, a result
+# path that never takes a file (the study fails, its jobs are scancel'ed), a
+# spool whose file system stops answering (tests/slurm/stall_fs.py).
+#   tests/slurm/slurm_test.sh build/platoonlab build/spool_poison
 set -uo pipefail
 BIN=$(realpath "$1")
+POISON=$(realpath "${2:-$(dirname "$BIN")/spool_poison}")
 HERE=$(cd "$(dirname "$0")" && pwd)
 if [[ $(id -u) -ne 0 ]]; then
   echo "SKIPPED: the Slurm tests start slurmd and munged, which need root (CI runs as root)"
@@ -15,8 +19,15 @@ T=$(mktemp -d /tmp/platoonlab-slurm.XXXXXX)
 # shellcheck source=cluster.sh
 source "$HERE/cluster.sh"
 PIDS=()
+STALL_PID=""
+STALL_DIR=""
 cleanup() {
   for p in "${PIDS[@]}"; do kill -9 "$p" 2>/dev/null; done
+  if [[ -n $STALL_PID ]]; then
+    kill "$STALL_PID" 2>/dev/null
+    wait "$STALL_PID" 2>/dev/null
+    umount -l "$STALL_DIR" 2>/dev/null
+  fi
   cluster_stop "$T/cluster"
   rm -rf "$T"
 }
@@ -187,6 +198,117 @@ check "owners: the owner goes to Slurm as the comment" \
 check "owners: alice's study finishes too" wait_for 120 is_status "$PORT_owners" "$A" successful "$ALICE"
 kill "$PID_owners"
 echo "owners done after $((SECONDS - START)) s"
+
+# 6. A hostile spool. Files planted at a study's result paths before it runs
+#    (study 1 of a fresh server): a FIFO, a NaN energy loss, a crash row twice
+#    (well-formed and checksummed: only their values are wrong). Each is moved
+#    to SPOOL/rejected/, its chunk runs, the study ends identical to the CLI.
+start hostile "$T/hostile.sqlite" "$T/spool-hostile" --slurm-chunks-per-task 1 --slurm-max-running 8
+SID=$(server_id hostile)
+R="$T/spool-hostile/$SID/s1/results"
+mkdir -p "$R"
+mkfifo "$R/p0-0.res"
+"$POISON" "$R/p0-64.res" 1 0 64 64 0 7 nan-energy
+"$POISON" "$R/p0-128.res" 1 0 128 64 0 7 duplicate-crash
+ID=$(post "$PORT_hostile" '{"algorithms": ["SD"], "mpr": [0], "iterations": 192, "seed": 7}')
+check "hostile spool: the study is study 1" test "$ID" == 1
+healthy() { [[ $(curl -s -o /dev/null -w '%{http_code}' --max-time 5 "http://127.0.0.1:$1/healthz") == 200 ]]; }
+check "hostile spool: /healthz answers 200 meanwhile" healthy "$PORT_hostile"
+check "hostile spool: study successful" wait_for 120 is_status "$PORT_hostile" "$ID" successful
+check "hostile spool: identical to platoonlab run (no crash row doubled)" \
+  identical "$PORT_hostile" "$ID" "$T/hostile.sqlite" --algorithms SD --mpr 0 --iterations 192 --seed 7
+check "hostile spool: the FIFO was refused" grep -q "p0-0.res: .*not a regular file" "$T/hostile.err"
+check "hostile spool: the NaN was refused, naming it" grep -q "p0-64.res: .*energy_loss_j NaN" "$T/hostile.err"
+check "hostile spool: the doubled crash row was refused" grep -q "p0-128.res: .*twice" "$T/hostile.err"
+check "hostile spool: the three files are in SPOOL/rejected/" \
+  test "$(find "$T/spool-hostile/rejected" -name "$SID-s1-p0-*" | wc -l)" -eq 3
+check "hostile spool: counted in /metrics" \
+  bash -c "curl -sf http://127.0.0.1:$PORT_hostile/metrics | grep -qx 'platoonlab_slurm_results_rejected_total 3'"
+echo "hostile spool done after $((SECONDS - START)) s"
+
+# 7. A result path that never takes a file (a folder kept planted there):
+#    the chunk's task fails three times, the study fails naming the chunk and
+#    the reason, and its other task, still running, is scancel'ed.
+R="$T/spool-hostile/$SID/s2/results"
+mkdir -p "$R"
+( while :; do mkdir -p "$R/p0-0.res" 2>/dev/null; sleep 0.1; done ) &
+PLANTER=$!
+PIDS+=("$PLANTER")
+ID=$(post "$PORT_hostile" "{\"algorithms\": [\"SD\"], \"mpr\": [0, 1], \"iterations\": 1536, $SLOW}")
+check "failing study: it is study 2" test "$ID" == 2
+check "failing study: failed" wait_for 120 is_status "$PORT_hostile" "$ID" failed
+kill "$PLANTER"
+check "failing study: the error names the chunk and the reason" \
+  bash -c "curl -sf http://127.0.0.1:$PORT_hostile/api/v1/studies/$ID | grep -q 'chunk SD at MPR 0, iterations 0..63: slurm task [0-9_]* failed: .*p0-0.res'"
+no_jobs() { [[ -z $(jobs_of "$SID" "$ID" '[A-Z]+') ]]; }
+check "failing study: no task of it left in squeue" wait_for 20 no_jobs
+check "failing study: the resource lists its jobs cancelled, none running" \
+  test "$(field "$PORT_hostile" "$ID" '[j["state"] for j in d["slurm"]["jobs"] if j["state"] in ("running", "pending")] == [] and any(j["state"] == "cancelled" for j in d["slurm"]["jobs"])')" == True
+check "failing study: scancel logged" grep -q "study $ID: scancel of" "$T/hostile.err"
+kill "$PID_hostile"
+echo "failing study done after $((SECONDS - START)) s"
+
+# 8. The worker: a symlink inside the spool is not followed, and values the
+#    server would refuse are refused (exit 2, naming the value, nothing
+#    written).
+W="$T/spool-worker"
+mkdir -p "$W/srv/s1/b1" "$T/outside"
+ln -s "$T/outside" "$W/srv/s1/results"
+task() { # MPR -> a task file of one chunk (the default parameters)
+  printf '{"format": 1, "server": "srv", "study": 1, "owner": "o", "seed": 1, "attempt": 1, "config": {}, "results": "srv/s1/results", "chunks": [{"point": 0, "algorithm": "SD", "mpr_index": 0, "mpr": %s, "first": 0, "count": 4}]}\n' "$1"
+}
+task 0.5 > "$W/srv/s1/b1/0.task"
+"$BIN" worker --spool "$W" --task "$W/srv/s1/b1/0.task" --quiet 2> "$T/worker-link.err"
+check "worker: nothing written through a symlink in the spool" test -z "$(ls -A "$T/outside")"
+check "worker: the symlink is named" grep -q "symlink" "$T/worker-link.err"
+rm "$W/srv/s1/results" "$W/srv/s1/b1/0.done"
+for mpr in 2.0 -1e308; do
+  task "$mpr" > "$W/srv/s1/b1/0.task"
+  "$BIN" worker --spool "$W" --task "$W/srv/s1/b1/0.task" --quiet 2> "$T/worker-mpr.err"
+  rc=$?
+  check "worker: mpr $mpr refused with exit 2" test "$rc" -eq 2
+  check "worker: mpr $mpr: the message names mpr and the range" \
+    grep -q "mpr.*outside the valid range \[0, 1\]" "$T/worker-mpr.err"
+  check "worker: mpr $mpr: nothing written" \
+    test ! -e "$W/srv/s1/b1/0.done" -a ! -e "$W/srv/s1/results"
+done
+
+# 9. A spool whose file system stops answering (a FUSE mount that never
+#    replies, over the results folder of study 1 before it is posted): the
+#    poller's call is stuck in the kernel; /healthz turns degraded with
+#    reason "spool stalled", the API still answers, SIGTERM exits in < 5 s.
+start stall "$T/stall.sqlite" "$T/spool-stall" --slurm-chunks-per-task 1
+SID=$(server_id stall)
+STALL_DIR="$T/spool-stall/$SID/s1/results"
+mkdir -p "$STALL_DIR"
+python3 "$HERE/stall_fs.py" "$STALL_DIR" > "$T/stall_fs.out" 2>&1 &
+STALL_PID=$!
+wait_for 20 grep -q "^mounted" "$T/stall_fs.out"
+if grep -q "^mounted" "$T/stall_fs.out"; then
+  ID=$(post "$PORT_stall" '{"algorithms": ["SD"], "mpr": [0.5], "iterations": 64, "seed": 3}')
+  stalled() { curl -s --max-time 5 "http://127.0.0.1:$PORT_stall/healthz" | grep -q '"reason":"spool stalled"'; }
+  check "stalled spool: /healthz degraded with reason spool stalled" wait_for 30 stalled
+  check "stalled spool: /healthz answers 503" \
+    test "$(curl -s -o /dev/null -w '%{http_code}' --max-time 5 "http://127.0.0.1:$PORT_stall/healthz")" == 503
+  check "stalled spool: the API still answers" test -n "$(field "$PORT_stall" "$ID" 'd["status"]')"
+  T0=$(date +%s%N)
+  kill -TERM "$PID_stall"
+  exited() { # gone, or a zombie (its parent, this script, has not waited)
+    local st
+    st=$(ps -o stat= -p "$PID_stall" 2>/dev/null)
+    [[ -z $st || $st == Z* ]]
+  }
+  wait_for 10 exited
+  MS=$((($(date +%s%N) - T0) / 1000000))
+  check "stalled spool: SIGTERM exits in < 5 s (${MS} ms)" test "$MS" -lt 5000
+else
+  echo "SKIPPED: stalled spool (no FUSE here: $(cat "$T/stall_fs.out"))"
+fi
+kill "$STALL_PID" 2>/dev/null
+wait "$STALL_PID" 2>/dev/null
+umount -l "$STALL_DIR" 2>/dev/null
+STALL_PID=""
+echo "stalled spool done after $((SECONDS - START)) s"
 
 if ((fails > 0)); then
   echo "$fails checks failed; server logs:"
