@@ -5,8 +5,10 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 
 #include "jobs/spool_check.h"
@@ -443,6 +445,7 @@ SlurmExecutor::ResultRead SlurmExecutor::ReadResult(const EntryPtr& e,
   struct Read {
     bool found = false;
     std::string rejected;  // why, when found and refused
+    std::string stays;     // why a refused file could not be moved aside
     std::vector<simcore::IterationRecord> records;
     double mtime = 0;
   };
@@ -472,7 +475,10 @@ SlurmExecutor::ResultRead SlurmExecutor::ReadResult(const EntryPtr& e,
           // Kept for whoever looks into it, out of the way of the rerun.
           std::error_code ec;
           fs::create_directories(rejected_dir, ec);
-          if (rename(path.c_str(), aside.c_str()) != 0) unlink(path.c_str());
+          if (rename(path.c_str(), aside.c_str()) != 0 &&
+              unlink(path.c_str()) != 0) {
+            out->stays = std::strerror(errno);
+          }
           return Status::Ok();
         }
         struct stat info {};
@@ -486,11 +492,16 @@ SlurmExecutor::ResultRead SlurmExecutor::ReadResult(const EntryPtr& e,
   if (!s.ok()) return ResultRead::kStalled;
   if (!r.found) return ResultRead::kNone;
   if (!r.rejected.empty()) {
-    Log(path + ": " + r.rejected + " (moved to " + aside + "; " + ChunkName(c) +
-        " runs again)");
     std::lock_guard<std::mutex> lock(mu_);
+    // A file that cannot be moved is refused again at every poll: said once.
+    if (!r.stays.empty() && e->rejected == r.rejected)
+      return ResultRead::kRejected;
     e->rejected = r.rejected;
     ++results_rejected_;
+    Log(path + ": " + r.rejected +
+        (r.stays.empty() ? " (moved to " + aside
+                         : " (cannot be moved aside: " + r.stays) +
+        "; " + ChunkName(c) + " runs again)");
     return ResultRead::kRejected;
   }
   d->entry = e;

@@ -224,28 +224,29 @@ check "hostile spool: the three files are in SPOOL/rejected/" \
   test "$(find "$T/spool-hostile/rejected" -name "$SID-s1-p0-*" | wc -l)" -eq 3
 check "hostile spool: counted in /metrics" \
   bash -c "curl -sf http://127.0.0.1:$PORT_hostile/metrics | grep -qx 'platoonlab_slurm_results_rejected_total 3'"
+kill "$PID_hostile"
 echo "hostile spool done after $((SECONDS - START)) s"
 
-# 7. A result path that never takes a file (a folder kept planted there):
-#    the chunk's task fails three times, the study fails naming the chunk and
-#    the reason, and its other task, still running, is scancel'ed.
-R="$T/spool-hostile/$SID/s2/results"
-mkdir -p "$R"
-( while :; do mkdir -p "$R/p0-0.res" 2>/dev/null; sleep 0.1; done ) &
-PLANTER=$!
-PIDS+=("$PLANTER")
-ID=$(post "$PORT_hostile" "{\"algorithms\": [\"SD\"], \"mpr\": [0, 1], \"iterations\": 1536, $SLOW}")
-check "failing study: it is study 2" test "$ID" == 2
-check "failing study: failed" wait_for 120 is_status "$PORT_hostile" "$ID" failed
-kill "$PLANTER"
+# 7. A result path that never takes a file (a folder planted there, and a
+#    file planted at SPOOL/rejected so that it cannot be moved aside): the
+#    chunk's task fails three times, the study fails naming the chunk and the
+#    reason, and its other tasks, still queued or running, are scancel'ed.
+start failing "$T/failing.sqlite" "$T/spool-failing" --slurm-chunks-per-task 1 --slurm-max-running 4
+SID=$(server_id failing)
+mkdir -p "$T/spool-failing/$SID/s1/results/p0-0.res"
+touch "$T/spool-failing/rejected"
+ID=$(post "$PORT_failing" "{\"algorithms\": [\"SD\"], \"mpr\": [0, 1], \"iterations\": 1024, $SLOW}")
+check "failing study: failed" wait_for 120 is_status "$PORT_failing" "$ID" failed
 check "failing study: the error names the chunk and the reason" \
-  bash -c "curl -sf http://127.0.0.1:$PORT_hostile/api/v1/studies/$ID | grep -q 'chunk SD at MPR 0, iterations 0..63: slurm task [0-9_]* failed: .*p0-0.res'"
+  bash -c "curl -sf http://127.0.0.1:$PORT_failing/api/v1/studies/$ID | grep -q 'chunk SD at MPR 0, iterations 0..63: slurm task [0-9_]* failed: .*p0-0.res'"
 no_jobs() { [[ -z $(jobs_of "$SID" "$ID" '[A-Z]+') ]]; }
 check "failing study: no task of it left in squeue" wait_for 20 no_jobs
 check "failing study: the resource lists its jobs cancelled, none running" \
-  test "$(field "$PORT_hostile" "$ID" '[j["state"] for j in d["slurm"]["jobs"] if j["state"] in ("running", "pending")] == [] and any(j["state"] == "cancelled" for j in d["slurm"]["jobs"])')" == True
-check "failing study: scancel logged" grep -q "study $ID: scancel of" "$T/hostile.err"
-kill "$PID_hostile"
+  test "$(field "$PORT_failing" "$ID" '[j["state"] for j in d["slurm"]["jobs"] if j["state"] in ("running", "pending")] == [] and any(j["state"] == "cancelled" for j in d["slurm"]["jobs"])')" == True
+check "failing study: scancel logged" grep -q "study $ID: scancel of" "$T/failing.err"
+check "failing study: the file that stays is logged once per attempt, not per poll" \
+  test "$(grep -c 'p0-0.res: is not a regular file (cannot be moved aside' "$T/failing.err")" -le 3
+kill "$PID_failing"
 echo "failing study done after $((SECONDS - START)) s"
 
 # 8. The worker: a symlink inside the spool is not followed, and values the
