@@ -45,8 +45,12 @@ set_tests_properties(python_client_no_pandas PROPERTIES ENVIRONMENT PLATOONLAB_N
 
 # A real single-node Slurm cluster started by the script (needs root; exits 77,
 # skipped, otherwise).
+# spool_poison writes well-formed result files with impossible values.
+add_executable(spool_poison slurm/spool_poison.cc)
+target_link_libraries(spool_poison PRIVATE platoonlab_jobs)
 add_test(NAME slurm_executor
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_test.sh $<TARGET_FILE:platoonlab>)
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_test.sh $<TARGET_FILE:platoonlab>
+                 $<TARGET_FILE:spool_poison>)
 set_tests_properties(slurm_executor PROPERTIES LABELS slurm TIMEOUT 600 SKIP_RETURN_CODE 77
                      RUN_SERIAL TRUE)
 
