@@ -4,3 +4,7 @@ add_library(simcore STATIC ${SIMCORE_SOURCES})
 target_include_directories(simcore PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                    PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(simcore PUBLIC Eigen3::Eigen PRIVATE nlopt_cxx)
+# The same bits on every CPU (docs/model.md section 8): no compiler may fuse a
+# multiply and an add into an FMA (aarch64 and x86-64-v3 builds would), and the
+# deterministic log and pow of det_math.cc rely on it.
+target_compile_options(simcore PRIVATE -ffp-contract=off)

@@ -54,15 +54,16 @@ Platoon DrawPlatoon(const Params& params, uint64_t study_seed,
   const int n = params.platoon.n_vehicles;
   p.n = n;
   p.stream_seed = IterationStreamSeed(study_seed, iteration);
-  Rng rng(static_cast<uint64_t>(p.stream_seed));
+  IterationStreams streams(static_cast<uint64_t>(p.stream_seed));
   const VehicleParams& veh = params.vehicle;
 
-  // Section 2, in this order: masses, max decelerations, v0, headways, RTs,
-  // sensitivities, ICV order.
+  // Section 2, in this order: masses, max decelerations (vehicles), v0,
+  // headways (geometry), RTs, sensitivities (drivers), ICV order (placement).
+  Rng& vehicles = streams.For(StreamPurpose::kVehicles);
   p.mass_kg.resize(n);
   p.length_m.resize(n);
   for (int i = 0; i < n; ++i) {
-    p.mass_kg[i] = rng.Uniform(veh.mass_kg.min, veh.mass_kg.max);
+    p.mass_kg[i] = vehicles.Uniform(veh.mass_kg.min, veh.mass_kg.max);
     const double span = veh.mass_kg.max - veh.mass_kg.min;
     const double frac =
         span > 0.0 ? (p.mass_kg[i] - veh.mass_kg.min) / span : 0.0;
@@ -70,28 +71,36 @@ Platoon DrawPlatoon(const Params& params, uint64_t study_seed,
   }
   p.max_decel_mps2.resize(n);
   for (int i = 0; i < n; ++i)
-    p.max_decel_mps2[i] = DrawClamped(rng, veh.max_decel_mps2);
+    p.max_decel_mps2[i] = DrawClamped(vehicles, veh.max_decel_mps2);
+
+  Rng& geometry = streams.For(StreamPurpose::kGeometry);
   p.v0_mps =
-      rng.Uniform(params.platoon.v0_kmh.min, params.platoon.v0_kmh.max) / 3.6;
+      geometry.Uniform(params.platoon.v0_kmh.min, params.platoon.v0_kmh.max) /
+      3.6;
 
   p.gap_m.assign(n, 0.0);
   for (int i = 1; i < n; ++i) {
-    const double h = DrawClamped(rng, params.platoon.headway);
+    const double h = DrawClamped(geometry, params.platoon.headway);
     p.gap_m[i] =
         params.platoon.headway_mode == HeadwayMode::kTime ? h * p.v0_mps : h;
   }
+
+  Rng& drivers = streams.For(StreamPurpose::kDrivers);
   p.reaction_time_s.assign(n, 0.0);
   for (int i = 1; i < n; ++i)
-    p.reaction_time_s[i] = DrawClamped(rng, params.hv.reaction_time_s);
+    p.reaction_time_s[i] = DrawClamped(drivers, params.hv.reaction_time_s);
   p.sensitivity_per_s.assign(n, 0.0);
   for (int i = 1; i < n; ++i) {
-    p.sensitivity_per_s[i] = DrawClamped(rng, params.hv.sensitivity_per_s);
+    p.sensitivity_per_s[i] = DrawClamped(drivers, params.hv.sensitivity_per_s);
   }
+
   // Fisher-Yates over cars 2..n.
+  Rng& placement = streams.For(StreamPurpose::kIcvPlacement);
   p.icv_order.resize(n - 1);
   for (int i = 0; i < n - 1; ++i) p.icv_order[i] = i + 2;
   for (int i = n - 2; i > 0; --i) {
-    const int j = static_cast<int>(rng.Below(static_cast<uint32_t>(i + 1)));
+    const int j =
+        static_cast<int>(placement.Below(static_cast<uint32_t>(i + 1)));
     std::swap(p.icv_order[i], p.icv_order[j]);
   }
 

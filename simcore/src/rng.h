@@ -4,8 +4,12 @@
 #ifndef SIMCORE_SRC_RNG_H_
 #define SIMCORE_SRC_RNG_H_
 
+#include <cassert>
 #include <cmath>
 #include <cstdint>
+#include <optional>
+
+#include "det_math.h"
 
 namespace simcore {
 
@@ -45,13 +49,14 @@ class Rng {
         (static_cast<unsigned __int128>(Next()) * bound) >> 64);
   }
   // Standard normal by Marsaglia's polar method (one variate per call; the
-  // second of each pair is discarded so that every draw costs the same).
+  // second of each pair is discarded so that every draw costs the same). The
+  // log is our own (det_math.h): the same bits whatever libm the CPU selects.
   double StandardNormal() {
     for (;;) {
       const double u = 2.0 * Uniform01() - 1.0;
       const double v = 2.0 * Uniform01() - 1.0;
       const double s = u * u + v * v;
-      if (s > 0.0 && s < 1.0) return u * std::sqrt(-2.0 * std::log(s) / s);
+      if (s > 0.0 && s < 1.0) return u * std::sqrt(-2.0 * DetLog(s) / s);
     }
   }
   double Normal(double mean, double sd) { return mean + sd * StandardNormal(); }
@@ -59,6 +64,60 @@ class Rng {
  private:
   static uint64_t Rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
   uint64_t s_[4];
+};
+
+// What a draw is for (docs/model.md section 8). The purposes of the paper's
+// platoon share the iteration's base stream, drawn in the order of their keys
+// (vehicles, geometry, drivers, ICV placement: the order the platoon has always
+// been drawn in, so today's platoons keep their values). Every later purpose
+// has a stream of its own, seeded from the iteration's stream seed and its key,
+// so that a new kind of draw never shifts an existing one. Keys are stable:
+// append, never renumber.
+enum class StreamPurpose : uint8_t {
+  // The base stream, in this order.
+  kVehicles = 0,      // masses, maximum decelerations
+  kGeometry = 1,      // initial speed, headways
+  kDrivers = 2,       // HV reaction times, sensitivities
+  kIcvPlacement = 3,  // the order in which followers become ICVs
+  // Streams of their own (keys from kFirstOwnStream on).
+  kFleetClasses = 16,  // vehicle classes of a mixed fleet
+  kV2vLoss = 17,       // V2V message latencies and losses
+};
+inline constexpr uint8_t kFirstOwnStream = 16;
+inline constexpr uint8_t kOwnStreams = 16;  // keys 16..31
+
+// The random streams of one iteration, by purpose.
+class IterationStreams {
+ public:
+  explicit IterationStreams(uint64_t stream_seed)
+      : seed_(stream_seed), base_(stream_seed) {}
+
+  Rng& For(StreamPurpose purpose) {
+    const uint8_t key = static_cast<uint8_t>(purpose);
+    if (key < kFirstOwnStream) {
+      // The base stream's purposes are drawn in the order of their keys.
+      assert(key >= last_base_key_);
+      last_base_key_ = key;
+      return base_;
+    }
+    const uint8_t slot = key - kFirstOwnStream;
+    assert(slot < kOwnStreams);
+    if (!own_[slot]) own_[slot].emplace(OwnSeed(seed_, key));
+    return *own_[slot];
+  }
+
+  // The seed of purpose `key`'s own stream: a SplitMix64 of the stream seed
+  // and the key (distinct from the base stream's, which is the seed itself).
+  static uint64_t OwnSeed(uint64_t stream_seed, uint8_t key) {
+    uint64_t state = stream_seed ^ (0x6a09e667f3bcc909ULL * (key + 1ULL));
+    return SplitMix64(&state);
+  }
+
+ private:
+  uint64_t seed_;
+  Rng base_;
+  uint8_t last_base_key_ = 0;
+  std::optional<Rng> own_[kOwnStreams];
 };
 
 }  // namespace simcore

@@ -3,12 +3,15 @@
 #include <algorithm>
 #include <cmath>
 
+#include "det_math.h"
+
 namespace simcore {
 namespace {
 
 const double kGamma = (1.0 + QuantileSketch::kRelativeAccuracy) /
                       (1.0 - QuantileSketch::kRelativeAccuracy);
-const double kLogGamma = std::log(kGamma);
+// log and pow are our own (det_math.h): the same bits on every CPU.
+const double kLogGamma = DetLog(kGamma);
 constexpr double kZ95 = 1.959963984540054;
 
 }  // namespace
@@ -21,7 +24,7 @@ void QuantileSketch::Add(double value) {
     ++zeros_;
   } else {
     // Bucket i holds (gamma^(i-1), gamma^i].
-    ++buckets_[static_cast<int>(std::ceil(std::log(value) / kLogGamma))];
+    ++buckets_[static_cast<int>(std::ceil(DetLog(value) / kLogGamma))];
   }
 }
 
@@ -36,7 +39,7 @@ std::optional<double> QuantileSketch::Quantile(double q) const {
   uint64_t seen = zeros_;
   for (const auto& [index, n] : buckets_) {
     seen += n;
-    if (seen >= rank) return 2.0 * std::pow(kGamma, index) / (kGamma + 1.0);
+    if (seen >= rank) return 2.0 * DetPowInt(kGamma, index) / (kGamma + 1.0);
   }
   return std::numeric_limits<double>::infinity();
 }
