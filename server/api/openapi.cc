@@ -1,6 +1,7 @@
 #include "api/openapi.h"
 
 #include "api/summary_json.h"
+#include "simcore/record_schema.h"
 #include "study/study_status.h"
 
 namespace platoonlab::api {
@@ -179,29 +180,23 @@ constexpr const char* kDocument = R"json({
       },
       "Iteration": {
         "type": "object",
-        "required": ["algorithm", "mpr", "mpr_index", "iteration", "stream_seed", "layout", "crashes", "energy_loss_j", "min_gap_m", "min_ttc_s", "steps", "contacts", "solver_solves", "solver_fallbacks", "solver_evaluations"],
+        "description": "the key, then the record's fields (added from simcore/record_schema.h)",
+        "required": ["algorithm", "mpr", "mpr_index", "iteration"],
         "additionalProperties": false,
         "properties": {
           "algorithm": {"type": "string", "enum": ["DB", "SD", "SMC", "TKED"]},
           "mpr": {"type": "number"}, "mpr_index": {"type": "integer", "minimum": 0},
-          "iteration": {"type": "integer", "minimum": 0}, "stream_seed": {"type": "integer"},
-          "layout": {"type": "string"}, "crashes": {"type": "integer", "minimum": 0},
-          "energy_loss_j": {"type": "number"}, "min_gap_m": {"type": "number"},
-          "min_ttc_s": {"type": ["number", "null"], "description": "null: no pair ever closed in"},
-          "steps": {"type": "integer"}, "contacts": {"type": "integer"},
-          "solver_solves": {"type": "integer"}, "solver_fallbacks": {"type": "integer"}, "solver_evaluations": {"type": "integer"}
+          "iteration": {"type": "integer", "minimum": 0}
         }
       },
       "IterationList": {"type": "object", "required": ["iterations", "next"], "additionalProperties": false,
         "properties": {"iterations": {"type": "array", "items": {"$ref": "#/components/schemas/Iteration"}}, "next": {"type": ["string", "null"]}}},
       "Crash": {
         "type": "object",
-        "required": ["car", "time_s", "impact_speed_mps", "energy_loss_j", "striker_type", "struck_type"],
+        "description": "(in /crashes) the key, then the crash's fields (added from simcore/record_schema.h)",
+        "required": [],
         "properties": {
-          "algorithm": {"type": "string"}, "mpr": {"type": "number"}, "mpr_index": {"type": "integer"}, "iteration": {"type": "integer"},
-          "car": {"type": "integer", "minimum": 2}, "time_s": {"type": "number"}, "impact_speed_mps": {"type": "number"},
-          "energy_loss_j": {"type": "number"},
-          "striker_type": {"type": "string", "enum": ["leader", "HV", "ICV"]}, "struck_type": {"type": "string", "enum": ["leader", "HV", "ICV"]}
+          "algorithm": {"type": "string"}, "mpr": {"type": "number"}, "mpr_index": {"type": "integer"}, "iteration": {"type": "integer"}
         }
       },
       "CrashList": {"type": "object", "required": ["crashes", "next"], "additionalProperties": false,
@@ -338,6 +333,45 @@ constexpr const char* kDocument = R"json({
   }
 })json";
 
+// The record schema's fields (simcore/record_schema.h) as required properties
+// of `schema`, in column order: type by kind, minimum, description and unit.
+template <typename Fields>
+void AddRecordFields(const Fields& fields, Json* schema) {
+  simcore::ForEachField(fields, [schema](const auto& f) {
+    Json p = Json::object();
+    switch (f.kind) {
+      case simcore::FieldKind::kInt:
+      case simcore::FieldKind::kInt64:
+        p["type"] = "integer";
+        break;
+      case simcore::FieldKind::kReal:
+        p["type"] = "number";
+        break;
+      case simcore::FieldKind::kRealOrNone:
+        p["type"] = Json::array({"number", "null"});
+        break;
+      case simcore::FieldKind::kText:
+        p["type"] = "string";
+        break;
+      case simcore::FieldKind::kVehicleType:
+        p["type"] = "string";
+        p["enum"] = Json::array();
+        for (simcore::VehicleType t :
+             {simcore::VehicleType::kLeader, simcore::VehicleType::kHV,
+              simcore::VehicleType::kICV})
+          p["enum"].push_back(simcore::VehicleTypeName(t));
+        break;
+    }
+    if (f.minimum != simcore::kNoMinimum) p["minimum"] = f.minimum;
+    p["description"] =
+        std::string(f.description) + (std::string_view(f.unit) == "-"
+                                          ? std::string()
+                                          : " [" + std::string(f.unit) + "]");
+    (*schema)["required"].push_back(f.name);
+    (*schema)["properties"][f.name] = std::move(p);
+  });
+}
+
 }  // namespace
 
 const std::string& OpenApiDocument() {
@@ -352,7 +386,11 @@ const std::string& OpenApiDocument() {
     std::string text = kDocument;
     for (size_t at; (at = text.find(marker)) != std::string::npos;)
       text.replace(at, marker.size(), statuses.dump());
-    return Json::parse(text).dump() + "\n";
+    Json doc = Json::parse(text);
+    Json& schemas = doc["components"]["schemas"];
+    AddRecordFields(simcore::IterationFields(), &schemas["Iteration"]);
+    AddRecordFields(simcore::CrashFields(), &schemas["Crash"]);
+    return doc.dump() + "\n";
   }();
   return doc;
 }

@@ -1,8 +1,10 @@
 #include "api/record_codec.h"
 
 #include <cmath>
+#include <type_traits>
 
 #include "simcore/format.h"
+#include "simcore/record_schema.h"
 
 namespace platoonlab::api {
 namespace {
@@ -14,6 +16,34 @@ using simcore::TraceSample;
 Cell Int(int64_t v) { return v; }
 Cell Type(simcore::VehicleType t) {
   return std::string_view(simcore::VehicleTypeName(t));
+}
+
+// A field of the record schema (simcore/record_schema.h) as a cell: integers,
+// doubles (not finite: null / empty), strings and vehicle type names.
+template <typename Field>
+Cell FieldCell(const Field& f, const typename Field::RecordType& r) {
+  using T = typename Field::ValueType;
+  const T& v = r.*f.member;
+  if constexpr (std::is_same_v<T, int> || std::is_same_v<T, int64_t>) {
+    return Int(v);
+  } else if constexpr (std::is_same_v<T, double>) {
+    return v;
+  } else if constexpr (std::is_same_v<T, std::string>) {
+    return std::string_view(v);
+  } else {
+    static_assert(std::is_same_v<T, simcore::VehicleType>);
+    return Type(v);
+  }
+}
+
+// One column per field of the table, reading the record through `get`.
+template <typename Row, typename Fields, typename Get>
+void AppendFieldColumns(const Fields& fields, Get get,
+                        std::vector<Column<Row>>* cols) {
+  simcore::ForEachField(fields, [&](const auto& f) {
+    cols->push_back(
+        {f.name, [f, get](const Row& row) { return FieldCell(f, get(row)); }});
+  });
 }
 
 }  // namespace
@@ -51,17 +81,13 @@ void AppendCsvCell(const Cell& cell, std::string* out) {
 }
 
 Columns<CrashRecord> CrashRecordColumns() {
-  static const std::vector<Column<CrashRecord>> kColumns = {
-      {"car", [](const CrashRecord& c) { return Int(c.car); }},
-      {"time_s", [](const CrashRecord& c) -> Cell { return c.time_s; }},
-      {"impact_speed_mps",
-       [](const CrashRecord& c) -> Cell { return c.impact_speed_mps; }},
-      {"energy_loss_j",
-       [](const CrashRecord& c) -> Cell { return c.energy_loss_j; }},
-      {"striker_type",
-       [](const CrashRecord& c) { return Type(c.striker_type); }},
-      {"struck_type", [](const CrashRecord& c) { return Type(c.struck_type); }},
-  };
+  static const std::vector<Column<CrashRecord>> kColumns = [] {
+    std::vector<Column<CrashRecord>> cols;
+    AppendFieldColumns<CrashRecord>(
+        simcore::CrashFields(),
+        [](const CrashRecord& c) -> const CrashRecord& { return c; }, &cols);
+    return cols;
+  }();
   return kColumns;
 }
 
@@ -88,38 +114,25 @@ Columns<store::CrashRow> CrashRowColumns() {
 
 Columns<store::IterationRow> IterationColumns() {
   using store::IterationRow;
-  static const std::vector<Column<IterationRow>> kColumns = {
-      {"algorithm",
-       [](const IterationRow& r) -> Cell {
-         return std::string_view(r.algorithm);
-       }},
-      {"mpr", [](const IterationRow& r) -> Cell { return r.mpr; }},
-      {"mpr_index", [](const IterationRow& r) { return Int(r.mpr_index); }},
-      {"iteration",
-       [](const IterationRow& r) -> Cell { return r.record.iteration; }},
-      {"stream_seed",
-       [](const IterationRow& r) { return Int(r.record.stream_seed); }},
-      {"layout",
-       [](const IterationRow& r) -> Cell {
-         return std::string_view(r.record.layout);
-       }},
-      {"crashes", [](const IterationRow& r) { return Int(r.record.crashes); }},
-      {"energy_loss_j",
-       [](const IterationRow& r) -> Cell { return r.record.energy_loss_j; }},
-      {"min_gap_m",
-       [](const IterationRow& r) -> Cell { return r.record.min_gap_m; }},
-      {"min_ttc_s",
-       [](const IterationRow& r) -> Cell { return r.record.min_ttc_s; }},
-      {"steps", [](const IterationRow& r) { return Int(r.record.steps); }},
-      {"contacts",
-       [](const IterationRow& r) { return Int(r.record.contacts); }},
-      {"solver_solves",
-       [](const IterationRow& r) { return Int(r.record.solver_solves); }},
-      {"solver_fallbacks",
-       [](const IterationRow& r) { return Int(r.record.solver_fallbacks); }},
-      {"solver_evaluations",
-       [](const IterationRow& r) { return Int(r.record.solver_evaluations); }},
-  };
+  static const std::vector<Column<IterationRow>> kColumns = [] {
+    std::vector<Column<IterationRow>> cols = {
+        {"algorithm",
+         [](const IterationRow& r) -> Cell {
+           return std::string_view(r.algorithm);
+         }},
+        {"mpr", [](const IterationRow& r) -> Cell { return r.mpr; }},
+        {"mpr_index", [](const IterationRow& r) { return Int(r.mpr_index); }},
+        {"iteration",
+         [](const IterationRow& r) -> Cell { return r.record.iteration; }},
+    };
+    AppendFieldColumns<IterationRow>(
+        simcore::IterationFields(),
+        [](const IterationRow& r) -> const IterationRecord& {
+          return r.record;
+        },
+        &cols);
+    return cols;
+  }();
   return kColumns;
 }
 

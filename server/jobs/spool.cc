@@ -9,7 +9,9 @@
 #include <cstring>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <type_traits>
 
+#include "simcore/record_schema.h"
 #include "simcore/simulation.h"
 #include "study/config_json.h"
 #include "study/sha256.h"
@@ -25,7 +27,23 @@ constexpr size_t kHeaderBytes = 8 + 4 + 4 + 8 + 8 + 8 + 8;
 constexpr size_t kChecksumBytes = 64;  // hex SHA-256
 // Per-record bounds: a layout is one letter a car, a crash one a pair.
 constexpr uint32_t kMaxLayout = 100'000;
-constexpr size_t kCrashBytes = 4 + 3 * 8 + 2;  // car, 3 doubles, 2 types
+
+// The record's fields in the order of their table (simcore/record_schema.h):
+// int 4 bytes, int64 and double 8 (a double's bits), a string its 4-byte
+// length and its bytes, a vehicle type 1 byte.
+template <typename T>
+constexpr size_t FieldBytes() {
+  if constexpr (std::is_same_v<T, int>) return 4;
+  if constexpr (std::is_same_v<T, simcore::VehicleType>) return 1;
+  return 8;
+}
+const size_t kCrashBytes = [] {
+  size_t n = 0;
+  simcore::ForEachField(simcore::CrashFields(), [&n](const auto& f) {
+    n += FieldBytes<typename std::decay_t<decltype(f)>::ValueType>();
+  });
+  return n;
+}();
 
 // Little-endian writer and bounded reader of the result layout.
 class Out {
@@ -96,6 +114,61 @@ Status Bad(const std::string& what) {
 
 bool ValidType(uint8_t t) {
   return t <= static_cast<uint8_t>(simcore::VehicleType::kICV);
+}
+
+// A record's fields, in the order of their table (FieldBytes above).
+template <typename Fields, typename Record>
+void WriteFields(const Fields& fields, const Record& r, Out* p) {
+  simcore::ForEachField(fields, [&](const auto& f) {
+    using T = typename std::decay_t<decltype(f)>::ValueType;
+    const T& v = r.*f.member;
+    if constexpr (std::is_same_v<T, int>) {
+      p->I32(v);
+    } else if constexpr (std::is_same_v<T, int64_t>) {
+      p->I64(v);
+    } else if constexpr (std::is_same_v<T, double>) {
+      p->F64(v);
+    } else if constexpr (std::is_same_v<T, std::string>) {
+      p->U32(static_cast<uint32_t>(v.size()));
+      p->Bytes(v);
+    } else {
+      static_assert(std::is_same_v<T, simcore::VehicleType>);
+      p->U8(static_cast<uint8_t>(v));
+    }
+  });
+}
+
+template <typename Fields, typename Record>
+Status ReadFields(const Fields& fields, In* in, Record* r) {
+  Status status = Status::Ok();
+  simcore::ForEachField(fields, [&](const auto& f) {
+    using T = typename std::decay_t<decltype(f)>::ValueType;
+    T& v = r->*f.member;
+    if (!status.ok()) return;
+    if constexpr (std::is_same_v<T, int>) {
+      v = in->I32();
+    } else if constexpr (std::is_same_v<T, int64_t>) {
+      v = in->I64();
+    } else if constexpr (std::is_same_v<T, double>) {
+      v = in->F64();
+    } else if constexpr (std::is_same_v<T, std::string>) {
+      const uint32_t n = in->U32();
+      if (n > kMaxLayout || n > in->left()) {
+        status = Bad(std::string("bad ") + f.name);
+        return;
+      }
+      v = std::string(in->Bytes(n));
+    } else {
+      static_assert(std::is_same_v<T, simcore::VehicleType>);
+      const uint8_t t = in->U8();
+      if (!ValidType(t)) {
+        status = Bad("bad vehicle type");
+        return;
+      }
+      v = static_cast<simcore::VehicleType>(t);
+    }
+  });
+  return status;
 }
 
 }  // namespace
@@ -226,27 +299,10 @@ std::string EncodeResult(int64_t study_id, int point_index, int64_t first,
   Out p;
   for (const IterationRecord& r : records) {
     p.U64(r.iteration);
-    p.I64(r.stream_seed);
-    p.U32(static_cast<uint32_t>(r.layout.size()));
-    p.Bytes(r.layout);
-    p.I32(r.crashes);
-    p.F64(r.energy_loss_j);
-    p.F64(r.min_gap_m);
-    p.F64(r.min_ttc_s);
-    p.I32(r.steps);
-    p.I32(r.contacts);
-    p.I32(r.solver_solves);
-    p.I32(r.solver_fallbacks);
-    p.I64(r.solver_evaluations);
+    WriteFields(simcore::IterationFields(), r, &p);
     p.U32(static_cast<uint32_t>(r.crash_records.size()));
-    for (const simcore::CrashRecord& c : r.crash_records) {
-      p.I32(c.car);
-      p.F64(c.time_s);
-      p.F64(c.impact_speed_mps);
-      p.F64(c.energy_loss_j);
-      p.U8(static_cast<uint8_t>(c.striker_type));
-      p.U8(static_cast<uint8_t>(c.struck_type));
-    }
+    for (const simcore::CrashRecord& c : r.crash_records)
+      WriteFields(simcore::CrashFields(), c, &p);
   }
   Out h;
   h.Bytes(std::string_view(kMagic, sizeof kMagic));
@@ -289,33 +345,15 @@ Status DecodeResult(std::string_view bytes, int64_t study_id, int point_index,
   for (int64_t i = 0; i < count; ++i) {
     IterationRecord& r = records[static_cast<size_t>(i)];
     r.iteration = in.U64();
-    r.stream_seed = in.I64();
-    const uint32_t layout = in.U32();
-    if (layout > kMaxLayout || layout > in.left()) return Bad("bad layout");
-    r.layout = std::string(in.Bytes(layout));
-    r.crashes = in.I32();
-    r.energy_loss_j = in.F64();
-    r.min_gap_m = in.F64();
-    r.min_ttc_s = in.F64();
-    r.steps = in.I32();
-    r.contacts = in.I32();
-    r.solver_solves = in.I32();
-    r.solver_fallbacks = in.I32();
-    r.solver_evaluations = in.I64();
+    Status s = ReadFields(simcore::IterationFields(), &in, &r);
+    if (!s.ok()) return s;
     const uint32_t crashes = in.U32();
     if (crashes > kMaxLayout || crashes * kCrashBytes > in.left())
       return Bad("bad crash count");
     r.crash_records.resize(crashes);
     for (simcore::CrashRecord& c : r.crash_records) {
-      c.car = in.I32();
-      c.time_s = in.F64();
-      c.impact_speed_mps = in.F64();
-      c.energy_loss_j = in.F64();
-      const uint8_t striker = in.U8(), struck = in.U8();
-      if (!ValidType(striker) || !ValidType(struck))
-        return Bad("bad vehicle type");
-      c.striker_type = static_cast<simcore::VehicleType>(striker);
-      c.struck_type = static_cast<simcore::VehicleType>(struck);
+      s = ReadFields(simcore::CrashFields(), &in, &c);
+      if (!s.ok()) return s;
     }
     if (!in.ok()) return Bad("truncated records");
     if (r.iteration != static_cast<uint64_t>(first + i))

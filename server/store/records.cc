@@ -1,7 +1,13 @@
 // Records: the work ledger (chunks), iteration and crash rows written with it,
 // and read back in key order.
 #include <cmath>
+#include <limits>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <type_traits>
 
+#include "simcore/record_schema.h"
 #include "store/store_sql.h"
 #include "store/study_store.h"
 
@@ -16,40 +22,139 @@ simcore::VehicleType ParseType(const std::string& name) {
   return simcore::VehicleType::kHV;
 }
 
-// Columns 0..10 of an iterations row (after the key columns the caller
-// selects).
-void ReadRecord(const Statement& st, int c, IterationRecord* r) {
-  r->iteration = static_cast<uint64_t>(st.Int(c + 0));
-  r->stream_seed = st.Int(c + 1);
-  r->layout = st.Text(c + 2);
-  r->crashes = static_cast<int>(st.Int(c + 3));
-  r->energy_loss_j = st.Real(c + 4);
-  r->min_gap_m = st.Real(c + 5);
-  r->min_ttc_s = st.IsNull(c + 6) ? simcore::kNoTtc : st.Real(c + 6);
-  r->steps = static_cast<int>(st.Int(c + 7));
-  r->contacts = static_cast<int>(st.Int(c + 8));
-  r->solver_solves = static_cast<int>(st.Int(c + 9));
-  r->solver_fallbacks = static_cast<int>(st.Int(c + 10));
-  r->solver_evaluations = st.Int(c + 11);
+// The columns of a record come from its field table (simcore/record_schema.h):
+// the column is the field's name, INTEGER, REAL (NULL for "none") or TEXT by
+// its kind.
+
+// "p.name1, p.name2, ..." of a field table.
+template <typename Fields>
+std::string ColumnList(const Fields& fields, std::string_view prefix = "") {
+  std::string out;
+  simcore::ForEachField(fields, [&](const auto& f) {
+    if (!out.empty()) out += ", ";
+    out.append(prefix).append(f.name);
+  });
+  return out;
 }
 
-constexpr const char* kRecordColumns =
-    R"sql(iteration, stream_seed, layout, crashes, energy_loss_j, min_gap_m,
-          min_ttc_s, steps, contacts, solver_solves, solver_fallbacks,
-          solver_evaluations)sql";
+// "?1, ?2, ..., ?n".
+std::string Placeholders(int n) {
+  std::string out;
+  for (int i = 1; i <= n; ++i) {
+    if (i > 1) out += ", ";
+    out += '?';
+    out += std::to_string(i);
+  }
+  return out;
+}
+
+template <typename Field, typename Record>
+void ReadField(const Statement& st, int col, const Field& f, Record* r) {
+  using T = typename Field::ValueType;
+  T& v = r->*f.member;
+  if constexpr (std::is_same_v<T, int>) {
+    v = static_cast<int>(st.Int(col));
+  } else if constexpr (std::is_same_v<T, int64_t>) {
+    v = st.Int(col);
+  } else if constexpr (std::is_same_v<T, double>) {
+    v = f.kind == simcore::FieldKind::kRealOrNone && st.IsNull(col)
+            ? std::numeric_limits<double>::infinity()
+            : st.Real(col);
+  } else if constexpr (std::is_same_v<T, std::string>) {
+    v = st.Text(col);
+  } else {
+    static_assert(std::is_same_v<T, simcore::VehicleType>);
+    v = ParseType(st.Text(col));
+  }
+}
+
+template <typename Field, typename Record>
+void BindField(Statement& st, int i, const Field& f, const Record& r) {
+  using T = typename Field::ValueType;
+  const T& v = r.*f.member;
+  if constexpr (std::is_same_v<T, int>) {
+    st.Bind(i, int64_t{v});
+  } else if constexpr (std::is_same_v<T, int64_t>) {
+    st.Bind(i, v);
+  } else if constexpr (std::is_same_v<T, double>) {
+    if (f.kind == simcore::FieldKind::kRealOrNone) {
+      st.Bind(i, std::isfinite(v) ? std::optional<double>(v) : std::nullopt);
+    } else {
+      st.Bind(i, v);
+    }
+  } else if constexpr (std::is_same_v<T, std::string>) {
+    st.Bind(i, std::string_view(v));
+  } else {
+    static_assert(std::is_same_v<T, simcore::VehicleType>);
+    st.Bind(i, std::string_view(simcore::VehicleTypeName(v)));
+  }
+}
+
+// Reads columns c, c + 1, ... into the table's fields.
+template <typename Fields, typename Record>
+void ReadFields(const Statement& st, int c, const Fields& fields, Record* r) {
+  simcore::ForEachField(fields,
+                        [&](const auto& f) { ReadField(st, c++, f, r); });
+}
+
+// Binds parameters i, i + 1, ... to the table's fields.
+template <typename Fields, typename Record>
+void BindFields(Statement& st, int i, const Fields& fields, const Record& r) {
+  simcore::ForEachField(fields,
+                        [&](const auto& f) { BindField(st, i++, f, r); });
+}
+
+// The iteration and the record's fields, after the key columns the caller
+// selects.
+void ReadRecord(const Statement& st, int c, IterationRecord* r) {
+  r->iteration = static_cast<uint64_t>(st.Int(c));
+  ReadFields(st, c + 1, simcore::IterationFields(), r);
+}
+
+const std::string& RecordColumns() {
+  static const std::string kColumns =
+      "iteration, " + ColumnList(simcore::IterationFields());
+  return kColumns;
+}
 
 void ReadCrash(const Statement& st, int c, simcore::CrashRecord* r) {
-  r->car = static_cast<int>(st.Int(c + 0));
-  r->time_s = st.Real(c + 1);
-  r->impact_speed_mps = st.Real(c + 2);
-  r->energy_loss_j = st.Real(c + 3);
-  r->striker_type = ParseType(st.Text(c + 4));
-  r->struck_type = ParseType(st.Text(c + 5));
+  ReadFields(st, c, simcore::CrashFields(), r);
 }
 
-constexpr const char* kCrashColumns =
-    R"sql(car, time_s, impact_speed_mps, energy_loss_j, striker_type,
-          struck_type)sql";
+const std::string& CrashColumns() {
+  static const std::string kColumns = ColumnList(simcore::CrashFields());
+  return kColumns;
+}
+
+constexpr int kIterationKeys =
+    5;                         // study_id, algorithm, mpr_index, iteration, mpr
+constexpr int kCrashKeys = 4;  // study_id, algorithm, mpr_index, iteration
+
+const std::string& InsertIterationSql() {
+  static const std::string kSql =
+      "INSERT OR REPLACE INTO iterations (study_id, algorithm, mpr_index, "
+      "iteration, mpr, " +
+      ColumnList(simcore::IterationFields()) + ") VALUES (" +
+      Placeholders(
+          kIterationKeys +
+          static_cast<int>(
+              simcore::FieldCount<decltype(simcore::IterationFields())>())) +
+      ")";
+  return kSql;
+}
+
+const std::string& InsertCrashSql() {
+  static const std::string kSql =
+      "INSERT OR REPLACE INTO crashes (study_id, algorithm, mpr_index, "
+      "iteration, " +
+      ColumnList(simcore::CrashFields()) + ") VALUES (" +
+      Placeholders(
+          kCrashKeys +
+          static_cast<int>(
+              simcore::FieldCount<decltype(simcore::CrashFields())>())) +
+      ")";
+  return kSql;
+}
 
 // Restricts to the filter's point and to keys after its cursor.
 std::string RecordWhere(const RecordFilter& f, bool with_car) {
@@ -98,14 +203,14 @@ Status StudyStore::ForEachRecord(
     int64_t study_id, const std::string& algorithm, int mpr_index, int64_t from,
     const std::function<bool(const IterationRecord&)>& fn) {
   Statement it, cr;
-  Status s = db_.Prepare(std::string("SELECT ") + kRecordColumns +
+  Status s = db_.Prepare("SELECT " + RecordColumns() +
                              R"sql( FROM iterations
                  WHERE study_id = ?1 AND algorithm = ?2 AND mpr_index = ?3
                    AND iteration >= ?4
                  ORDER BY iteration)sql",
                          &it);
   if (!s.ok()) return s;
-  s = db_.Prepare(std::string("SELECT iteration, ") + kCrashColumns +
+  s = db_.Prepare("SELECT iteration, " + CrashColumns() +
                       R"sql( FROM crashes
                              WHERE study_id = ?1 AND algorithm = ?2
                                AND mpr_index = ?3 AND iteration >= ?4
@@ -141,11 +246,11 @@ Status StudyStore::ForEachRecord(
 Status StudyStore::ListIterations(int64_t study_id, const RecordFilter& f,
                                   std::vector<IterationRow>* out) {
   Statement st;
-  Status s = db_.Prepare(
-      std::string("SELECT algorithm, mpr_index, mpr, ") + kRecordColumns +
-          " FROM iterations" + RecordWhere(f, false) +
-          " ORDER BY algorithm, mpr_index, iteration LIMIT ?8",
-      &st);
+  Status s =
+      db_.Prepare("SELECT algorithm, mpr_index, mpr, " + RecordColumns() +
+                      " FROM iterations" + RecordWhere(f, false) +
+                      " ORDER BY algorithm, mpr_index, iteration LIMIT ?8",
+                  &st);
   if (!s.ok()) return s;
   BindRecordFilter(st, study_id, f, false);
   out->clear();
@@ -163,11 +268,9 @@ Status StudyStore::ListCrashes(int64_t study_id, const RecordFilter& f,
                                std::vector<CrashRow>* out) {
   Statement st;
   Status s = db_.Prepare(
-      std::string(R"sql(SELECT c.algorithm, c.mpr_index, i.mpr, c.iteration,
-                               c.car, c.time_s, c.impact_speed_mps,
-                               c.energy_loss_j, c.striker_type, c.struck_type
-                        FROM (SELECT * FROM crashes)sql") +
-          RecordWhere(f, true) +
+      "SELECT c.algorithm, c.mpr_index, i.mpr, c.iteration, " +
+          ColumnList(simcore::CrashFields(), "c.") +
+          " FROM (SELECT * FROM crashes)" + RecordWhere(f, true) +
           R"sql( ORDER BY algorithm, mpr_index, iteration, car LIMIT ?8) c
                  JOIN iterations i
                    USING (study_id, algorithm, mpr_index, iteration)
@@ -207,21 +310,9 @@ Status StudyStore::CommitChunk(const ChunkWrite& c, const std::string& now,
   if (!s.ok()) return s;
   if (db_.Changes() == 0) return Status::Ok();
 
-  Statement* ins = Cached(
-      R"sql(INSERT OR REPLACE INTO iterations (
-              study_id, algorithm, mpr_index, iteration, mpr, stream_seed,
-              layout, crashes, energy_loss_j, min_gap_m, min_ttc_s, steps,
-              contacts, solver_solves, solver_fallbacks, solver_evaluations)
-            VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?13,
-                    ?14, ?15, ?16))sql",
-      &s);
+  Statement* ins = Cached(InsertIterationSql().c_str(), &s);
   if (!ins) return s;
-  Statement* crash = Cached(
-      R"sql(INSERT OR REPLACE INTO crashes (
-              study_id, algorithm, mpr_index, iteration, car, time_s,
-              impact_speed_mps, energy_loss_j, striker_type, struck_type)
-            VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10))sql",
-      &s);
+  Statement* crash = Cached(InsertCrashSql().c_str(), &s);
   if (!crash) return s;
   const std::string_view alg = simcore::AlgorithmName(c.algorithm);
   for (const IterationRecord& r : c.records) {
@@ -232,15 +323,7 @@ Status StudyStore::CommitChunk(const ChunkWrite& c, const std::string& now,
         .Bind(3, int64_t{c.mpr_index})
         .Bind(4, it)
         .Bind(5, c.mpr);
-    q.Bind(6, r.stream_seed)
-        .Bind(7, std::string_view(r.layout))
-        .Bind(8, int64_t{r.crashes});
-    q.Bind(9, r.energy_loss_j).Bind(10, r.min_gap_m);
-    q.Bind(11, std::isfinite(r.min_ttc_s) ? std::optional<double>(r.min_ttc_s)
-                                          : std::nullopt);
-    q.Bind(12, int64_t{r.steps}).Bind(13, int64_t{r.contacts});
-    q.Bind(14, int64_t{r.solver_solves}).Bind(15, int64_t{r.solver_fallbacks});
-    q.Bind(16, r.solver_evaluations);
+    BindFields(q, kIterationKeys + 1, simcore::IterationFields(), r);
     s = q.Run();
     if (!s.ok()) return s;
     for (const simcore::CrashRecord& k : r.crash_records) {
@@ -249,10 +332,7 @@ Status StudyStore::CommitChunk(const ChunkWrite& c, const std::string& now,
           .Bind(2, alg)
           .Bind(3, int64_t{c.mpr_index})
           .Bind(4, it);
-      cq.Bind(5, int64_t{k.car}).Bind(6, k.time_s).Bind(7, k.impact_speed_mps);
-      cq.Bind(8, k.energy_loss_j)
-          .Bind(9, std::string_view(simcore::VehicleTypeName(k.striker_type)));
-      cq.Bind(10, std::string_view(simcore::VehicleTypeName(k.struck_type)));
+      BindFields(cq, kCrashKeys + 1, simcore::CrashFields(), k);
       s = cq.Run();
       if (!s.ok()) return s;
     }

@@ -8,6 +8,7 @@
 #include "controller.h"
 #include "hv_driver.h"
 #include "simcore/models.h"
+#include "simcore/record_schema.h"
 
 namespace simcore {
 
@@ -254,18 +255,13 @@ void Simulator::RunPlatoon(Algorithm algorithm, const Platoon& p, int icv_count,
   step.Begin(p, icv_count);
   cancelled_ = false;
 
+  // Every field of the record schema starts at its reset value
+  // (simcore/record_schema.h); the platoon's are set here, the step's measures
+  // as they happen and at the end (the copy-out below).
+  ResetIterationFields(out);
   out->iteration = iteration;
   out->stream_seed = p.stream_seed;
   out->layout = LayoutString(step.types);
-  out->crashes = 0;
-  out->energy_loss_j = 0.0;
-  out->min_gap_m = std::numeric_limits<double>::infinity();
-  out->min_ttc_s = kNoTtc;
-  out->steps = 0;
-  out->contacts = 0;
-  out->solver_solves = 0;
-  out->solver_fallbacks = 0;
-  out->solver_evaluations = 0;
   out->crash_records.clear();
   out->crash_records.reserve(p.n);
 
@@ -294,6 +290,10 @@ void Simulator::RunPlatoon(Algorithm algorithm, const Platoon& p, int icv_count,
     if (all_stopped) break;
   }
 
+  // The copy-out of the measures kept by the step. A field added to the
+  // schema is reset above; set it here (or where it is measured).
+  static_assert(FieldCount<decltype(IterationFields())>() == 11,
+                "a new record field: set its value in RunPlatoon");
   out->min_gap_m = step.min_gap;
   out->min_ttc_s = step.min_ttc;
   if (controller) {
