@@ -8,6 +8,12 @@ target_include_directories(simcore_tests PRIVATE ${CMAKE_SOURCE_DIR}/simcore/src
 target_link_libraries(simcore_tests PRIVATE simcore GTest::gtest_main Threads::Threads)
 gtest_discover_tests(simcore_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS simcore)
 
+# bench/det_log_compare: simcore's deterministic log against libm's over the
+# random stream's arguments (docs/model.md section 8).
+add_executable(det_log_compare ${CMAKE_SOURCE_DIR}/bench/det_log_compare.cc)
+target_include_directories(det_log_compare PRIVATE ${CMAKE_SOURCE_DIR}/simcore/src)
+target_link_libraries(det_log_compare PRIVATE simcore)
+
 # tests/study/*_test.cc: the study domain (spec validation, status, plan, hash).
 file(GLOB STUDY_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/study/*_test.cc)
 add_executable(study_tests ${STUDY_TEST_SOURCES})
@@ -33,6 +39,16 @@ set_tests_properties(layer_check layer_check_self_test format_check
 add_test(NAME cli_contract
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh $<TARGET_FILE:platoonlab>)
 set_tests_properties(cli_contract PROPERTIES LABELS cli TIMEOUT 300)
+
+# The golden digest of the records and summaries of every algorithm and reading
+# (tests/cli/golden_digests.txt; re-pin with golden_digest.sh BIN --print), and
+# the same records whatever libm variant glibc selects (docs/model.md section 8).
+add_test(NAME golden_digest
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/golden_digest.sh $<TARGET_FILE:platoonlab>)
+add_test(NAME libm_variants
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/libm_variants.sh $<TARGET_FILE:platoonlab>
+                 $<TARGET_FILE:det_log_compare>)
+set_tests_properties(golden_digest libm_variants PROPERTIES LABELS cli TIMEOUT 300)
 
 # A real single-node Slurm cluster started by the script (needs root; exits 77,
 # skipped, otherwise).
