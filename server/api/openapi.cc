@@ -180,7 +180,7 @@ constexpr const char* kDocument = R"json({
       },
       "Iteration": {
         "type": "object",
-        "description": "the key, then the record's fields (added from simcore/record_schema.h)",
+        "description": "an iteration's record: its key (algorithm, mpr, mpr_index, iteration), then its fields",
         "required": ["algorithm", "mpr", "mpr_index", "iteration"],
         "additionalProperties": false,
         "properties": {
@@ -193,7 +193,7 @@ constexpr const char* kDocument = R"json({
         "properties": {"iterations": {"type": "array", "items": {"$ref": "#/components/schemas/Iteration"}}, "next": {"type": ["string", "null"]}}},
       "Crash": {
         "type": "object",
-        "description": "(in /crashes) the key, then the crash's fields (added from simcore/record_schema.h)",
+        "description": "a recorded crash: in /crashes its key (algorithm, mpr, mpr_index, iteration), then its fields",
         "required": [],
         "properties": {
           "algorithm": {"type": "string"}, "mpr": {"type": "number"}, "mpr_index": {"type": "integer"}, "iteration": {"type": "integer"}

@@ -270,7 +270,7 @@ Status StudyStore::ListCrashes(int64_t study_id, const RecordFilter& f,
   Status s = db_.Prepare(
       "SELECT c.algorithm, c.mpr_index, i.mpr, c.iteration, " +
           ColumnList(simcore::CrashFields(), "c.") +
-          " FROM (SELECT * FROM crashes)" + RecordWhere(f, true) +
+          " FROM (SELECT * FROM crashes" + RecordWhere(f, true) +
           R"sql( ORDER BY algorithm, mpr_index, iteration, car LIMIT ?8) c
                  JOIN iterations i
                    USING (study_id, algorithm, mpr_index, iteration)

@@ -15,6 +15,10 @@
 #include "jobs/spool.h"
 #include "store/migrations.h"
 #include "store/sqlite.h"
+#include "store/study_store.h"
+#include "study/clock.h"
+#include "study/study_row.h"
+#include "study/study_spec.h"
 
 namespace platoonlab {
 namespace {
@@ -150,6 +154,78 @@ TEST(RecordSchemaTest, EveryFieldRoundTripsThroughTheSpool) {
                        back[k].crash_records[c]);
     }
   }
+}
+
+// Every field written by CommitChunk reads back bit for bit through the
+// store's three readers (ForEachRecord, ListIterations, ListCrashes).
+TEST(RecordSchemaTest, EveryFieldRoundTripsThroughTheStore) {
+  const std::string path =
+      (std::filesystem::temp_directory_path() /
+       ("record_store_" + std::to_string(getpid()) + ".sqlite"))
+          .string();
+  std::filesystem::remove(path);
+  {
+    store::Connection conn;
+    ASSERT_TRUE(store::Connection::Open(path, /*create=*/true, &conn).ok());
+    ASSERT_TRUE(store::Migrate(conn).ok());
+    store::StudyStore db(std::move(conn));
+    study::StudySpec spec;
+    spec.algorithms = {simcore::Algorithm::kSD};
+    spec.mprs = {0.5};
+    spec.iterations = 2;
+    spec.seed = 1;
+    int64_t id = 0;
+    ASSERT_TRUE(
+        db.InsertStudy(study::NewStudyRow(spec, "t", study::NowUtc()), &id)
+            .ok());
+    bool changed = false;
+    ASSERT_TRUE(db.MarkRunning(id, study::NowUtc(), &changed).ok());
+    store::ChunkWrite w;
+    w.study_id = id;
+    w.algorithm = simcore::Algorithm::kSD;
+    w.mpr = 0.5;
+    w.records.resize(2);
+    for (int k = 0; k < 2; ++k) {
+      IterationRecord& r = w.records[k];
+      r.iteration = k;
+      Fill(simcore::IterationFields(), 10 * k, &r);
+      r.crash_records.resize(1);
+      Fill(simcore::CrashFields(), 7 * k, &r.crash_records[0]);
+      r.crash_records[0].car = 2 + k;
+    }
+    w.records[1].min_ttc_s = simcore::kNoTtc;  // "none": NULL and back
+    store::ChunkOutcome outcome;
+    ASSERT_TRUE(db.CommitChunk(w, study::NowUtc(), &outcome).ok());
+    ASSERT_TRUE(outcome.written);
+
+    std::vector<IterationRecord> back;
+    ASSERT_TRUE(db.ForEachRecord(id, "SD", 0, 0, [&](const IterationRecord& r) {
+                    back.push_back(r);
+                    return true;
+                  }).ok());
+    ASSERT_EQ(back.size(), 2u);
+    std::vector<store::IterationRow> rows;
+    ASSERT_TRUE(db.ListIterations(id, store::RecordFilter(), &rows).ok());
+    ASSERT_EQ(rows.size(), 2u);
+    std::vector<store::CrashRow> crashes;
+    ASSERT_TRUE(db.ListCrashes(id, store::RecordFilter(), &crashes).ok());
+    ASSERT_EQ(crashes.size(), 2u);
+    for (int k = 0; k < 2; ++k) {
+      EXPECT_EQ(back[k].iteration, w.records[k].iteration);
+      ExpectSameFields(simcore::IterationFields(), w.records[k], back[k]);
+      ExpectSameFields(simcore::IterationFields(), w.records[k],
+                       rows[k].record);
+      ASSERT_EQ(back[k].crash_records.size(), 1u);
+      ExpectSameFields(simcore::CrashFields(), w.records[k].crash_records[0],
+                       back[k].crash_records[0]);
+      EXPECT_EQ(crashes[k].iteration, k);
+      ExpectSameFields(simcore::CrashFields(), w.records[k].crash_records[0],
+                       crashes[k].crash);
+    }
+  }
+  std::filesystem::remove(path);
+  std::filesystem::remove(path + "-wal");
+  std::filesystem::remove(path + "-shm");
 }
 
 TEST(RecordSchemaTest, TheApiCodecNamesTheSchemasFields) {
