@@ -6,18 +6,33 @@ file(GLOB SIMCORE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/sim
 add_executable(simcore_tests ${SIMCORE_TEST_SOURCES})
 target_include_directories(simcore_tests PRIVATE ${CMAKE_SOURCE_DIR}/simcore/src)
 target_link_libraries(simcore_tests PRIVATE simcore GTest::gtest_main Threads::Threads)
+# The recorded TKED step problems (tests/tools/tked_corpus.cc record writes them).
+target_compile_definitions(simcore_tests PRIVATE
+  TKED_CORPUS_PATH="${CMAKE_CURRENT_SOURCE_DIR}/simcore/tked_corpus.txt")
+# Records, benchmarks and profiles TKED's solvers on step problems (docs/tked.md).
+add_executable(tked_corpus tools/tked_corpus.cc)
+target_include_directories(tked_corpus PRIVATE ${CMAKE_SOURCE_DIR}/simcore/src
+                                               ${CMAKE_CURRENT_SOURCE_DIR}/simcore)
+target_link_libraries(tked_corpus PRIVATE simcore)
 gtest_discover_tests(simcore_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS simcore)
 
 # tests/study/*_test.cc: the study domain (spec validation, status, plan, hash).
 file(GLOB STUDY_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/study/*_test.cc)
 add_executable(study_tests ${STUDY_TEST_SOURCES})
 target_link_libraries(study_tests PRIVATE platoonlab_study GTest::gtest_main)
+# A study's resolved configuration as stored before tked.algorithm=newton was
+# the default (the "config" of a summary written then).
+set(STORED_CONFIG_BEFORE_NEWTON ${CMAKE_CURRENT_SOURCE_DIR}/testdata/config_stored_before_newton.json)
+target_compile_definitions(study_tests PRIVATE
+  STORED_CONFIG_BEFORE_NEWTON="${STORED_CONFIG_BEFORE_NEWTON}")
 gtest_discover_tests(study_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS study)
 
 # tests/jobs/*_test.cc: the local runner and the executor seam.
 file(GLOB JOBS_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/jobs/*_test.cc)
 add_executable(jobs_tests ${JOBS_TEST_SOURCES})
 target_link_libraries(jobs_tests PRIVATE platoonlab_api GTest::gtest_main)
+target_compile_definitions(jobs_tests PRIVATE
+  STORED_CONFIG_BEFORE_NEWTON="${STORED_CONFIG_BEFORE_NEWTON}")
 gtest_discover_tests(jobs_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS jobs)
 
 # The layers' include rule (docs/architecture.md), and that the check catches a

@@ -150,9 +150,10 @@ std::vector<ParamInfo> BuildRegistry() {
           "TKED: correction pairs stored by L-BFGS (NLopt's vector storage)"),
       PL_CHOICE(
           "tked.algorithm", tked.algorithm, TkedAlgorithm,
-          ({"lbfgs", "slsqp", "mma", "ccsaq"}),
-          "TKED: NLopt's gradient-based algorithm (LD_LBFGS, LD_SLSQP, LD_MMA, "
-          "LD_CCSAQ; all honour the bounds)"),
+          ({"lbfgs", "slsqp", "mma", "ccsaq", "newton"}),
+          "TKED: the solver: newton (TKED's projected Gauss-Newton, "
+          "docs/tked.md) or NLopt's LD_LBFGS, LD_SLSQP, LD_MMA, LD_CCSAQ (all "
+          "honour the bounds)"),
       PL_CHOICE("tked.hv_prediction", tked.hv_prediction, TkedHvPrediction,
                 ({"open_loop", "hv_model"}),
                 "TKED: its HV neighbours predicted at their current "
@@ -209,6 +210,9 @@ std::span<const LegacyParam> LegacyParams() {
       {"hv.brake_lights", static_cast<double>(BrakeLights::kActual)},
       {"hv.looming_threshold_radps", 0.0},
       {"tked.hv_prediction", static_cast<double>(TkedHvPrediction::kOpenLoop)},
+      // Every stored configuration names its solver; one without the key
+      // predates the choice and ran NLopt's L-BFGS (the default until newton).
+      {"tked.algorithm", static_cast<double>(TkedAlgorithm::kLbfgs)},
   };
   return kLegacy;
 }

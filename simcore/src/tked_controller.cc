@@ -10,11 +10,15 @@
 #include <vector>
 
 #include "per_car_controllers.h"
+#include "tked_newton.h"
 #include "tked_problem.h"
 
 namespace simcore {
 
 namespace {
+
+thread_local TkedSolveObserver solve_observer = nullptr;
+thread_local void* solve_observer_context = nullptr;
 
 nlopt::algorithm NloptAlgorithm(TkedAlgorithm choice) {
   switch (choice) {
@@ -42,12 +46,76 @@ double ObjectiveThunk(unsigned /*n*/, const double* z, double* grad,
   return o->problem->Cost(z, grad);
 }
 
+}  // namespace
+
+TkedStepSolver::TkedStepSolver(const Params& params)
+    : params_(params), newton_(params.tked) {}
+TkedStepSolver::~TkedStepSolver() = default;
+
+bool TkedStepSolver::Solve(const TkedProblem& problem,
+                           const std::vector<double>& lower,
+                           const std::vector<double>& upper,
+                           std::vector<double>* z, long long* evaluations) {
+  if (params_.tked.algorithm == TkedAlgorithm::kNewton) {
+    // TKED's own solver (tked_newton.h): the same counters and fallback.
+    const TkedNewtonResult r =
+        newton_.Solve(problem, lower.data(), upper.data(), z->data());
+    *evaluations += r.evaluations;
+    return r.converged && std::isfinite(r.cost);
+  }
+  return SolveNlopt(problem, lower, upper, z, evaluations);
+}
+
+// NLopt on *z (in place); the evaluations it asks for are counted.
+bool TkedStepSolver::SolveNlopt(const TkedProblem& problem,
+                                const std::vector<double>& lower,
+                                const std::vector<double>& upper,
+                                std::vector<double>* z,
+                                long long* evaluations) {
+  const int dim = problem.dimension();
+  nlopt::opt& opt = Optimizer(dim);
+  Objective objective{&problem, 0};
+  bool ok = false;
+  try {
+    opt.set_lower_bounds(lower);
+    opt.set_upper_bounds(upper);
+    opt.set_min_objective(ObjectiveThunk, &objective);
+    double f = 0.0;
+    const nlopt::result result = opt.optimize(*z, f);
+    ok = result > 0 && result != nlopt::MAXEVAL_REACHED &&
+         result != nlopt::MAXTIME_REACHED && std::isfinite(f);
+  } catch (...) {
+    // nlopt::roundoff_limited, forced_stop, std::runtime_error: a failed
+    // solve.
+    ok = false;
+  }
+  *evaluations += objective.evaluations;
+  return ok;
+}
+
+// One optimizer per dimension, created on first use (NLopt allocates on
+// create).
+nlopt::opt& TkedStepSolver::Optimizer(int dim) {
+  if (static_cast<int>(optimizers_.size()) <= dim) optimizers_.resize(dim + 1);
+  auto& slot = optimizers_[dim];
+  if (!slot) {
+    slot = std::make_unique<nlopt::opt>(NloptAlgorithm(params_.tked.algorithm),
+                                        static_cast<unsigned>(dim));
+    slot->set_xtol_rel(params_.tked.xtol_rel);
+    slot->set_maxeval(params_.tked.max_evaluations);
+    slot->set_ftol_rel(params_.tked.ftol_rel);
+    // L-BFGS only; NLopt's default heuristic stores thousands of pairs.
+    slot->set_vector_storage(params_.tked.lbfgs_memory);
+  }
+  return *slot;
+}
+
+namespace {
+
 class TkedController final : public Controller {
  public:
   explicit TkedController(const Params& params)
-      : params_(params),
-        problem_(params),
-        algorithm_(NloptAlgorithm(params.tked.algorithm)) {}
+      : params_(params), problem_(params), solver_(params) {}
 
   void BeginIteration(const StepView& initial, std::span<const int>) override {
     counters_ = {};
@@ -97,6 +165,10 @@ class TkedController final : public Controller {
       return;
     }
 
+    if (solve_observer) {
+      previous_.assign(&plan_[static_cast<size_t>(group[0]) * nb],
+                       &plan_[static_cast<size_t>(group[0]) * nb] + dim);
+    }
     problem_.Bounds(&lower_, &upper_);
     z_.resize(dim);
     for (int r = 0; r < m; ++r) {
@@ -107,24 +179,9 @@ class TkedController final : public Controller {
       }
     }
 
-    nlopt::opt& opt = Optimizer(dim);
-    Objective objective{&problem_, 0};
-    bool ok = false;
-    try {
-      opt.set_lower_bounds(lower_);
-      opt.set_upper_bounds(upper_);
-      opt.set_min_objective(ObjectiveThunk, &objective);
-      double f = 0.0;
-      const nlopt::result result = opt.optimize(z_, f);
-      ok = result > 0 && result != nlopt::MAXEVAL_REACHED &&
-           result != nlopt::MAXTIME_REACHED && std::isfinite(f);
-    } catch (...) {
-      // nlopt::roundoff_limited, forced_stop, std::runtime_error: a failed
-      // solve.
-      ok = false;
-    }
+    bool ok =
+        solver_.Solve(problem_, lower_, upper_, &z_, &counters_.evaluations);
     ++counters_.solves;
-    counters_.evaluations += objective.evaluations;
     for (int k = 0; ok && k < dim; ++k) {
       ok = std::isfinite(z_[k]) && z_[k] >= lower_[k] && z_[k] <= upper_[k];
     }
@@ -140,36 +197,27 @@ class TkedController final : public Controller {
       }
       assert(std::isfinite(a_des[i]));
     }
-  }
-
-  // One optimizer per dimension, created on first use (NLopt allocates on
-  // create).
-  nlopt::opt& Optimizer(int dim) {
-    if (static_cast<int>(optimizers_.size()) <= dim)
-      optimizers_.resize(dim + 1);
-    auto& slot = optimizers_[dim];
-    if (!slot) {
-      slot =
-          std::make_unique<nlopt::opt>(algorithm_, static_cast<unsigned>(dim));
-      slot->set_xtol_rel(params_.tked.xtol_rel);
-      slot->set_maxeval(params_.tked.max_evaluations);
-      slot->set_ftol_rel(params_.tked.ftol_rel);
-      // L-BFGS only; NLopt's default heuristic stores thousands of pairs.
-      slot->set_vector_storage(params_.tked.lbfgs_memory);
+    if (solve_observer) {
+      solve_observer({&view, group, previous_.data(), !ok},
+                     solve_observer_context);
     }
-    return *slot;
   }
 
   const Params& params_;
   TkedProblem problem_;
-  const nlopt::algorithm algorithm_;
+  TkedStepSolver solver_;
   SolverCounters counters_;
   std::vector<double> plan_;  // per car index: the last plan's blocks [m/s^2]
   std::vector<double> z_, lower_, upper_;
-  std::vector<std::unique_ptr<nlopt::opt>> optimizers_;
+  std::vector<double> previous_;  // the shifted previous plan, when observed
 };
 
 }  // namespace
+
+void SetTkedSolveObserver(TkedSolveObserver observer, void* context) {
+  solve_observer = observer;
+  solve_observer_context = context;
+}
 
 std::unique_ptr<Controller> MakeTkedController(const Params& params) {
   return std::make_unique<TkedController>(params);

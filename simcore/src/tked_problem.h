@@ -60,6 +60,21 @@ class TkedProblem {
   // writes the exact gradient (almost everywhere: the cost has kinks where a
   // predicted speed reaches 0 and where a gap crosses s_min).
   double Cost(const double* z, double* grad) const;
+  // Cost, gradient and a Gauss-Newton Hessian (dimension() x dimension(),
+  // column-major, written whole) from one forward pass: each danger term is
+  // F = r^2 with r = sqrt(m_f / (2 max(s, s_min))) dv, and the Hessian is
+  // 2 sum grad(r) grad(r)^T (through the ICVs' speeds and positions; an HV
+  // behind the run is held at its prediction there) plus the
+  // regularization's 2 rho n_b on the diagonal. Positive semidefinite, and
+  // definite when rho > 0; block tridiagonal (blocks x blocks per ICV: a pair
+  // couples two adjacent ICVs at most). Storage is kept between calls (no
+  // allocation once the largest dimension has been seen). Defined, with
+  // GaussNewtonHessian, in tked_newton.cc.
+  double CostGradientHessian(const double* z, double* grad,
+                             double* hessian) const;
+  // The same Hessian at the plan of the last Cost call (its forward pass is
+  // what it reads), without evaluating the cost again.
+  void GaussNewtonHessian(double* hessian) const;
   // True when no pair is predicted to close under the zero plan z = 0: then
   // the danger is 0 there, and z = 0 is the exact minimizer (the cost is >= 0
   // and 0 at z = 0).
@@ -91,6 +106,11 @@ class TkedProblem {
   // The cost's gradient through HV column col's recurrence into its
   // predecessor's column (grad_v_ of both).
   void BackpropHv(const HvColumn& col) const;
+
+  // GaussNewtonHessian for `blocks` (an int, or std::integral_constant for
+  // the default 4).
+  template <typename Blocks>
+  void GaussNewtonHessianBody(double* hessian, Blocks blocks) const;
 
   // An HV column under hv_model.
   struct HvColumn {
@@ -132,6 +152,14 @@ class TkedProblem {
   // clamp of eq. (1) / the stop passes the derivative).
   mutable Eigen::MatrixXd hv_acc_, hv_gate_u_, hv_gate_v_;
   mutable std::vector<double> adj_v_, adj_x_, adj_a_;  // H + 1
+  // Scratch of CostGradientHessian: per ICV r and predicted step j = 1..H,
+  // d v_r(j) / d z_r and d x_r(j) / d z_r (blocks values each, through the
+  // stop's clip).
+  mutable std::vector<double> gn_dv_, gn_dx_;
+  // The same for a car that does not stop (S, and dt times its running sum),
+  // and per ICV the tables in use.
+  mutable std::vector<double> gn_free_dv_, gn_free_dx_;
+  mutable std::vector<const double*> gn_row_dv_, gn_row_dx_;
 };
 
 }  // namespace simcore

@@ -10,6 +10,8 @@
 
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include "simcore/simulation.h"
 #include "study/config_json.h"
@@ -17,10 +19,9 @@
 namespace platoonlab::jobs::spool {
 namespace {
 
-std::vector<simcore::IterationRecord> Simulate(simcore::Algorithm algorithm,
-                                               double mpr, int64_t first,
-                                               int64_t count) {
-  simcore::Params params;
+std::vector<simcore::IterationRecord> Simulate(
+    simcore::Algorithm algorithm, double mpr, int64_t first, int64_t count,
+    const simcore::Params& params = simcore::Params{}) {
   simcore::Simulator sim(params);
   std::vector<simcore::IterationRecord> records(static_cast<size_t>(count));
   for (int64_t i = 0; i < count; ++i)
@@ -153,6 +154,45 @@ TEST(Worker, RunsATaskIntoTheSpoolAndMarksIt) {
       ReadFileBounded((dir / "b1" / "1.done").string(), 1 << 16, &text).ok());
   ASSERT_TRUE(ParseMarker(text, &m).ok());
   EXPECT_EQ(m.state, "failed");
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Worker, ATaskFileWrittenBeforeNewtonRunsOnLbfgs) {
+  // A Slurm task file whose configuration was written while lbfgs was the
+  // default: its TKED records are lbfgs's, bit for bit, not newton's.
+  std::ifstream in(STORED_CONFIG_BEFORE_NEWTON);
+  std::stringstream config;
+  config << in.rdbuf();
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() /
+      ("platoonlab-spool-lbfgs-" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir / "b1");
+  Task t;
+  t.server_id = "srv";
+  t.study_id = 4;
+  t.seed = 42;
+  t.config_json = config.str();
+  t.results_dir = "srv/s4/results";
+  t.chunks = {{0, simcore::Algorithm::kTKED, 8, 0.8, 0, 3}};
+  const std::string task_path = (dir / "b1" / "0.task").string();
+  ASSERT_TRUE(WriteFileAtomic(task_path, TaskToJson(t)).ok());
+  ASSERT_TRUE(RunTask(dir.string(), task_path, nullptr).ok());
+  std::string bytes;
+  ASSERT_TRUE(ReadFileBounded((dir / t.results_dir / ResultName(0, 0)).string(),
+                              kMaxResultBytes, &bytes)
+                  .ok());
+  std::vector<simcore::IterationRecord> back;
+  ASSERT_TRUE(DecodeResult(bytes, 4, 0, 0, 3, &back).ok());
+  simcore::Params lbfgs;
+  lbfgs.tked.algorithm = simcore::TkedAlgorithm::kLbfgs;
+  ExpectSame(Simulate(simcore::Algorithm::kTKED, 0.8, 0, 3, lbfgs), back);
+  // Newton's records differ (at least in the evaluations it counts), so the
+  // comparison above could fail.
+  const auto newton = Simulate(simcore::Algorithm::kTKED, 0.8, 0, 3);
+  int64_t lbfgs_evals = 0, newton_evals = 0;
+  for (const auto& r : back) lbfgs_evals += r.solver_evaluations;
+  for (const auto& r : newton) newton_evals += r.solver_evaluations;
+  EXPECT_NE(lbfgs_evals, newton_evals);
   std::filesystem::remove_all(dir);
 }
 

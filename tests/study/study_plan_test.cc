@@ -5,6 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <sstream>
+
 #include "simcore/param_registry.h"
 #include "study/config_json.h"
 #include "study/study_row.h"
@@ -55,6 +58,29 @@ TEST(StoredConfigTest, KeysPresentInAStoredConfigKeepTheirValues) {
   // falls back to a legacy value.
   for (const simcore::LegacyParam& legacy : simcore::LegacyParams())
     EXPECT_TRUE(ConfigToJson(simcore::Params{}).contains(legacy.key));
+}
+
+TEST(StoredConfigTest, AStudyStoredBeforeNewtonResumesOnLbfgs) {
+  // The configuration exactly as stored while lbfgs was the default: the
+  // default changed, the stored study's solver did not.
+  std::ifstream in(STORED_CONFIG_BEFORE_NEWTON);
+  std::stringstream text;
+  text << in.rdbuf();
+  const Json stored = Json::parse(text.str());
+  ASSERT_EQ(stored["tked.algorithm"], "lbfgs");
+  StudyPlan plan;
+  ASSERT_TRUE(PlanFromRow(RowWithConfig(stored), &plan).ok());
+  EXPECT_EQ(plan.params.tked.algorithm, simcore::TkedAlgorithm::kLbfgs);
+  // Stored without the key (before it existed): lbfgs too.
+  Json older = stored;
+  older.erase("tked.algorithm");
+  ASSERT_TRUE(PlanFromRow(RowWithConfig(older), &plan).ok());
+  EXPECT_EQ(plan.params.tked.algorithm, simcore::TkedAlgorithm::kLbfgs);
+  // A study created now stores newton, and resumes on it.
+  const Json fresh = ConfigToJson(simcore::Params{});
+  EXPECT_EQ(fresh["tked.algorithm"], "newton");
+  ASSERT_TRUE(PlanFromRow(RowWithConfig(fresh), &plan).ok());
+  EXPECT_EQ(plan.params.tked.algorithm, simcore::TkedAlgorithm::kNewton);
 }
 
 }  // namespace

@@ -31,9 +31,16 @@ enum class BrakeLights { kActual = 0, kCommanded = 1 };
 // How TKED predicts its HV neighbours (docs/tked.md section 1): at their
 // current acceleration, or by the HV model (eq. (1) after the onset).
 enum class TkedHvPrediction { kOpenLoop = 0, kHvModel = 1 };
-// The NLopt algorithm that solves TKED's problem (the registry's choice list of
-// tked.algorithm: lbfgs, slsqp, mma, ccsaq).
-enum class TkedAlgorithm { kLbfgs = 0, kSlsqp = 1, kMma = 2, kCcsaq = 3 };
+// The algorithm that solves TKED's problem (the registry's choice list of
+// tked.algorithm: lbfgs, slsqp, mma, ccsaq through NLopt; newton, TKED's own
+// projected Gauss-Newton solver, docs/tked.md section 3).
+enum class TkedAlgorithm {
+  kLbfgs = 0,
+  kSlsqp = 1,
+  kMma = 2,
+  kCcsaq = 3,
+  kNewton = 4
+};
 
 // Sections 1-2: the platoon and what one iteration draws for it.
 struct PlatoonParams {
@@ -101,8 +108,8 @@ struct TkedParams {
   double xtol_rel = 1e-2;  // [-] NLopt relative tolerance on the plan
   double ftol_rel = 1e-4;  // [-] NLopt relative tolerance on the cost (0: off)
   int lbfgs_memory = 10;   // [-] L-BFGS stored correction pairs
-  // NLopt's gradient-based algorithm
-  TkedAlgorithm algorithm = TkedAlgorithm::kLbfgs;
+  // The solver: TKED's projected Gauss-Newton, or NLopt's algorithms
+  TkedAlgorithm algorithm = TkedAlgorithm::kNewton;
   TkedHvPrediction hv_prediction = TkedHvPrediction::kHvModel;
 };
 

@@ -1,0 +1,427 @@
+// TKED's projected Gauss-Newton solver (docs/tked.md section 3), and the
+// one-pass cost, gradient and Gauss-Newton Hessian of TkedProblem it runs on.
+#include "tked_newton.h"
+
+#include <algorithm>
+#include <cmath>
+#include <type_traits>
+
+#include "simcore/models.h"
+
+namespace simcore {
+
+double TkedProblem::CostGradientHessian(const double* z, double* grad,
+                                        double* hessian) const {
+  const double cost = Cost(z, grad);  // fills speed_, pos_, lin_speed_
+  GaussNewtonHessian(hessian);
+  return cost;
+}
+
+template <typename Blocks>
+void TkedProblem::GaussNewtonHessianBody(double* hessian, Blocks blocks) const {
+  const int nb = blocks;
+  const int m = static_cast<int>(group_.size());
+  const int n = m * nb;
+  const int h = horizon_;
+  const int rows = h + 1;
+  std::fill_n(hessian, static_cast<size_t>(n) * n, 0.0);
+  const size_t table = static_cast<size_t>(m) * rows * nb;
+  if (gn_dv_.size() < table) {
+    gn_dv_.resize(table);
+    gn_dx_.resize(table);
+  }
+  const size_t one = static_cast<size_t>(rows) * nb;
+  if (gn_free_dv_.size() != one) {
+    // d v(j) / d z and d x(j) / d z of a car that does not stop: S and
+    // dt sum_{i<j} S(i), row-major by step (once per problem size).
+    gn_free_dv_.assign(one, 0.0);
+    gn_free_dx_.assign(one, 0.0);
+    for (int j = 1; j <= h; ++j) {
+      for (int b = 0; b < nb; ++b) {
+        gn_free_dv_[j * nb + b] = speed_response_(j - 1, b);
+        gn_free_dx_[j * nb + b] =
+            gn_free_dx_[(j - 1) * nb + b] + dt_ * gn_free_dv_[(j - 1) * nb + b];
+      }
+    }
+  }
+  // Per ICV: the tables through the stop's clip (the shared ones when it
+  // does not stop within the horizon).
+  gn_row_dv_.resize(m);
+  gn_row_dx_.resize(m);
+  for (int r = 0; r < m; ++r) {
+    const double* lin_r = lin_speed_.data() + r * h;
+    bool stops = false;
+    for (int j = 0; j < h && !stops; ++j) stops = !(lin_r[j] > 0.0);
+    if (!stops) {
+      gn_row_dv_[r] = gn_free_dv_.data();
+      gn_row_dx_[r] = gn_free_dx_.data();
+      continue;
+    }
+    double* dv = gn_dv_.data() + static_cast<size_t>(r) * one;
+    double* dx = gn_dx_.data() + static_cast<size_t>(r) * one;
+    std::fill_n(dv, nb, 0.0);
+    std::fill_n(dx, nb, 0.0);
+    for (int j = 1; j <= h; ++j) {
+      const bool moving = lin_r[j - 1] > 0.0;
+      for (int b = 0; b < nb; ++b) {
+        dv[j * nb + b] = moving ? gn_free_dv_[j * nb + b] : 0.0;
+        dx[j * nb + b] = dx[(j - 1) * nb + b] + dt_ * dv[(j - 1) * nb + b];
+      }
+    }
+    gn_row_dv_[r] = dv;
+    gn_row_dx_[r] = dx;
+  }
+
+  // F = r^2, r = a dv with a = sqrt(m_f / (2 max(s, s_min))):
+  // grad r = a grad dv - (r / (2 s)) grad s (the second term 0 where s <=
+  // s_min). dv grows with v_f, s shrinks with x_f; the reverse for the
+  // predecessor.
+  const double s_min = params_.tked.s_min_m;
+  const double* speed = speed_.data();
+  const double* pos = pos_.data();
+  // block += 2 u v^T (nb x nb, leading dimension n).
+  auto add_outer = [&](const double* u, const double* v, double* block) {
+    for (int b2 = 0; b2 < nb; ++b2) {
+      const double w = 2.0 * v[b2];
+      double* col = block + static_cast<size_t>(b2) * n;
+      for (int b1 = 0; b1 < nb; ++b1) col[b1] += w * u[b1];
+    }
+  };
+  auto block = [&](int r, int c) {
+    return hessian + static_cast<size_t>(c) * nb * n +
+           static_cast<size_t>(r) * nb;
+  };
+  double e_f[64] = {}, e_p[64] = {};  // nb <= 50 (the registry's bound)
+  for (const Pair& q : pairs_) {
+    const int rf = q.follower < m ? q.follower : -1;
+    const int rp = q.pred < m ? q.pred : -1;
+    if (rf < 0 && rp < 0) continue;
+    const double* v_p = speed + q.pred * rows;
+    const double* v_f = speed + q.follower * rows;
+    const double* x_p = pos + q.pred * rows;
+    const double* x_f = pos + q.follower * rows;
+    double* ff = rf >= 0 ? block(rf, rf) : nullptr;
+    double* pp = rp >= 0 ? block(rp, rp) : nullptr;
+    // The block below the diagonal of the two (mirrored at the end).
+    double* fp = nullptr;
+    if (rf >= 0 && rp >= 0) fp = rf > rp ? block(rf, rp) : block(rp, rf);
+    for (int j = 1; j <= h; ++j) {
+      const double dv = v_f[j] - v_p[j];
+      if (!(dv > 0.0)) continue;
+      const double s = BumperGap(x_p[j], x_f[j], q.pred_length_m);
+      const double se = std::max(s, s_min);
+      const double a = std::sqrt(q.half_mass_kg / se);
+      const double c = s > s_min ? a * dv / se : 0.0;
+      if (rf >= 0) {
+        const double* sv = gn_row_dv_[rf] + j * nb;
+        const double* sx = gn_row_dx_[rf] + j * nb;
+        for (int b = 0; b < nb; ++b) e_f[b] = a * sv[b] + c * sx[b];
+        add_outer(e_f, e_f, ff);
+      }
+      if (rp >= 0) {
+        const double* sv = gn_row_dv_[rp] + j * nb;
+        const double* sx = gn_row_dx_[rp] + j * nb;
+        for (int b = 0; b < nb; ++b) e_p[b] = -(a * sv[b] + c * sx[b]);
+        add_outer(e_p, e_p, pp);
+      }
+      if (fp) {
+        if (rf > rp) {
+          add_outer(e_f, e_p, fp);
+        } else {
+          add_outer(e_p, e_f, fp);
+        }
+      }
+    }
+  }
+  // Mirror the lower triangle; the regularization on the diagonal.
+  for (int j = 0; j < n; ++j) {
+    for (int i = j + 1; i < n; ++i) hessian[i * n + j] = hessian[j * n + i];
+  }
+  const double reg = params_.tked.regularization;
+  for (int r = 0; r < m; ++r) {
+    for (int b = 0; b < nb; ++b) {
+      const int k = r * nb + b;
+      hessian[static_cast<size_t>(k) * n + k] +=
+          2.0 * reg * (block_start_[b + 1] - block_start_[b]);
+    }
+  }
+}
+
+void TkedProblem::GaussNewtonHessian(double* hessian) const {
+  // The default 4 blocks get a body with the block count known at compile
+  // time (unrolled outer products); other counts the same body at run time.
+  if (blocks_ == 4) {
+    GaussNewtonHessianBody(hessian, std::integral_constant<int, 4>{});
+  } else {
+    GaussNewtonHessianBody(hessian, blocks_);
+  }
+}
+
+double TkedNewtonSolver::ProjectedGradientNorm(int n, const double* z,
+                                               const double* g,
+                                               const double* lower,
+                                               const double* upper) {
+  double norm = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const double p = std::clamp(z[i] - g[i], lower[i], upper[i]);
+    norm = std::max(norm, std::abs(z[i] - p));
+  }
+  return norm;
+}
+
+namespace {
+
+// In-place Cholesky of the n x n column-major matrix a of half-bandwidth w
+// (a(i, j) = 0 for |i - j| > w; the lower band is read, and the factor keeps
+// the band); false when it is not numerically positive definite.
+bool Cholesky(int n, int w, double* a) {
+  for (int j = 0; j < n; ++j) {
+    const int k0 = std::max(0, j - w);
+    double d = a[j * n + j];
+    for (int k = k0; k < j; ++k) d -= a[k * n + j] * a[k * n + j];
+    if (!(d > 0.0)) return false;
+    d = std::sqrt(d);
+    a[j * n + j] = d;
+    const int i1 = std::min(n - 1, j + w);
+    for (int i = j + 1; i <= i1; ++i) {
+      double s = a[j * n + i];
+      for (int k = std::max(k0, i - w); k < j; ++k)
+        s -= a[k * n + i] * a[k * n + j];
+      a[j * n + i] = s / d;
+    }
+  }
+  return true;
+}
+
+// Solves L L^T x = b in place (b becomes x), L of half-bandwidth w.
+void CholeskySolve(int n, int w, const double* l, double* b) {
+  for (int i = 0; i < n; ++i) {
+    double s = b[i];
+    for (int k = std::max(0, i - w); k < i; ++k) s -= l[k * n + i] * b[k];
+    b[i] = s / l[i * n + i];
+  }
+  for (int i = n - 1; i >= 0; --i) {
+    double s = b[i];
+    const int k1 = std::min(n - 1, i + w);
+    for (int k = i + 1; k <= k1; ++k) s -= l[i * n + k] * b[k];
+    b[i] = s / l[i * n + i];
+  }
+}
+
+}  // namespace
+
+double TkedNewtonSolver::NewtonStep(int n, int band, const double* lower,
+                                    const double* upper) {
+  // The active set: variables at a bound whose gradient points out of the box
+  // stay there (step 0); the others take the reduced Newton step.
+  const double* z = trial_.data();
+  const double* g = grad_.data();
+  // Bertsekas' epsilon-active set: a variable within kNearBound of a bound
+  // its gradient pushes it to moves onto the bound and is held there; a
+  // Newton step taken with it free would be cut by the projection, and the
+  // line search would crawl.
+  constexpr double kNearBound = 1e-2;  // [m/s^2]
+  free_.clear();
+  double held = 0.0;  // -g . d of the held variables (>= 0)
+  for (int i = 0; i < n; ++i) {
+    step_[i] = 0.0;
+    if (z[i] <= lower[i] + kNearBound && g[i] > 0.0) {
+      step_[i] = lower[i] - z[i];
+    } else if (z[i] >= upper[i] - kNearBound && g[i] < 0.0) {
+      step_[i] = upper[i] - z[i];
+    } else {
+      free_.push_back(i);
+      continue;
+    }
+    held -= g[i] * step_[i];
+  }
+  const int nf = static_cast<int>(free_.size());
+  if (nf == 0) return held;
+  double max_diag = 0.0;
+  for (int i : free_) max_diag = std::max(max_diag, hess_[i * n + i]);
+  // Damping only when the reduced Hessian is (numerically) singular: with
+  // rho = 0 a block without influence has a zero row.
+  double damping = 0.0;
+  for (int attempt = 0; attempt < 8; ++attempt) {
+    // The band of the block-tridiagonal Hessian (dropping variables keeps
+    // it within the band).
+    for (int c = 0; c < nf; ++c) {
+      const int r1 = std::min(nf - 1, c + band);
+      for (int r = c; r <= r1; ++r)
+        reduced_[c * nf + r] = hess_[free_[c] * n + free_[r]];
+      reduced_[c * nf + c] +=
+          damping + marquardt_ * hess_[free_[c] * n + free_[c]];
+    }
+    if (Cholesky(nf, band, reduced_.data())) break;
+    damping = damping == 0.0 ? 1e-10 * max_diag + 1e-12 : damping * 100.0;
+    if (attempt == 7) return 0.0;
+  }
+  for (int c = 0; c < nf; ++c) rhs_[c] = -g[free_[c]];
+  // The held variables' move, through the Hessian's coupling: the free ones
+  // solve H_FF d_F = -(g_F + H_FA d_A).
+  for (int c = 0; c < nf; ++c) {
+    double coupled = 0.0;
+    for (int i = 0; i < n; ++i) {
+      if (step_[i] != 0.0) coupled += hess_[free_[c] * n + i] * step_[i];
+    }
+    rhs_[c] -= coupled;
+  }
+  CholeskySolve(nf, band, reduced_.data(), rhs_.data());
+  double decrement = held;
+  for (int c = 0; c < nf; ++c) {
+    step_[free_[c]] = rhs_[c];
+    decrement -= g[free_[c]] * rhs_[c];
+  }
+  return std::max(decrement, 0.0);
+}
+
+TkedNewtonResult TkedNewtonSolver::Solve(const TkedProblem& problem,
+                                         const double* lower,
+                                         const double* upper, double* z) {
+  const int n = problem.dimension();
+  const int band = 2 * problem.blocks() - 1;
+  const size_t nn = static_cast<size_t>(n) * n;
+  if (hess_.size() < nn) {
+    grad_.resize(n);
+    trial_grad_.resize(n);
+    trial_.resize(n);
+    step_.resize(n);
+    rhs_.resize(n);
+    free_.reserve(n);
+    hess_.resize(nn);
+    reduced_.resize(nn);
+  }
+  // trial_ holds the current plan; the line search writes its candidates to z.
+  std::copy_n(z, n, trial_.data());
+  TkedNewtonResult result;
+  const int budget = tked_.max_evaluations;
+  const double ftol = tked_.ftol_rel, xtol = tked_.xtol_rel;
+  marquardt_ = 0.0;
+  double f = problem.Cost(trial_.data(), grad_.data());
+  problem.GaussNewtonHessian(hess_.data());
+  result.evaluations = 1;
+  bool fresh = true;  // hess_ is at the current plan
+  constexpr double kArmijo = 1e-4;
+  constexpr int kHalvings = 30;
+  while (std::isfinite(f)) {
+    double decrement = NewtonStep(n, band, lower, upper);
+    // The optimality test: the quadratic model promises at most ftol_rel of
+    // the cost, or its step is below xtol_rel of the plan. With a Hessian of
+    // an earlier plan, a failed test first refreshes it.
+    auto optimal = [&] {
+      double step_max = 0.0, plan_max = 0.0;
+      for (int i = 0; i < n; ++i) {
+        step_max = std::max(step_max, std::abs(step_[i]));
+        plan_max = std::max(plan_max, std::abs(trial_[i]));
+      }
+      return 0.5 * decrement <= ftol * std::abs(f) ||
+             step_max <= xtol * plan_max || step_max == 0.0;
+    };
+    // A damped step is short by construction: the test then uses the
+    // undamped one.
+    auto optimal_undamped = [&] {
+      if (!optimal()) return false;
+      if (marquardt_ == 0.0) return true;
+      const double damped = marquardt_;
+      marquardt_ = 0.0;
+      decrement = NewtonStep(n, band, lower, upper);
+      const bool yes = optimal();
+      marquardt_ = damped;
+      if (!yes) decrement = NewtonStep(n, band, lower, upper);
+      return yes;
+    };
+    if (optimal_undamped()) {
+      result.converged = true;
+      break;
+    }
+    if (!fresh) {
+      problem.GaussNewtonHessian(hess_.data());  // the last Cost was here
+      fresh = true;
+      decrement = NewtonStep(n, band, lower, upper);
+      if (optimal_undamped()) {
+        result.converged = true;
+        break;
+      }
+    }
+    // Projected line search from alpha = 1, halving, Armijo on the projected
+    // arc: J(P[z + alpha d]) <= J(z) + c g . (P[z + alpha d] - z). Should the
+    // Newton arc give no decrease (the projection can spoil it, and the cost
+    // has kinks), the diagonally scaled gradient gets one try.
+    bool accepted = false;
+    int halvings = 0;
+    double f_new = f;
+    for (int direction = 0; direction < 2 && !accepted; ++direction) {
+      if (direction == 1) {
+        for (int i = 0; i < n; ++i) {
+          const double d = hess_[static_cast<size_t>(i) * n + i];
+          step_[i] = -grad_[i] / (d > 0.0 ? d : 1.0);
+        }
+      }
+      double alpha = 1.0;
+      for (int t = 0; t <= kHalvings && result.evaluations < budget; ++t) {
+        double slope = 0.0;
+        for (int i = 0; i < n; ++i) {
+          z[i] = std::clamp(trial_[i] + alpha * step_[i], lower[i], upper[i]);
+          slope += grad_[i] * (z[i] - trial_[i]);
+        }
+        if (!(slope < 0.0)) break;  // no descent left along the arc
+        const double ft =
+            problem.Cost(z, t == 0 ? trial_grad_.data() : nullptr);
+        ++result.evaluations;
+        if (std::isfinite(ft) && ft <= f + kArmijo * slope) {
+          if (t > 0) {
+            if (result.evaluations >= budget) break;
+            problem.Cost(z, trial_grad_.data());
+            ++result.evaluations;
+          }
+          f_new = ft;
+          accepted = true;
+          halvings = direction == 0 ? t : kHalvings;
+          break;
+        }
+        alpha *= 0.5;
+      }
+    }
+    if (!accepted) {
+      if (result.evaluations >= budget) break;
+      // No decrease along either arc at the line search's resolution: the
+      // plan is stationary as far as this cost can tell (a kink).
+      result.converged = true;
+      result.stalled = true;
+      break;
+    }
+    // Levenberg-Marquardt: a step the line search had to cut means the
+    // Gauss-Newton model overshoots (large residuals, near contact); damp the
+    // next steps by the cuts, and relax the damping after full steps.
+    if (halvings > 0) {
+      marquardt_ = std::max(marquardt_, 1e-3) *
+                   static_cast<double>(1 << std::min(halvings, 20));
+    } else {
+      marquardt_ = marquardt_ < 1e-6 ? 0.0 : 0.25 * marquardt_;
+    }
+    // NLopt's own stops, on the progress made: the cost changed by at most
+    // ftol_rel of it, or every variable by at most xtol_rel of it (the
+    // Hessian is exact only where no HV follows the run and no car is
+    // predicted to stop, so near contact the decrement test alone can need
+    // many steps).
+    bool small_step = true;
+    for (int i = 0; i < n && small_step; ++i)
+      small_step = std::abs(z[i] - trial_[i]) <= xtol * std::abs(z[i]);
+    const bool small_decrease = f - f_new <= ftol * std::abs(f_new);
+    std::copy_n(z, n, trial_.data());
+    grad_.swap(trial_grad_);
+    f = f_new;
+    fresh = false;
+    ++result.iterations;
+    if (small_step || small_decrease) {
+      result.converged = true;
+      break;
+    }
+    if (result.evaluations >= budget) break;
+  }
+  std::copy_n(trial_.data(), n, z);
+  result.cost = f;
+  return result;
+}
+
+}  // namespace simcore
