@@ -435,10 +435,11 @@ void Profile(const TkedSolveObservation& o, void* context) {
     std::vector<double> z = pr->warm;
     const TkedNewtonResult r = solver.Solve(*pr->problem, pr->lower.data(),
                                             pr->upper.data(), z.data());
-    std::printf("newton fails: step %d dim %d: %d evaluations, %d steps, "
-                "cost %.9g (warm %.9g)\n",
-                o.view->step, dim, r.evaluations, r.iterations, r.cost,
-                pr->problem->Cost(pr->warm.data(), nullptr));
+    std::printf(
+        "newton fails: step %d dim %d: %d evaluations, %d steps, "
+        "cost %.9g (warm %.9g)\n",
+        o.view->step, dim, r.evaluations, r.iterations, r.cost,
+        pr->problem->Cost(pr->warm.data(), nullptr));
   }
   TimeSolves(*pr->ls, *pr->problem, pr->warm, pr->lower, pr->upper, 1,
              &pr->lbfgs[dim], &ok);
