@@ -151,9 +151,9 @@ std::vector<ParamInfo> BuildRegistry() {
       PL_CHOICE(
           "tked.algorithm", tked.algorithm, TkedAlgorithm,
           ({"lbfgs", "slsqp", "mma", "ccsaq", "newton"}),
-          "TKED: the solver: newton (TKED's projected Gauss-Newton, "
-          "docs/tked.md) or NLopt's LD_LBFGS, LD_SLSQP, LD_MMA, LD_CCSAQ (all "
-          "honour the bounds)"),
+          "TKED: the solver: NLopt's LD_LBFGS (default), LD_SLSQP, LD_MMA, "
+          "LD_CCSAQ, or newton (TKED's projected Gauss-Newton, docs/tked.md "
+          "section 3; all honour the bounds)"),
       PL_CHOICE("tked.hv_prediction", tked.hv_prediction, TkedHvPrediction,
                 ({"open_loop", "hv_model"}),
                 "TKED: its HV neighbours predicted at their current "
@@ -211,7 +211,7 @@ std::span<const LegacyParam> LegacyParams() {
       {"hv.looming_threshold_radps", 0.0},
       {"tked.hv_prediction", static_cast<double>(TkedHvPrediction::kOpenLoop)},
       // Every stored configuration names its solver; one without the key
-      // predates the choice and ran NLopt's L-BFGS (the default until newton).
+      // predates the choice and ran NLopt's L-BFGS.
       {"tked.algorithm", static_cast<double>(TkedAlgorithm::kLbfgs)},
   };
   return kLegacy;

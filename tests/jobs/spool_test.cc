@@ -188,7 +188,10 @@ TEST(Worker, ATaskFileWrittenBeforeNewtonRunsOnLbfgs) {
   ExpectSame(Simulate(simcore::Algorithm::kTKED, 0.8, 0, 3, lbfgs), back);
   // Newton's records differ (at least in the evaluations it counts), so the
   // comparison above could fail.
-  const auto newton = Simulate(simcore::Algorithm::kTKED, 0.8, 0, 3);
+  simcore::Params newton_params;
+  newton_params.tked.algorithm = simcore::TkedAlgorithm::kNewton;
+  const auto newton =
+      Simulate(simcore::Algorithm::kTKED, 0.8, 0, 3, newton_params);
   int64_t lbfgs_evals = 0, newton_evals = 0;
   for (const auto& r : back) lbfgs_evals += r.solver_evaluations;
   for (const auto& r : newton) newton_evals += r.solver_evaluations;

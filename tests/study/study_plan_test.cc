@@ -76,8 +76,10 @@ TEST(StoredConfigTest, AStudyStoredBeforeNewtonResumesOnLbfgs) {
   older.erase("tked.algorithm");
   ASSERT_TRUE(PlanFromRow(RowWithConfig(older), &plan).ok());
   EXPECT_EQ(plan.params.tked.algorithm, simcore::TkedAlgorithm::kLbfgs);
-  // A study created now stores newton, and resumes on it.
-  const Json fresh = ConfigToJson(simcore::Params{});
+  // A study created with newton stores newton, and resumes on it.
+  simcore::Params with_newton;
+  with_newton.tked.algorithm = simcore::TkedAlgorithm::kNewton;
+  const Json fresh = ConfigToJson(with_newton);
   EXPECT_EQ(fresh["tked.algorithm"], "newton");
   ASSERT_TRUE(PlanFromRow(RowWithConfig(fresh), &plan).ok());
   EXPECT_EQ(plan.params.tked.algorithm, simcore::TkedAlgorithm::kNewton);

@@ -108,8 +108,9 @@ struct TkedParams {
   double xtol_rel = 1e-2;  // [-] NLopt relative tolerance on the plan
   double ftol_rel = 1e-4;  // [-] NLopt relative tolerance on the cost (0: off)
   int lbfgs_memory = 10;   // [-] L-BFGS stored correction pairs
-  // The solver: TKED's projected Gauss-Newton, or NLopt's algorithms
-  TkedAlgorithm algorithm = TkedAlgorithm::kNewton;
+  // The solver: NLopt's algorithms (L-BFGS, the default), or TKED's own
+  // projected Gauss-Newton (opt-in until it meets docs/tked.md's targets)
+  TkedAlgorithm algorithm = TkedAlgorithm::kLbfgs;
   TkedHvPrediction hv_prediction = TkedHvPrediction::kHvModel;
 };
 
