@@ -26,7 +26,13 @@ add_test(NAME layer_check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.
 add_test(NAME layer_check_self_test
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.sh --self-test)
 add_test(NAME format_check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_format.sh)
+# Algorithms are listed and switched on only by the catalogue
+# (simcore/catalogue.h), and the check catches a switch or a list elsewhere.
+add_test(NAME catalogue_check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_catalogue.sh)
+add_test(NAME catalogue_check_self_test
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check_catalogue.sh --self-test)
 set_tests_properties(layer_check layer_check_self_test format_check
+                     catalogue_check catalogue_check_self_test
                      PROPERTIES LABELS lint TIMEOUT 120)
 
 # The CLI's contract: exit codes, messages, outputs.

@@ -1,6 +1,9 @@
 #include "api/openapi.h"
 
+#include <utility>
+
 #include "api/summary_json.h"
+#include "simcore/catalogue.h"
 #include "study/study_status.h"
 
 namespace platoonlab::api {
@@ -18,7 +21,7 @@ constexpr const char* kDocument = R"json({
     "securitySchemes": {"bearer": {"type": "http", "scheme": "bearer"}},
     "parameters": {
       "id": {"name": "id", "in": "path", "required": true, "schema": {"type": "integer", "minimum": 1}},
-      "algorithm": {"name": "algorithm", "in": "query", "schema": {"type": "string", "enum": ["DB", "SD", "SMC", "TKED"]}},
+      "algorithm": {"name": "algorithm", "in": "query", "schema": {"type": "string", "enum": "<algorithm names>"}},
       "mpr": {"name": "mpr", "in": "query", "schema": {"type": "number", "minimum": 0, "maximum": 1}},
       "cursor": {"name": "cursor", "in": "query", "description": "opaque; take it from 'next'", "schema": {"type": "string"}},
       "format": {"name": "format", "in": "query", "schema": {"type": "string", "enum": ["json", "csv"], "default": "json"}}
@@ -76,11 +79,17 @@ constexpr const char* kDocument = R"json({
         "properties": {"status": {"type": "string", "enum": ["ok", "degraded"]}, "reason": {"type": "string", "enum": ["database locked", "disk full", "I/O error"], "description": "present when degraded: the storage fault that holds commits back"}, "schema_version": {"type": "integer"}}},
       "Algorithms": {
         "type": "object",
-        "required": ["algorithms", "parameters"],
+        "required": ["algorithms", "driver_models", "parameters"],
         "additionalProperties": false,
         "properties": {
-          "algorithms": {"type": "array", "items": {"type": "object", "required": ["name", "description"], "additionalProperties": false,
-            "properties": {"name": {"type": "string", "enum": ["DB", "SD", "SMC", "TKED"]}, "description": {"type": "string"}}}},
+          "algorithms": {"type": "array", "items": {"type": "object", "required": ["name", "description", "parameters", "cost_weight", "chunk_size_class", "chunk_iterations"], "additionalProperties": false,
+            "properties": {"name": {"type": "string", "enum": "<algorithm names>"}, "description": {"type": "string"},
+              "parameters": {"type": "array", "description": "the parameter keys the algorithm reads beyond those every car uses", "items": {"type": "string"}},
+              "cost_weight": {"type": "number", "description": "weight of one vehicle-step in the study cost model at the default parameters (SD = 1)"},
+              "chunk_size_class": {"type": "string", "enum": ["fast", "slow"]},
+              "chunk_iterations": {"type": "integer", "description": "iterations per chunk (one commit each)"}}}},
+          "driver_models": {"type": "array", "description": "the values of hv.model", "items": {"type": "object", "required": ["name", "description"], "additionalProperties": false,
+            "properties": {"name": {"type": "string"}, "description": {"type": "string"}}}},
           "parameters": {"type": "array", "items": {"$ref": "#/components/schemas/Parameter"}}
         }
       },
@@ -108,7 +117,7 @@ constexpr const char* kDocument = R"json({
         "additionalProperties": false,
         "properties": {
           "name": {"type": "string", "maxLength": 200},
-          "algorithms": {"type": "array", "minItems": 1, "uniqueItems": true, "items": {"type": "string", "enum": ["DB", "SD", "SMC", "TKED"]}},
+          "algorithms": {"type": "array", "minItems": 1, "uniqueItems": true, "items": {"type": "string", "enum": "<algorithm names>"}},
           "mpr": {"oneOf": [
             {"type": "object", "required": ["from", "to", "step"], "additionalProperties": false,
              "properties": {"from": {"type": "number", "minimum": 0, "maximum": 1}, "to": {"type": "number", "minimum": 0, "maximum": 1}, "step": {"type": "number", "exclusiveMinimum": 0}}},
@@ -134,7 +143,7 @@ constexpr const char* kDocument = R"json({
           "started": {"type": ["string", "null"], "format": "date-time"},
           "finished": {"type": ["string", "null"], "format": "date-time"},
           "seed": {"type": "integer", "minimum": 0},
-          "algorithms": {"type": "array", "items": {"type": "string", "enum": ["DB", "SD", "SMC", "TKED"]}},
+          "algorithms": {"type": "array", "items": {"type": "string", "enum": "<algorithm names>"}},
           "mpr": {"type": "array", "items": {"type": "number", "minimum": 0, "maximum": 1}},
           "iterations": {"type": "integer", "minimum": 1},
           "config": {"type": "object", "additionalProperties": {"type": ["number", "string"]}},
@@ -165,7 +174,7 @@ constexpr const char* kDocument = R"json({
           "points": {"type": "array", "items": {"type": "object",
             "required": ["algorithm", "mpr", "iterations", "crashes", "crash_rate", "crash_rate_ci95", "any_crash_probability", "by_car", "energy_histogram"],
             "properties": {
-              "algorithm": {"type": "string", "enum": ["DB", "SD", "SMC", "TKED"]},
+              "algorithm": {"type": "string", "enum": "<algorithm names>"},
               "mpr": {"type": "number"},
               "iterations": {"type": "integer", "minimum": 0},
               "crashes": {"type": "integer", "minimum": 0},
@@ -182,7 +191,7 @@ constexpr const char* kDocument = R"json({
         "required": ["algorithm", "mpr", "mpr_index", "iteration", "stream_seed", "layout", "crashes", "energy_loss_j", "min_gap_m", "min_ttc_s", "steps", "contacts", "solver_solves", "solver_fallbacks", "solver_evaluations"],
         "additionalProperties": false,
         "properties": {
-          "algorithm": {"type": "string", "enum": ["DB", "SD", "SMC", "TKED"]},
+          "algorithm": {"type": "string", "enum": "<algorithm names>"},
           "mpr": {"type": "number"}, "mpr_index": {"type": "integer", "minimum": 0},
           "iteration": {"type": "integer", "minimum": 0}, "stream_seed": {"type": "integer"},
           "layout": {"type": "string"}, "crashes": {"type": "integer", "minimum": 0},
@@ -229,7 +238,7 @@ constexpr const char* kDocument = R"json({
         "type": "object",
         "required": ["algorithm", "mpr", "iteration", "dt_s", "layout", "cars", "samples", "crashes"],
         "properties": {
-          "algorithm": {"type": "string", "enum": ["DB", "SD", "SMC", "TKED"]},
+          "algorithm": {"type": "string", "enum": "<algorithm names>"},
           "mpr": {"type": "number"}, "iteration": {"type": "integer", "minimum": 0},
           "stream_seed": {"type": "integer"}, "dt_s": {"type": "number"}, "layout": {"type": "string"}, "steps": {"type": "integer"},
           "cars": {"type": "array", "items": {"type": "object", "required": ["car", "type"], "additionalProperties": false,
@@ -318,7 +327,7 @@ constexpr const char* kDocument = R"json({
       "parameters": [{"$ref": "#/components/parameters/id"}],
       "get": {"summary": "one iteration recomputed, every car at every step (as platoonlab trace)",
         "parameters": [
-          {"name": "algorithm", "in": "query", "required": true, "schema": {"type": "string", "enum": ["DB", "SD", "SMC", "TKED"]}},
+          {"name": "algorithm", "in": "query", "required": true, "schema": {"type": "string", "enum": "<algorithm names>"}},
           {"name": "mpr", "in": "query", "required": true, "schema": {"type": "number", "minimum": 0, "maximum": 1}},
           {"name": "iteration", "in": "query", "required": true, "schema": {"type": "integer", "minimum": 0}}],
         "responses": {"200": {"description": "the trajectory", "headers": {"ETag": {"schema": {"type": "string"}}}, "content": {"application/json": {"schema": {"$ref": "#/components/schemas/Trajectory"}}}},
@@ -343,15 +352,23 @@ constexpr const char* kDocument = R"json({
 const std::string& OpenApiDocument() {
   // Parsed once so that a typo in the literal fails at start-up, not at a
   // client.
-  // The status words come from the domain (the one place that spells them).
+  // The status words come from the domain (the one place that spells them),
+  // the algorithm names from the catalogue (simcore/catalogue.h).
   static const std::string doc = [] {
     Json statuses = Json::array();
     for (study::StudyStatus s : study::kAllStudyStatuses)
       statuses.push_back(study::Name(s));
-    const std::string marker = "\"<study statuses>\"";
+    Json algorithms = Json::array();
+    for (const simcore::AlgorithmInfo& a : simcore::AlgorithmCatalogue())
+      algorithms.push_back(a.name);
     std::string text = kDocument;
-    for (size_t at; (at = text.find(marker)) != std::string::npos;)
-      text.replace(at, marker.size(), statuses.dump());
+    for (const auto& [marker, value] :
+         {std::pair<std::string, std::string>{"\"<study statuses>\"",
+                                              statuses.dump()},
+          {"\"<algorithm names>\"", algorithms.dump()}}) {
+      for (size_t at; (at = text.find(marker)) != std::string::npos;)
+        text.replace(at, marker.size(), value);
+    }
     return Json::parse(text).dump() + "\n";
   }();
   return doc;

@@ -6,6 +6,8 @@
 #include "api/problem.h"
 #include "api/query.h"
 #include "api/study_resource.h"
+#include "jobs/chunk.h"
+#include "simcore/catalogue.h"
 #include "simcore/param_registry.h"
 #include "store/migrations.h"
 #include "store/token_store.h"
@@ -108,11 +110,21 @@ ApiResponse Handlers::OpenApi(ApiRequest&) {
 
 ApiResponse Handlers::Algorithms(ApiRequest& req) {
   if (auto bad = CheckQuery(req, {})) return *bad;
+  // The catalogue's rows (simcore/catalogue.h).
+  const simcore::Params defaults;
   Json algs = Json::array();
-  for (simcore::Algorithm a : simcore::AllAlgorithms()) {
-    algs.push_back({{"name", simcore::AlgorithmName(a)},
-                    {"description", simcore::AlgorithmDescription(a)}});
+  for (const simcore::AlgorithmInfo& a : simcore::AlgorithmCatalogue()) {
+    algs.push_back(
+        {{"name", a.name},
+         {"description", a.description},
+         {"parameters", simcore::ParamKeysOf(a)},
+         {"cost_weight", JNum(a.cost_weight(defaults))},
+         {"chunk_size_class", simcore::ChunkSizeClassName(a.chunk_size_class)},
+         {"chunk_iterations", jobs::ChunkSizeFor(a.chunk_size_class)}});
   }
+  Json drivers = Json::array();
+  for (const simcore::DriverModelInfo& d : simcore::DriverModelCatalogue())
+    drivers.push_back({{"name", d.name}, {"description", d.description}});
   Json params = Json::array();
   for (const simcore::ParamInfo& p : simcore::ParamRegistry()) {
     Json j = Json::object();
@@ -138,7 +150,9 @@ ApiResponse Handlers::Algorithms(ApiRequest& req) {
     j["description"] = p.description;
     params.push_back(std::move(j));
   }
-  return JsonResponse(200, {{"algorithms", algs}, {"parameters", params}});
+  return JsonResponse(200, {{"algorithms", algs},
+                            {"driver_models", drivers},
+                            {"parameters", params}});
 }
 
 }  // namespace platoonlab::api

@@ -20,6 +20,8 @@ commands:
                      [--threads N] [--set key=value ...] [--calibrate KEY]
            writes DIR/claims.json, DIR/report.md, DIR/report.html
   params   every model parameter: key, unit, default, range, description
+  algorithms  every algorithm and human driver model of the catalogue: name, chunk size
+           class, cost weight, parameters, description
   serve    the study service (REST API at /api/v1) and the dashboard at /:
            serve [--listen 127.0.0.1:8080] [--db platoonlab.sqlite] [--workers N] [--web web/]
                  [--auth auto|on|off] [--http-threads N] [--max-study-iterations N]
@@ -50,13 +52,14 @@ int main(int argc, char** argv) {
   if (command == "run") return RunCommand(argc, argv);
   if (command == "trace") return TraceCommand(argc, argv);
   if (command == "params") return ParamsCommand(argc, argv);
+  if (command == "algorithms") return AlgorithmsCommand(argc, argv);
   if (command == "reproduce") return ReproduceCommand(argc, argv);
   if (command == "serve") return ServeCommand(argc, argv);
   if (command == "token") return TokenCommand(argc, argv);
   if (command == "backup") return BackupCommand(argc, argv);
   if (command == "worker") return WorkerCommand(argc, argv);
   std::cerr << "platoonlab: unknown command '" << command
-            << "' (valid: run, reproduce, trace, params, serve, token, backup, "
-               "worker, help)\n";
+            << "' (valid: run, reproduce, trace, params, algorithms, serve, "
+               "token, backup, worker, help)\n";
   return 2;
 }

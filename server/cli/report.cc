@@ -4,6 +4,9 @@
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+#include <vector>
+
+#include "simcore/catalogue.h"
 
 namespace platoonlab::cli {
 namespace {
@@ -165,19 +168,34 @@ const Json* FindPoint(const Json& summary, const std::string& algorithm,
   return nullptr;
 }
 
-const char* kAlgorithms[] = {"DB", "SD", "SMC", "TKED"};
+// The algorithms' columns: the catalogue's (simcore/catalogue.h), in its
+// order; a summary without one shows "-".
+std::vector<const char*> AlgorithmColumns() {
+  std::vector<const char*> names;
+  for (const simcore::AlgorithmInfo& a : simcore::AlgorithmCatalogue())
+    names.push_back(a.name);
+  return names;
+}
+
+// "|---|---|...": the MPR's column and one per algorithm.
+std::string RuleRow(size_t columns) {
+  std::string row = "|---|";
+  for (size_t i = 0; i < columns; ++i) row += "---|";
+  return row + "\n";
+}
 
 std::string FiguresMarkdown(const Json& summary) {
+  const std::vector<const char*> algorithms = AlgorithmColumns();
   std::ostringstream o;
   std::vector<double> mprs;
   for (int i = 0; i <= 10; ++i) mprs.push_back(i / 10.0);
   auto table = [&](const std::string& title, auto cell) {
     o << "### " << title << "\n\n| MPR |";
-    for (const char* a : kAlgorithms) o << " " << a << " |";
-    o << "\n|---|---|---|---|---|\n";
+    for (const char* a : algorithms) o << " " << a << " |";
+    o << "\n" << RuleRow(algorithms.size());
     for (double m : mprs) {
       o << "| " << Num(m, "%.1f") << " |";
-      for (const char* a : kAlgorithms) {
+      for (const char* a : algorithms) {
         const Json* p = FindPoint(summary, a, m);
         o << " " << (p ? cell(*p) : "-") << " |";
       }
@@ -200,7 +218,7 @@ std::string FiguresMarkdown(const Json& summary) {
     const Json& e = p["energy_loss_per_crash_kj"];
     return e.is_object() ? NumOf(e["mean"]) : std::string("-");
   });
-  for (const char* a : kAlgorithms) {
+  for (const char* a : algorithms) {
     o << "### " << a << ": crashes by car per MPR\n\n| MPR |";
     const Json* first = FindPoint(summary, a, 0);
     if (!first) continue;
@@ -221,15 +239,15 @@ std::string FiguresMarkdown(const Json& summary) {
     o << "### Energy loss per crash at MPR " << Num(m, "%.1f")
       << " (histogram: crashes per bin, non-empty bins)\n\n";
     o << "| bin (kJ) |";
-    for (const char* a : kAlgorithms) o << " " << a << " |";
-    o << "\n|---|---|---|---|---|\n";
+    for (const char* a : algorithms) o << " " << a << " |";
+    o << "\n" << RuleRow(algorithms.size());
     const Json* ref = FindPoint(summary, "SD", m);
     if (!ref) continue;
     const Json& edges = (*ref)["energy_histogram"]["edges_kj"];
     for (size_t b = 0; b + 1 < edges.size(); ++b) {
       std::string row;
       bool any = false;
-      for (const char* a : kAlgorithms) {
+      for (const char* a : algorithms) {
         const Json* p = FindPoint(summary, a, m);
         const int64_t c =
             p ? (*p)["energy_histogram"]["counts"][b].get<int64_t>() : 0;

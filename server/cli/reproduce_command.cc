@@ -7,6 +7,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -18,6 +19,7 @@
 #include "cli/commands.h"
 #include "cli/common.h"
 #include "cli/report.h"
+#include "jobs/chunk.h"
 #include "jobs/local_runner.h"
 #include "simcore/param_registry.h"
 #include "study/claims.h"
@@ -80,10 +82,11 @@ simcore::Status RunInto(const study::StudySpec& spec, int threads,
   }
   jobs::LocalRunOptions options;
   options.threads = threads;
-  options.chunk_size = spec.algorithms.size() == 1 &&
-                               spec.algorithms[0] == simcore::Algorithm::kTKED
-                           ? 8
-                           : 64;
+  // The smallest of the algorithms' chunk sizes (the catalogue's classes).
+  int64_t chunk = jobs::kChunkIterations;
+  for (simcore::Algorithm a : spec.algorithms)
+    chunk = std::min(chunk, jobs::ChunkSizeFor(a));
+  options.chunk_size = static_cast<int>(chunk);
   options.progress = [&](int64_t done, int64_t) {
     if (bar) bar->Update(done_before + done);
   };

@@ -1,16 +1,21 @@
 #include "jobs/chunk.h"
 
+#include "simcore/catalogue.h"
 #include "study/cost_model.h"
 
 namespace platoonlab::jobs {
 
 // The cost model sizes a chunk's records by its largest chunk.
 static_assert(study::kCostChunkIterations >= kChunkIterations &&
-              study::kCostChunkIterations >= kTkedChunkIterations);
+              study::kCostChunkIterations >= kSlowChunkIterations);
+
+int64_t ChunkSizeFor(simcore::ChunkSizeClass size_class) {
+  return size_class == simcore::ChunkSizeClass::kSlow ? kSlowChunkIterations
+                                                      : kChunkIterations;
+}
 
 int64_t ChunkSizeFor(simcore::Algorithm algorithm) {
-  return algorithm == simcore::Algorithm::kTKED ? kTkedChunkIterations
-                                                : kChunkIterations;
+  return ChunkSizeFor(simcore::AlgorithmInfoOf(algorithm).chunk_size_class);
 }
 
 store::ChunkWrite MakeChunkWrite(

@@ -8,15 +8,20 @@
 #include <memory>
 #include <vector>
 
+#include "simcore/catalogue.h"
 #include "simcore/types.h"
 #include "store/study_store.h"
 #include "study/study_plan.h"
 
 namespace platoonlab::jobs {
 
-// Iterations per chunk [-]: one commit each. TKED iterations cost ~2000x more.
+// Iterations per chunk [-]: one commit each, by the algorithm's chunk size
+// class in the catalogue (simcore/catalogue.h): a slow iteration (TKED's)
+// costs ~2000x more.
 inline constexpr int64_t kChunkIterations = 64;
-inline constexpr int64_t kTkedChunkIterations = 8;
+inline constexpr int64_t kSlowChunkIterations = 8;
+inline constexpr int64_t kTkedChunkIterations = kSlowChunkIterations;
+int64_t ChunkSizeFor(simcore::ChunkSizeClass size_class);
 int64_t ChunkSizeFor(simcore::Algorithm algorithm);
 
 struct Chunk {

@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include "jobs/subprocess.h"
+#include "simcore/catalogue.h"
 #include "study/config_json.h"
 
 namespace platoonlab::jobs {
@@ -21,7 +22,8 @@ constexpr auto kCommandTimeout = std::chrono::seconds(30);
 constexpr size_t kBatchesShown = 20;
 
 // [s] per vehicle-step, a local estimate (SD/DB/SMC on one core of a 2020s
-// machine); TKED's optimisations cost about 2000 times more (jobs/chunk.h).
+// machine); a slow algorithm's (the catalogue's chunk size class: TKED's
+// optimisations) costs about 2000 times more (jobs/chunk.h).
 constexpr double kSecondsPerVehicleStep = 25e-9;
 constexpr double kTkedFactor = 2000.0;
 
@@ -96,7 +98,9 @@ int DefaultChunksPerTask(const study::StudyPlan& plan,
   const double steps = std::ceil(p.time.t_max_s / p.time.dt_s);
   double chunk_seconds = static_cast<double>(ChunkSizeFor(algorithm)) *
                          p.platoon.n_vehicles * steps * kSecondsPerVehicleStep;
-  if (algorithm == simcore::Algorithm::kTKED) chunk_seconds *= kTkedFactor;
+  if (simcore::AlgorithmInfoOf(algorithm).chunk_size_class ==
+      simcore::ChunkSizeClass::kSlow)
+    chunk_seconds *= kTkedFactor;
   const double n = std::floor(target_seconds / std::max(chunk_seconds, 1e-9));
   return static_cast<int>(
       std::clamp(n, 1.0, static_cast<double>(kMaxChunksPerTask)));

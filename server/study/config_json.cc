@@ -11,6 +11,7 @@ Json ConfigToJson(const simcore::Params& params) {
   Json config = Json::object();
   for (const ParamInfo& info : simcore::ParamRegistry()) {
     const double v = info.get(params);
+    if (info.omitted_at_default && v == info.DefaultValue()) continue;
     switch (info.kind) {
       case ParamKind::kChoice:
         config[info.key] = info.FormatValue(v);

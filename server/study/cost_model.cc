@@ -4,34 +4,17 @@
 #include <cmath>
 #include <cstdio>
 
+#include "simcore/catalogue.h"
+
 namespace platoonlab::study {
 namespace {
 
 using simcore::Algorithm;
 using simcore::Params;
 
-// Weights per vehicle-step, SD = 1. Measured on one core with
-//   build/platoonlab run --algorithms A --mpr 0.5,1 --iterations N
-//       --threads 1 --json out.json
-// as wall time / (sum over points of iterations x mean_steps_per_iteration x
-// n_vehicles): SD 27 ns, DB 38 ns, SMC 42 ns with the default parameters. The
-// weights round up (the figures vary by about 20 % between runs on a busy
-// machine).
-constexpr double kWeightSd = 1.0;
-constexpr double kWeightDb = 1.5;
-constexpr double kWeightSmc = 1.7;
-// TKED, the same way at MPR 1 (and 0.5): 4.8 us per vehicle-step at H = 20,
-// blocks = 4 (the defaults); 18 us at H = 80, blocks = 16; 890 us at
-// H = 10000 (dt = 1 ms, horizon 10 s), blocks = 1. An evaluation loops over
-// H x blocks per ICV (the step response) and over H x the pair and gradient
-// tables; the fit base + per_cell x H x (blocks + columns) passes through the
-// three (97 + 0.26 H (blocks + 11.5) SD-steps); the constants below round it
-// up by 15 %. Beyond the default evaluation cap a solve may run that many
-// more evaluations: the weight scales with max_evaluations / 200.
-constexpr double kTkedBase = 110.0;
-constexpr double kTkedPerCell = 0.3;
-constexpr double kTkedColumns = 11.5;
-constexpr double kTkedDefaultEvaluations = 200.0;
+// The weights of a vehicle-step per algorithm (SD = 1) and the controllers'
+// memory are the catalogue's (simcore/src/catalogue.cc, with how they were
+// measured).
 
 constexpr int64_t kMiB = 1 << 20;
 
@@ -52,15 +35,6 @@ int64_t SaturatingMul(int64_t a, int64_t b) {
   if (a == 0 || b == 0) return 0;
   if (a > INT64_MAX / b) return INT64_MAX;
   return a * b;
-}
-
-double TkedWeight(const Params& p) {
-  const double h = static_cast<double>(HorizonSteps(p));
-  const double blocks = std::max(1, p.tked.blocks);
-  const double evaluations =
-      std::max(1.0, static_cast<double>(p.tked.max_evaluations) /
-                        kTkedDefaultEvaluations);
-  return (kTkedBase + kTkedPerCell * h * (blocks + kTkedColumns)) * evaluations;
 }
 
 std::string Mib(double bytes) {
@@ -94,43 +68,24 @@ int64_t EnergyBins(const Params& p) {
 }
 
 double AlgorithmWeight(Algorithm algorithm, const Params& params) {
-  switch (algorithm) {
-    case Algorithm::kDB:
-      return kWeightDb;
-    case Algorithm::kSD:
-      return kWeightSd;
-    case Algorithm::kSMC:
-      return kWeightSmc;
-    case Algorithm::kTKED:
-      return TkedWeight(params);
-  }
-  return TkedWeight(params);
+  return simcore::AlgorithmInfoOf(algorithm).cost_weight(params);
 }
 
 int64_t ChunkPeakBytes(Algorithm algorithm, const Params& p,
                        int64_t iterations) {
   const int64_t n = p.platoon.n_vehicles;
   // The simulator: per car a dozen doubles and flags (pipeline, platoon,
-  // drivers), the V2V ring, and the delayed HV model's speed history of
-  // ceil(RT_max / dt) + 1 steps per car.
-  int64_t bytes = 64 * 1024 + n * 256 + 16 * (p.icv.comm_delay_steps + 1);
+  // drivers), the V2V channel's ring (speed and acceleration of every car
+  // over comm_delay + 1 steps) and its messages, and the delayed HV model's
+  // speed history of ceil(RT_max / dt) + 1 steps per car.
+  int64_t bytes =
+      64 * 1024 + n * 256 + 16 * n * (p.icv.comm_delay_steps + 1) + 24 * n;
   const int64_t reaction_steps = static_cast<int64_t>(
       std::ceil(p.hv.reaction_time_s.max / p.time.dt_s - 1e-9));
   if (p.hv.reaction == simcore::HvReaction::kDelayed)
     bytes += 8 * n * (reaction_steps + 1);
-  if (algorithm == Algorithm::kTKED) {
-    // tked_problem.h: six (H + 1) x cols tables (cols <= n), two H x m
-    // scratch tables (m <= n - 1), the H x blocks step response; the plan
-    // (n x blocks) and NLopt's storage for the largest problem (dimension
-    // m x blocks; L-BFGS keeps 2 x lbfgs_memory vectors, the others a few).
-    const int64_t h = HorizonSteps(p);
-    const int64_t b = p.tked.blocks;
-    const int64_t dim = (n - 1) * b;
-    bytes += 8 * (6 * (h + 1) * n + 2 * h * (n - 1) + h * (b + 1) + n * b);
-    bytes += 8 * dim * (2 * p.tked.lbfgs_memory + 16);
-    // One nlopt::opt per dimension used (each holds a few dim-vectors).
-    bytes += 8 * 8 * b * (n - 1) * n / 2;
-  }
+  // The controller's own tables (TKED's problem and NLopt's storage).
+  bytes += simcore::AlgorithmInfoOf(algorithm).controller_bytes(p);
   // The chunk's records: each with its layout (n bytes) and at most n - 1
   // crash records; then the writer's copy of them.
   const int64_t record =

@@ -1,13 +1,17 @@
 // The ICV controller interface (internal to simcore). A controller decides the
 // desired accelerations of all ICVs of a step at once, so that a cooperative
-// planner (TKED) and per-car rules (DB, SD, SMC) plug in the same way. Adding
-// an algorithm = one file pair + one line in MakeController + tests.
+// planner (TKED) and per-car rules (DB, SD, SMC) plug in the same way. A
+// per-car rule is one pure inline function of a lane (lane_view.h) and the
+// parameters, run over the step's ICVs by PerLaneController. Adding an
+// algorithm: its file pair, its row in the catalogue (catalogue.cc), its docs
+// and tests (docs/architecture.md).
 #ifndef SIMCORE_SRC_CONTROLLER_H_
 #define SIMCORE_SRC_CONTROLLER_H_
 
 #include <memory>
 #include <span>
 
+#include "lane_view.h"
 #include "simcore/params.h"
 #include "simcore/types.h"
 #include "step_view.h"
@@ -37,7 +41,32 @@ class Controller {
   virtual SolverCounters counters() const { return {}; }
 };
 
-// One controller per algorithm; `params` outlives it.
+// A per-car rule's command: a_des of one lane before the clamp. Pure: no
+// state beyond its arguments.
+using LaneKernel = double (*)(const Params& params, const LaneView& lane);
+
+// Runs kernel `K` over the step's ICVs, one lane at a time (inlined into the
+// loop). `params` outlives it.
+template <LaneKernel K>
+class PerLaneController final : public Controller {
+ public:
+  explicit PerLaneController(const Params& params) : params_(params) {}
+  void Decide(const StepView& view, std::span<const int> icvs,
+              double* a_des) override {
+    for (int i : icvs) a_des[i] = K(params_, MakeLaneView(view, i));
+  }
+
+ private:
+  const Params& params_;
+};
+
+template <LaneKernel K>
+std::unique_ptr<Controller> MakePerLaneController(const Params& params) {
+  return std::make_unique<PerLaneController<K>>(params);
+}
+
+// The catalogue's controller for `algorithm` (AlgorithmInfoOf(algorithm)
+// .make_controller); `params` outlives it.
 std::unique_ptr<Controller> MakeController(Algorithm algorithm,
                                            const Params& params);
 

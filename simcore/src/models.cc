@@ -4,24 +4,6 @@
 
 namespace simcore {
 
-double SdDesiredAccel(const SdParams& sd, double gap_m, double v_mps,
-                      double v_pred_mps, double max_decel_mps2) {
-  if (v_pred_mps >= v_mps) return 0.0;
-  const double s_safe = sd.time_headway_s * v_mps + sd.eps_m;  // eq. (3)
-  if (gap_m <= s_safe) return -max_decel_mps2;
-  // Eq. (4): the paper's v_{i+1} is the predecessor.
-  return (v_pred_mps * v_pred_mps - v_mps * v_mps) / (2.0 * (gap_m - s_safe));
-}
-
-double SmcDesiredAccel(const SmcParams& smc, const SmcInput& in) {
-  const double q = smc.xi + std::sqrt(smc.xi * smc.xi - 1.0);
-  const double w = smc.omega_n_radps;
-  const double c = smc.c;
-  return (1.0 - c) * in.a_pred_mps2 + c * in.a_lead_mps2 -
-         (2.0 * smc.xi - c * q) * w * in.spacing_error_rate_mps -
-         q * w * c * (in.v_mps - in.v_lead_mps) - w * w * in.spacing_error_m;
-}
-
 CollisionOutcome Collide(double m_pred_kg, double v_pred_mps,
                          double m_follower_kg, double v_follower_mps,
                          double restitution) {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <system_error>
 
+#include "simcore/catalogue.h"
 #include "simcore/format.h"
 
 namespace simcore {
@@ -43,6 +44,33 @@ namespace {
       PL_REAL(KEY ".max", UNIT, FIELD.max, LO, HI, false, false,           \
               "upper clamp of " WHAT)
 
+// hv.model: its choices are the driver catalogue's rows.
+ParamInfo HvModelParam() {
+  std::vector<std::string> names;
+  std::string which;
+  for (const DriverModelInfo& d : DriverModelCatalogue()) {
+    names.emplace_back(d.name);
+    if (!which.empty()) which += "; ";
+    which += std::string(d.name) + ": " + d.description;
+  }
+  ParamInfo info{
+      "hv.model",
+      "-",
+      "the human driver model (" + which + ")",
+      ParamKind::kChoice,
+      0,
+      static_cast<double>(names.size() - 1),
+      false,
+      false,
+      names,
+      [](const Params& p) { return static_cast<double>(p.hv.model); },
+      [](Params& p, double v) {
+        p.hv.model = static_cast<HvModel>(static_cast<int>(v));
+      }};
+  info.omitted_at_default = true;
+  return info;
+}
+
 std::vector<ParamInfo> BuildRegistry() {
   return {
       PL_INT("platoon.n_vehicles", "-", platoon.n_vehicles, 2, 64,
@@ -72,6 +100,7 @@ std::vector<ParamInfo> BuildRegistry() {
                 20,
                 "each car's maximum deceleration D_i (magnitude), N(mean, sd) "
                 "clamped"),
+      HvModelParam(),
       PL_NORMAL(
           "hv.reaction_time_s", "s", hv.reaction_time_s, 0, 10,
           "an HV driver's perception-reaction time RT_i, N(mean, sd) clamped"),

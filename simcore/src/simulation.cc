@@ -6,8 +6,9 @@
 #include <limits>
 
 #include "controller.h"
-#include "hv_driver.h"
+#include "driver.h"
 #include "simcore/models.h"
+#include "v2v_channel.h"
 
 namespace simcore {
 
@@ -18,11 +19,12 @@ namespace {
 // -> Measure (docs/model.md section 3). Arrays index 0 = car 1. Internal to
 // this file, so that the compiler inlines each stage into the step loop.
 struct Pipeline {
-  explicit Pipeline(const Params& params) : prm(params), hv(params) {}
+  explicit Pipeline(const Params& params)
+      : prm(params), hv(MakeDriver(params)) {}
 
   // Before step 0: every car at v0 and a = 0 at its initial position.
   void Begin(const Platoon& platoon, int icv_count);
-  // The start of step k: what the HVs see and the lead's V2V message.
+  // The start of step k: what the HVs see and the V2V messages.
   void Sense(int k);
   // a_des of every car: the lead, the HVs, the ICVs' controller, then the
   // clamp to [-D_i, a_max].
@@ -38,7 +40,7 @@ struct Pipeline {
   void AppendTrace(double t, std::vector<TraceSample>* trace) const;
 
   const Params& prm;
-  HvDriver hv;
+  std::unique_ptr<Driver> hv;  // the catalogue's model for hv.model
   const Platoon* p = nullptr;
   int n = 0;
   std::vector<double> x_m, v_mps, a_mps2, a_des_mps2;
@@ -49,7 +51,7 @@ struct Pipeline {
   std::vector<char> pair_contacted;   // pair (i-1, i) has had its first contact
   std::vector<char> hit_by_follower;  // car i has been hit by car i+1
   std::vector<char> contact_now;      // for the trace
-  std::vector<double> lead_v_hist, lead_a_hist;  // ring buffer, comm_delay + 1
+  V2vChannel v2v;        // every car's messages, icv.comm_delay_steps late
   StepView view;         // what the ICVs see, updated by Sense
   double min_gap = 0.0;  // [m] over all pairs and steps so far
   double min_ttc = kNoTtc;
@@ -69,15 +71,14 @@ void Pipeline::Begin(const Platoon& platoon, int icv_count) {
   pair_contacted.assign(n, 0);
   hit_by_follower.assign(n, 0);
   contact_now.assign(n, 0);
-  lead_v_hist.assign(comm_delay + 1, platoon.v0_mps);
-  lead_a_hist.assign(comm_delay + 1, 0.0);
+  v2v.Begin(n, comm_delay, platoon.v0_mps);
   for (int i = 0; i < n; ++i) {
     x_m[i] = platoon.x0_m[i];
     v_mps[i] = platoon.v0_mps;
     if (types[i] == VehicleType::kHV) hvs.push_back(i);
     if (types[i] == VehicleType::kICV) icvs.push_back(i);
   }
-  hv.BeginIteration(platoon);
+  hv->BeginIteration(platoon);
 
   view = StepView{};
   view.n = n;
@@ -85,8 +86,9 @@ void Pipeline::Begin(const Platoon& platoon, int icv_count) {
   view.v_mps = v_mps.data();
   view.a_mps2 = a_mps2.data();
   view.v_prev_mps = v_prev_mps.data();
-  view.brake_step = hv.brake_steps();
-  view.cue_step = hv.cue_steps();
+  view.brake_step = hv->brake_steps();
+  view.cue_step = hv->cue_steps();
+  view.msg = v2v.received();
   view.type = types.data();
   view.platoon = &platoon;
   view.lead_v_msg_mps = platoon.v0_mps;
@@ -105,17 +107,13 @@ void Pipeline::Sense(int k) {
   const double* const v = v_mps.data();
   const double* const a = a_mps2.data();
   // a_des still holds the previous step's commands (0 before step 0).
-  hv.Sense(k, x_m.data(), v, a, a_des_mps2.data());
-  // V2V: the lead's state of step k - comm_delay (the initial state before).
-  const int comm_delay = prm.icv.comm_delay_steps;
-  const int ring = comm_delay + 1;
-  lead_v_hist[k % ring] = v[0];
-  lead_a_hist[k % ring] = a[0];
-  if (k >= comm_delay) {
-    view.lead_v_msg_mps = lead_v_hist[(k - comm_delay) % ring];
-    view.lead_a_msg_mps2 = lead_a_hist[(k - comm_delay) % ring];
-  }
-  view.lead_brake_received = k >= comm_delay;  // the lead brakes from k = 0
+  hv->Sense(k, x_m.data(), v, a, a_des_mps2.data());
+  // V2V: every car's state of step k - comm_delay (the initial state before).
+  v2v.Send(k, v, a);
+  const V2vMessage& lead = v2v.received()[0];
+  view.lead_v_msg_mps = lead.v_mps;
+  view.lead_a_msg_mps2 = lead.a_mps2;
+  view.lead_brake_received = lead.sent_step >= 0;  // it brakes from k = 0
   view.step = k;
 }
 
@@ -125,7 +123,7 @@ void Pipeline::Decide(Controller* controller) {
   const double* const dmax = p->max_decel_mps2.data();
   const double a_max = prm.kinematics.a_max_mps2;
   a_des[0] = v[0] > 0.0 ? -dmax[0] : 0.0;  // the lead
-  hv.Decide(view.step, hvs, a_des);
+  hv->Decide(view.step, hvs, a_des);
   if (controller) controller->Decide(view, icvs, a_des);
   for (int i = 0; i < n; ++i) {
     a_des[i] = std::clamp(a_des[i], -dmax[i], a_max);

@@ -6,6 +6,7 @@
 
 #include "simcore/platoon.h"
 #include "simcore/types.h"
+#include "v2v_channel.h"
 
 namespace simcore {
 
@@ -26,7 +27,11 @@ struct StepView {
   const VehicleType* type = nullptr;
   const Platoon* platoon =
       nullptr;  // masses, lengths, max decels, initial gaps
-  // V2V (comm_delay steps late): the lead's state at step k - comm_delay (the
+  // V2V (v2v_channel.h): per car, the message the others hold of it (car i's
+  // predecessor's is msg[i - 1], the lead's msg[0]); null in hand-built views
+  // that need none.
+  const V2vMessage* msg = nullptr;
+  // The lead's message as above (its state at step k - comm_delay, the
   // initial state while k < comm_delay) and whether its brake event has
   // arrived.
   double lead_v_msg_mps = 0.0;

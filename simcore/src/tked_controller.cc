@@ -9,7 +9,7 @@
 #include <nlopt.hpp>
 #include <vector>
 
-#include "per_car_controllers.h"
+#include "sd_controller.h"
 #include "tked_problem.h"
 
 namespace simcore {
@@ -135,7 +135,7 @@ class TkedController final : public Controller {
         std::copy_n(&z_[r * nb], nb, &plan_[static_cast<size_t>(i) * nb]);
         a_des[i] = z_[r * nb];  // the first step of the plan (receding horizon)
       } else {
-        a_des[i] = SdController::DecideCar(params_.sd, view, i);
+        a_des[i] = SdCommand(params_, MakeLaneView(view, i));
         ++counters_.fallbacks;
       }
       assert(std::isfinite(a_des[i]));

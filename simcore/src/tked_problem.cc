@@ -4,7 +4,7 @@
 #include <cmath>
 #include <vector>
 
-#include "hv_driver.h"
+#include "hv_paper.h"
 #include "simcore/models.h"
 
 namespace simcore {
@@ -34,7 +34,7 @@ TkedProblem::TkedProblem(const Params& params) : params_(params) {
   }
   // Free response: v(j) = v(0) + a(0) * dt * sum_{i<j} keep^i.
   hv_alpha_ = params.hv.sensitivity_per_s.mean;
-  hv_delay_ = ReactionSteps(params.hv.reaction_time_s.mean, dt_);
+  hv_delay_ = hv_paper::ReactionSteps(params.hv.reaction_time_s.mean, dt_);
   free_accel_sum_.resize(horizon_);
   double sum = 0.0, power = 1.0;
   for (int j = 1; j <= horizon_; ++j) {
@@ -126,8 +126,10 @@ void TkedProblem::BuildHvColumns(const StepView& view,
   const int cols = static_cast<int>(cars_.size());
   const int rows = horizon_ + 1;
   const int never = horizon_ + 1;
-  const bool delayed = params_.hv.reaction == HvReaction::kDelayed;
-  const bool commanded = params_.hv.brake_lights == BrakeLights::kCommanded;
+  // The HV model's own readings and rules (hv_paper.h).
+  const hv_paper::Settings hv = hv_paper::SettingsOf(params_);
+  const bool delayed = hv.delayed;
+  const bool commanded = hv.commanded_lights;
   const double keep =
       (params_.kinematics.tau_s - dt_) / params_.kinematics.tau_s;
   const double gain = dt_ / params_.kinematics.tau_s;
@@ -154,9 +156,7 @@ void TkedProblem::BuildHvColumns(const StepView& view,
       double a = view.a_mps2[pred];
       for (int b = 0, j = 0; b < blocks_ && col.onset == never; ++b) {
         for (; j < block_start_[b + 1]; ++j) {
-          if (commanded
-                  ? z[b] < 0.0
-                  : (j > 0 && a < -params_.hv.brake_light_threshold_mps2)) {
+          if ((commanded || j > 0) && hv_paper::BrakeLightsOn(hv, a, z[b])) {
             col.onset = std::min(never, (commanded ? j + 1 : j) + hv_delay_);
             break;
           }
@@ -210,9 +210,11 @@ void TkedProblem::PredictHv(const HvColumn& col, const double* vp,
     gate_u[j] = 0.0;
     if (j >= col.onset) {
       // Eq. (1), speeds one step back (docs/model.md section 4).
-      const double dv =
-          (j == 0 ? vp_prev : vp[j - 1]) - (j == 0 ? col.v_prev : speed[j - 1]);
-      u = hv_alpha_ * dv;
+      hv_paper::LaneView lane;
+      lane.reacting = true;
+      lane.v_pred_mps = j == 0 ? vp_prev : vp[j - 1];
+      lane.v_mps = j == 0 ? col.v_prev : speed[j - 1];
+      u = hv_paper::Command(hv_alpha_, lane);
       if (u <= -col.max_decel) {
         u = -col.max_decel;
       } else if (u >= a_max) {

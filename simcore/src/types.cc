@@ -1,42 +1,21 @@
 #include "simcore/types.h"
 
+#include "simcore/catalogue.h"
+
 namespace simcore {
 
+// Names and descriptions are the catalogue's (simcore/src/catalogue.cc).
 const char* AlgorithmName(Algorithm algorithm) {
-  switch (algorithm) {
-    case Algorithm::kDB:
-      return "DB";
-    case Algorithm::kSD:
-      return "SD";
-    case Algorithm::kSMC:
-      return "SMC";
-    case Algorithm::kTKED:
-      return "TKED";
-  }
-  return "?";
+  return AlgorithmInfoOf(algorithm).name;
 }
 
 const char* AlgorithmDescription(Algorithm algorithm) {
-  switch (algorithm) {
-    case Algorithm::kDB:
-      return "Direct braking, eq. (2): full braking from the lead's V2V brake "
-             "event";
-    case Algorithm::kSD:
-      return "Safe distance, eqs. (3)-(4): least deceleration that matches the "
-             "predecessor's speed before the gap shrinks to T_thw*v + eps";
-    case Algorithm::kSMC:
-      return "Sliding-mode CACC (PATH), eqs. (5)-(7): predecessor and lead "
-             "accelerations with spacing-error feedback";
-    case Algorithm::kTKED:
-      return "Cooperative MPC, eqs. (8)-(11): one planner minimises the summed "
-             "relative kinetic energy density of every pair next to an ICV";
-  }
-  return "";
+  return AlgorithmInfoOf(algorithm).description;
 }
 
 std::optional<Algorithm> ParseAlgorithm(std::string_view name) {
-  for (Algorithm a : kAlgorithms) {
-    if (name == AlgorithmName(a)) return a;
+  for (const AlgorithmInfo& a : AlgorithmCatalogue()) {
+    if (name == a.name) return a.algorithm;
   }
   return std::nullopt;
 }

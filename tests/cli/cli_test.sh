@@ -78,6 +78,20 @@ check "trace has 11 rows per step" test "$(($(wc -l < "$T/t.csv") - 1))" -eq $((
 # params.
 "$BIN" params > "$T/params.txt"
 check "params lists keys" grep -qE '^sd.time_headway_s +s +1 ' "$T/params.txt"
+check "params lists the driver seam hv.model" grep -qE '^hv.model +- +paper +one of paper ' "$T/params.txt"
+
+# algorithms: the catalogue, one line per algorithm the API serves (its names
+# are the ones run --algorithms takes), then the driver models.
+"$BIN" algorithms > "$T/algorithms.txt"
+check "algorithms exits 0" test $? -eq 0
+for a in DB SD SMC TKED; do
+  check "algorithms lists $a with its chunk class and weight" \
+    grep -qE "^$a +(fast|slow)/[0-9]+ +[0-9.]+ " "$T/algorithms.txt"
+done
+check "algorithms: TKED is the slow one, SD weighs 1" \
+  bash -c "grep -qE '^TKED +slow/8 ' '$T/algorithms.txt' && grep -qE '^SD +fast/64 +1 +sd\\.\\* ' '$T/algorithms.txt'"
+check "algorithms lists the driver model paper" grep -qE '^paper +the paper' "$T/algorithms.txt"
+check "algorithms takes no options" bash -c "! '$BIN' algorithms --bogus 2> /dev/null"
 
 # Bad input: exit 2, the option named, nothing written.
 bad() {  # bad "expected text" args...

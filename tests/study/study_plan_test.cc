@@ -57,5 +57,25 @@ TEST(StoredConfigTest, KeysPresentInAStoredConfigKeepTheirValues) {
     EXPECT_TRUE(ConfigToJson(simcore::Params{}).contains(legacy.key));
 }
 
+// hv.model, the driver seam, is left out of a configuration while it names
+// the model from before the seam (paper), so that summaries and request
+// hashes read as they did; a stored configuration without it runs that model,
+// and one that names it keeps it.
+TEST(StoredConfigTest, TheDriverSeamIsOmittedAtItsDefault) {
+  const Json config = ConfigToJson(simcore::Params{});
+  EXPECT_FALSE(config.contains("hv.model"));
+  for (const simcore::ParamInfo& p : simcore::ParamRegistry())
+    EXPECT_EQ(config.contains(p.key), !p.omitted_at_default) << p.key;
+  StudyPlan plan;
+  ASSERT_TRUE(PlanFromRow(RowWithConfig(config), &plan).ok());
+  EXPECT_EQ(plan.params.hv.model, simcore::HvModel::kPaper);
+  Json named = config;
+  named["hv.model"] = "paper";
+  ASSERT_TRUE(PlanFromRow(RowWithConfig(named), &plan).ok());
+  EXPECT_EQ(plan.params.hv.model, simcore::HvModel::kPaper);
+  named["hv.model"] = "idm";
+  EXPECT_FALSE(PlanFromRow(RowWithConfig(named), &plan).ok());
+}
+
 }  // namespace
 }  // namespace platoonlab::study

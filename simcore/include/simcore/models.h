@@ -1,7 +1,10 @@
 // The model's formulas as plain functions of plain inputs, so that each can be
-// checked by hand (the simulator and the controllers call these).
+// checked by hand (the simulator and the controllers' per-lane kernels call
+// these; inline, so that they join the step loop).
 #ifndef SIMCORE_MODELS_H_
 #define SIMCORE_MODELS_H_
+
+#include <cmath>
 
 #include "simcore/params.h"
 
@@ -22,8 +25,14 @@ inline double HvDesiredAccel(double alpha_per_s, double v_pred_prev_mps,
 
 // Eqs. (3)-(4). s = bumper gap to the predecessor [m]; returns a_des before the
 // [-D, a_max] clamp (the branch s <= s_safe returns -max_decel).
-double SdDesiredAccel(const SdParams& sd, double gap_m, double v_mps,
-                      double v_pred_mps, double max_decel_mps2);
+inline double SdDesiredAccel(const SdParams& sd, double gap_m, double v_mps,
+                             double v_pred_mps, double max_decel_mps2) {
+  if (v_pred_mps >= v_mps) return 0.0;
+  const double s_safe = sd.time_headway_s * v_mps + sd.eps_m;  // eq. (3)
+  if (gap_m <= s_safe) return -max_decel_mps2;
+  // Eq. (4): the paper's v_{i+1} is the predecessor.
+  return (v_pred_mps * v_pred_mps - v_mps * v_mps) / (2.0 * (gap_m - s_safe));
+}
 
 struct SmcInput {
   double spacing_error_m;  // e = s_des - s (positive when closer than desired)
@@ -34,7 +43,14 @@ struct SmcInput {
   double v_lead_mps;              // lead's speed (V2V, delayed)
 };
 // Eq. (7), before the clamp.
-double SmcDesiredAccel(const SmcParams& smc, const SmcInput& in);
+inline double SmcDesiredAccel(const SmcParams& smc, const SmcInput& in) {
+  const double q = smc.xi + std::sqrt(smc.xi * smc.xi - 1.0);
+  const double w = smc.omega_n_radps;
+  const double c = smc.c;
+  return (1.0 - c) * in.a_pred_mps2 + c * in.a_lead_mps2 -
+         (2.0 * smc.xi - c * q) * w * in.spacing_error_rate_mps -
+         q * w * c * (in.v_mps - in.v_lead_mps) - w * w * in.spacing_error_m;
+}
 
 // Eq. (13) with the stop rule: x += v dt, v += a dt (v >= 0),
 // a = (tau - dt)/tau a + dt/tau a_des, and a stopped car with a < 0 gets a = 0.

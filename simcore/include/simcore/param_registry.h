@@ -28,6 +28,10 @@ struct ParamInfo {
   std::vector<std::string> choices;  // kChoice: value is the index
   double (*get)(const Params&) = nullptr;
   void (*set)(Params&, double) = nullptr;
+  // A seam's selector whose default is the model from before the seam
+  // (hv.model = paper): left out of a configuration's JSON while at its
+  // default, so that summaries and request hashes read as before it existed.
+  bool omitted_at_default = false;
 
   double DefaultValue() const { return get(Params{}); }
   // "[0, 10]", "(0, 1]", "one of onset, delayed".

@@ -25,6 +25,10 @@ struct UniformRange {
 
 enum class HeadwayMode { kTime = 0, kDistance = 1 };
 enum class HvReaction { kOnset = 0, kDelayed = 1 };
+// The human driver model (hv.model; the driver catalogue,
+// simcore/catalogue.h, holds one row per value): paper = the stimulus-response
+// model of eq. (1) with the readings below.
+enum class HvModel { kPaper = 0 };
 // What turns a car's brake lights on (docs/model.md section 4): its actual
 // deceleration below the threshold, or any braking command (a_des < 0).
 enum class BrakeLights { kActual = 0, kCommanded = 1 };
@@ -65,6 +69,7 @@ struct KinematicsParams {
 
 // Section 4: the human driver.
 struct HvParams {
+  HvModel model = HvModel::kPaper;
   ClampedNormal reaction_time_s{1.1, 0.22, 0.1, 3.0};     // [s] RT_i
   ClampedNormal sensitivity_per_s{0.85, 0.2, 0.05, 3.0};  // [1/s] alpha_i
   double brake_light_threshold_mps2 = 0.5;  // [m/s^2] lights on when a < -this

@@ -1,6 +1,8 @@
 // Errors as values: simcore never throws across its public API. A Status has a
 // code (what kind of failure, so that a caller can decide: retry, refuse,
-// report), the field it is about and a message for a person.
+// report), the field it is about and a message for a person. [[nodiscard]]:
+// a Status dropped on the floor does not compile quietly; a caller that means
+// to ignore one says so with (void) and a comment.
 #ifndef SIMCORE_STATUS_H_
 #define SIMCORE_STATUS_H_
 
@@ -9,7 +11,7 @@
 
 namespace simcore {
 
-class Status {
+class [[nodiscard]] Status {
  public:
   enum class Code {
     kOk,

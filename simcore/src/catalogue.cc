@@ -1,0 +1,169 @@
+// The catalogues (simcore/catalogue.h): one row per ICV algorithm and one per
+// human driver model. The only place that lists them.
+#include "simcore/catalogue.h"
+
+#include <algorithm>
+#include <cmath>
+#include <iterator>
+
+#include "controller.h"
+#include "db_controller.h"
+#include "driver.h"
+#include "hv_driver.h"
+#include "sd_controller.h"
+#include "simcore/param_registry.h"
+#include "smc_controller.h"
+#include "tked_controller.h"
+
+namespace simcore {
+namespace {
+
+// Cost weights per vehicle-step, SD = 1. Measured on one core with
+//   build/platoonlab run --algorithms A --mpr 0.5,1 --iterations N
+//       --threads 1 --json out.json
+// as wall time / (sum over points of iterations x mean_steps_per_iteration x
+// n_vehicles): SD 27 ns, DB 38 ns, SMC 42 ns with the default parameters. The
+// weights round up (the figures vary by about 20 % between runs on a busy
+// machine).
+double SdWeight(const Params&) { return 1.0; }
+double DbWeight(const Params&) { return 1.5; }
+double SmcWeight(const Params&) { return 1.7; }
+
+// TKED, the same way at MPR 1 (and 0.5): 4.8 us per vehicle-step at H = 20,
+// blocks = 4 (the defaults); 18 us at H = 80, blocks = 16; 890 us at
+// H = 10000 (dt = 1 ms, horizon 10 s), blocks = 1. An evaluation loops over
+// H x blocks per ICV (the step response) and over H x the pair and gradient
+// tables; the fit base + per_cell x H x (blocks + columns) passes through the
+// three (97 + 0.26 H (blocks + 11.5) SD-steps); the constants below round it
+// up by 15 %. Beyond the default evaluation cap a solve may run that many
+// more evaluations: the weight scales with max_evaluations / 200.
+constexpr double kTkedBase = 110.0;
+constexpr double kTkedPerCell = 0.3;
+constexpr double kTkedColumns = 11.5;
+constexpr double kTkedDefaultEvaluations = 200.0;
+
+// H = round(horizon / dt), at least 1 (the cost model's HorizonSteps).
+int64_t TkedHorizonSteps(const Params& p) {
+  const double h = std::round(p.tked.horizon_s / p.time.dt_s);
+  return std::max<int64_t>(1, static_cast<int64_t>(std::min(h, 1e15)));
+}
+
+double TkedWeight(const Params& p) {
+  const double h = static_cast<double>(TkedHorizonSteps(p));
+  const double blocks = std::max(1, p.tked.blocks);
+  const double evaluations =
+      std::max(1.0, static_cast<double>(p.tked.max_evaluations) /
+                        kTkedDefaultEvaluations);
+  return (kTkedBase + kTkedPerCell * h * (blocks + kTkedColumns)) * evaluations;
+}
+
+int64_t NoBytes(const Params&) { return 0; }
+
+int64_t TkedBytes(const Params& p) {
+  // tked_problem.h: six (H + 1) x cols tables (cols <= n), two H x m
+  // scratch tables (m <= n - 1), the H x blocks step response; the plan
+  // (n x blocks) and NLopt's storage for the largest problem (dimension
+  // m x blocks; L-BFGS keeps 2 x lbfgs_memory vectors, the others a few).
+  const int64_t n = p.platoon.n_vehicles;
+  const int64_t h = TkedHorizonSteps(p);
+  const int64_t b = p.tked.blocks;
+  const int64_t dim = (n - 1) * b;
+  int64_t bytes = 8 * (6 * (h + 1) * n + 2 * h * (n - 1) + h * (b + 1) + n * b);
+  bytes += 8 * dim * (2 * p.tked.lbfgs_memory + 16);
+  // One nlopt::opt per dimension used (each holds a few dim-vectors).
+  bytes += 8 * 8 * b * (n - 1) * n / 2;
+  return bytes;
+}
+
+constexpr std::string_view kSdParams[] = {"sd."};
+constexpr std::string_view kSmcParams[] = {"smc."};
+constexpr std::string_view kTkedParams[] = {"tked.", "sd."};  // SD: fallback
+
+constexpr AlgorithmInfo kAlgorithmRows[] = {
+    {Algorithm::kDB,
+     "DB",
+     "Direct braking, eq. (2): full braking from the lead's V2V brake event",
+     {},
+     &MakePerLaneController<&DbCommand>,
+     &DbWeight,
+     &NoBytes,
+     ChunkSizeClass::kFast},
+    {Algorithm::kSD, "SD",
+     "Safe distance, eqs. (3)-(4): least deceleration that matches the "
+     "predecessor's speed before the gap shrinks to T_thw*v + eps",
+     kSdParams, &MakePerLaneController<&SdCommand>, &SdWeight, &NoBytes,
+     ChunkSizeClass::kFast},
+    {Algorithm::kSMC, "SMC",
+     "Sliding-mode CACC (PATH), eqs. (5)-(7): predecessor and lead "
+     "accelerations with spacing-error feedback",
+     kSmcParams, &MakePerLaneController<&SmcCommand>, &SmcWeight, &NoBytes,
+     ChunkSizeClass::kFast},
+    {Algorithm::kTKED, "TKED",
+     "Cooperative MPC, eqs. (8)-(11): one planner minimises the summed "
+     "relative kinetic energy density of every pair next to an ICV",
+     kTkedParams, &MakeTkedController, &TkedWeight, &TkedBytes,
+     ChunkSizeClass::kSlow},
+};
+static_assert(
+    [] {
+      if (std::size(kAlgorithmRows) != std::size(kAlgorithms)) return false;
+      for (std::size_t i = 0; i < std::size(kAlgorithmRows); ++i) {
+        if (kAlgorithmRows[i].algorithm != kAlgorithms[i]) return false;
+      }
+      return true;
+    }(),
+    "one catalogue row per Algorithm, in the order of their values");
+
+constexpr DriverModelInfo kDriverRows[] = {
+    {HvModel::kPaper, "paper",
+     "the paper's stimulus-response model, eq. (1): a_des = alpha_i (v_{i-1} "
+     "- v_i) after the reaction time (hv.reaction, hv.brake_lights, "
+     "hv.looming_threshold_radps)",
+     &MakePaperDriver},
+};
+static_assert(kDriverRows[0].model == HvModel::kPaper,
+              "one driver row per HvModel, in the order of their values");
+
+}  // namespace
+
+const char* ChunkSizeClassName(ChunkSizeClass size_class) {
+  return size_class == ChunkSizeClass::kSlow ? "slow" : "fast";
+}
+
+std::span<const AlgorithmInfo> AlgorithmCatalogue() { return kAlgorithmRows; }
+
+const AlgorithmInfo& AlgorithmInfoOf(Algorithm algorithm) {
+  const std::size_t i = static_cast<std::size_t>(algorithm);
+  return kAlgorithmRows[i < std::size(kAlgorithmRows) ? i : 0];
+}
+
+std::vector<std::string> ParamKeysOf(const AlgorithmInfo& info) {
+  std::vector<std::string> keys;
+  for (const ParamInfo& p : ParamRegistry()) {
+    for (std::string_view prefix : info.param_prefixes) {
+      if (p.key.starts_with(prefix)) {
+        keys.push_back(p.key);
+        break;
+      }
+    }
+  }
+  return keys;
+}
+
+std::span<const DriverModelInfo> DriverModelCatalogue() { return kDriverRows; }
+
+const DriverModelInfo& DriverModelInfoOf(HvModel model) {
+  const std::size_t i = static_cast<std::size_t>(model);
+  return kDriverRows[i < std::size(kDriverRows) ? i : 0];
+}
+
+std::unique_ptr<Controller> MakeController(Algorithm algorithm,
+                                           const Params& params) {
+  return AlgorithmInfoOf(algorithm).make_controller(params);
+}
+
+std::unique_ptr<Driver> MakeDriver(const Params& params) {
+  return DriverModelInfoOf(params.hv.model).make_driver(params);
+}
+
+}  // namespace simcore

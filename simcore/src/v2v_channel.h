@@ -1,0 +1,73 @@
+// V2V: the messages the cars broadcast and the one channel that carries them
+// (internal to simcore; docs/model.md section 5). Every car sends its state at
+// the start of every step; what a receiver has at step k is, per sender, the
+// newest message delivered by then. The first (and today only) model of the
+// channel is a fixed delay of icv.comm_delay_steps steps, lossless; latency
+// distributions and losses belong here, behind the same Received().
+#ifndef SIMCORE_SRC_V2V_CHANNEL_H_
+#define SIMCORE_SRC_V2V_CHANNEL_H_
+
+#include <cstddef>
+#include <vector>
+
+namespace simcore {
+
+// A car's broadcast state as received.
+struct V2vMessage {
+  double v_mps = 0.0;   // its speed at the step it was sent
+  double a_mps2 = 0.0;  // its actual acceleration then
+  int sent_step = -1;   // that step; -1: nothing received yet (the initial
+                        // state stands in: v0, a = 0)
+};
+
+// The fixed-delay channel of one simulator. Begin sizes it once per
+// iteration; Send allocates nothing.
+class V2vChannel {
+ public:
+  // Before step 0: n cars at v0, a = 0; messages arrive delay_steps late.
+  void Begin(int n, int delay_steps, double v0_mps) {
+    n_ = n;
+    delay_ = delay_steps;
+    ring_ = delay_steps + 1;
+    v_hist_.assign(static_cast<size_t>(n) * ring_, v0_mps);
+    a_hist_.assign(static_cast<size_t>(n) * ring_, 0.0);
+    received_.assign(n, V2vMessage{v0_mps, 0.0, -1});
+  }
+
+  // The start of step k: every car sends (v, a) of step k; then received()
+  // holds, per car, its state of step k - delay (the initial state while
+  // k < delay).
+  void Send(int k, const double* v_mps, const double* a_mps2) {
+    const int slot = k % ring_;
+    double* const vh = v_hist_.data();
+    double* const ah = a_hist_.data();
+    for (int i = 0; i < n_; ++i) {
+      vh[static_cast<size_t>(i) * ring_ + slot] = v_mps[i];
+      ah[static_cast<size_t>(i) * ring_ + slot] = a_mps2[i];
+    }
+    if (k < delay_) return;
+    const int sent = k - delay_;
+    const int from = sent % ring_;
+    V2vMessage* const out = received_.data();
+    for (int i = 0; i < n_; ++i) {
+      out[i].v_mps = vh[static_cast<size_t>(i) * ring_ + from];
+      out[i].a_mps2 = ah[static_cast<size_t>(i) * ring_ + from];
+      out[i].sent_step = sent;
+    }
+  }
+
+  // Per car (index 0 = the lead): the message the others hold of it.
+  const V2vMessage* received() const { return received_.data(); }
+  int delay_steps() const { return delay_; }
+
+ private:
+  int n_ = 0;
+  int delay_ = 0;
+  int ring_ = 1;
+  std::vector<double> v_hist_, a_hist_;  // n x ring, car-major
+  std::vector<V2vMessage> received_;
+};
+
+}  // namespace simcore
+
+#endif  // SIMCORE_SRC_V2V_CHANNEL_H_
