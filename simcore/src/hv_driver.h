@@ -28,6 +28,7 @@
 
 namespace simcore {
 
+using hv_paper::kLoomingWidthM;
 using hv_paper::ReactionSteps;
 
 // BeginIteration sizes the buffers once per iteration; Sense and Decide
@@ -92,9 +93,8 @@ inline void PaperDriver::Sense(int k, const double* x_m, const double* v_mps,
   for (int i = 1; i < n; ++i) {
     if (cue_step[i] >= 0) continue;
     hv_paper::LaneState lane{brake_step[i], cue_step[i]};
-    hv_paper::SenseCue(settings_, k, brake_step[i - 1],
-                       BumperGap(x_m[i - 1], x_m[i], length[i - 1]),
-                       v_mps[i] - v_mps[i - 1], &lane);
+    hv_paper::SenseCue(settings_, k, brake_step[i - 1], x_m[i - 1], x_m[i],
+                       length[i - 1], v_mps[i - 1], v_mps[i], &lane);
     cue_step[i] = lane.cue_step;
   }
   v_prev_.swap(v_now_);

@@ -65,13 +65,17 @@ struct LaneState {
 
 // The sense stage of lane i at step k, given its predecessor's light step
 // (updated first, front to back): the clock starts at the predecessor's
-// lights, or at the looming cue.
+// lights, or at the looming cue (front bumper positions, the predecessor's
+// length, both speeds; the gap is computed only when the cue is on).
 inline void SenseCue(const Settings& s, int k, int pred_brake_step,
-                     double gap_m, double closing_mps, LaneState* lane) {
+                     double pred_x_m, double x_m, double pred_length_m,
+                     double pred_v_mps, double v_mps, LaneState* lane) {
   if (lane->cue_step >= 0) return;
   if (pred_brake_step >= 0) {
     lane->cue_step = pred_brake_step;
-  } else if (Looming(s, gap_m, closing_mps)) {
+  } else if (s.looming_radps > 0.0 &&
+             Looming(s, BumperGap(pred_x_m, x_m, pred_length_m),
+                     v_mps - pred_v_mps)) {
     lane->cue_step = k;
   }
 }

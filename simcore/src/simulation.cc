@@ -7,6 +7,7 @@
 
 #include "controller.h"
 #include "driver.h"
+#include "hv_driver.h"
 #include "simcore/models.h"
 #include "v2v_channel.h"
 
@@ -20,7 +21,9 @@ namespace {
 // this file, so that the compiler inlines each stage into the step loop.
 struct Pipeline {
   explicit Pipeline(const Params& params)
-      : prm(params), hv(MakeDriver(params)) {}
+      : prm(params),
+        hv(MakeDriver(params)),
+        paper(dynamic_cast<PaperDriver*>(hv.get())) {}
 
   // Before step 0: every car at v0 and a = 0 at its initial position.
   void Begin(const Platoon& platoon, int icv_count);
@@ -41,6 +44,9 @@ struct Pipeline {
 
   const Params& prm;
   std::unique_ptr<Driver> hv;  // the catalogue's model for hv.model
+  // hv itself when it is the paper's model: called as the final class, so
+  // that its Sense and Decide inline into the step loop.
+  PaperDriver* paper = nullptr;
   const Platoon* p = nullptr;
   int n = 0;
   std::vector<double> x_m, v_mps, a_mps2, a_des_mps2;
@@ -107,10 +113,15 @@ void Pipeline::Sense(int k) {
   const double* const v = v_mps.data();
   const double* const a = a_mps2.data();
   // a_des still holds the previous step's commands (0 before step 0).
-  hv->Sense(k, x_m.data(), v, a, a_des_mps2.data());
+  if (paper) {
+    paper->Sense(k, x_m.data(), v, a, a_des_mps2.data());
+  } else {
+    hv->Sense(k, x_m.data(), v, a, a_des_mps2.data());
+  }
   // V2V: every car's state of step k - comm_delay (the initial state before).
   v2v.Send(k, v, a);
-  const V2vMessage& lead = v2v.received()[0];
+  view.msg = v2v.received();
+  const V2vMessage& lead = view.msg[0];
   view.lead_v_msg_mps = lead.v_mps;
   view.lead_a_msg_mps2 = lead.a_mps2;
   view.lead_brake_received = lead.sent_step >= 0;  // it brakes from k = 0
@@ -123,7 +134,11 @@ void Pipeline::Decide(Controller* controller) {
   const double* const dmax = p->max_decel_mps2.data();
   const double a_max = prm.kinematics.a_max_mps2;
   a_des[0] = v[0] > 0.0 ? -dmax[0] : 0.0;  // the lead
-  hv->Decide(view.step, hvs, a_des);
+  if (paper) {
+    paper->Decide(view.step, hvs, a_des);
+  } else {
+    hv->Decide(view.step, hvs, a_des);
+  }
   if (controller) controller->Decide(view, icvs, a_des);
   for (int i = 0; i < n; ++i) {
     a_des[i] = std::clamp(a_des[i], -dmax[i], a_max);

@@ -20,8 +20,9 @@ struct V2vMessage {
                         // state stands in: v0, a = 0)
 };
 
-// The fixed-delay channel of one simulator. Begin sizes it once per
-// iteration; Send allocates nothing.
+// The fixed-delay channel of one simulator: a ring of the last delay + 1
+// steps' messages, step-major, so that a step's sending and receiving are
+// contiguous. Begin sizes it once per iteration; Send allocates nothing.
 class V2vChannel {
  public:
   // Before step 0: n cars at v0, a = 0; messages arrive delay_steps late.
@@ -29,43 +30,36 @@ class V2vChannel {
     n_ = n;
     delay_ = delay_steps;
     ring_ = delay_steps + 1;
-    v_hist_.assign(static_cast<size_t>(n) * ring_, v0_mps);
-    a_hist_.assign(static_cast<size_t>(n) * ring_, 0.0);
-    received_.assign(n, V2vMessage{v0_mps, 0.0, -1});
+    ring_msgs_.assign(static_cast<size_t>(n) * ring_, V2vMessage{});
+    initial_.assign(n, V2vMessage{v0_mps, 0.0, -1});
+    received_ = initial_.data();
   }
 
   // The start of step k: every car sends (v, a) of step k; then received()
   // holds, per car, its state of step k - delay (the initial state while
   // k < delay).
   void Send(int k, const double* v_mps, const double* a_mps2) {
-    const int slot = k % ring_;
-    double* const vh = v_hist_.data();
-    double* const ah = a_hist_.data();
-    for (int i = 0; i < n_; ++i) {
-      vh[static_cast<size_t>(i) * ring_ + slot] = v_mps[i];
-      ah[static_cast<size_t>(i) * ring_ + slot] = a_mps2[i];
-    }
-    if (k < delay_) return;
-    const int sent = k - delay_;
-    const int from = sent % ring_;
-    V2vMessage* const out = received_.data();
-    for (int i = 0; i < n_; ++i) {
-      out[i].v_mps = vh[static_cast<size_t>(i) * ring_ + from];
-      out[i].a_mps2 = ah[static_cast<size_t>(i) * ring_ + from];
-      out[i].sent_step = sent;
+    V2vMessage* const out =
+        ring_msgs_.data() + static_cast<size_t>(k % ring_) * n_;
+    for (int i = 0; i < n_; ++i) out[i] = V2vMessage{v_mps[i], a_mps2[i], k};
+    if (k >= delay_) {
+      received_ =
+          ring_msgs_.data() + static_cast<size_t>((k - delay_) % ring_) * n_;
     }
   }
 
-  // Per car (index 0 = the lead): the message the others hold of it.
-  const V2vMessage* received() const { return received_.data(); }
+  // Per car (index 0 = the lead): the message the others hold of it; valid
+  // until the next Send.
+  const V2vMessage* received() const { return received_; }
   int delay_steps() const { return delay_; }
 
  private:
   int n_ = 0;
   int delay_ = 0;
   int ring_ = 1;
-  std::vector<double> v_hist_, a_hist_;  // n x ring, car-major
-  std::vector<V2vMessage> received_;
+  std::vector<V2vMessage> ring_msgs_;  // ring_ x n, step-major
+  std::vector<V2vMessage> initial_;    // what stands in before the first
+  const V2vMessage* received_ = nullptr;
 };
 
 }  // namespace simcore

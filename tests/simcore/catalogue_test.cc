@@ -259,12 +259,13 @@ TEST(HvPaperTest, BrakeLightReadingsAndLoomingCue) {
   EXPECT_FALSE(hv_paper::Looming(s, 0.0, -1.0));  // opening
   EXPECT_TRUE(hv_paper::Looming(s, -0.1, 0.01));  // closed and closing
   // The clock: the predecessor's lights first, else looming.
+  // Gap 50 m, closing 1 m/s: below the threshold; gap 1 m, closing 9: above.
   hv_paper::LaneState lane;
-  hv_paper::SenseCue(s, 7, -1, 50.0, 1.0, &lane);
+  hv_paper::SenseCue(s, 7, -1, 50.0, 0.0, 0.0, 0.0, 1.0, &lane);
   EXPECT_EQ(lane.cue_step, -1);
-  hv_paper::SenseCue(s, 8, 5, 50.0, 1.0, &lane);
+  hv_paper::SenseCue(s, 8, 5, 50.0, 0.0, 0.0, 0.0, 1.0, &lane);
   EXPECT_EQ(lane.cue_step, 5);
-  hv_paper::SenseCue(s, 9, 2, 1.0, 9.0, &lane);
+  hv_paper::SenseCue(s, 9, 2, 1.0, 0.0, 0.0, 0.0, 9.0, &lane);
   EXPECT_EQ(lane.cue_step, 5);  // started once
   EXPECT_FALSE(hv_paper::Reacting(10, 5, 6));
   EXPECT_TRUE(hv_paper::Reacting(11, 5, 6));
@@ -288,7 +289,6 @@ TEST(HvPaperTest, SimulatedHvFollowsTheModelFunctions) {
   const int n = 3;
   std::unique_ptr<Driver> driver = MakeDriver(params);
   driver->BeginIteration(p);
-  const hv_paper::Settings s = hv_paper::SettingsOf(params);
   std::vector<double> a_des_prev(n, 0.0), v_prev(n, p.v0_mps);
   int checked = 0;
   for (size_t k = 0; (k + 2) * n <= trace.size(); ++k) {
