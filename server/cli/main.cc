@@ -21,6 +21,8 @@ commands:
                      [--threads N] [--set key=value ...] [--calibrate KEY]
            writes DIR/claims.json, DIR/report.md, DIR/report.html
   params   every model parameter: key, unit, default, range, description
+  algorithms  every algorithm and human driver model of the catalogue: name, chunk size
+           class, cost weight, parameters, description
 )";
 
 constexpr const char* kUsageTail =
@@ -49,6 +51,7 @@ int main(int argc, char** argv) {
   if (command == "run") return RunCommand(argc, argv);
   if (command == "trace") return TraceCommand(argc, argv);
   if (command == "params") return ParamsCommand(argc, argv);
+  if (command == "algorithms") return AlgorithmsCommand(argc, argv);
   if (command == "reproduce") return ReproduceCommand(argc, argv);
   if (command == "serve") return ServeCommand(argc, argv);
   if (command == "token") return TokenCommand(argc, argv);
@@ -56,7 +59,7 @@ int main(int argc, char** argv) {
   if (command == "quota") return QuotaCommand(argc, argv);
   if (command == "worker") return WorkerCommand(argc, argv);
   std::cerr << "platoonlab: unknown command '" << command
-            << "' (valid: run, reproduce, trace, params, serve, token, quota, "
-               "backup, worker, help)\n";
+            << "' (valid: run, reproduce, trace, params, algorithms, serve, "
+               "token, quota, backup, worker, help)\n";
   return 2;
 }
