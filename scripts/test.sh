@@ -20,7 +20,7 @@ if [ "${PLATOONLAB_SKIP_SANITIZERS:-0}" != 1 ]; then
   cmake --build build-asan -j"$(nproc)" --target simcore_tests study_tests jobs_tests >&2
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
     ctest --test-dir build-asan --output-on-failure -L 'simcore|study|jobs' --timeout 900 \
-      -E 'ShapeTest'  # the statistical shape checks run the same code at length: release only
+      -E 'ShapeTest|TkedNewtonStudyTest'  # the statistical checks (shapes, newton against lbfgs) run the same code at length: release only
 
   echo "== libFuzzer harnesses under ASan + UBSan" >&2
   tests/fuzz/run.sh "${PLATOONLAB_FUZZ_SECONDS:-30}"
