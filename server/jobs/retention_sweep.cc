@@ -2,8 +2,9 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <ctime>
 #include <vector>
+
+#include "study/clock.h"
 
 namespace platoonlab::jobs {
 namespace {
@@ -13,16 +14,6 @@ constexpr int kBatch = 100;  // studies read per query of a sweep
 std::chrono::milliseconds IntervalOf(double retention_s) {
   const double ms = std::clamp(retention_s * 100.0, 1000.0, 3'600'000.0);
   return std::chrono::milliseconds(static_cast<int64_t>(ms));
-}
-
-// The UTC time `seconds` before now, RFC 3339 as study::NowUtc writes it.
-std::string UtcSecondsAgo(double seconds) {
-  const std::time_t t = std::time(nullptr) - static_cast<std::time_t>(seconds);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
 }
 
 std::string Days(double d) {
@@ -66,7 +57,7 @@ int RetentionSweep::SweepOnce() {
       std::lock_guard<std::mutex> lock(mu_);
       if (stopping_) return purged;
     }
-    const std::string cutoff = UtcSecondsAgo(retention_s_);
+    const std::string cutoff = study::UtcSecondsAgo(retention_s_);
     std::vector<int64_t> ids;
     Status s = reads_->With([&](store::StudyStore& st) {
       return st.ExpiredStudies(cutoff, kBatch, &ids);

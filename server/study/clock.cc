@@ -3,14 +3,22 @@
 #include <ctime>
 
 namespace platoonlab::study {
+namespace {
 
-std::string NowUtc() {
-  std::time_t t = std::time(nullptr);
+std::string Rfc3339(std::time_t t) {
   std::tm tm{};
   gmtime_r(&t, &tm);
   char buf[32];
   std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
   return buf;
+}
+
+}  // namespace
+
+std::string NowUtc() { return Rfc3339(std::time(nullptr)); }
+
+std::string UtcSecondsAgo(double seconds) {
+  return Rfc3339(std::time(nullptr) - static_cast<std::time_t>(seconds));
 }
 
 }  // namespace platoonlab::study

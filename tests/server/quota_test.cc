@@ -15,22 +15,13 @@
 #include "store/migrations.h"
 #include "store/sqlite.h"
 #include "store/study_store.h"
+#include "study/clock.h"
 #include "study/study_row.h"
 
 namespace platoonlab::testing {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-// The UTC time `seconds` ago, as the server stores times.
-std::string UtcSecondsAgo(double seconds) {
-  const std::time_t t = std::time(nullptr) - static_cast<std::time_t>(seconds);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
 
 const json kTiny = {{"algorithms", {"SD"}}, {"mpr", {0.5}}, {"iterations", 1}};
 
@@ -190,8 +181,8 @@ TEST(QuotaTest, RetentionPurgesOldDismissedAndFailedStudies) {
   ServerProcess server(dir.path(), {"--retention-days", "1"});
   // Backdated rows written through the store: failed and dismissed 3 days
   // ago, failed an hour ago.
-  const std::string old_time = UtcSecondsAgo(3 * 86400.0);
-  const std::string recent = UtcSecondsAgo(3600.0);
+  const std::string old_time = study::UtcSecondsAgo(3 * 86400.0);
+  const std::string recent = study::UtcSecondsAgo(3600.0);
   int64_t old_failed = 0, old_dismissed = 0, recent_failed = 0;
   {
     store::Connection conn;
