@@ -133,7 +133,8 @@ TEST(Worker, RunsATaskIntoTheSpoolAndMarksIt) {
               {1, simcore::Algorithm::kSD, 1, 1.0, 5, 3}};
   const std::string task_path = (dir / "b1" / "0.task").string();
   ASSERT_TRUE(WriteFileAtomic(task_path, TaskToJson(t)).ok());
-  ASSERT_TRUE(RunTask(dir.string(), task_path, nullptr).ok());
+  const simcore::Status run = RunTask(dir.string(), task_path, nullptr);
+  ASSERT_TRUE(run.ok()) << run.message();
   std::string text;
   ASSERT_TRUE(ReadFileBounded(MarkerPathOf(task_path), 1 << 16, &text).ok());
   Marker m;
@@ -173,16 +174,17 @@ TEST(Worker, ATaskFileWrittenBeforeNewtonRunsOnLbfgs) {
   t.seed = 42;
   t.config_json = config.str();
   t.results_dir = "srv/s4/results";
-  t.chunks = {{0, simcore::Algorithm::kTKED, 8, 0.8, 0, 3}};
+  t.chunks = {{8, simcore::Algorithm::kTKED, 8, 0.8, 0, 3}};
   const std::string task_path = (dir / "b1" / "0.task").string();
   ASSERT_TRUE(WriteFileAtomic(task_path, TaskToJson(t)).ok());
-  ASSERT_TRUE(RunTask(dir.string(), task_path, nullptr).ok());
+  const simcore::Status run = RunTask(dir.string(), task_path, nullptr);
+  ASSERT_TRUE(run.ok()) << run.message();
   std::string bytes;
-  ASSERT_TRUE(ReadFileBounded((dir / t.results_dir / ResultName(0, 0)).string(),
+  ASSERT_TRUE(ReadFileBounded((dir / t.results_dir / ResultName(8, 0)).string(),
                               kMaxResultBytes, &bytes)
                   .ok());
   std::vector<simcore::IterationRecord> back;
-  ASSERT_TRUE(DecodeResult(bytes, 4, 0, 0, 3, &back).ok());
+  ASSERT_TRUE(DecodeResult(bytes, 4, 8, 0, 3, &back).ok());
   simcore::Params lbfgs;
   lbfgs.tked.algorithm = simcore::TkedAlgorithm::kLbfgs;
   ExpectSame(Simulate(simcore::Algorithm::kTKED, 0.8, 0, 3, lbfgs), back);
