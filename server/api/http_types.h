@@ -65,6 +65,20 @@ struct ApiResponse {
   }
 };
 
+// The 304 for a request whose If-None-Match names `etag` (alone, in a list
+// or as W/"...") or is "*"; nothing when the body must be sent.
+inline std::optional<ApiResponse> NotModified(const ApiRequest& req,
+                                              const std::string& etag) {
+  std::optional<std::string> inm = req.Header("if-none-match");
+  if (!inm || (*inm != "*" && inm->find(etag) == std::string::npos))
+    return std::nullopt;
+  ApiResponse not_modified;
+  not_modified.status = 304;
+  not_modified.content_type.clear();
+  not_modified.SetHeader("ETag", etag);
+  return not_modified;
+}
+
 }  // namespace platoonlab::api
 
 #endif  // PLATOONLAB_API_HTTP_TYPES_H_

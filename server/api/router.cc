@@ -142,15 +142,8 @@ ApiResponse Router::DispatchRoute(ApiRequest& req,
       etag = BodyEtag(res.body);
       res.SetHeader("ETag", etag);
     }
-    std::optional<std::string> inm = req.Header("if-none-match");
-    if (inm &&
-        (*inm == etag || *inm == "*" || inm->find(etag) != std::string::npos)) {
-      ApiResponse not_modified;
-      not_modified.status = 304;
-      not_modified.content_type.clear();
-      not_modified.SetHeader("ETag", etag);
-      return not_modified;
-    }
+    if (std::optional<ApiResponse> not_modified = NotModified(req, etag))
+      return *not_modified;
   }
   return res;
 }

@@ -128,15 +128,8 @@ ApiResponse Handlers::Trajectory(ApiRequest& req) {
       "trajectory/1 " + row.config_json + " " + std::to_string(plan.seed) +
       " " + simcore::AlgorithmName(alg) + " " + std::to_string(mpr_index) +
       " " + std::to_string(iteration));
-  if (std::optional<std::string> inm = req.Header("if-none-match")) {
-    if (*inm == "*" || inm->find(etag) != std::string::npos) {
-      ApiResponse not_modified;
-      not_modified.status = 304;
-      not_modified.content_type.clear();
-      not_modified.SetHeader("ETag", etag);
-      return not_modified;
-    }
-  }
+  if (std::optional<ApiResponse> not_modified = NotModified(req, etag))
+    return *not_modified;
 
   // Off the HTTP threads: a bounded pool (full: 503, try again).
   auto result = std::make_shared<std::promise<std::string>>();

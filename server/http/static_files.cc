@@ -122,14 +122,9 @@ api::ApiResponse StaticFiles::Serve(const api::ApiRequest& req) const {
       static_cast<unsigned long long>(st.st_mtim.tv_sec) * 1000000000ull +
           static_cast<unsigned long long>(st.st_mtim.tv_nsec));
   r.SetHeader("ETag", etag);
-  if (std::optional<std::string> inm = req.Header("if-none-match");
-      inm && (*inm == "*" || inm->find(etag) != std::string::npos)) {
-    api::ApiResponse not_modified;
-    not_modified.status = 304;
-    not_modified.content_type.clear();
-    not_modified.SetHeader("ETag", etag);
-    return not_modified;
-  }
+  if (std::optional<api::ApiResponse> not_modified =
+          api::NotModified(req, etag))
+    return *not_modified;
   const uint64_t size = static_cast<uint64_t>(st.st_size);
   if (size <= kWholeFileBytes) {
     r.body.resize(size);
