@@ -295,7 +295,7 @@ TEST_F(FrontDoorTest, SlowClientsHoldNeitherThreadsNorShutdown) {
       "trickle: p50 %.1f ms, p99 %.1f ms, max %.1f ms, failed %d\n",
       probes.p50_ms, probes.p99_ms, probes.max_ms, probes.failed);
   EXPECT_EQ(probes.failed, 0);
-  EXPECT_LT(probes.p99_ms, 1000.0);
+  EXPECT_LT(probes.p99_ms, kProbeP99BoundMs);
   // Wait out the deadline: the held ones get 408 at 10 s.
   std::this_thread::sleep_until(slow.all_open() + milliseconds(12500));
   const std::vector<Tricklers::Closed> closed = slow.Stop();

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "server_process.h"
+
 namespace platoonlab::testing {
 
 struct Target {
@@ -124,6 +126,15 @@ struct ProbeStats {
   double p50_ms = 0, p99_ms = 0, max_ms = 0;
   int failed = 0;  // no 200 within 5 s
 };
+
+// The bound on a probe's p99 beside held connections [ms]. What it catches is
+// a held connection that holds a thread: a probe then waits for a thread
+// until a lagging reader is cut (the rate floor's 2 s window) or a write times
+// out (5 s). In release the bound is 1 s. Under ThreadSanitizer the server
+// runs 5-15x slower and one probe in 40 has been seen at 1.08 s while p50 was
+// 1.5 ms, so there the bound is the 2 s window itself, which a held thread
+// still exceeds.
+inline constexpr double kProbeP99BoundMs = kThreadSanitizer ? 2000.0 : 1000.0;
 
 // `count` GET `path` requests from `source`, one after the other, each on a
 // new connection (connect, TLS handshake and answer timed together).

@@ -98,7 +98,7 @@ TEST_F(HostileHttpTest, IdleAndNonReadingClientsHoldNoThread) {
       "failed %d\n",
       probes.p50_ms, probes.p99_ms, probes.max_ms, probes.failed);
   EXPECT_EQ(probes.failed, 0);
-  EXPECT_LT(probes.p99_ms, 1000.0);
+  EXPECT_LT(probes.p99_ms, kProbeP99BoundMs);
   // The lagging readers are cut off (reset) by the rate floor (16 KiB/s over
   // 2 s), or at once when half the threads serve lagging readers already;
   // well before the 5 s write timeout either way. At 3 s they start to read:

@@ -308,7 +308,7 @@ TEST_F(ProxyTest, SlowClientsThroughTheProxy) {
       "failed %d\n",
       probes.p50_ms, probes.p99_ms, probes.max_ms, probes.failed);
   EXPECT_EQ(probes.failed, 0);
-  EXPECT_LT(probes.p99_ms, 1000.0);
+  EXPECT_LT(probes.p99_ms, kProbeP99BoundMs);
   // client_header_timeout 10s closes them all.
   std::this_thread::sleep_until(slow.all_open() + milliseconds(12500));
   const auto closed = slow.Stop();
@@ -351,7 +351,7 @@ TEST_F(ProxyHeldConnectionsTest, IdleAndNonReadingClientsThroughTheProxy) {
       "ms, max %.1f ms, failed %d\n",
       probes.p50_ms, probes.p99_ms, probes.max_ms, probes.failed);
   EXPECT_EQ(probes.failed, 0);
-  EXPECT_LT(probes.p99_ms, 1000.0);
+  EXPECT_LT(probes.p99_ms, kProbeP99BoundMs);
   milliseconds took{};
   EXPECT_EQ(server_->Stop(&took), 0) << server_->Log();
   EXPECT_LT(took.count(), 5000);
