@@ -12,11 +12,19 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 scripts/setup.sh --browser
-ctest --test-dir build --output-on-failure --timeout 900
+# The tests that measure the server's latency, threads and memory (label
+# server) run one at a time; the rest (the model's statistics, the lint
+# scripts, the CLI, the dashboard, the Python client and the Slurm cluster, whose
+# waits are bounds, not measurements) three at a time.
+ctest --test-dir build --output-on-failure --timeout 900 -LE server -j3
+ctest --test-dir build --output-on-failure --timeout 900 -L server
 
 if [ "${PLATOONLAB_SKIP_SANITIZERS:-0}" != 1 ]; then
   echo "== simcore, study and jobs tests under ASan + UBSan" >&2
-  cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPLATOONLAB_SANITIZE=ON >&2
+  # Line tables only (-g1): a report still names file and line, and full debug
+  # information is about a third of a sanitizer build's compile time.
+  cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPLATOONLAB_SANITIZE=ON \
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" >&2
   cmake --build build-asan -j"$(nproc)" --target simcore_tests study_tests jobs_tests >&2
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
     ctest --test-dir build-asan --output-on-failure -L 'simcore|study|jobs' --timeout 900 \
@@ -26,7 +34,8 @@ if [ "${PLATOONLAB_SKIP_SANITIZERS:-0}" != 1 ]; then
   tests/fuzz/run.sh "${PLATOONLAB_FUZZ_SECONDS:-30}"
 
   echo "== jobs and server tests under TSan" >&2
-  cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPLATOONLAB_SANITIZE=thread >&2
+  cmake -S . -B build-tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DPLATOONLAB_SANITIZE=thread \
+    -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG" >&2
   cmake --build build-tsan -j"$(nproc)" --target jobs_tests server_tests platoonlab >&2
   # A report fails the test that made it: the test binary's own by its exit
   # code, the server's by ServerProcess finding it in the server's log.

@@ -1,6 +1,13 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# The test binaries' own sources compile at -O1 whatever the build type: their
+# compile time is GoogleTest's and JSON's templates (-O3 costs a third more),
+# and what they run fast is the libraries, which keep the build type's level.
+function(platoonlab_test_sources_o1 target)
+  target_compile_options(${target} PRIVATE -O1)
+endfunction()
+
 # tests/simcore/*_test.cc: the model, one binary.
 file(GLOB SIMCORE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/simcore/*_test.cc)
 add_executable(simcore_tests ${SIMCORE_TEST_SOURCES})
@@ -14,6 +21,7 @@ add_executable(tked_corpus tools/tked_corpus.cc)
 target_include_directories(tked_corpus PRIVATE ${CMAKE_SOURCE_DIR}/simcore/src
                                                ${CMAKE_CURRENT_SOURCE_DIR}/simcore)
 target_link_libraries(tked_corpus PRIVATE simcore)
+platoonlab_test_sources_o1(simcore_tests)
 gtest_discover_tests(simcore_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS simcore)
 
 # bench/det_log_compare: simcore's deterministic log against libm's over the
@@ -31,6 +39,7 @@ target_link_libraries(study_tests PRIVATE platoonlab_study GTest::gtest_main)
 set(STORED_CONFIG_BEFORE_NEWTON ${CMAKE_CURRENT_SOURCE_DIR}/testdata/config_stored_before_newton.json)
 target_compile_definitions(study_tests PRIVATE
   STORED_CONFIG_BEFORE_NEWTON="${STORED_CONFIG_BEFORE_NEWTON}")
+platoonlab_test_sources_o1(study_tests)
 gtest_discover_tests(study_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS study)
 
 # tests/jobs/*_test.cc: the local runner and the executor seam.
@@ -39,6 +48,7 @@ add_executable(jobs_tests ${JOBS_TEST_SOURCES})
 target_link_libraries(jobs_tests PRIVATE platoonlab_api GTest::gtest_main)
 target_compile_definitions(jobs_tests PRIVATE
   STORED_CONFIG_BEFORE_NEWTON="${STORED_CONFIG_BEFORE_NEWTON}")
+platoonlab_test_sources_o1(jobs_tests)
 gtest_discover_tests(jobs_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS jobs)
 
 # The layers' include rule (docs/architecture.md), and that the check catches a

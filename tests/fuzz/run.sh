@@ -17,7 +17,9 @@ fi
 
 launcher=()
 if command -v ccache >/dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
+# Line tables only: a crash's stack still names file and line.
 cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -gline-tables-only -DNDEBUG" \
   -DCMAKE_CXX_COMPILER=clang++ -DPLATOONLAB_FUZZ=ON "${launcher[@]}" >&2
 targets=()
 for n in "${names[@]}"; do targets+=("fuzz_$n"); done

@@ -13,5 +13,6 @@ target_compile_definitions(server_tests PRIVATE
 target_link_libraries(server_tests PRIVATE platoonlab_http PkgConfig::HTTPLIB ZLIB::ZLIB
                       OpenSSL::SSL SQLite::SQLite3 GTest::gtest_main Threads::Threads)
 add_dependencies(server_tests platoonlab)
+platoonlab_test_sources_o1(server_tests)
 gtest_discover_tests(server_tests DISCOVERY_TIMEOUT 60
                      PROPERTIES LABELS server TIMEOUT 120)
