@@ -12,62 +12,60 @@
 #                                      check that each is caught
 set -uo pipefail
 
-layers=(simcore study store jobs api http cli)
-rank_of() {
-  local i
-  for i in "${!layers[@]}"; do
-    [ "${layers[$i]}" = "$1" ] && { echo "$i"; return; }
-  done
-  echo -1
-}
-
+# One perl pass over every file (a shell loop forking per include took a
+# minute for the self-test's five checks).
 check() {
-  local root=$1 bad=0 file layer rank line target trank
-  while IFS= read -r file; do
-    rel=${file#"$root"/}
-    case "$rel" in
-      simcore/*) layer=simcore ;;
-      server/*/*) layer=${rel#server/}; layer=${layer%%/*} ;;
-      *) continue ;;
-    esac
-    rank=$(rank_of "$layer")
-    [ "$rank" -ge 0 ] || continue
-    while IFS= read -r line; do
-      target=$(sed -E 's/^#include *["<]([^">]*)[">].*/\1/' <<<"$line")
-      if [[ "$target" == *../* ]]; then
-        echo "$rel: '$line' climbs out of its folder" >&2; bad=1; continue
-      fi
-      trank=$(rank_of "${target%%/*}")
-      if [ "$trank" -gt "$rank" ]; then
-        echo "$rel: '$line' points up: $layer may include only ${layers[*]:0:$((rank + 1))}" >&2
-        bad=1
-      fi
-    done < <(grep -E '^#include *("|<(simcore|study|store|jobs|api|http|cli)/)' "$file")
-    if [ "$layer" = simcore ] && grep -qE '^#include *<(nlohmann/|sqlite3|httplib)' "$file"; then
-      echo "$rel: simcore includes a JSON, SQL or HTTP library" >&2; bad=1
-    fi
-    if [ "$layer" != store ] && grep -qE '^#include *<sqlite3' "$file"; then
-      echo "$rel: only store/ includes SQLite" >&2; bad=1
-    fi
-    if [ "$layer" != http ] && grep -qE '^#include *<httplib' "$file"; then
-      echo "$rel: only http/ includes cpp-httplib" >&2; bad=1
-    fi
-    if [ "$layer" != store ] && grep -qE '"(SELECT |INSERT INTO |DELETE FROM |UPDATE [a-z_]+ SET )' "$file"; then
-      echo "$rel: SQL outside store/" >&2; bad=1
-    fi
-  done < <(find "$root/simcore" "$root/server" -type f \( -name '*.h' -o -name '*.cc' \) | sort)
-  # SQL in raw string literals (R"(...)", R"sql(...)sql", across lines)
-  # outside store/: one pass over every file.
-  find "$root/simcore" "$root/server" -type f \( -name '*.h' -o -name '*.cc' \) \
-      -not -path "$root/server/store/*" -print0 | sort -z |
-    xargs -0 perl -0777 -ne '
-      while (/R"([^(\s]{0,16})\((.*?)\)\1"/gs) {
-        if ($2 =~ /\b(SELECT\s|INSERT\s+INTO\s|DELETE\s+FROM\s|UPDATE\s+[a-z_]+\s+SET\s|CREATE\s+(TABLE|INDEX)\s)/) {
-          print STDERR "$ARGV: SQL in a raw string outside store/\n"; $bad = 1; last;
+  local root=$1
+  find "$root/simcore" "$root/server" -type f \( -name '*.h' -o -name '*.cc' \) -print0 |
+    sort -z | xargs -0 perl -e '
+      my $root = shift @ARGV;
+      my @layers = qw(simcore study store jobs api http cli);
+      my %rank; @rank{@layers} = (0 .. $#layers);
+      my $bad = 0;
+      for my $file (@ARGV) {
+        (my $rel = $file) =~ s/^\Q$root\E\///;
+        my $layer;
+        if ($rel =~ m{^simcore/}) { $layer = "simcore"; }
+        elsif ($rel =~ m{^server/([^/]+)/}) { $layer = $1; }
+        else { next; }
+        next unless exists $rank{$layer};
+        my $rank = $rank{$layer};
+        open(my $fh, "<", $file) or die "$file: $!";
+        local $/; my $text = <$fh>; close $fh;
+        for my $line (split /\n/, $text) {
+          next unless $line =~ /^#include *("|<(simcore|study|store|jobs|api|http|cli)\/)/;
+          (my $target = $line) =~ s/^#include *["<]([^">]*)[">].*/$1/;
+          if ($target =~ /\.\.\//) {
+            print STDERR "$rel: \x27$line\x27 climbs out of its folder\n"; $bad = 1; next;
+          }
+          my ($first) = split /\//, $target;
+          my $trank = exists $rank{$first} ? $rank{$first} : -1;
+          if ($trank > $rank) {
+            print STDERR "$rel: \x27$line\x27 points up: $layer may include only @layers[0 .. $rank]\n";
+            $bad = 1;
+          }
+        }
+        if ($layer eq "simcore" && $text =~ /^#include *<(nlohmann\/|sqlite3|httplib)/m) {
+          print STDERR "$rel: simcore includes a JSON, SQL or HTTP library\n"; $bad = 1;
+        }
+        if ($layer ne "store" && $text =~ /^#include *<sqlite3/m) {
+          print STDERR "$rel: only store/ includes SQLite\n"; $bad = 1;
+        }
+        if ($layer ne "http" && $text =~ /^#include *<httplib/m) {
+          print STDERR "$rel: only http/ includes cpp-httplib\n"; $bad = 1;
+        }
+        next if $layer eq "store";
+        if ($text =~ /"(SELECT |INSERT INTO |DELETE FROM |UPDATE [a-z_]+ SET )/) {
+          print STDERR "$rel: SQL outside store/\n"; $bad = 1;
+        }
+        # SQL in raw string literals (R"(...)", R"sql(...)sql", across lines).
+        while ($text =~ /R"([^(\s]{0,16})\((.*?)\)\1"/gs) {
+          if ($2 =~ /\b(SELECT\s|INSERT\s+INTO\s|DELETE\s+FROM\s|UPDATE\s+[a-z_]+\s+SET\s|CREATE\s+(TABLE|INDEX)\s)/) {
+            print STDERR "$file: SQL in a raw string outside store/\n"; $bad = 1; last;
+          }
         }
       }
-      END { exit($bad ? 1 : 0) }' || bad=1
-  return $bad
+      exit($bad ? 1 : 0);' "$root"
 }
 
 if [ "${1:-}" = --self-test ]; then
@@ -101,7 +99,7 @@ fi
 
 root=${1:-$(cd "$(dirname "$0")/.." && pwd)}
 if check "$root"; then
-  echo "check_layers: every include points down the layers (${layers[*]})"
+  echo "check_layers: every include points down the layers (simcore study store jobs api http cli)"
 else
   echo "check_layers: includes that point up the layers (above)" >&2
   exit 1
