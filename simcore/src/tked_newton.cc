@@ -24,7 +24,14 @@ void TkedProblem::GaussNewtonHessianBody(double* hessian, Blocks blocks) const {
   const int n = m * nb;
   const int h = horizon_;
   const int rows = h + 1;
-  std::fill_n(hessian, static_cast<size_t>(n) * n, 0.0);
+  // Only the lower band of half-bandwidth 2 nb - 1 is written (zeroed first):
+  // the block tridiagonal part, and the structural zeros the banded solver
+  // reads.
+  const int band = 2 * nb - 1;
+  for (int j = 0; j < n; ++j) {
+    std::fill_n(hessian + static_cast<size_t>(j) * n + j,
+                std::min(n - j, band + 1), 0.0);
+  }
   const size_t table = static_cast<size_t>(m) * rows * nb;
   if (gn_dv_.size() < table) {
     gn_dv_.resize(table);
@@ -34,20 +41,28 @@ void TkedProblem::GaussNewtonHessianBody(double* hessian, Blocks blocks) const {
   if (gn_free_dv_.size() != one) {
     // d v(j) / d z and d x(j) / d z of a car that does not stop: S and
     // dt sum_{i<j} S(i), row-major by step (once per problem size).
+    // (The running sums are kept in locals: GCC 12 at -O3 miscompiled the
+    // form that reads the previous row back from the table, leaving
+    // d x / d z_b = 0 for b >= 1; the Hessian test against finite
+    // differences caught it.)
     gn_free_dv_.assign(one, 0.0);
     gn_free_dx_.assign(one, 0.0);
+    double v_prev[64] = {}, x_run[64] = {};  // nb <= 50 (the registry's bound)
     for (int j = 1; j <= h; ++j) {
       for (int b = 0; b < nb; ++b) {
-        gn_free_dv_[j * nb + b] = speed_response_(j - 1, b);
-        gn_free_dx_[j * nb + b] =
-            gn_free_dx_[(j - 1) * nb + b] + dt_ * gn_free_dv_[(j - 1) * nb + b];
+        x_run[b] += dt_ * v_prev[b];
+        v_prev[b] = speed_response_(j - 1, b);
+        gn_free_dv_[j * nb + b] = v_prev[b];
+        gn_free_dx_[j * nb + b] = x_run[b];
       }
     }
   }
   // Per ICV: the tables through the stop's clip (the shared ones when it
   // does not stop within the horizon).
-  gn_row_dv_.resize(m);
-  gn_row_dx_.resize(m);
+  if (gn_row_dv_.size() < static_cast<size_t>(m)) {
+    gn_row_dv_.resize(m);
+    gn_row_dx_.resize(m);
+  }
   for (int r = 0; r < m; ++r) {
     const double* lin_r = lin_speed_.data() + r * h;
     bool stops = false;
@@ -61,21 +76,73 @@ void TkedProblem::GaussNewtonHessianBody(double* hessian, Blocks blocks) const {
     double* dx = gn_dx_.data() + static_cast<size_t>(r) * one;
     std::fill_n(dv, nb, 0.0);
     std::fill_n(dx, nb, 0.0);
+    double v_prev[64] = {}, x_run[64] = {};
     for (int j = 1; j <= h; ++j) {
       const bool moving = lin_r[j - 1] > 0.0;
       for (int b = 0; b < nb; ++b) {
-        dv[j * nb + b] = moving ? gn_free_dv_[j * nb + b] : 0.0;
-        dx[j * nb + b] = dx[(j - 1) * nb + b] + dt_ * dv[(j - 1) * nb + b];
+        x_run[b] += dt_ * v_prev[b];
+        v_prev[b] = moving ? gn_free_dv_[j * nb + b] : 0.0;
+        dv[j * nb + b] = v_prev[b];
+        dx[j * nb + b] = x_run[b];
       }
     }
     gn_row_dv_[r] = dv;
     gn_row_dx_[r] = dx;
   }
+  // The HV behind the run (hv_model): its speed and position respond to the
+  // last ICV's plan through eq. (1) and eq. (13), affinely between the gates
+  // of the last Cost (the clamp of u, the stop). Forward sensitivities:
+  //   du(j) = alpha (dv_p(j-1) - dv_h(j-1)) where the clamp passes (j >= 1)
+  //   dv_h(j+1) = [v_lin > 0] (dv_h(j) + dt da(j)), dx_h(j+1) = dx_h(j) + dt
+  //   dv_h(j), da(j+1) = c da(j) + (dt/tau) du(j).
+  int hv_column = -1;
+  const double* hv_dv = nullptr;
+  const double* hv_dx = nullptr;
+  for (const HvColumn& col : hv_columns_) {
+    if (col.pred_column < 0) continue;
+    hv_column = col.column;
+    if (gn_hv_dv_.size() < one) {
+      gn_hv_dv_.resize(one);
+      gn_hv_dx_.resize(one);
+    }
+    double* dvh = gn_hv_dv_.data();
+    double* dxh = gn_hv_dx_.data();
+    const double* dvp = gn_row_dv_[col.pred_column];
+    const double* gate_u = hv_gate_u_.data() + col.column * rows;
+    const double* gate_v = hv_gate_v_.data() + col.column * rows;
+    const double keep =
+        (params_.kinematics.tau_s - dt_) / params_.kinematics.tau_s;
+    const double gain_u = hv_alpha_ * dt_ / params_.kinematics.tau_s;
+    // Locals carry the state from row to row (see the tables above).
+    double da[64] = {}, v_j[64] = {}, v_back[64] = {}, x_j[64] = {};
+    std::fill_n(dvh, nb, 0.0);
+    std::fill_n(dxh, nb, 0.0);
+    for (int j = 0; j < h; ++j) {
+      const bool pass_u = j >= 1 && gate_u[j] > 0.0;
+      const bool moving = gate_v[j + 1] > 0.0;
+      for (int b = 0; b < nb; ++b) {
+        // v_j = dv_h(j), v_back = dv_h(j - 1), x_j = dx_h(j).
+        const double du =
+            pass_u ? gain_u * (dvp[(j - 1) * nb + b] - v_back[b]) : 0.0;
+        const double v_next = moving ? v_j[b] + dt_ * da[b] : 0.0;
+        x_j[b] += dt_ * v_j[b];
+        da[b] = keep * da[b] + du;
+        v_back[b] = v_j[b];
+        v_j[b] = v_next;
+        dvh[(j + 1) * nb + b] = v_next;
+        dxh[(j + 1) * nb + b] = x_j[b];
+      }
+    }
+    hv_dv = dvh;
+    hv_dx = dxh;
+    break;  // one HV behind a run at most
+  }
 
-  // F = r^2, r = a dv with a = sqrt(m_f / (2 max(s, s_min))):
-  // grad r = a grad dv - (r / (2 s)) grad s (the second term 0 where s <=
-  // s_min). dv grows with v_f, s shrinks with x_f; the reverse for the
-  // predecessor.
+  // F = m_f dv^2 / (2 max(s, s_min)) is a perspective function of (dv, s):
+  // its Hessian there is 2 e e^T with e = a (grad dv - (dv / s) grad s),
+  // a = sqrt(m_f / (2 max(s, s_min))) (the s term 0 where s <= s_min); dv and
+  // s are affine in z between the gates. dv grows with v_f, s shrinks with
+  // x_f; the reverse for the predecessor.
   const double s_min = params_.tked.s_min_m;
   const double* speed = speed_.data();
   const double* pos = pos_.data();
@@ -87,6 +154,14 @@ void TkedProblem::GaussNewtonHessianBody(double* hessian, Blocks blocks) const {
       for (int b1 = 0; b1 < nb; ++b1) col[b1] += w * u[b1];
     }
   };
+  // The lower triangle of a diagonal block += 2 u u^T.
+  auto add_sym = [&](const double* u, double* block) {
+    for (int b2 = 0; b2 < nb; ++b2) {
+      const double w = 2.0 * u[b2];
+      double* col = block + static_cast<size_t>(b2) * n;
+      for (int b1 = b2; b1 < nb; ++b1) col[b1] += w * u[b1];
+    }
+  };
   auto block = [&](int r, int c) {
     return hessian + static_cast<size_t>(c) * nb * n +
            static_cast<size_t>(r) * nb;
@@ -96,13 +171,14 @@ void TkedProblem::GaussNewtonHessianBody(double* hessian, Blocks blocks) const {
     const int rf = q.follower < m ? q.follower : -1;
     const int rp = q.pred < m ? q.pred : -1;
     if (rf < 0 && rp < 0) continue;
+    const bool hv_behind = q.follower == hv_column && rp >= 0;
     const double* v_p = speed + q.pred * rows;
     const double* v_f = speed + q.follower * rows;
     const double* x_p = pos + q.pred * rows;
     const double* x_f = pos + q.follower * rows;
     double* ff = rf >= 0 ? block(rf, rf) : nullptr;
     double* pp = rp >= 0 ? block(rp, rp) : nullptr;
-    // The block below the diagonal of the two (mirrored at the end).
+    // The block below the diagonal of the two.
     double* fp = nullptr;
     if (rf >= 0 && rp >= 0) fp = rf > rp ? block(rf, rp) : block(rp, rf);
     for (int j = 1; j <= h; ++j) {
@@ -116,13 +192,20 @@ void TkedProblem::GaussNewtonHessianBody(double* hessian, Blocks blocks) const {
         const double* sv = gn_row_dv_[rf] + j * nb;
         const double* sx = gn_row_dx_[rf] + j * nb;
         for (int b = 0; b < nb; ++b) e_f[b] = a * sv[b] + c * sx[b];
-        add_outer(e_f, e_f, ff);
+        add_sym(e_f, ff);
       }
       if (rp >= 0) {
         const double* sv = gn_row_dv_[rp] + j * nb;
         const double* sx = gn_row_dx_[rp] + j * nb;
-        for (int b = 0; b < nb; ++b) e_p[b] = -(a * sv[b] + c * sx[b]);
-        add_outer(e_p, e_p, pp);
+        if (hv_behind) {
+          const double* hv = hv_dv + j * nb;
+          const double* hx = hv_dx + j * nb;
+          for (int b = 0; b < nb; ++b)
+            e_p[b] = a * (hv[b] - sv[b]) + c * (hx[b] - sx[b]);
+        } else {
+          for (int b = 0; b < nb; ++b) e_p[b] = -(a * sv[b] + c * sx[b]);
+        }
+        add_sym(e_p, pp);
       }
       if (fp) {
         if (rf > rp) {
@@ -132,10 +215,6 @@ void TkedProblem::GaussNewtonHessianBody(double* hessian, Blocks blocks) const {
         }
       }
     }
-  }
-  // Mirror the lower triangle; the regularization on the diagonal.
-  for (int j = 0; j < n; ++j) {
-    for (int i = j + 1; i < n; ++i) hessian[i * n + j] = hessian[j * n + i];
   }
   const double reg = params_.tked.regularization;
   for (int r = 0; r < m; ++r) {
@@ -147,13 +226,24 @@ void TkedProblem::GaussNewtonHessianBody(double* hessian, Blocks blocks) const {
   }
 }
 
-void TkedProblem::GaussNewtonHessian(double* hessian) const {
+void TkedProblem::BandHessian(double* hessian) const {
   // The default 4 blocks get a body with the block count known at compile
   // time (unrolled outer products); other counts the same body at run time.
   if (blocks_ == 4) {
     GaussNewtonHessianBody(hessian, std::integral_constant<int, 4>{});
   } else {
     GaussNewtonHessianBody(hessian, blocks_);
+  }
+}
+
+void TkedProblem::GaussNewtonHessian(double* hessian) const {
+  BandHessian(hessian);
+  // Outside the band 0, the upper triangle the mirror of the lower.
+  const int n = dimension();
+  const int band = 2 * blocks_ - 1;
+  for (int j = 0; j < n; ++j) {
+    for (int i = j + band + 1; i < n; ++i) hessian[j * n + i] = 0.0;
+    for (int i = j + 1; i < n; ++i) hessian[i * n + j] = hessian[j * n + i];
   }
 }
 
@@ -210,19 +300,18 @@ void CholeskySolve(int n, int w, const double* l, double* b) {
 
 }  // namespace
 
-double TkedNewtonSolver::NewtonStep(int n, int band, const double* lower,
-                                    const double* upper) {
-  // The active set: variables at a bound whose gradient points out of the box
-  // stay there (step 0); the others take the reduced Newton step.
-  const double* z = trial_.data();
-  const double* g = grad_.data();
+void TkedNewtonSolver::ActiveSet(int n, const double* lower,
+                                 const double* upper) {
   // Bertsekas' epsilon-active set: a variable within kNearBound of a bound
   // its gradient pushes it to moves onto the bound and is held there; a
   // Newton step taken with it free would be cut by the projection, and the
   // line search would crawl.
   constexpr double kNearBound = 1e-2;  // [m/s^2]
+  const double* z = trial_.data();
+  const double* g = grad_.data();
   free_.clear();
-  double held = 0.0;  // -g . d of the held variables (>= 0)
+  held_.clear();
+  held_decrement_ = 0.0;
   for (int i = 0; i < n; ++i) {
     step_[i] = 0.0;
     if (z[i] <= lower[i] + kNearBound && g[i] > 0.0) {
@@ -233,12 +322,28 @@ double TkedNewtonSolver::NewtonStep(int n, int band, const double* lower,
       free_.push_back(i);
       continue;
     }
-    held -= g[i] * step_[i];
+    if (step_[i] != 0.0) held_.push_back(i);
+    held_decrement_ -= g[i] * step_[i];
   }
+}
+
+double TkedNewtonSolver::NewtonStep(int n, int band, const double* lower,
+                                    const double* upper) {
+  // The active set: variables at a bound whose gradient points out of the box
+  // stay there (step 0); the others take the reduced Newton step.
+  ActiveSet(n, lower, upper);
+  const double* g = grad_.data();
   const int nf = static_cast<int>(free_.size());
-  if (nf == 0) return held;
+  if (nf == 0) return held_decrement_;
+  // hess_ holds the lower band only (BandHessian): entry (i, j), i >= j,
+  // within the band.
+  auto lower_entry = [&](int i, int j) {
+    if (i < j) std::swap(i, j);
+    return i - j > band ? 0.0 : hess_[static_cast<size_t>(j) * n + i];
+  };
   double max_diag = 0.0;
-  for (int i : free_) max_diag = std::max(max_diag, hess_[i * n + i]);
+  for (int i : free_)
+    max_diag = std::max(max_diag, hess_[static_cast<size_t>(i) * n + i]);
   // Damping only when the reduced Hessian is (numerically) singular: with
   // rho = 0 a block without influence has a zero row.
   double damping = 0.0;
@@ -247,27 +352,28 @@ double TkedNewtonSolver::NewtonStep(int n, int band, const double* lower,
     // it within the band).
     for (int c = 0; c < nf; ++c) {
       const int r1 = std::min(nf - 1, c + band);
-      for (int r = c; r <= r1; ++r)
-        reduced_[c * nf + r] = hess_[free_[c] * n + free_[r]];
-      reduced_[c * nf + c] +=
-          damping + marquardt_ * hess_[free_[c] * n + free_[c]];
+      const int fc = free_[c];
+      const double* col = hess_.data() + static_cast<size_t>(fc) * n;
+      double* out = reduced_.data() + static_cast<size_t>(c) * nf;
+      for (int r = c; r <= r1; ++r) {
+        const int fr = free_[r];
+        out[r] = fr - fc > band ? 0.0 : col[fr];
+      }
+      out[c] += damping + marquardt_ * col[fc];
     }
     if (Cholesky(nf, band, reduced_.data())) break;
     damping = damping == 0.0 ? 1e-10 * max_diag + 1e-12 : damping * 100.0;
     if (attempt == 7) return 0.0;
   }
-  for (int c = 0; c < nf; ++c) rhs_[c] = -g[free_[c]];
   // The held variables' move, through the Hessian's coupling: the free ones
   // solve H_FF d_F = -(g_F + H_FA d_A).
   for (int c = 0; c < nf; ++c) {
     double coupled = 0.0;
-    for (int i = 0; i < n; ++i) {
-      if (step_[i] != 0.0) coupled += hess_[free_[c] * n + i] * step_[i];
-    }
-    rhs_[c] -= coupled;
+    for (int i : held_) coupled += lower_entry(free_[c], i) * step_[i];
+    rhs_[c] = -g[free_[c]] - coupled;
   }
   CholeskySolve(nf, band, reduced_.data(), rhs_.data());
-  double decrement = held;
+  double decrement = held_decrement_;
   for (int c = 0; c < nf; ++c) {
     step_[free_[c]] = rhs_[c];
     decrement -= g[free_[c]] * rhs_[c];
@@ -288,6 +394,7 @@ TkedNewtonResult TkedNewtonSolver::Solve(const TkedProblem& problem,
     step_.resize(n);
     rhs_.resize(n);
     free_.reserve(n);
+    held_.reserve(n);
     hess_.resize(nn);
     reduced_.resize(nn);
   }
@@ -298,8 +405,32 @@ TkedNewtonResult TkedNewtonSolver::Solve(const TkedProblem& problem,
   const double ftol = tked_.ftol_rel, xtol = tked_.xtol_rel;
   marquardt_ = 0.0;
   double f = problem.Cost(trial_.data(), grad_.data());
-  problem.GaussNewtonHessian(hess_.data());
   result.evaluations = 1;
+  // The early exit without a Hessian: the danger's part of the Hessian is
+  // positive semidefinite, so the reduced Hessian is at least the
+  // regularization's 2 rho n_b on its diagonal, and with lambda = 2 rho
+  // min_b n_b the Newton step on the free variables has |d_F| <= |g_F| /
+  // lambda and its decrement g_F . H_FF^-1 g_F <= |g_F|^2 / lambda. When
+  // those bounds already pass the optimality test below (and no variable is
+  // moved onto a bound), so does the step itself.
+  if (std::isfinite(f) && problem.min_regularization_curvature() > 0.0) {
+    ActiveSet(n, lower, upper);
+    if (held_.empty()) {
+      double g2 = 0.0, plan_max = 0.0;
+      for (int i : free_) g2 += grad_[i] * grad_[i];
+      for (int i = 0; i < n; ++i)
+        plan_max = std::max(plan_max, std::abs(trial_[i]));
+      const double lambda = problem.min_regularization_curvature();
+      if (0.5 * g2 / lambda <= ftol * std::abs(f) ||
+          std::sqrt(g2) / lambda <= xtol * plan_max) {
+        std::copy_n(trial_.data(), n, z);
+        result.converged = true;
+        result.cost = f;
+        return result;
+      }
+    }
+  }
+  problem.BandHessian(hess_.data());
   bool fresh = true;  // hess_ is at the current plan
   constexpr double kArmijo = 1e-4;
   constexpr int kHalvings = 30;
@@ -335,7 +466,7 @@ TkedNewtonResult TkedNewtonSolver::Solve(const TkedProblem& problem,
       break;
     }
     if (!fresh) {
-      problem.GaussNewtonHessian(hess_.data());  // the last Cost was here
+      problem.BandHessian(hess_.data());  // the last Cost was here
       fresh = true;
       decrement = NewtonStep(n, band, lower, upper);
       if (optimal_undamped()) {

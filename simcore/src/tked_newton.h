@@ -43,12 +43,16 @@ class TkedNewtonSolver {
   // Reduced Newton step on the free set of (z_, grad_, hess_) into step_;
   // returns the decrement -g_F . d_F (>= 0).
   double NewtonStep(int n, int band, const double* lower, const double* upper);
+  // The epsilon-active set at trial_ (free_, held_, the held variables' moves
+  // onto their bounds in step_, and their part of the decrement).
+  void ActiveSet(int n, const double* lower, const double* upper);
 
   const TkedParams& tked_;
   double marquardt_ = 0.0;  // the damping of the reduced Hessian's diagonal
   std::vector<double> grad_, hess_, trial_, trial_grad_, step_;
   std::vector<double> reduced_, rhs_;
-  std::vector<int> free_;
+  std::vector<int> free_, held_;
+  double held_decrement_ = 0.0;
 };
 
 }  // namespace simcore

@@ -81,7 +81,11 @@ void TkedProblem::Build(const StepView& view, std::span<const int> group,
 
   const int cols = static_cast<int>(cars_.size());
   const int rows = horizon_ + 1;
-  free_speed_.resize(rows, m);
+  // The tables are column-major with H + 1 rows, so a table with more
+  // columns than this group needs serves it unchanged: they only grow (no
+  // allocation once the largest group has been seen).
+  const int cap = std::max(cols, static_cast<int>(fixed_speed_.cols()));
+  if (free_speed_.cols() < m) free_speed_.resize(rows, m);
   for (int r = 0; r < m; ++r) {
     const int i = group[r];
     free_speed_(0, r) = view.v_mps[i];
@@ -90,8 +94,8 @@ void TkedProblem::Build(const StepView& view, std::span<const int> group,
         view.a_mps2[i] * free_accel_sum_;
   }
   // Open-loop cars: eq. (13) at constant acceleration, speeds kept >= 0.
-  fixed_speed_.setZero(rows, cols);
-  fixed_pos_.setZero(rows, cols);
+  fixed_speed_.setZero(rows, cap);
+  fixed_pos_.setZero(rows, cap);
   for (int c = 0; c < cols; ++c) {
     const int i = cars_[c];
     fixed_speed_(0, c) = view.v_mps[i];
@@ -109,10 +113,14 @@ void TkedProblem::Build(const StepView& view, std::span<const int> group,
   }
   speed_ = fixed_speed_;
   pos_ = fixed_pos_;
-  grad_v_.setZero(rows, cols);
-  grad_x_.setZero(rows, cols);
-  lin_speed_.resize(horizon_, m);
-  grad_lin_.resize(horizon_, m);
+  if (grad_v_.cols() != cap) {
+    grad_v_.setZero(rows, cap);
+    grad_x_.setZero(rows, cap);
+  }
+  if (lin_speed_.cols() < m) {
+    lin_speed_.resize(horizon_, m);
+    grad_lin_.resize(horizon_, m);
+  }
 }
 
 // The onset of each HV neighbour is fixed here, once per solve, so that the
@@ -167,13 +175,16 @@ void TkedProblem::BuildHvColumns(const StepView& view,
     hv_columns_.push_back(col);
   }
   if (hv_columns_.empty()) return;
-  hv_acc_.setZero(rows, cols);
-  hv_gate_u_.setZero(rows, cols);
-  hv_gate_v_.setZero(rows, cols);
-  adj_v_.assign(rows, 0.0);
-  adj_x_.assign(rows, 0.0);
-  adj_a_.assign(rows, 0.0);
-  std::vector<double> vp(rows);
+  if (hv_acc_.cols() < cols) {
+    hv_acc_.setZero(rows, cols);
+    hv_gate_u_.setZero(rows, cols);
+    hv_gate_v_.setZero(rows, cols);
+  }
+  adj_v_.resize(rows);
+  adj_x_.resize(rows);
+  adj_a_.resize(rows);
+  hv_pred_speed_.resize(rows);
+  double* vp = hv_pred_speed_.data();
   for (const HvColumn& col : hv_columns_) {
     const int h = cars_[col.column];
     hv_acc_(0, col.column) = view.a_mps2[h];
@@ -188,8 +199,7 @@ void TkedProblem::BuildHvColumns(const StepView& view,
       for (int j = 1; j < rows; ++j)
         vp[j] = std::max(0.0, vp[j - 1] + view.a_mps2[pred] * dt_);
     }
-    PredictHv(col, vp.data(), col.pred_v_prev,
-              fixed_speed_.data() + col.column * rows,
+    PredictHv(col, vp, col.pred_v_prev, fixed_speed_.data() + col.column * rows,
               fixed_pos_.data() + col.column * rows);
   }
 }

@@ -6,6 +6,7 @@
 #define SIMCORE_SRC_TKED_PROBLEM_H_
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <span>
 #include <vector>
 
@@ -50,6 +51,16 @@ class TkedProblem {
   void Build(const StepView& view, std::span<const int> group,
              const double* previous_plan = nullptr);
 
+  // The smallest diagonal entry of the regularization's Hessian, 2 rho
+  // min_b n_b: a lower bound of every eigenvalue of the cost's Hessian
+  // where the danger's part is positive semidefinite.
+  double min_regularization_curvature() const {
+    int shortest = horizon_;
+    for (int b = 0; b < blocks_; ++b)
+      shortest = std::min(shortest, block_start_[b + 1] - block_start_[b]);
+    return 2.0 * params_.tked.regularization * shortest;
+  }
+
   int dimension() const { return static_cast<int>(group_.size()) * blocks_; }
   // Bounds of z: [-D_i, a_max] for every block of ICV i.
   void Bounds(std::vector<double>* lower, std::vector<double>* upper) const;
@@ -75,6 +86,10 @@ class TkedProblem {
   // The same Hessian at the plan of the last Cost call (its forward pass is
   // what it reads), without evaluating the cost again.
   void GaussNewtonHessian(double* hessian) const;
+  // The same, the lower band of half-bandwidth 2 blocks - 1 only (column j,
+  // rows j..j + 2 blocks - 1; the rest of the array untouched): what the
+  // solver's banded Cholesky reads.
+  void BandHessian(double* hessian) const;
   // True when no pair is predicted to close under the zero plan z = 0: then
   // the danger is 0 there, and z = 0 is the exact minimizer (the cost is >= 0
   // and 0 at z = 0).
@@ -152,6 +167,7 @@ class TkedProblem {
   // clamp of eq. (1) / the stop passes the derivative).
   mutable Eigen::MatrixXd hv_acc_, hv_gate_u_, hv_gate_v_;
   mutable std::vector<double> adj_v_, adj_x_, adj_a_;  // H + 1
+  std::vector<double> hv_pred_speed_;                  // Build's scratch: H + 1
   // Scratch of CostGradientHessian: per ICV r and predicted step j = 1..H,
   // d v_r(j) / d z_r and d x_r(j) / d z_r (blocks values each, through the
   // stop's clip).
@@ -160,6 +176,8 @@ class TkedProblem {
   // and per ICV the tables in use.
   mutable std::vector<double> gn_free_dv_, gn_free_dx_;
   mutable std::vector<const double*> gn_row_dv_, gn_row_dx_;
+  // d v_h(j) / d z and d x_h(j) / d z of the HV behind the run (hv_model).
+  mutable std::vector<double> gn_hv_dv_, gn_hv_dx_;
 };
 
 }  // namespace simcore

@@ -183,6 +183,75 @@ TEST(TkedNewtonCorpusTest, HessianIsSymmetricSemidefiniteOverTheExactGradient) {
   EXPECT_GT(checked, 0);
 }
 
+TEST(TkedNewtonCorpusTest, HessianIsExactWhereTheCostIsLocallySmooth) {
+  // Between the kinks (a predicted stop, a gap crossing s_min, a pair that
+  // starts or stops closing, a clamp of the HV model's command) every
+  // predicted speed and gap is affine in the plan, and the Hessian is that of
+  // the perspective terms composed with them: exact, the HV behind the run
+  // included (its response to the last ICV's plan). A column of central
+  // differences of the gradient that agrees with itself at two step sizes (no
+  // kink within the stencil) must agree with the Hessian's column.
+  const std::vector<CorpusProblem> problems =
+      corpus::ReadCorpus(TKED_CORPUS_PATH);
+  ASSERT_FALSE(problems.empty());
+  int smooth_columns = 0, hv_behind_columns = 0;
+  for (const CorpusProblem& p : problems) {
+    SCOPED_TRACE(p.label + " step " + std::to_string(p.step));
+    Params params;
+    ASSERT_TRUE(corpus::ProblemParams(p, &params));
+    CorpusView cv(p);
+    TkedProblem problem(params);
+    problem.Build(cv.view, cv.group, p.previous_plan.data());
+    const int n = problem.dimension();
+    const int behind = p.group_begin + p.group_size;
+    const bool hv_behind =
+        behind < static_cast<int>(p.cars.size()) &&
+        p.cars[behind].type == VehicleType::kHV &&
+        params.tked.hv_prediction == TkedHvPrediction::kHvModel;
+    std::vector<double> lower, upper;
+    problem.Bounds(&lower, &upper);
+    std::vector<double> z = p.previous_plan, g(n), h(n * n);
+    for (int k = 0; k < n; ++k) z[k] = std::clamp(z[k], lower[k], upper[k]);
+    problem.CostGradientHessian(z.data(), g.data(), h.data());
+    std::vector<double> zs, gp(n), gm(n), fd1(n), fd2(n), fwd(n), bwd(n);
+    for (int k = 0; k < n; ++k) {
+      auto column = [&](double step, std::vector<double>* fd) {
+        zs = z;
+        zs[k] = z[k] + step;
+        problem.Cost(zs.data(), gp.data());
+        zs[k] = z[k] - step;
+        problem.Cost(zs.data(), gm.data());
+        for (int i = 0; i < n; ++i) {
+          (*fd)[i] = (gp[i] - gm[i]) / (2 * step);
+          fwd[i] = (gp[i] - g[i]) / step;
+          bwd[i] = (g[i] - gm[i]) / step;
+        }
+      };
+      column(5e-5, &fd2);
+      column(1e-4, &fd1);
+      double scale = 1e-6, self = 0.0, sided = 0.0;
+      for (int i = 0; i < n; ++i) {
+        scale = std::max(scale, std::abs(fd1[i]));
+        self = std::max(self, std::abs(fd1[i] - fd2[i]));
+        sided = std::max(sided, std::abs(fwd[i] - bwd[i]));
+      }
+      // A kink within the stencil (the two step sizes disagree) or at the
+      // plan itself (the one-sided slopes do).
+      if (self > 1e-6 * scale || sided > 1e-3 * scale) continue;
+      ++smooth_columns;
+      // The last ICV's blocks are the ones the HV behind responds to.
+      if (hv_behind && k >= n - problem.blocks()) ++hv_behind_columns;
+      for (int i = 0; i < n; ++i)
+        EXPECT_NEAR(h[k * n + i], fd1[i], 1e-4 * scale)
+            << "column " << k << " row " << i;
+    }
+  }
+  EXPECT_GT(smooth_columns, 100);
+  EXPECT_GT(hv_behind_columns, 10);
+  std::printf("Hessian: %d smooth columns checked, %d with an HV behind\n",
+              smooth_columns, hv_behind_columns);
+}
+
 // Crash rate (crashes / (iterations x followers)) and mean energy loss per
 // iteration, with their 95 % normal half-widths.
 struct StudyFigures {
