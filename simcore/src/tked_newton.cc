@@ -146,25 +146,39 @@ void TkedProblem::GaussNewtonHessianBody(double* hessian, Blocks blocks) const {
   const double s_min = params_.tked.s_min_m;
   const double* speed = speed_.data();
   const double* pos = pos_.data();
-  // block += 2 u v^T (nb x nb, leading dimension n).
-  auto add_outer = [&](const double* u, const double* v, double* block) {
-    for (int b2 = 0; b2 < nb; ++b2) {
-      const double w = 2.0 * v[b2];
-      double* col = block + static_cast<size_t>(b2) * n;
-      for (int b1 = 0; b1 < nb; ++b1) col[b1] += w * u[b1];
-    }
-  };
-  // The lower triangle of a diagonal block += 2 u u^T.
-  auto add_sym = [&](const double* u, double* block) {
+  // Per pair the sums over the steps are kept in nb x nb accumulators
+  // (column-major) and added to the Hessian's blocks once.
+  const int nbb = nb * nb;
+  if (gn_acc_.size() < static_cast<size_t>(3 * nbb)) gn_acc_.resize(3 * nbb);
+  double* acc_f = gn_acc_.data();  // lower triangle: sum 2 e_f e_f^T
+  double* acc_p = acc_f + nbb;     // lower triangle: sum 2 e_p e_p^T
+  double* acc_x = acc_p + nbb;     // full: sum 2 e_lo e_hi^T
+  // acc += 2 u u^T, lower triangle.
+  auto add_sym = [&](const double* u, double* acc) {
     for (int b2 = 0; b2 < nb; ++b2) {
       const double w = 2.0 * u[b2];
-      double* col = block + static_cast<size_t>(b2) * n;
+      double* col = acc + b2 * nb;
       for (int b1 = b2; b1 < nb; ++b1) col[b1] += w * u[b1];
+    }
+  };
+  // acc += 2 u v^T.
+  auto add_outer = [&](const double* u, const double* v, double* acc) {
+    for (int b2 = 0; b2 < nb; ++b2) {
+      const double w = 2.0 * v[b2];
+      double* col = acc + b2 * nb;
+      for (int b1 = 0; b1 < nb; ++b1) col[b1] += w * u[b1];
     }
   };
   auto block = [&](int r, int c) {
     return hessian + static_cast<size_t>(c) * nb * n +
            static_cast<size_t>(r) * nb;
+  };
+  // A diagonal block's lower triangle += sign * acc's.
+  auto flush_sym = [&](const double* acc, double* out) {
+    for (int b2 = 0; b2 < nb; ++b2) {
+      for (int b1 = b2; b1 < nb; ++b1)
+        out[static_cast<size_t>(b2) * n + b1] += acc[b2 * nb + b1];
+    }
   };
   double e_f[64] = {}, e_p[64] = {};  // nb <= 50 (the registry's bound)
   for (const Pair& q : pairs_) {
@@ -172,18 +186,21 @@ void TkedProblem::GaussNewtonHessianBody(double* hessian, Blocks blocks) const {
     const int rp = q.pred < m ? q.pred : -1;
     if (rf < 0 && rp < 0) continue;
     const bool hv_behind = q.follower == hv_column && rp >= 0;
+    // Two ICVs of the run that both move throughout have the same tables,
+    // so e_p = -e_f: one outer product serves the three blocks.
+    const bool shared = rf >= 0 && rp >= 0 &&
+                        gn_row_dv_[rf] == gn_row_dv_[rp] &&
+                        gn_row_dx_[rf] == gn_row_dx_[rp];
     const double* v_p = speed + q.pred * rows;
     const double* v_f = speed + q.follower * rows;
     const double* x_p = pos + q.pred * rows;
     const double* x_f = pos + q.follower * rows;
-    double* ff = rf >= 0 ? block(rf, rf) : nullptr;
-    double* pp = rp >= 0 ? block(rp, rp) : nullptr;
-    // The block below the diagonal of the two.
-    double* fp = nullptr;
-    if (rf >= 0 && rp >= 0) fp = rf > rp ? block(rf, rp) : block(rp, rf);
+    std::fill_n(acc_f, 3 * nbb, 0.0);
+    bool any = false;
     for (int j = 1; j <= h; ++j) {
       const double dv = v_f[j] - v_p[j];
       if (!(dv > 0.0)) continue;
+      any = true;
       const double s = BumperGap(x_p[j], x_f[j], q.pred_length_m);
       const double se = std::max(s, s_min);
       const double a = std::sqrt(q.half_mass_kg / se);
@@ -192,7 +209,8 @@ void TkedProblem::GaussNewtonHessianBody(double* hessian, Blocks blocks) const {
         const double* sv = gn_row_dv_[rf] + j * nb;
         const double* sx = gn_row_dx_[rf] + j * nb;
         for (int b = 0; b < nb; ++b) e_f[b] = a * sv[b] + c * sx[b];
-        add_sym(e_f, ff);
+        add_sym(e_f, acc_f);
+        if (shared) continue;
       }
       if (rp >= 0) {
         const double* sv = gn_row_dv_[rp] + j * nb;
@@ -205,13 +223,27 @@ void TkedProblem::GaussNewtonHessianBody(double* hessian, Blocks blocks) const {
         } else {
           for (int b = 0; b < nb; ++b) e_p[b] = -(a * sv[b] + c * sx[b]);
         }
-        add_sym(e_p, pp);
+        add_sym(e_p, acc_p);
       }
-      if (fp) {
+      if (rf >= 0 && rp >= 0) {
         if (rf > rp) {
-          add_outer(e_f, e_p, fp);
+          add_outer(e_f, e_p, acc_x);
         } else {
-          add_outer(e_p, e_f, fp);
+          add_outer(e_p, e_f, acc_x);
+        }
+      }
+    }
+    if (!any) continue;
+    if (rf >= 0) flush_sym(acc_f, block(rf, rf));
+    if (rp >= 0) flush_sym(shared ? acc_f : acc_p, block(rp, rp));
+    if (rf >= 0 && rp >= 0) {
+      // The block below the diagonal of the two.
+      double* out = rf > rp ? block(rf, rp) : block(rp, rf);
+      for (int b2 = 0; b2 < nb; ++b2) {
+        for (int b1 = 0; b1 < nb; ++b1) {
+          out[static_cast<size_t>(b2) * n + b1] +=
+              shared ? -acc_f[std::min(b1, b2) * nb + std::max(b1, b2)]
+                     : acc_x[b2 * nb + b1];
         }
       }
     }

@@ -178,6 +178,8 @@ class TkedProblem {
   mutable std::vector<const double*> gn_row_dv_, gn_row_dx_;
   // d v_h(j) / d z and d x_h(j) / d z of the HV behind the run (hv_model).
   mutable std::vector<double> gn_hv_dv_, gn_hv_dx_;
+  // Per pair: the sums over the steps of its three blocks (3 blocks^2).
+  mutable std::vector<double> gn_acc_;
 };
 
 }  // namespace simcore
