@@ -367,8 +367,10 @@ double TkedProblem::Cost(const double* z, double* grad) const {
   double* grad_v = grad_v_.data();
   double* grad_x = grad_x_.data();
   if (grad) {
-    grad_v_.setZero();
-    grad_x_.setZero();
+    // The columns of this group (the tables may be wider, see Build).
+    const size_t used = static_cast<size_t>(rows) * cars_.size();
+    std::fill_n(grad_v, used, 0.0);
+    std::fill_n(grad_x, used, 0.0);
   }
   for (const Pair& q : pairs_) {
     const double* v_p = speed + q.pred * rows;
