@@ -444,29 +444,37 @@ TkedNewtonResult TkedNewtonSolver::Solve(const TkedProblem& problem,
   // min_b n_b the Newton step on the free variables has |d_F| <= |g_F| /
   // lambda and its decrement g_F . H_FF^-1 g_F <= |g_F|^2 / lambda. When
   // those bounds already pass the optimality test below (and no variable is
-  // moved onto a bound), so does the step itself.
-  if (std::isfinite(f) && problem.min_regularization_curvature() > 0.0) {
+  // moved onto a bound), so does the step itself, and the plan it would
+  // return is this one. The same test runs after every step, before the
+  // Newton step that would decide it (one banded Cholesky saved where it
+  // passes; the records are the same).
+  const double lambda = problem.min_regularization_curvature();
+  auto optimal_without_hessian = [&] {
+    if (!(lambda > 0.0) || !std::isfinite(f)) return false;
     ActiveSet(n, lower, upper);
-    if (held_.empty()) {
-      double g2 = 0.0, plan_max = 0.0;
-      for (int i : free_) g2 += grad_[i] * grad_[i];
-      for (int i = 0; i < n; ++i)
-        plan_max = std::max(plan_max, std::abs(trial_[i]));
-      const double lambda = problem.min_regularization_curvature();
-      if (0.5 * g2 / lambda <= ftol * std::abs(f) ||
-          std::sqrt(g2) / lambda <= xtol * plan_max) {
-        std::copy_n(trial_.data(), n, z);
-        result.converged = true;
-        result.cost = f;
-        return result;
-      }
-    }
+    if (!held_.empty()) return false;
+    double g2 = 0.0, plan_max = 0.0;
+    for (int i : free_) g2 += grad_[i] * grad_[i];
+    for (int i = 0; i < n; ++i)
+      plan_max = std::max(plan_max, std::abs(trial_[i]));
+    return 0.5 * g2 / lambda <= ftol * std::abs(f) ||
+           std::sqrt(g2) / lambda <= xtol * plan_max;
+  };
+  if (optimal_without_hessian()) {
+    std::copy_n(trial_.data(), n, z);
+    result.converged = true;
+    result.cost = f;
+    return result;
   }
   problem.BandHessian(hess_.data());
   bool fresh = true;  // hess_ is at the current plan
   constexpr double kArmijo = 1e-4;
   constexpr int kHalvings = 30;
   while (std::isfinite(f)) {
+    if (!fresh && optimal_without_hessian()) {
+      result.converged = true;
+      break;
+    }
     double decrement = NewtonStep(n, band, lower, upper);
     // The optimality test: the quadratic model promises at most ftol_rel of
     // the cost, or its step is below xtol_rel of the plan. With a Hessian of
