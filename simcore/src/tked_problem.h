@@ -71,12 +71,14 @@ class TkedProblem {
   // writes the exact gradient (almost everywhere: the cost has kinks where a
   // predicted speed reaches 0 and where a gap crosses s_min).
   double Cost(const double* z, double* grad) const;
-  // Cost, gradient and a Gauss-Newton Hessian (dimension() x dimension(),
-  // column-major, written whole) from one forward pass: each danger term is
-  // F = r^2 with r = sqrt(m_f / (2 max(s, s_min))) dv, and the Hessian is
-  // 2 sum grad(r) grad(r)^T (through the ICVs' speeds and positions; an HV
-  // behind the run is held at its prediction there) plus the
-  // regularization's 2 rho n_b on the diagonal. Positive semidefinite, and
+  // Cost, gradient and Hessian (dimension() x dimension(), column-major,
+  // written whole) from one forward pass: each danger term is the perspective
+  // function F = m_f dv^2 / (2 max(s, s_min)) of the closing speed and the
+  // gap, whose Hessian in (dv, s) is (m_f / s) [1, -dv/s]^T [1, -dv/s]; dv
+  // and s are affine in z between the kinks (through the ICVs' speeds and
+  // positions, and the HV behind the run's response to the last ICV), so the
+  // Hessian is exact there. Plus the regularization's 2 rho n_b on the
+  // diagonal. Positive semidefinite, and
   // definite when rho > 0; block tridiagonal (blocks x blocks per ICV: a pair
   // couples two adjacent ICVs at most). Storage is kept between calls (no
   // allocation once the largest dimension has been seen). Defined, with
