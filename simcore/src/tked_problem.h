@@ -6,6 +6,7 @@
 #define SIMCORE_SRC_TKED_PROBLEM_H_
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <span>
 #include <vector>
 
@@ -50,6 +51,16 @@ class TkedProblem {
   void Build(const StepView& view, std::span<const int> group,
              const double* previous_plan = nullptr);
 
+  // The smallest diagonal entry of the regularization's Hessian, 2 rho
+  // min_b n_b: a lower bound of every eigenvalue of the cost's Hessian
+  // where the danger's part is positive semidefinite.
+  double min_regularization_curvature() const {
+    int shortest = horizon_;
+    for (int b = 0; b < blocks_; ++b)
+      shortest = std::min(shortest, block_start_[b + 1] - block_start_[b]);
+    return 2.0 * params_.tked.regularization * shortest;
+  }
+
   int dimension() const { return static_cast<int>(group_.size()) * blocks_; }
   // Bounds of z: [-D_i, a_max] for every block of ICV i.
   void Bounds(std::vector<double>* lower, std::vector<double>* upper) const;
@@ -60,12 +71,14 @@ class TkedProblem {
   // writes the exact gradient (almost everywhere: the cost has kinks where a
   // predicted speed reaches 0 and where a gap crosses s_min).
   double Cost(const double* z, double* grad) const;
-  // Cost, gradient and a Gauss-Newton Hessian (dimension() x dimension(),
-  // column-major, written whole) from one forward pass: each danger term is
-  // F = r^2 with r = sqrt(m_f / (2 max(s, s_min))) dv, and the Hessian is
-  // 2 sum grad(r) grad(r)^T (through the ICVs' speeds and positions; an HV
-  // behind the run is held at its prediction there) plus the
-  // regularization's 2 rho n_b on the diagonal. Positive semidefinite, and
+  // Cost, gradient and Hessian (dimension() x dimension(), column-major,
+  // written whole) from one forward pass: each danger term is the perspective
+  // function F = m_f dv^2 / (2 max(s, s_min)) of the closing speed and the
+  // gap, whose Hessian in (dv, s) is (m_f / s) [1, -dv/s]^T [1, -dv/s]; dv
+  // and s are affine in z between the kinks (through the ICVs' speeds and
+  // positions, and the HV behind the run's response to the last ICV), so the
+  // Hessian is exact there. Plus the regularization's 2 rho n_b on the
+  // diagonal. Positive semidefinite, and
   // definite when rho > 0; block tridiagonal (blocks x blocks per ICV: a pair
   // couples two adjacent ICVs at most). Storage is kept between calls (no
   // allocation once the largest dimension has been seen). Defined, with
@@ -75,6 +88,10 @@ class TkedProblem {
   // The same Hessian at the plan of the last Cost call (its forward pass is
   // what it reads), without evaluating the cost again.
   void GaussNewtonHessian(double* hessian) const;
+  // The same, the lower band of half-bandwidth 2 blocks - 1 only (column j,
+  // rows j..j + 2 blocks - 1; the rest of the array untouched): what the
+  // solver's banded Cholesky reads.
+  void BandHessian(double* hessian) const;
   // True when no pair is predicted to close under the zero plan z = 0: then
   // the danger is 0 there, and z = 0 is the exact minimizer (the cost is >= 0
   // and 0 at z = 0).
@@ -152,6 +169,7 @@ class TkedProblem {
   // clamp of eq. (1) / the stop passes the derivative).
   mutable Eigen::MatrixXd hv_acc_, hv_gate_u_, hv_gate_v_;
   mutable std::vector<double> adj_v_, adj_x_, adj_a_;  // H + 1
+  std::vector<double> hv_pred_speed_;                  // Build's scratch: H + 1
   // Scratch of CostGradientHessian: per ICV r and predicted step j = 1..H,
   // d v_r(j) / d z_r and d x_r(j) / d z_r (blocks values each, through the
   // stop's clip).
@@ -160,6 +178,10 @@ class TkedProblem {
   // and per ICV the tables in use.
   mutable std::vector<double> gn_free_dv_, gn_free_dx_;
   mutable std::vector<const double*> gn_row_dv_, gn_row_dx_;
+  // d v_h(j) / d z and d x_h(j) / d z of the HV behind the run (hv_model).
+  mutable std::vector<double> gn_hv_dv_, gn_hv_dx_;
+  // Per pair: the sums over the steps of its three blocks (3 blocks^2).
+  mutable std::vector<double> gn_acc_;
 };
 
 }  // namespace simcore
