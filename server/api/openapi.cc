@@ -185,8 +185,10 @@ constexpr const char* kDocument = R"json({
         "type": "object",
         "required": ["schema", "seed", "config", "points"],
         "properties": {
-          "schema": {"type": "string", "enum": ["platoonlab.summary/1"]},
+          "schema": {"type": "string", "enum": ["platoonlab.summary/1", "platoonlab.summary/2"]},
           "seed": {"type": "integer"},
+          "ssm_params": {"type": "object", "description": "summary/2: the safety measures' parameters (ssm.*), also at their defaults",
+            "required": ["ttc_threshold_s", "drac_threshold_mps2", "injury_dv50_mps", "injury_shape"]},
           "partial": {"type": "boolean"},
           "config": {"type": "object"},
           "points": {"type": "array", "items": {"type": "object",
@@ -200,8 +202,37 @@ constexpr const char* kDocument = R"json({
               "crash_rate_ci95": {"type": "array", "items": {"type": ["number", "null"]}},
               "any_crash_probability": {"type": ["number", "null"]},
               "by_car": {"type": "array", "items": {"type": "object", "required": ["car", "crashes", "probability", "ci95"]}},
-              "energy_histogram": {"type": "object", "required": ["edges_kj", "counts"]}
+              "energy_histogram": {"type": "object", "required": ["edges_kj", "counts"]},
+              "ssm": {"$ref": "#/components/schemas/SsmPoint"}
             }}}
+        }
+      },
+      "Measure": {
+        "type": "object", "description": "summary/2: one safety measure over the values taken (n of them; null when n = 0, ci95 also when n = 1)",
+        "required": ["n", "mean", "ci95", "p5", "median", "p95"], "additionalProperties": false,
+        "properties": {"n": {"type": "integer", "minimum": 0}, "mean": {"type": ["number", "null"]},
+          "ci95": {"oneOf": [{"type": "array", "items": {"type": "number"}, "minItems": 2}, {"type": "null"}]},
+          "p5": {"type": ["number", "null"]}, "median": {"type": ["number", "null"]}, "p95": {"type": ["number", "null"]}}
+      },
+      "SsmPoint": {
+        "type": "object", "description": "summary/2: a point's surrogate safety measures (docs/summary.md); status not_recorded: its records were stored before the measures existed (migration 0007), their columns null",
+        "required": ["status", "recorded_iterations", "unrecorded_iterations", "tet_s", "tit_s2", "drac_max_mps2", "drac_conflict_probability", "drac_conflict_ci95", "mttc_min_s", "mttc_none", "recorded_crashes", "unrecorded_crashes", "delta_v_front_mps", "delta_v_rear_mps", "injury_risk", "by_car"],
+        "additionalProperties": false,
+        "properties": {
+          "status": {"type": "string", "enum": ["recorded", "not_recorded", "partly_recorded"]},
+          "note": {"type": "string"},
+          "recorded_iterations": {"type": "integer", "minimum": 0}, "unrecorded_iterations": {"type": "integer", "minimum": 0},
+          "tet_s": {"$ref": "#/components/schemas/Measure"}, "tit_s2": {"$ref": "#/components/schemas/Measure"},
+          "drac_max_mps2": {"$ref": "#/components/schemas/Measure"},
+          "drac_conflict_probability": {"type": ["number", "null"]},
+          "drac_conflict_ci95": {"oneOf": [{"type": "array", "items": {"type": "number"}, "minItems": 2}, {"type": "null"}]},
+          "mttc_min_s": {"$ref": "#/components/schemas/Measure"}, "mttc_none": {"type": "integer", "minimum": 0},
+          "recorded_crashes": {"type": "integer", "minimum": 0}, "unrecorded_crashes": {"type": "integer", "minimum": 0},
+          "delta_v_front_mps": {"$ref": "#/components/schemas/Measure"}, "delta_v_rear_mps": {"$ref": "#/components/schemas/Measure"},
+          "injury_risk": {"$ref": "#/components/schemas/Measure"},
+          "by_car": {"type": "array", "items": {"type": "object", "required": ["car", "delta_v_front_mps", "delta_v_rear_mps", "injury_risk"], "additionalProperties": false,
+            "properties": {"car": {"type": "integer", "minimum": 2}, "delta_v_front_mps": {"$ref": "#/components/schemas/Measure"},
+              "delta_v_rear_mps": {"$ref": "#/components/schemas/Measure"}, "injury_risk": {"$ref": "#/components/schemas/Measure"}}}}
         }
       },
       "Iteration": {
@@ -313,10 +344,12 @@ constexpr const char* kDocument = R"json({
           "409": {"$ref": "#/components/responses/Problem"}}}},
     "/api/v1/studies/{id}/summary": {
       "parameters": [{"$ref": "#/components/parameters/id"}],
-      "get": {"summary": "the summary document (byte-identical to platoonlab run --json once successful; partial while running)",
+      "get": {"summary": "the summary document (byte-identical to platoonlab run --json [--json-schema 2] once successful; partial while running)",
+        "parameters": [{"name": "schema", "in": "query", "required": false, "description": "1 (default): platoonlab.summary/1, unchanged; 2: platoonlab.summary/2, with the surrogate safety measures per point and car position",
+          "schema": {"type": "integer", "minimum": 1, "maximum": 2}}],
         "responses": {"200": {"description": "summary", "headers": {"ETag": {"schema": {"type": "string"}}},
           "content": {"application/json": {"schema": {"$ref": "#/components/schemas/Summary"}}}},
-          "304": {"description": "not modified (If-None-Match)"}, "404": {"$ref": "#/components/responses/Problem"}}}},
+          "304": {"description": "not modified (If-None-Match)"}, "400": {"$ref": "#/components/responses/Problem"}, "404": {"$ref": "#/components/responses/Problem"}}}},
     "/api/v1/studies/{id}/iterations": {
       "parameters": [{"$ref": "#/components/parameters/id"}],
       "get": {"summary": "per-iteration records in (algorithm, mpr_index, iteration) order",
@@ -374,6 +407,7 @@ void AddRecordFields(const Fields& fields, Json* schema) {
         p["type"] = "number";
         break;
       case simcore::FieldKind::kRealOrNone:
+      case simcore::FieldKind::kRealOrNull:
         p["type"] = Json::array({"number", "null"});
         break;
       case simcore::FieldKind::kText:

@@ -3,6 +3,7 @@
 #include "api/json_response.h"
 #include "api/query.h"
 #include "api/study_resource.h"
+#include "api/summary_json.h"
 #include "study/request_hash.h"
 
 namespace platoonlab::api {
@@ -268,11 +269,18 @@ ApiResponse Handlers::DeleteStudy(ApiRequest& req) {
 }
 
 ApiResponse Handlers::Summary(ApiRequest& req) {
-  if (auto bad = CheckQuery(req, {})) return *bad;
+  if (auto bad = CheckQuery(req, {"schema"})) return *bad;
+  // ?schema=2: platoonlab.summary/2 (the safety measures); 1, the default,
+  // stays byte for byte as it was.
+  int64_t schema = 1;
+  std::vector<FieldError> errors;
+  QueryInt(req, "schema", kSummarySchemaMin, kSummarySchemaMax, 1, &schema,
+           &errors);
+  if (!errors.empty()) return ValidationProblem(errors);
   study::StudyRow row;
   if (auto err = LoadStudy(reads_, req, &row)) return *err;
   std::shared_ptr<const SummaryDoc> doc;
-  Status s = summaries_->Get(row, &doc);
+  Status s = summaries_->Get(row, &doc, static_cast<int>(schema));
   if (!s.ok()) return StatusProblem(s);
   ApiResponse r;
   r.body = doc->body;

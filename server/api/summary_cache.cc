@@ -64,7 +64,9 @@ void SummaryCache::EvictLocked(int64_t keep) {
   while (total > capacity_bytes_) {
     auto victim = entries_.end();
     for (auto it = entries_.begin(); it != entries_.end(); ++it) {
-      if (it->first == keep || it->second.building) continue;
+      if (it->first == keep || it->second.docs[0].building ||
+          it->second.docs[1].building)
+        continue;
       if (victim == entries_.end() ||
           it->second.last_use < victim->second.last_use)
         victim = it;
@@ -82,12 +84,14 @@ void SummaryCache::Forget(int64_t study_id) {
 }
 
 Status SummaryCache::Get(const study::StudyRow& study,
-                         std::shared_ptr<const SummaryDoc>* out) {
+                         std::shared_ptr<const SummaryDoc>* out, int schema) {
   const bool active = study::IsActive(study.status);
+  schema = std::clamp(schema, kSummarySchemaMin, kSummarySchemaMax);
   {
     std::lock_guard<std::mutex> lock(mu_);
-    Entry& e = entries_[study.id];
-    e.last_use = ++use_clock_;
+    Entry& entry = entries_[study.id];
+    entry.last_use = ++use_clock_;
+    Doc& e = entry.docs[schema - 1];
     if (e.doc && e.doc->iterations_done == study.iterations_done &&
         e.doc->status == study.status) {
       *out = e.doc;
@@ -101,7 +105,7 @@ Status SummaryCache::Get(const study::StudyRow& study,
       if (!e.building &&
           std::chrono::steady_clock::now() - e.built >= refresh) {
         e.building = true;
-        wanted_.push_back(study);
+        wanted_.emplace_back(study, schema);
         cv_.notify_one();
       }
       *out = e.doc;
@@ -109,10 +113,10 @@ Status SummaryCache::Get(const study::StudyRow& study,
     }
     e.building = true;
   }
-  return Refresh(study, out);
+  return Refresh(study, schema, out);
 }
 
-Status SummaryCache::Refresh(const study::StudyRow& study,
+Status SummaryCache::Refresh(const study::StudyRow& study, int schema,
                              std::shared_ptr<const SummaryDoc>* out) {
   std::shared_ptr<Aggregation> aggregation;
   {
@@ -123,9 +127,10 @@ Status SummaryCache::Refresh(const study::StudyRow& study,
   }
   std::shared_ptr<const SummaryDoc> doc;
   const auto start = std::chrono::steady_clock::now();
-  Status s = Build(study, aggregation.get(), &doc);
+  Status s = Build(study, aggregation.get(), schema, &doc);
   std::lock_guard<std::mutex> lock(mu_);
-  Entry& e = entries_[study.id];
+  Entry& entry = entries_[study.id];
+  Doc& e = entry.docs[schema - 1];
   e.building = false;
   if (!s.ok()) return s;
   // A slower build of an older state must not replace a newer document.
@@ -134,11 +139,14 @@ Status SummaryCache::Refresh(const study::StudyRow& study,
     e.built = std::chrono::steady_clock::now();
     e.build_time = e.built - start;
   }
-  // A finished study's document is final: its aggregation is not needed.
-  if (!study::IsActive(study.status)) e.aggregation.reset();
-  e.bytes = static_cast<int64_t>(e.doc->body.size()) +
-            (e.aggregation ? aggregation->bytes : 0);
-  e.last_use = ++use_clock_;
+  // A finished study's document is final: its aggregation is not needed (a
+  // later first request for the other schema aggregates anew).
+  if (!study::IsActive(study.status)) entry.aggregation.reset();
+  entry.bytes = (entry.aggregation ? aggregation->bytes : 0);
+  for (const Doc& d : entry.docs) {
+    if (d.doc) entry.bytes += static_cast<int64_t>(d.doc->body.size());
+  }
+  entry.last_use = ++use_clock_;
   EvictLocked(study.id);
   *out = doc;
   return Status::Ok();
@@ -147,15 +155,17 @@ Status SummaryCache::Refresh(const study::StudyRow& study,
 void SummaryCache::RefreshLoop() {
   for (;;) {
     study::StudyRow study;
+    int schema = 1;
     {
       std::unique_lock<std::mutex> lock(mu_);
       cv_.wait(lock, [&] { return stopping_ || !wanted_.empty(); });
       if (stopping_) return;
-      study = std::move(wanted_.front());
+      study = std::move(wanted_.front().first);
+      schema = wanted_.front().second;
       wanted_.pop_front();
     }
     std::shared_ptr<const SummaryDoc> ignored;
-    (void)Refresh(study, &ignored);
+    (void)Refresh(study, schema, &ignored);
   }
 }
 
@@ -184,7 +194,7 @@ Status SummaryCache::BuildFromScratch(const study::StudyRow& study,
 }
 
 Status SummaryCache::Build(const study::StudyRow& study, Aggregation* g,
-                           std::shared_ptr<const SummaryDoc>* out) {
+                           int schema, std::shared_ptr<const SummaryDoc>* out) {
   std::lock_guard<std::mutex> lock(g->mu);
   if (!g->ready) {
     Status s = study::PlanFromRow(study, &g->plan);
@@ -240,16 +250,17 @@ Status SummaryCache::Build(const study::StudyRow& study, Aggregation* g,
   }
   if (!s.ok()) return s;
   // Each point: its histogram and per-car counts, and at most three sketch
-  // buckets per record taken (energy per crash, min gap, min TTC).
+  // buckets per record taken (energy per crash, min gap, min TTC) and seven
+  // for the safety measures (summary/2: four per iteration, three per crash).
   int64_t taken = 0;
   for (int64_t n : g->next) taken += n;
   g->bytes = static_cast<int64_t>(g->points.size()) *
                  (static_cast<int64_t>(sizeof(simcore::PointAggregator)) +
                   8 * (study::EnergyBins(plan.params) +
                        plan.params.platoon.n_vehicles + 1)) +
-             3 * 64 * taken;
+             10 * 64 * taken;
   auto doc = std::make_shared<SummaryDoc>();
-  doc->body = SummaryText(plan.seed, plan.params, points, !successful);
+  doc->body = SummaryText(plan.seed, plan.params, points, !successful, schema);
   doc->etag = BodyEtag(doc->body);
   doc->iterations_done = study.iterations_done;
   doc->status = study.status;

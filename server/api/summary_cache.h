@@ -5,7 +5,9 @@
 // up to date (reading only the records committed since) in the background at
 // most once per kPartialRefresh (or per 5 times its last build time, whichever
 // is longer) while requests get the previous one at once; a finished study's
-// summary is completed once, by the first request for it.
+// summary is completed once, by the first request for it. Each schema
+// (summary/1, summary/2) has its document, built when first asked for, from
+// the study's one aggregation.
 #ifndef PLATOONLAB_API_SUMMARY_CACHE_H_
 #define PLATOONLAB_API_SUMMARY_CACHE_H_
 
@@ -52,9 +54,10 @@ class SummaryCache {
   SummaryCache(const SummaryCache&) = delete;
   SummaryCache& operator=(const SummaryCache&) = delete;
 
-  // The document for `study` (as just read); builds it when stale.
+  // The document for `study` (as just read) in `schema` (1 or 2,
+  // api/summary_json.h); builds it when stale.
   Status Get(const study::StudyRow& study,
-             std::shared_ptr<const SummaryDoc>* out);
+             std::shared_ptr<const SummaryDoc>* out, int schema = 1);
   void Forget(int64_t study_id);
   int64_t capacity_bytes() const { return capacity_bytes_; }
   // What the kept entries hold now [bytes], and how many were evicted.
@@ -65,12 +68,16 @@ class SummaryCache {
   // A study's points aggregated so far: each point has taken its records
   // 0..next-1, in order, so a refresh reads only what was committed since.
   struct Aggregation;
-  struct Entry {
-    std::shared_ptr<Aggregation> aggregation;
+  // One schema's document of a study.
+  struct Doc {
     std::shared_ptr<const SummaryDoc> doc;
     std::chrono::steady_clock::time_point built;
     std::chrono::steady_clock::duration build_time{};
     bool building = false;
+  };
+  struct Entry {
+    std::shared_ptr<Aggregation> aggregation;
+    Doc docs[2];            // summary/1, summary/2
     int64_t bytes = 0;      // the document and the aggregation, estimated
     uint64_t last_use = 0;  // of use_clock_
   };
@@ -78,12 +85,12 @@ class SummaryCache {
   // the kept bytes are within capacity_bytes_. Needs mu_.
   void EvictLocked(int64_t keep);
   Status Build(const study::StudyRow& study, Aggregation* aggregation,
-               std::shared_ptr<const SummaryDoc>* out);
+               int schema, std::shared_ptr<const SummaryDoc>* out);
   // Every stored record from the start (studies that stopped with gaps).
   Status BuildFromScratch(const study::StudyRow& study,
                           std::vector<simcore::SummaryPoint>* out);
   // Builds and stores; clears the entry's `building`.
-  Status Refresh(const study::StudyRow& study,
+  Status Refresh(const study::StudyRow& study, int schema,
                  std::shared_ptr<const SummaryDoc>* out);
   void RefreshLoop();
 
@@ -93,9 +100,10 @@ class SummaryCache {
   uint64_t use_clock_ = 0;  // mu_
   int64_t evictions_ = 0;   // mu_
   std::condition_variable cv_;
-  std::map<int64_t, Entry> entries_;    // guarded by mu_
-  std::deque<study::StudyRow> wanted_;  // background rebuilds; mu_
-  bool stopping_ = false;               // mu_
+  std::map<int64_t, Entry> entries_;  // guarded by mu_
+  // background rebuilds (study, schema); mu_
+  std::deque<std::pair<study::StudyRow, int>> wanted_;
+  bool stopping_ = false;  // mu_
   std::thread refresher_;
 };
 

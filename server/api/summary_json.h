@@ -19,15 +19,22 @@ namespace platoonlab::api {
 using study::Json;
 
 inline constexpr const char* kSummarySchema = "platoonlab.summary/1";
+// summary/1 and, per point, the surrogate safety measures (docs/summary.md).
+inline constexpr const char* kSummarySchema2 = "platoonlab.summary/2";
+// The schema versions a client may ask for (?schema=, --json-schema).
+inline constexpr int kSummarySchemaMin = 1;
+inline constexpr int kSummarySchemaMax = 2;
 
-Json PointToJson(const simcore::SummaryPoint& point);
+Json PointToJson(const simcore::SummaryPoint& point, int schema = 1);
+// The point's "ssm" object of summary/2.
+Json SsmPointToJson(const simcore::SsmPointStats& ssm);
 Json SummaryToJson(int64_t seed, const simcore::Params& params,
                    const std::vector<simcore::SummaryPoint>& points,
-                   bool partial);
+                   bool partial, int schema = 1);
 // The document as served and written: 2-space indent, trailing newline.
 std::string SummaryText(int64_t seed, const simcore::Params& params,
                         const std::vector<simcore::SummaryPoint>& points,
-                        bool partial);
+                        bool partial, int schema = 1);
 
 }  // namespace platoonlab::api
 

@@ -12,7 +12,8 @@ constexpr const char* kUsageHead = R"(usage: platoonlab <command> [options]
 commands:
   run      a study on the command line:
            run --algorithms SD,DB,SMC --mpr 0:1:0.1 --iterations 1000 --seed 42
-               [--threads N] [--chunk N] [--set key=value ...] [--json FILE|-] [--db FILE]
+               [--threads N] [--chunk N] [--set key=value ...] [--json FILE|-]
+               [--json-schema 1|2] [--db FILE]
   trace    one iteration's trajectory as CSV:
            trace --algorithm SD --mpr 0.5 --iteration 17 --seed 42 [--set key=value ...]
                  [--csv FILE|-]

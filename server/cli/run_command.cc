@@ -95,7 +95,7 @@ void PrintTable(const std::vector<simcore::SummaryPoint>& points) {
 
 int RunCommand(int argc, char** argv) {
   Args args({"--algorithms", "--mpr", "--iterations", "--seed", "--threads",
-             "--chunk", "--set", "--json", "--db", "--name"},
+             "--chunk", "--set", "--json", "--json-schema", "--db", "--name"},
             {}, {"--set"});
   if (!args.Parse(argc, argv, 2)) return UsageError("run", args.error());
 
@@ -107,12 +107,16 @@ int RunCommand(int argc, char** argv) {
   s = study::ParseMprText(args.Get("--mpr", "0:1:0.1"), "--mpr", &spec.mprs);
   if (!s.ok()) return UsageError(s.field(), s.message());
   long long iterations = 1000, seed = 42, chunk = 64;
+  // --json-schema 2: platoonlab.summary/2 (with the safety measures).
+  long long json_schema = api::kSummarySchemaMin;
   long long threads = std::max(1u, std::thread::hardware_concurrency());
   if (!ParseIntOption(args, "--iterations", 1, study::kMaxIterationsPerPoint,
                       &iterations) ||
       !ParseIntOption(args, "--seed", 0, study::kMaxSeed, &seed) ||
       !ParseIntOption(args, "--threads", 1, 256, &threads) ||
-      !ParseIntOption(args, "--chunk", 1, 1 << 20, &chunk)) {
+      !ParseIntOption(args, "--chunk", 1, 1 << 20, &chunk) ||
+      !ParseIntOption(args, "--json-schema", api::kSummarySchemaMin,
+                      api::kSummarySchemaMax, &json_schema)) {
     return kExitUsage;
   }
   spec.iterations = iterations;
@@ -189,7 +193,8 @@ int RunCommand(int argc, char** argv) {
   const std::string json_path = args.Get("--json");
   if (!json_path.empty()) {
     if (!WriteOutput(json_path,
-                     api::SummaryText(spec.seed, spec.params, points, false),
+                     api::SummaryText(spec.seed, spec.params, points, false,
+                                      static_cast<int>(json_schema)),
                      "--json")) {
       return kExitFailure;
     }

@@ -28,7 +28,7 @@ using simcore::Status;
 
 // Versions of the file formats; a reader refuses any other.
 inline constexpr int kTaskFormat = 1;
-inline constexpr uint32_t kResultFormat = 1;
+inline constexpr uint32_t kResultFormat = 2;  // 2: the safety measures (0007)
 
 // Bounds on what a reader accepts (hostile or damaged files).
 inline constexpr size_t kMaxTaskBytes = 4u << 20;

@@ -58,9 +58,13 @@ void ReadField(const Statement& st, int col, const Field& f, Record* r) {
   } else if constexpr (std::is_same_v<T, int64_t>) {
     v = st.Int(col);
   } else if constexpr (std::is_same_v<T, double>) {
-    v = f.kind == simcore::FieldKind::kRealOrNone && st.IsNull(col)
-            ? std::numeric_limits<double>::infinity()
-            : st.Real(col);
+    if (st.IsNull(col) && f.kind == simcore::FieldKind::kRealOrNone) {
+      v = std::numeric_limits<double>::infinity();
+    } else if (st.IsNull(col) && f.kind == simcore::FieldKind::kRealOrNull) {
+      v = simcore::kNotRecorded;  // a row stored before the column existed
+    } else {
+      v = st.Real(col);
+    }
   } else if constexpr (std::is_same_v<T, std::string>) {
     v = st.Text(col);
   } else {
@@ -78,7 +82,8 @@ void BindField(Statement& st, int i, const Field& f, const Record& r) {
   } else if constexpr (std::is_same_v<T, int64_t>) {
     st.Bind(i, v);
   } else if constexpr (std::is_same_v<T, double>) {
-    if (f.kind == simcore::FieldKind::kRealOrNone) {
+    if (f.kind == simcore::FieldKind::kRealOrNone ||
+        f.kind == simcore::FieldKind::kRealOrNull) {
       st.Bind(i, std::isfinite(v) ? std::optional<double>(v) : std::nullopt);
     } else {
       st.Bind(i, v);

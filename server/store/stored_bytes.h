@@ -27,17 +27,18 @@ inline int64_t StudyRowBytes(const study::StudyRow& r) {
          TextBytes(r.created_at);
 }
 
-// One iterations row (16 columns, 14 numbers).
+// One iterations row (20 columns, 18 numbers; 16 and 14 before
+// migrations/0007).
 inline int64_t IterationRowBytes(std::string_view algorithm,
                                  const simcore::IterationRecord& r) {
-  return 16 + 8 * 14 + TextBytes(algorithm) + TextBytes(r.layout);
+  return 20 + 8 * 18 + TextBytes(algorithm) + TextBytes(r.layout);
 }
 
-// One crashes row (10 columns, 7 numbers).
+// One crashes row (13 columns, 10 numbers; 10 and 7 before migrations/0007).
 inline int64_t CrashRowBytes(std::string_view algorithm,
                              std::string_view striker,
                              std::string_view struck) {
-  return 10 + 8 * 7 + TextBytes(algorithm) + TextBytes(striker) +
+  return 13 + 8 * 10 + TextBytes(algorithm) + TextBytes(striker) +
          TextBytes(struck);
 }
 

@@ -71,6 +71,14 @@ ParamInfo HvModelParam() {
   return info;
 }
 
+// A parameter added after studies were stored that changes none of their
+// records' earlier columns: left out of a configuration's JSON at its default,
+// so that summary/1 and request hashes read as before it existed.
+ParamInfo OmittedAtDefault(ParamInfo info) {
+  info.omitted_at_default = true;
+  return info;
+}
+
 std::vector<ParamInfo> BuildRegistry() {
   return {
       PL_INT("platoon.n_vehicles", "-", platoon.n_vehicles, 2, 64,
@@ -200,6 +208,24 @@ std::vector<ParamInfo> BuildRegistry() {
               false,
               "upper edge of the energy histogram; larger losses count in the "
               "last bin"),
+      // The surrogate safety measures (docs/model.md section 7b).
+      OmittedAtDefault(PL_REAL(
+          "ssm.ttc_threshold_s", "s", ssm.ttc_threshold_s, 0, 60, true, false,
+          "TTC* of TET and TIT: time and TTC deficit counted while TTC <= "
+          "this (Minderhoud & Bovy 2001; 3 s as SUMO's SSM device)")),
+      OmittedAtDefault(PL_REAL(
+          "ssm.drac_threshold_mps2", "m/s^2", ssm.drac_threshold_mps2, 0, 20,
+          true, false,
+          "summary/2: an iteration whose drac_max_mps2 exceeds this counts "
+          "as a conflict (3 m/s^2 as SUMO's SSM device)")),
+      OmittedAtDefault(PL_REAL(
+          "ssm.injury_dv50_mps", "m/s", ssm.injury_dv50_mps, 0, 200, true,
+          false,
+          "injury proxy P = 1 / (1 + (dv50 / delta_v)^k): the delta-v of 50 % "
+          "risk (71 mph, Joksch 1993's scale)")),
+      OmittedAtDefault(
+          PL_INT("ssm.injury_shape", "-", ssm.injury_shape, 1, 20,
+                 "injury proxy: the exponent k (4, Joksch 1993's power law)")),
   };
 }
 

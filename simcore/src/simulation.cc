@@ -10,6 +10,7 @@
 #include "hv_driver.h"
 #include "simcore/models.h"
 #include "simcore/record_schema.h"
+#include "simcore/ssm.h"
 #include "v2v_channel.h"
 
 namespace simcore {
@@ -62,6 +63,7 @@ struct Pipeline {
   StepView view;         // what the ICVs see, updated by Sense
   double min_gap = 0.0;  // [m] over all pairs and steps so far
   double min_ttc = kNoTtc;
+  SsmAccumulator ssm;  // the surrogate safety measures so far (simcore/ssm.h)
 };
 
 void Pipeline::Begin(const Platoon& platoon, int icv_count) {
@@ -106,6 +108,7 @@ void Pipeline::Begin(const Platoon& platoon, int icv_count) {
                        BumperGap(x_m[i - 1], x_m[i], platoon.length_m[i - 1]));
   }
   min_ttc = kNoTtc;
+  ssm = SsmAccumulator{};
 }
 
 // The stages below work on raw views of the buffers (the hot path).
@@ -189,8 +192,12 @@ void Pipeline::Collide(double t_after, IterationRecord* out) {
     const bool first = !contacted[i];
     contacted[i] = 1;
     if (first && !hit[i]) {
+      const CrashDeltaV dv =
+          ImpactDeltaV(mass[i - 1], mass[i], impact, restitution);
       out->crash_records.push_back(
-          {i + 1, t_after, impact, c.energy_loss_j, type[i], type[i - 1]});
+          {i + 1, t_after, impact, c.energy_loss_j, type[i], type[i - 1],
+           dv.front_mps, dv.rear_mps,
+           InjuryRisk(prm.ssm, std::max(dv.front_mps, dv.rear_mps))});
       ++out->crashes;
       out->energy_loss_j += c.energy_loss_j;
     }
@@ -203,9 +210,12 @@ bool Pipeline::Measure(double t_after, std::vector<TraceSample>* trace) {
   // gap / closing < min  <=>  gap < min * closing.
   const double* const x = x_m.data();
   const double* const v = v_mps.data();
+  const double* const a = a_mps2.data();
   const double* const L = p->length_m.data();
   const double v_stop = prm.time.v_stop_mps;
+  const double dt = prm.time.dt_s;
   double gap_min = min_gap, ttc_min = min_ttc;
+  SsmAccumulator acc = ssm;
   bool all_stopped = v[0] < v_stop;
   for (int i = 1; i < n; ++i) {
     const double gap = BumperGap(x[i - 1], x[i], L[i - 1]);
@@ -214,10 +224,12 @@ bool Pipeline::Measure(double t_after, std::vector<TraceSample>* trace) {
     const double g = std::max(gap, 0.0);
     if (closing > 0.0 && g < ttc_min * closing)
       ttc_min = std::min(ttc_min, g / closing);
+    SsmAddLane(prm.ssm, dt, {gap, v[i], v[i - 1], a[i], a[i - 1]}, &acc);
     all_stopped = all_stopped && v[i] < v_stop;
   }
   min_gap = gap_min;
   min_ttc = ttc_min;
+  ssm = acc;
   if (trace) {
     AppendTrace(t_after, trace);
     std::fill(contact_now.begin(), contact_now.end(), 0);  // Collide sets it
@@ -305,10 +317,14 @@ void Simulator::RunPlatoon(Algorithm algorithm, const Platoon& p, int icv_count,
 
   // The copy-out of the measures kept by the step. A field added to the
   // schema is reset above; set it here (or where it is measured).
-  static_assert(FieldCount<decltype(IterationFields())>() == 11,
+  static_assert(FieldCount<decltype(IterationFields())>() == 15,
                 "a new record field: set its value in RunPlatoon");
   out->min_gap_m = step.min_gap;
   out->min_ttc_s = step.min_ttc;
+  out->tet_s = step.ssm.tet_s;
+  out->tit_s2 = step.ssm.tit_s2;
+  out->drac_max_mps2 = step.ssm.drac_max_mps2;
+  out->mttc_min_s = step.ssm.mttc_min_s;
   if (controller) {
     const SolverCounters c = controller->counters();
     out->solver_solves = c.solves;

@@ -67,6 +67,32 @@ Interval Wilson95(uint64_t k, uint64_t n) {
           k == n ? 1.0 : std::min(1.0, center + half)};
 }
 
+void MeasureAccumulator::Add(double value) {
+  ++n_;
+  sum_ += value;
+  sum_squares_ += value * value;
+  sketch_.Add(value);
+}
+
+MeasureStats MeasureAccumulator::Finish() const {
+  MeasureStats m;
+  m.n = n_;
+  if (n_ == 0) return m;
+  const double n = static_cast<double>(n_);
+  const double mean = sum_ / n;
+  m.mean = mean;
+  if (n_ > 1) {
+    const double var =
+        std::max(0.0, (sum_squares_ - n * mean * mean) / (n - 1.0));
+    const double half = kZ95 * std::sqrt(var / n);
+    m.ci95 = Interval{mean - half, mean + half};
+  }
+  m.p5 = sketch_.Quantile(0.05);
+  m.median = sketch_.Quantile(0.5);
+  m.p95 = sketch_.Quantile(0.95);
+  return m;
+}
+
 PointAggregator::PointAggregator(const Params& params, Algorithm algorithm,
                                  double mpr)
     : algorithm_(algorithm),
@@ -74,7 +100,9 @@ PointAggregator::PointAggregator(const Params& params, Algorithm algorithm,
       followers_(params.platoon.n_vehicles - 1),
       edges_(EnergyHistogramEdges(params.stats)),
       by_car_(params.platoon.n_vehicles + 1, 0),
-      hist_(edges_.size() - 1, 0) {}
+      hist_(edges_.size() - 1, 0),
+      drac_threshold_mps2_(params.ssm.drac_threshold_mps2),
+      crash_measures_by_car_(params.platoon.n_vehicles + 1) {}
 
 void PointAggregator::Add(const IterationRecord& r) {
   ++iterations_;
@@ -92,6 +120,36 @@ void PointAggregator::Add(const IterationRecord& r) {
     size_t bin =
         it == edges_.begin() ? 0 : static_cast<size_t>(it - edges_.begin()) - 1;
     hist_[std::min(bin, hist_.size() - 1)] += 1;
+    if (std::isnan(crash.delta_v_front_mps)) {
+      ++crashes_unrecorded_;
+    } else {
+      ++crashes_recorded_;
+      for (CrashMeasures* m :
+           {&crash_measures_,
+            crash.car >= 0 &&
+                    crash.car < static_cast<int>(crash_measures_by_car_.size())
+                ? &crash_measures_by_car_[crash.car]
+                : nullptr}) {
+        if (!m) continue;
+        m->front.Add(crash.delta_v_front_mps);
+        m->rear.Add(crash.delta_v_rear_mps);
+        m->risk.Add(crash.injury_risk);
+      }
+    }
+  }
+  if (std::isnan(r.tet_s)) {
+    ++ssm_unrecorded_;
+  } else {
+    ++ssm_recorded_;
+    tet_.Add(r.tet_s);
+    tit_.Add(r.tit_s2);
+    drac_.Add(r.drac_max_mps2);
+    if (r.drac_max_mps2 > drac_threshold_mps2_) ++drac_conflicts_;
+    if (std::isfinite(r.mttc_min_s)) {
+      mttc_.Add(r.mttc_min_s);
+    } else {
+      ++mttc_none_;
+    }
   }
   min_gap_sum_ += r.min_gap_m;
   min_gap_.Add(r.min_gap_m);
@@ -151,6 +209,30 @@ SummaryPoint PointAggregator::Finish() const {
   s.solver_fallbacks = fallbacks_;
   s.solver_evaluations = evaluations_;
   s.steps = steps_;
+  SsmPointStats& m = s.ssm;
+  m.recorded_iterations = ssm_recorded_;
+  m.unrecorded_iterations = ssm_unrecorded_;
+  m.tet_s = tet_.Finish();
+  m.tit_s2 = tit_.Finish();
+  m.drac_max_mps2 = drac_.Finish();
+  m.mttc_min_s = mttc_.Finish();
+  m.mttc_none = mttc_none_;
+  m.drac_conflicts = drac_conflicts_;
+  m.drac_conflict_probability = ssm_recorded_
+                                    ? static_cast<double>(drac_conflicts_) /
+                                          static_cast<double>(ssm_recorded_)
+                                    : 0.0;
+  m.drac_conflict_ci95 = Wilson95(drac_conflicts_, ssm_recorded_);
+  m.recorded_crashes = crashes_recorded_;
+  m.unrecorded_crashes = crashes_unrecorded_;
+  m.delta_v_front_mps = crash_measures_.front.Finish();
+  m.delta_v_rear_mps = crash_measures_.rear.Finish();
+  m.injury_risk = crash_measures_.risk.Finish();
+  for (int car = 2; car <= followers_ + 1; ++car) {
+    const CrashMeasures& c = crash_measures_by_car_[car];
+    m.by_car.push_back(
+        {car, c.front.Finish(), c.rear.Finish(), c.risk.Finish()});
+  }
   return s;
 }
 

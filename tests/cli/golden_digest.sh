@@ -2,7 +2,10 @@
 # The golden digest: SHA-256 of the records (every iteration and crash row of
 # `run --db`, in key order, every REAL printed to 17 significant digits so that
 # it reads back to the same bits) and of the summary document (`run --json`) of
-# a small study of every algorithm under every reading. Pinned in
+# a small study of every algorithm under every reading. The columns of
+# migrations/0007 (the surrogate safety measures) have a digest of their own,
+# the third: the records' digest covers the columns from before them, so that
+# it stays what it was pinned to before the measures existed. Pinned in
 # tests/cli/golden_digests.txt, so that no change moves a bit silently. Also:
 # the same digests for other thread counts and chunk sizes.
 #
@@ -31,16 +34,25 @@ CASES=(
   "looming_hv_model|--set hv.looming_threshold_radps=0.0005 --set hv.brake_lights=actual"
 )
 
-# The rows of one table in key order, REAL columns printed exactly.
-dump_table() {  # dump_table DB TABLE ORDER
-  local cols
+# The columns migrations/0007 added (the surrogate safety measures).
+SSM_COLUMNS="'tet_s', 'tit_s2', 'drac_max_mps2', 'mttc_min_s', 'delta_v_front_mps', 'delta_v_rear_mps', 'injury_risk'"
+
+# The rows of one table in key order, REAL columns printed exactly: every
+# column but the measures (WHICH = base), or the key and the measures (ssm).
+dump_table() {  # dump_table DB TABLE ORDER WHICH
+  local cols where
+  if [ "$4" = ssm ]; then
+    where="name IN ($SSM_COLUMNS, 'algorithm', 'mpr_index', 'iteration', 'car')"
+  else
+    where="name NOT IN ($SSM_COLUMNS)"
+  fi
   cols=$(sqlite3 "$1" "SELECT group_concat(CASE WHEN type = 'REAL'
       THEN printf('printf(''%%!.17g'', %s)', name) ELSE name END, ', ')
-      FROM pragma_table_info('$2') WHERE name != 'study_id'")
+      FROM pragma_table_info('$2') WHERE name != 'study_id' AND $where")
   sqlite3 -header -separator ',' "$1" "SELECT $cols FROM $2 ORDER BY $3"
 }
 
-# Prints "records_sha256 summary_sha256" of one run.
+# Prints "records_sha256 summary_sha256 ssm_sha256" of one run.
 digests() {  # digests OUTDIR run-arguments...
   local dir=$1
   shift
@@ -48,10 +60,14 @@ digests() {  # digests OUTDIR run-arguments...
   "$BIN" run "$@" --db "$dir/r.sqlite" --json "$dir/s.json" > /dev/null 2> "$dir/err" ||
     { echo "run failed: $*" >&2; cat "$dir/err" >&2; return 1; }
   {
-    dump_table "$dir/r.sqlite" iterations "algorithm, mpr_index, iteration"
-    dump_table "$dir/r.sqlite" crashes "algorithm, mpr_index, iteration, time_s, car"
+    dump_table "$dir/r.sqlite" iterations "algorithm, mpr_index, iteration" base
+    dump_table "$dir/r.sqlite" crashes "algorithm, mpr_index, iteration, time_s, car" base
   } > "$dir/records.csv"
-  echo "$(sha256sum < "$dir/records.csv" | cut -c1-64) $(sha256sum < "$dir/s.json" | cut -c1-64)"
+  {
+    dump_table "$dir/r.sqlite" iterations "algorithm, mpr_index, iteration" ssm
+    dump_table "$dir/r.sqlite" crashes "algorithm, mpr_index, iteration, time_s, car" ssm
+  } > "$dir/ssm.csv"
+  echo "$(sha256sum < "$dir/records.csv" | cut -c1-64) $(sha256sum < "$dir/s.json" | cut -c1-64) $(sha256sum < "$dir/ssm.csv" | cut -c1-64)"
 }
 
 failed=0
@@ -85,7 +101,7 @@ if [ "$(printf '%s' "$out" | cut -d' ' -f2 | sort -u | wc -l)" != "${#CASES[@]}"
 fi
 
 if [ "$PRINT" = 1 ]; then
-  echo "# name records_sha256 summary_sha256 (tests/cli/golden_digest.sh --print)"
+  echo "# name records_sha256 summary_sha256 ssm_sha256 (tests/cli/golden_digest.sh --print)"
   printf '%s' "$out"
   exit $failed
 fi

@@ -46,6 +46,7 @@ std::vector<std::string> SqlTypes(const Fields& fields) {
         break;
       case FieldKind::kReal:
       case FieldKind::kRealOrNone:
+      case FieldKind::kRealOrNull:
         types.push_back("REAL");
         break;
       case FieldKind::kText:

@@ -184,7 +184,7 @@ async function main() {
       await page.textContent('#study-progress .progress-text'));
     const study = await (await fetch(`${base}/api/v1/studies/${encodeURIComponent(studyId)}`)).json();
     check('the study finished successfully', study.status === 'successful', `status ${study.status}, error ${study.error}`);
-    const summary = await (await fetch(`${base}/api/v1/studies/${encodeURIComponent(studyId)}/summary`)).json();
+    const summary = await (await fetch(`${base}/api/v1/studies/${encodeURIComponent(studyId)}/summary?schema=2`)).json();
     const points = summary.points || [];
     check('summary has one point per algorithm and MPR', points.length === 6, `${points.length} points`);
 
@@ -201,6 +201,16 @@ async function main() {
       const m = await markCounts(page, c);
       check(`figure ${c} renders marks`, m && m.all > 0, JSON.stringify(m));
     }
+    // The surrogate safety measures (summary/2): a chart per measure, a line per algorithm.
+    const ssmCharts = ['tet_s', 'tit_s2', 'drac_max_mps2', 'mttc_min_s', 'delta_v_front_mps', 'delta_v_rear_mps', 'injury_risk'].map((k) => `ssm-${k}`);
+    check('study view has a chart per safety measure and one by car position',
+      ssmCharts.every((c) => charts.includes(c)) && charts.includes('ssm-by-car'), `charts: ${charts.join(', ')}`);
+    for (const c of ['ssm-tet_s', 'ssm-drac_max_mps2']) {
+      const m = await markCounts(page, c);
+      check(`${c}: one line per algorithm`, m && m.line === 2, JSON.stringify(m));
+    }
+    const ssmBars = await markCounts(page, 'ssm-by-car');
+    check('ssm-by-car: bars for the recorded crashes', ssmBars && ssmBars.rect > 0, JSON.stringify(ssmBars));
     const rate = await markCounts(page, 'crash-rate');
     check('crash-rate figure: one line per algorithm', rate.line === 2, JSON.stringify(rate));
     check('crash-rate figure: the 95 % CI band exists as an area mark', rate.area >= 1, JSON.stringify(rate));
@@ -375,6 +385,9 @@ async function main() {
     await page.waitForSelector('figure.chart[data-chart="compare-crash-rate"][data-rendered="true"]', { timeout: 20000 });
     const cmp = await markCounts(page, 'compare-crash-rate');
     check('compare: one crash-rate line per study and algorithm', cmp.line === 4, JSON.stringify(cmp));
+    await page.waitForSelector('figure.chart[data-chart="compare-ssm-tit_s2"][data-rendered="true"]', { timeout: 20000 });
+    const cmpTit = await markCounts(page, 'compare-ssm-tit_s2');
+    check('compare: the safety measures overlaid, one TIT line per study and algorithm', cmpTit.line === 4, JSON.stringify(cmpTit));
     const diffText = await page.textContent('main');
     check('compare: the changed parameter is listed', diffText.includes(param.key), param.key);
 

@@ -110,8 +110,9 @@ export function getStudy(id) {
   return request('GET', `${BASE}/studies/${encodeURIComponent(id)}`);
 }
 
-export function getSummary(id) {
-  return request('GET', `${BASE}/studies/${encodeURIComponent(id)}/summary`);
+// platoonlab.summary/2 by default: summary/1 and the surrogate safety measures.
+export function getSummary(id, { schema = 2 } = {}) {
+  return request('GET', `${BASE}/studies/${encodeURIComponent(id)}/summary?schema=${encodeURIComponent(schema)}`);
 }
 
 // 409 while the study is not successful, 503 for the moment between its last

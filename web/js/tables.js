@@ -3,6 +3,16 @@
 
 import { ci } from './summary.js';
 
+// summary/2's measures (docs/summary.md): iteration measures, then crash ones.
+const SSM_KEYS = ['tet_s', 'tit_s2', 'drac_max_mps2', 'mttc_min_s'];
+const SSM_CRASH_KEYS = ['delta_v_front_mps', 'delta_v_rear_mps', 'injury_risk'];
+const MEASURE_PARTS = [['mean', (m) => m?.mean], ['ci95_lo', (m) => ci(m?.ci95, 0)], ['ci95_hi', (m) => ci(m?.ci95, 1)],
+  ['median', (m) => m?.median], ['p95', (m) => m?.p95]];
+
+function hasSsmPoints(summary) {
+  return ((summary && summary.points) || []).some((p) => p.ssm);
+}
+
 export function carNumbers(summary) {
   const cars = new Set();
   for (const p of (summary && summary.points) || []) for (const c of p.by_car || []) cars.add(c.car);
@@ -30,12 +40,27 @@ export function summaryColumns(summary) {
     ['min_ttc_s_median', (p) => p.min_ttc_s?.median ?? null],
     ['min_ttc_s_p5', (p) => p.min_ttc_s?.p5 ?? null],
   ];
+  const ssm = hasSsmPoints(summary);
+  if (ssm) {
+    cols.push(['ssm_status', (p) => p.ssm?.status ?? null]);
+    for (const k of [...SSM_KEYS, ...SSM_CRASH_KEYS]) {
+      for (const [part, get] of MEASURE_PARTS) cols.push([`${k}_${part}`, (p) => get(p.ssm?.[k]) ?? null]);
+    }
+    cols.push(['drac_conflict_probability', (p) => p.ssm?.drac_conflict_probability ?? null]);
+    cols.push(['mttc_none', (p) => p.ssm?.mttc_none ?? null]);
+  }
   for (const car of carNumbers(summary)) {
     const get = (p) => (p.by_car || []).find((c) => c.car === car);
     cols.push([`car${car}_crashes`, (p) => get(p)?.crashes ?? null]);
     cols.push([`car${car}_probability`, (p) => get(p)?.probability ?? null]);
     cols.push([`car${car}_ci95_lo`, (p) => ci(get(p)?.ci95, 0)]);
     cols.push([`car${car}_ci95_hi`, (p) => ci(get(p)?.ci95, 1)]);
+  }
+  if (ssm) {
+    for (const car of carNumbers(summary)) {
+      const get = (p) => (p.ssm?.by_car || []).find((c) => c.car === car);
+      for (const k of SSM_CRASH_KEYS) cols.push([`car${car}_${k}_mean`, (p) => get(p)?.[k]?.mean ?? null]);
+    }
   }
   return cols;
 }

@@ -133,6 +133,21 @@ struct StatsParams {
   double energy_max_kj = 600.0;
 };
 
+// Section 7b: the surrogate safety measures (docs/model.md section 7b;
+// simcore/ssm.h). They read the trajectory and change nothing in it.
+struct SsmParams {
+  // [s] TTC* of TET and TIT (Minderhoud & Bovy 2001; SUMO's SSM device's
+  // default TTC threshold, 3 s)
+  double ttc_threshold_s = 3.0;
+  // [m/s^2] DRAC above which an iteration counts as a conflict in summary/2
+  // (SUMO's SSM device's default DRAC threshold, 3 m/s^2)
+  double drac_threshold_mps2 = 3.0;
+  // [m/s] delta-v of 50 % risk of the injury proxy, P = 1 / (1 + (dv50 /
+  // dv)^k): 71 mph, the scale of Joksch's (1993) fatality power law
+  double injury_dv50_mps = 31.7398;
+  int injury_shape = 4;  // [-] k: Joksch's exponent 4
+};
+
 struct Params {
   PlatoonParams platoon;
   VehicleParams vehicle;
@@ -145,6 +160,7 @@ struct Params {
   TkedParams tked;
   CrashParams crash;
   StatsParams stats;
+  SsmParams ssm;
 };
 
 }  // namespace simcore

@@ -32,6 +32,8 @@ enum class FieldKind : uint8_t {
   kReal,   // double: REAL, 8 bytes (bits), JSON number (null if not finite)
   kRealOrNone,   // double, +infinity for "none": REAL or NULL, 8 bytes, number
                  // or null
+  kRealOrNull,   // double, NaN for "not recorded" (a row stored before the
+                 // field existed): REAL or NULL, 8 bytes, number or null
   kText,         // std::string: TEXT, 4-byte length + bytes, string
   kVehicleType,  // VehicleType: TEXT ("leader", "HV", "ICV"), 1 byte, string
 };
@@ -69,6 +71,10 @@ struct KindType<FieldKind::kReal> {
 };
 template <>
 struct KindType<FieldKind::kRealOrNone> {
+  using type = double;
+};
+template <>
+struct KindType<FieldKind::kRealOrNull> {
   using type = double;
 };
 template <>
@@ -126,7 +132,29 @@ inline const auto& IterationFields() {
                                 &R::solver_fallbacks),
       Field<FieldKind::kInt64, R>("solver_evaluations", "-",
                                   "TKED: cost evaluations over all solves",
-                                  &R::solver_evaluations));
+                                  &R::solver_evaluations),
+      // The surrogate safety measures (migrations/0007, docs/model.md
+      // section 7b); null in the rows stored before them.
+      Field<FieldKind::kRealOrNull, R>(
+          "tet_s", "s",
+          "time exposed to TTC <= ssm.ttc_threshold_s, summed over the pairs "
+          "(Minderhoud & Bovy 2001); null: not recorded",
+          &R::tet_s, 0.0),
+      Field<FieldKind::kRealOrNull, R>(
+          "tit_s2", "s^2",
+          "time-integrated TTC below ssm.ttc_threshold_s, summed over the "
+          "pairs (Minderhoud & Bovy 2001); null: not recorded",
+          &R::tit_s2, 0.0),
+      Field<FieldKind::kRealOrNull, R>(
+          "drac_max_mps2", "m/s^2",
+          "the largest closing speed^2 / (2 gap) over all pairs and steps; "
+          "null: not recorded",
+          &R::drac_max_mps2, 0.0),
+      Field<FieldKind::kRealOrNone, R>(
+          "mttc_min_s", "s",
+          "the smallest MTTC (Ozbay et al. 2008, with the accelerations); "
+          "null: no pair on course to meet, or not recorded (tet_s null)",
+          &R::mttc_min_s, kNoTtc));
   return kFields;
 }
 
@@ -148,7 +176,23 @@ inline const auto& CrashFields() {
       Field<FieldKind::kVehicleType, C>("striker_type", "-", "car i's type",
                                         &C::striker_type),
       Field<FieldKind::kVehicleType, C>("struck_type", "-", "car i-1's type",
-                                        &C::struck_type));
+                                        &C::struck_type),
+      // migrations/0007, docs/model.md section 7b; null before it.
+      Field<FieldKind::kRealOrNull, C>(
+          "delta_v_front_mps", "m/s",
+          "car i-1's change of speed from the impulse with restitution; "
+          "null: not recorded",
+          &C::delta_v_front_mps),
+      Field<FieldKind::kRealOrNull, C>(
+          "delta_v_rear_mps", "m/s",
+          "car i's change of speed from the impulse with restitution; null: "
+          "not recorded",
+          &C::delta_v_rear_mps),
+      Field<FieldKind::kRealOrNull, C>(
+          "injury_risk", "-",
+          "the injury proxy of the larger delta-v (ssm.injury_*); null: not "
+          "recorded",
+          &C::injury_risk));
   return kFields;
 }
 

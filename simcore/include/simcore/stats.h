@@ -45,6 +45,47 @@ struct CarStats {
   Interval ci95;             // Wilson score interval
 };
 
+// The statistics of one surrogate safety measure over the values taken
+// (docs/summary.md, summary/2): empty (n = 0, nullopt) when there are none.
+struct MeasureStats {
+  uint64_t n = 0;
+  std::optional<double> mean;
+  std::optional<Interval> ci95;  // mean +- 1.96 standard errors (n >= 2)
+  std::optional<double> p5, median, p95;
+};
+
+// Streams one measure: sums in the order taken, quantiles by sketch.
+class MeasureAccumulator {
+ public:
+  void Add(double value);
+  MeasureStats Finish() const;
+
+ private:
+  uint64_t n_ = 0;
+  double sum_ = 0.0, sum_squares_ = 0.0;
+  QuantileSketch sketch_;
+};
+
+// The surrogate safety measures of a point (docs/model.md section 7b).
+// Records stored before migrations/0007 have none ("not recorded").
+struct SsmPointStats {
+  uint64_t recorded_iterations = 0;    // tet_s not NaN
+  uint64_t unrecorded_iterations = 0;  // stored before the measures
+  MeasureStats tet_s, tit_s2, drac_max_mps2;
+  MeasureStats mttc_min_s;      // over the iterations with an MTTC
+  uint64_t mttc_none = 0;       // recorded iterations with no MTTC
+  uint64_t drac_conflicts = 0;  // drac_max_mps2 > ssm.drac_threshold_mps2
+  double drac_conflict_probability = 0.0;  // / recorded_iterations
+  Interval drac_conflict_ci95;             // Wilson
+  uint64_t recorded_crashes = 0, unrecorded_crashes = 0;
+  MeasureStats delta_v_front_mps, delta_v_rear_mps, injury_risk;
+  struct Car {
+    int car = 0;  // the striking car, 2..n
+    MeasureStats delta_v_front_mps, delta_v_rear_mps, injury_risk;
+  };
+  std::vector<Car> by_car;
+};
+
 struct SummaryPoint {
   Algorithm algorithm = Algorithm::kSD;
   double mpr = 0.0;
@@ -68,6 +109,7 @@ struct SummaryPoint {
   uint64_t solver_fallbacks = 0;
   uint64_t solver_evaluations = 0;
   uint64_t steps = 0;
+  SsmPointStats ssm;  // summary/2 only
 };
 
 // The energy histogram's edges, shared by every point of a study.
@@ -100,6 +142,16 @@ class PointAggregator {
   QuantileSketch min_gap_;
   QuantileSketch min_ttc_;
   uint64_t solves_ = 0, fallbacks_ = 0, evaluations_ = 0, steps_ = 0;
+  // The surrogate safety measures (summary/2).
+  double drac_threshold_mps2_;
+  uint64_t ssm_recorded_ = 0, ssm_unrecorded_ = 0, mttc_none_ = 0,
+           drac_conflicts_ = 0, crashes_recorded_ = 0, crashes_unrecorded_ = 0;
+  MeasureAccumulator tet_, tit_, drac_, mttc_;
+  struct CrashMeasures {
+    MeasureAccumulator front, rear, risk;
+  };
+  CrashMeasures crash_measures_;
+  std::vector<CrashMeasures> crash_measures_by_car_;  // index = car
 };
 
 }  // namespace simcore

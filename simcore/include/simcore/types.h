@@ -42,6 +42,10 @@ enum class VehicleType : uint8_t { kLeader = 0, kHV = 1, kICV = 2 };
 const char* VehicleTypeName(VehicleType type);  // "leader", "HV", "ICV"
 char VehicleTypeLetter(VehicleType type);       // 'L', 'H', 'I'
 
+// The value of a measure that a record does not have: it was stored before
+// the measure existed (read back as null).
+inline constexpr double kNotRecorded = std::numeric_limits<double>::quiet_NaN();
+
 // A recorded crash (section 6), reported at the striking car i: pair (i-1, i).
 struct CrashRecord {
   int car = 0;                    // [-] striking car, 2..n
@@ -50,6 +54,11 @@ struct CrashRecord {
   double energy_loss_j = 0.0;     // [J] eq. (16)
   VehicleType striker_type = VehicleType::kHV;  // car i
   VehicleType struck_type = VehicleType::kHV;   // car i-1
+  // The surrogate safety measures of the crash (docs/model.md section 7b);
+  // NaN: not recorded (a crash stored before they existed).
+  double delta_v_front_mps = kNotRecorded;  // [m/s] car i-1's change of speed
+  double delta_v_rear_mps = kNotRecorded;   // [m/s] car i's
+  double injury_risk = kNotRecorded;  // [-] the proxy of the larger delta-v
 };
 
 inline constexpr double kNoTtc = std::numeric_limits<double>::infinity();
@@ -69,6 +78,12 @@ struct IterationRecord {
   int solver_solves = 0;           // TKED: optimisations run
   int solver_fallbacks = 0;        // TKED: car-steps that fell back to SD
   int64_t solver_evaluations = 0;  // TKED: cost evaluations over all solves
+  // The surrogate safety measures (docs/model.md section 7b) over every
+  // follower pair and step; NaN: not recorded (stored before they existed).
+  double tet_s = kNotRecorded;             // [s] time exposed to TTC <= TTC*
+  double tit_s2 = kNotRecorded;            // [s^2] time-integrated TTC deficit
+  double drac_max_mps2 = kNotRecorded;     // [m/s^2] largest DRAC
+  double mttc_min_s = kNoTtc;              // [s] smallest MTTC; kNoTtc if none
   std::vector<CrashRecord> crash_records;  // in order of time, then car
 };
 

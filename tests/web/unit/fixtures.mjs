@@ -36,3 +36,38 @@ export function trajectory(nCars = 11, steps = 20, crashes = [{ car: 3, time_s: 
   }
   return { algorithm: 'SD', mpr: 0.5, iteration: 3, dt_s: 0.1, cars, samples, crashes };
 }
+
+// A point's "ssm" object of platoonlab.summary/2 (docs/summary.md): every measure
+// with mean `scale * k` for its k-th key, CIs +-10 %, by car for the crash measures.
+export function ssmOf(scale = 1, { status = 'recorded', iterations = 100, crashes = 20, cars = [2, 3, 4] } = {}) {
+  const measure = (mean, n) => (status === 'not_recorded' || n === 0
+    ? { n: 0, mean: null, ci95: null, p5: null, median: null, p95: null }
+    : { n, mean, ci95: [mean * 0.9, mean * 1.1], p5: mean / 2, median: mean, p95: mean * 2 });
+  const recorded = status === 'not_recorded' ? 0 : iterations;
+  const keys = ['tet_s', 'tit_s2', 'drac_max_mps2', 'mttc_min_s'];
+  const crashKeys = ['delta_v_front_mps', 'delta_v_rear_mps', 'injury_risk'];
+  const out = { status, recorded_iterations: recorded, unrecorded_iterations: iterations - recorded };
+  keys.forEach((k, i) => { out[k] = measure(scale * (i + 1), recorded); });
+  out.drac_conflict_probability = recorded ? 0.25 : null;
+  out.drac_conflict_ci95 = recorded ? [0.2, 0.3] : null;
+  out.mttc_none = 0;
+  out.recorded_crashes = recorded ? crashes : 0;
+  out.unrecorded_crashes = recorded ? 0 : crashes;
+  crashKeys.forEach((k, i) => { out[k] = measure(scale * (i + 5), recorded ? crashes : 0); });
+  out.by_car = cars.map((car) => {
+    const c = { car };
+    crashKeys.forEach((k, i) => { c[k] = measure(scale * (i + 5) * car, recorded ? 5 : 0); });
+    return c;
+  });
+  if (status === 'not_recorded') out.note = 'records stored before the surrogate safety measures existed (migration 0007) have them empty (null); they are left out here';
+  return out;
+}
+
+// summary/2: summary() with an "ssm" per point.
+export function summary2(algorithms = ['SD', 'DB'], mprs = [0, 0.5, 1], opts = {}) {
+  const s = summary(algorithms, mprs);
+  s.schema = 'platoonlab.summary/2';
+  s.ssm_params = { ttc_threshold_s: 3, drac_threshold_mps2: 3, injury_dv50_mps: 31.7398, injury_shape: 4 };
+  s.points.forEach((p, i) => { p.ssm = ssmOf(1 + i / 10, opts); });
+  return s;
+}

@@ -4,6 +4,7 @@
 
 import { formatMpr } from '../format.js';
 import { metricRows, crashRateSpecFromRows, energySpecFromRows, crashLocationRows, crashLocationSpecFromRows } from './study.js';
+import { ssmRows, ssmSpecFromRows, ssmByCarRows, ssmByCarSpecFromRows, measureInfo } from './ssm.js';
 
 // [{label, summary}] -> one summary-like object whose series are "label · algorithm".
 export function compareRows(entries, metric) {
@@ -28,4 +29,21 @@ export function compareLocationSpec(entries, mpr) {
     rows.push(...crashLocationRows(summary, mpr, (p) => `${label} · ${p.algorithm}`).map((r) => ({ ...r, study: label })));
   }
   return crashLocationSpecFromRows(rows, mpr, `Crash location at MPR ${formatMpr(mpr)} (compared)`);
+}
+
+// A surrogate safety measure vs MPR, the studies overlaid (summary/2).
+export function compareSsmSpec(entries, key) {
+  const rows = [];
+  for (const { label, summary } of entries) {
+    rows.push(...ssmRows(summary, key, (p) => `${label} · ${p.algorithm}`).map((r) => ({ ...r, study: label })));
+  }
+  return ssmSpecFromRows(rows, key, `${measureInfo(key).label} vs MPR (compared)`);
+}
+
+export function compareSsmByCarSpec(entries, mpr, key) {
+  const rows = [];
+  for (const { label, summary } of entries) {
+    rows.push(...ssmByCarRows(summary, mpr, key, (p) => `${label} · ${p.algorithm}`).map((r) => ({ ...r, study: label })));
+  }
+  return ssmByCarSpecFromRows(rows, mpr, key, `${measureInfo(key).label} by car position at MPR ${formatMpr(mpr)} (compared)`);
 }

@@ -65,7 +65,7 @@ export function metricRows(summary, metric, seriesOf = (p) => p.algorithm) {
 // (b) crash rate vs MPR with the 95 % CI as a band, one line per series (Fig. 6).
 // In a comparison (rows carry `study`) colour names the algorithm and the line style
 // (dash, point shape, bar shade) names the study, so "one parameter changed" reads at a glance.
-function seriesStyle(rows) {
+export function seriesStyle(rows) {
   const compared = rows.some((r) => r.study !== undefined);
   const studies = [...new Set(rows.map((r) => r.study))];
   return {

@@ -1,13 +1,15 @@
 // View "Compare" (#/compare?ids=a,b,...): two or more studies on the same axes —
-// crash rate with CI bands, energy loss, crash location at one MPR — and the
-// parameters in which they differ.
+// crash rate with CI bands, energy loss, crash location at one MPR, the
+// surrogate safety measures overlaid (summary/2) — and the parameters in which
+// they differ.
 
 import { listStudies, getStudy, getSummary } from '../api.js';
 import { formatMpr, sameMpr } from '../format.js';
 import { compareHash, studyHash } from '../routes.js';
 import { mprsOf, defaultMprChoices } from '../summary.js';
 import { studyLabels, configDifferences } from '../comparison.js';
-import { compareCrashRateSpec, compareEnergySpec, compareLocationSpec } from '../specs/compare.js';
+import { compareCrashRateSpec, compareEnergySpec, compareLocationSpec, compareSsmSpec, compareSsmByCarSpec } from '../specs/compare.js';
+import { SSM_MEASURES, SSM_CRASH_MEASURES, hasSsm } from '../specs/ssm.js';
 import { ChartSlot } from '../charts.js';
 import { h, clear, errorBox } from '../dom.js';
 
@@ -99,6 +101,42 @@ export function render(root, route, ctx) {
       };
       sel.addEventListener('change', draw);
       draw();
+    }
+
+    // The surrogate safety measures, the studies overlaid (those stored before
+    // the measures existed have none and draw nothing).
+    if (entries.some((e) => hasSsm(e.summary))) {
+      const without = labels.filter((_, i) => !hasSsm(entries[i].summary));
+      root.append(h('h3', {}, 'Surrogate safety measures'));
+      if (without.length) {
+        root.append(h('p', { class: 'status', id: 'compare-ssm-note' },
+          `Not recorded (stored before the measures existed): ${without.join(', ')}.`));
+      }
+      const ssmGrid = h('div', { class: 'chart-grid' });
+      root.append(ssmGrid);
+      for (const m of SSM_MEASURES) {
+        const slot = new ChartSlot(ssmGrid, `compare-ssm-${m.key}`, { onError });
+        slot.fileStem = `compare-${ids.join('-')}-${m.key}`;
+        slots.push(slot);
+        slot.update(compareSsmSpec(entries, m.key), { emptyText: 'No values.' });
+      }
+      if (mprs.length) {
+        const msel = h('select', { id: 'compare-ssm-measure' }, SSM_CRASH_MEASURES.map((m) => h('option', { value: m.key }, m.label)));
+        const psel = h('select', { id: 'compare-ssm-mpr' }, mprs.map((m) => h('option', { value: formatMpr(m) }, formatMpr(m))));
+        psel.value = formatMpr(defaultMprChoices(mprs, [0])[0]);
+        const carGrid = h('div', { class: 'chart-grid wide' });
+        root.append(h('div', { class: 'inline-choices' }, h('label', { for: 'compare-ssm-measure' }, 'By car position:'), msel,
+          h('label', { for: 'compare-ssm-mpr' }, 'MPR'), psel), carGrid);
+        const car = new ChartSlot(carGrid, 'compare-ssm-by-car', { onError });
+        slots.push(car);
+        const drawCar = () => {
+          car.fileStem = `compare-${ids.join('-')}-${msel.value}-by-car-mpr-${psel.value}`;
+          car.update(compareSsmByCarSpec(entries, Number(psel.value), msel.value), { emptyText: 'No recorded crash at this MPR.' });
+        };
+        msel.addEventListener('change', drawCar);
+        psel.addEventListener('change', drawCar);
+        drawCar();
+      }
     }
 
     const diffs = configDifferences(studies);

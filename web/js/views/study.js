@@ -1,7 +1,8 @@
 // View "Study" (#/studies/{id}): status and progress, the paper's figures from the
 // summary — (a) crashes by car per MPR, (b) crash rate vs MPR with its CI band,
 // (c) energy loss vs MPR, (d) energy-per-crash histograms at chosen MPRs, (e) crash
-// location by algorithm at one MPR — the table of every number, the resolved
+// location by algorithm at one MPR, (f) the surrogate safety measures of summary/2
+// vs MPR and the crash measures by car position — the table of every number, the resolved
 // parameters, and JSON/CSV downloads. While the study runs the summary is polled
 // with If-None-Match and the charts fill in.
 
@@ -11,6 +12,7 @@ import { replayHash, compareHash, paperHash } from '../routes.js';
 import { isActive, progressOf, progressLabel } from '../study_status.js';
 import { algorithmsOf, mprsOf, defaultMprChoices } from '../summary.js';
 import { crashByCarSpec, crashRateSpec, energySpec, histogramSpec, crashLocationSpec } from '../specs/study.js';
+import { SSM_MEASURES, SSM_CRASH_MEASURES, hasSsm, unrecordedPoints, ssmSpec, ssmByCarSpec } from '../specs/ssm.js';
 import { summaryTable, flattenConfig, configValueText } from '../tables.js';
 import { summaryCsv } from '../downloads.js';
 import { ChartSlot, download } from '../charts.js';
@@ -56,6 +58,20 @@ export function render(root, route, ctx) {
   const locGrid = h('div', { class: 'chart-grid wide' });
   locSection.append(h('div', { class: 'inline-choices' }, h('label', { for: 'location-mpr' }, 'MPR'), locSelect), locGrid);
 
+  // (f) The surrogate safety measures (summary/2).
+  const ssmSection = h('section', { class: 'figure-group', id: 'fig-ssm' },
+    h('h3', {}, 'Surrogate safety measures'));
+  const ssmNote = h('p', { class: 'status', id: 'ssm-note', hidden: true });
+  const ssmGrid = h('div', { class: 'chart-grid' });
+  const ssmMprSelect = h('select', { id: 'ssm-mpr' });
+  const ssmMeasureSelect = h('select', { id: 'ssm-measure' },
+    SSM_CRASH_MEASURES.map((m) => h('option', { value: m.key }, m.label)));
+  const ssmCarGrid = h('div', { class: 'chart-grid wide' });
+  ssmSection.append(ssmNote, ssmGrid, h('div', { class: 'inline-choices' },
+    h('label', { for: 'ssm-measure' }, 'By car position:'), ssmMeasureSelect,
+    h('label', { for: 'ssm-mpr' }, 'MPR'), ssmMprSelect), ssmCarGrid);
+  ssmSection.hidden = true;
+
   const tableSection = h('section', { class: 'figure-group', id: 'numbers' }, h('h3', {}, 'Every number'));
   const tableWrap = h('div', { class: 'table-wrap' });
   tableSection.append(tableWrap);
@@ -63,7 +79,7 @@ export function render(root, route, ctx) {
   const paramSection = h('details', { class: 'figure-group advanced', id: 'parameters' }, paramSummary);
   const paramWrap = h('div', { class: 'table-wrap' });
   paramSection.append(paramWrap);
-  figures.append(trendSection, byCarSection, histSection, locSection, tableSection, paramSection);
+  figures.append(trendSection, byCarSection, histSection, locSection, ssmSection, tableSection, paramSection);
   figures.hidden = true;
   const waiting = h('p', { class: 'status' }, 'Waiting for the first results…');
   root.append(waiting, figures);
@@ -74,6 +90,9 @@ export function render(root, route, ctx) {
   const locationChart = new ChartSlot(locGrid, 'crash-location', { onError: onChartError });
   const byCar = new Map();
   const hists = new Map();
+  const ssmCharts = new Map();
+  let ssmCar = null;
+  let ssmMpr = null;
 
   let study = null;
   let summary = null;
@@ -92,6 +111,8 @@ export function render(root, route, ctx) {
     cancelBtn.disabled = false;
   });
   locSelect.addEventListener('change', () => { locMpr = Number(locSelect.value); drawLocation(); });
+  ssmMprSelect.addEventListener('change', () => { ssmMpr = Number(ssmMprSelect.value); drawSsm(); });
+  ssmMeasureSelect.addEventListener('change', () => drawSsm());
 
   function showStudy(s) {
     study = s;
@@ -175,6 +196,42 @@ export function render(root, route, ctx) {
     locationChart.update(crashLocationSpec(summary, locMpr));
   }
 
+  function drawSsm() {
+    const old = unrecordedPoints(summary);
+    ssmNote.hidden = !old.length;
+    ssmNote.textContent = old.length
+      ? `${old.length} of ${(summary.points || []).length} points were stored before the surrogate safety measures existed: `
+        + 'their columns are empty (null) and they are left out here.'
+      : '';
+    const any = hasSsm(summary);
+    ssmSection.hidden = !any && !old.length;
+    if (!any) return;
+    for (const m of SSM_MEASURES) {
+      if (!ssmCharts.has(m.key)) {
+        const slot = new ChartSlot(ssmGrid, `ssm-${m.key}`, { onError: onChartError });
+        slot.fileStem = `${stem()}-${m.key}`;
+        ssmCharts.set(m.key, slot);
+      }
+      ssmCharts.get(m.key).update(ssmSpec(summary, m.key), { emptyText: 'No values (no crash, or not recorded).' });
+    }
+    const mprs = mprsOf(summary);
+    if (ssmMpr === null || !mprs.some((m) => sameMpr(m, ssmMpr))) {
+      const d = defaultMprChoices(mprs, [0]);
+      ssmMpr = d.length ? d[0] : null;
+    }
+    const current = [...ssmMprSelect.options].map((o) => o.value).join(',');
+    if (current !== mprs.map(formatMpr).join(',')) {
+      clear(ssmMprSelect);
+      for (const m of mprs) ssmMprSelect.append(h('option', { value: formatMpr(m) }, formatMpr(m)));
+    }
+    if (ssmMpr === null) return;
+    ssmMprSelect.value = formatMpr(ssmMpr);
+    if (!ssmCar) ssmCar = new ChartSlot(ssmCarGrid, 'ssm-by-car', { onError: onChartError });
+    const key = ssmMeasureSelect.value;
+    ssmCar.fileStem = `${stem()}-${key}-by-car-mpr-${formatMpr(ssmMpr)}`;
+    ssmCar.update(ssmByCarSpec(summary, ssmMpr, key), { emptyText: 'No recorded crash at this MPR.' });
+  }
+
   function drawTables() {
     const t = summaryTable(summary);
     const table = h('table', { class: 'data numbers' },
@@ -206,6 +263,7 @@ export function render(root, route, ctx) {
     drawByCar();
     drawHistograms();
     drawLocation();
+    drawSsm();
     drawTables();
     figures.dataset.partial = s.partial ? 'true' : 'false';
     const n = (s.points || []).length;
@@ -249,7 +307,8 @@ export function render(root, route, ctx) {
 
   return () => {
     stop();
-    for (const slot of [crashRate, energy, locationChart, ...byCar.values(), ...hists.values()]) slot.destroy();
+    for (const slot of [crashRate, energy, locationChart, ...byCar.values(), ...hists.values(), ...ssmCharts.values()]) slot.destroy();
+    ssmCar?.destroy();
   };
 }
 
