@@ -92,6 +92,40 @@ TEST(SsmTest, ConstantDecelerationApproachGivesTheClosedFormMttc) {
   EXPECT_EQ(low.tit_s2, 0.0);
 }
 
+// The accumulator's shortcuts (no division or square root where the value
+// cannot count) give exactly what the plain definitions give, lane by lane.
+TEST(SsmTest, TheAccumulatorEqualsThePlainDefinitions) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> gap(-1.0, 60.0), v(0.0, 35.0),
+      a(-9.0, 2.0);
+  SsmParams ssm;
+  for (int run = 0; run < 200; ++run) {
+    SsmAccumulator fast, plain;
+    for (int k = 0; k < 500; ++k) {
+      SsmLane lane{gap(rng), v(rng), v(rng), a(rng), a(rng)};
+      if (k % 7 == 0) lane.pred_v_mps = lane.v_mps;  // not closing
+      if (k % 11 == 0) lane.a_mps2 = lane.pred_a_mps2;
+      SsmAddLane(ssm, 0.1, lane, &fast);
+      const double dv = lane.v_mps - lane.pred_v_mps;
+      const double ttc = TimeToCollision(lane.gap_m, dv);
+      if (ttc <= ssm.ttc_threshold_s) {
+        plain.tet_s += 0.1;
+        plain.tit_s2 += (ssm.ttc_threshold_s - ttc) * 0.1;
+      }
+      plain.drac_max_mps2 = std::max(plain.drac_max_mps2,
+                                     DecelerationToAvoidCrash(lane.gap_m, dv));
+      plain.mttc_min_s =
+          std::min(plain.mttc_min_s,
+                   ModifiedTimeToCollision(lane.gap_m, dv,
+                                           lane.a_mps2 - lane.pred_a_mps2));
+    }
+    EXPECT_EQ(fast.tet_s, plain.tet_s);
+    EXPECT_EQ(fast.tit_s2, plain.tit_s2);
+    EXPECT_EQ(fast.drac_max_mps2, plain.drac_max_mps2);
+    EXPECT_EQ(fast.mttc_min_s, plain.mttc_min_s);
+  }
+}
+
 // Eqs. (14)-(15) conserve momentum and scale the closing speed by -e; each
 // car's change of speed is then the impulse over its mass, which is what
 // ImpactDeltaV gives.

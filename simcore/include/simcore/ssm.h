@@ -77,19 +77,44 @@ inline double ModifiedTimeToCollision(double gap_m, double closing_mps,
   return 2.0 * s / denom;
 }
 
-// Adds one pair's state after one step of dt to the accumulator.
+// Adds one pair's state after one step of dt to the accumulator: the same
+// as taking TimeToCollision, DecelerationToAvoidCrash and
+// ModifiedTimeToCollision of every lane, with the divisions and the square
+// root left out where they cannot change the result (the hot path: every
+// pair, every step). The tests are conservative by kSsmSlack, so a skipped
+// value is never one that would have counted.
+inline constexpr double kSsmSlack = 1e-9;
 inline void SsmAddLane(const SsmParams& ssm, double dt_s, const SsmLane& lane,
                        SsmAccumulator* acc) {
-  const double closing = lane.v_mps - lane.pred_v_mps;
-  const double ttc = TimeToCollision(lane.gap_m, closing);
-  if (ttc <= ssm.ttc_threshold_s) {
-    acc->tet_s += dt_s;
-    acc->tit_s2 += (ssm.ttc_threshold_s - ttc) * dt_s;
+  const double dv = lane.v_mps - lane.pred_v_mps;
+  const double s = std::max(lane.gap_m, 0.0);
+  if (dv > 0.0) {
+    // TTC <= TTC*  <=>  s <= TTC* dv.
+    if (s <= ssm.ttc_threshold_s * dv * (1.0 + kSsmSlack)) {
+      const double ttc = s / dv;
+      if (ttc <= ssm.ttc_threshold_s) {
+        acc->tet_s += dt_s;
+        acc->tit_s2 += (ssm.ttc_threshold_s - ttc) * dt_s;
+      }
+    }
+    // DRAC > max  <=>  dv^2 > 2 gap max.
+    if (lane.gap_m > 0.0 &&
+        dv * dv >= 2.0 * lane.gap_m * acc->drac_max_mps2 * (1.0 - kSsmSlack)) {
+      const double drac = DecelerationToAvoidCrash(lane.gap_m, dv);
+      if (drac > acc->drac_max_mps2) acc->drac_max_mps2 = drac;
+    }
   }
-  const double drac = DecelerationToAvoidCrash(lane.gap_m, closing);
-  if (drac > acc->drac_max_mps2) acc->drac_max_mps2 = drac;
-  const double mttc = ModifiedTimeToCollision(lane.gap_m, closing,
-                                              lane.a_mps2 - lane.pred_a_mps2);
+  const double da = lane.a_mps2 - lane.pred_a_mps2;
+  if (!(dv > 0.0) && !(da > 0.0)) return;  // no MTTC (see above)
+  const double m = acc->mttc_min_s;
+  if (m < kNoMttc) {
+    const double disc = dv * dv + 2.0 * da * s;
+    if (disc < 0.0) return;  // no MTTC
+    // t = 2 s / (dv + sqrt(disc)) < m  <=>  m sqrt(disc) > 2 s - m dv.
+    const double q = 2.0 * s - m * dv;
+    if (q >= 0.0 && m * m * disc <= q * q * (1.0 - kSsmSlack)) return;
+  }
+  const double mttc = ModifiedTimeToCollision(lane.gap_m, dv, da);
   if (mttc < acc->mttc_min_s) acc->mttc_min_s = mttc;
 }
 
