@@ -100,12 +100,13 @@ constexpr const char* kDocument = R"json({
         "required": ["algorithms", "driver_models", "parameters"],
         "additionalProperties": false,
         "properties": {
-          "algorithms": {"type": "array", "items": {"type": "object", "required": ["name", "description", "parameters", "cost_weight", "chunk_size_class", "chunk_iterations"], "additionalProperties": false,
+          "algorithms": {"type": "array", "items": {"type": "object", "required": ["name", "description", "parameters", "cost_weight", "chunk_size_class", "chunk_iterations", "paper"], "additionalProperties": false,
             "properties": {"name": {"type": "string", "enum": "<algorithm names>"}, "description": {"type": "string"},
               "parameters": {"type": "array", "description": "the parameter keys the algorithm reads beyond those every car uses", "items": {"type": "string"}},
               "cost_weight": {"type": "number", "description": "weight of one vehicle-step in the study cost model at the default parameters (SD = 1)"},
               "chunk_size_class": {"type": "string", "enum": ["fast", "slow"]},
-              "chunk_iterations": {"type": "integer", "description": "iterations per chunk (one commit each)"}}}},
+              "chunk_iterations": {"type": "integer", "description": "iterations per chunk (one commit each)"},
+              "paper": {"type": "boolean", "description": "one of the paper's four algorithms (DB, SD, SMC, TKED; listed first), not one of the literature's baselines (ACC, CACC_PATH, CACC_PLOEG, MS_ACC, MS_CACC)"}}}},
           "driver_models": {"type": "array", "description": "the values of hv.model", "items": {"type": "object", "required": ["name", "description"], "additionalProperties": false,
             "properties": {"name": {"type": "string"}, "description": {"type": "string"}}}},
           "parameters": {"type": "array", "items": {"$ref": "#/components/schemas/Parameter"}}

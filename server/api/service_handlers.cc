@@ -163,7 +163,8 @@ ApiResponse Handlers::Algorithms(ApiRequest& req) {
          {"parameters", simcore::ParamKeysOf(a)},
          {"cost_weight", JNum(a.cost_weight(defaults))},
          {"chunk_size_class", simcore::ChunkSizeClassName(a.chunk_size_class)},
-         {"chunk_iterations", jobs::ChunkSizeFor(a.chunk_size_class)}});
+         {"chunk_iterations", jobs::ChunkSizeFor(a.chunk_size_class)},
+         {"paper", a.paper}});
   }
   Json drivers = Json::array();
   for (const simcore::DriverModelInfo& d : simcore::DriverModelCatalogue())

@@ -1,24 +1,66 @@
 // platoonlab params: every model parameter with unit, default, range,
+// description. A range longer than its column (a long choice list, such as
+// tked.algorithm's) wraps within the column, so that it never runs into the
 // description.
+#include <algorithm>
 #include <iomanip>
 #include <iostream>
+#include <string>
+#include <vector>
 
 #include "cli/args.h"
 #include "cli/commands.h"
 #include "simcore/param_registry.h"
 
 namespace platoonlab::cli {
+namespace {
+
+constexpr size_t kRangeWidth = 28;  // the column, two spaces before the next
+
+// `text` cut at ", " into lines of at most width - 2 characters (a single
+// item longer than that stays whole on its line).
+std::vector<std::string> WrapList(const std::string& text, size_t width) {
+  std::vector<std::string> lines;
+  std::string line;
+  size_t start = 0;
+  while (start <= text.size()) {
+    size_t comma = text.find(", ", start);
+    const bool last = comma == std::string::npos;
+    std::string item =
+        text.substr(start, last ? std::string::npos : comma + 1 - start);
+    if (!line.empty() && line.size() + 1 + item.size() > width - 2) {
+      lines.push_back(line);
+      line.clear();
+    }
+    line += (line.empty() ? "" : " ") + item;
+    if (last) break;
+    start = comma + 2;
+  }
+  if (!line.empty()) lines.push_back(line);
+  return lines;
+}
+
+}  // namespace
 
 int ParamsCommand(int argc, char** argv) {
   Args args({}, {});
   if (!args.Parse(argc, argv, 2)) return UsageError("params", args.error());
-  std::cout << std::left << std::setw(34) << "key" << std::setw(11) << "unit"
-            << std::setw(10) << "default" << std::setw(28) << "range"
+  size_t key_width = 34;
+  for (const simcore::ParamInfo& p : simcore::ParamRegistry())
+    key_width = std::max(key_width, p.key.size() + 2);
+  std::cout << std::left << std::setw(static_cast<int>(key_width)) << "key"
+            << std::setw(11) << "unit" << std::setw(10) << "default"
+            << std::setw(kRangeWidth) << "range"
             << "description\n";
   for (const simcore::ParamInfo& p : simcore::ParamRegistry()) {
-    std::cout << std::setw(34) << p.key << std::setw(11) << p.unit
-              << std::setw(10) << p.FormatValue(p.DefaultValue())
-              << std::setw(28) << p.RangeText() << p.description << "\n";
+    const std::vector<std::string> range = WrapList(p.RangeText(), kRangeWidth);
+    std::cout << std::setw(static_cast<int>(key_width)) << p.key
+              << std::setw(11) << p.unit << std::setw(10)
+              << p.FormatValue(p.DefaultValue()) << std::setw(kRangeWidth)
+              << range[0] << p.description << "\n";
+    for (size_t i = 1; i < range.size(); ++i) {
+      std::cout << std::string(key_width + 21, ' ') << range[i] << "\n";
+    }
   }
   return kExitOk;
 }

@@ -6,10 +6,14 @@
 #include <cmath>
 #include <iterator>
 
+#include "acc_controller.h"
+#include "cacc_ploeg_controller.h"
 #include "controller.h"
 #include "db_controller.h"
 #include "driver.h"
 #include "hv_driver.h"
+#include "ms_acc_controller.h"
+#include "ms_cacc_controller.h"
 #include "sd_controller.h"
 #include "simcore/param_registry.h"
 #include "smc_controller.h"
@@ -57,7 +61,20 @@ double TkedWeight(const Params& p) {
   return (kTkedBase + kTkedPerCell * h * (blocks + kTkedColumns)) * evaluations;
 }
 
+// The literature's controllers, measured the same way (MEASURED below).
+double AccWeight(const Params&) { return 1.0; }
+double CaccPathWeight(const Params&) { return 1.7; }
+double CaccPloegWeight(const Params&) { return 1.5; }
+double MsAccWeight(const Params&) { return 1.5; }
+double MsCaccWeight(const Params&) { return 1.5; }
+
 int64_t NoBytes(const Params&) { return 0; }
+
+// The stateful kernels' per-car state (StatefulLaneController).
+template <typename State>
+int64_t StateBytes(const Params& p) {
+  return static_cast<int64_t>(sizeof(State)) * p.platoon.n_vehicles;
+}
 
 int64_t TkedBytes(const Params& p) {
   // tked_problem.h: six (H + 1) x cols tables (cols <= n), two H x m
@@ -78,6 +95,12 @@ int64_t TkedBytes(const Params& p) {
 constexpr std::string_view kSdParams[] = {"sd."};
 constexpr std::string_view kSmcParams[] = {"smc."};
 constexpr std::string_view kTkedParams[] = {"tked.", "sd."};  // SD: fallback
+constexpr std::string_view kAccParams[] = {"acc."};
+constexpr std::string_view kCaccPathParams[] = {"cacc_path."};
+constexpr std::string_view kCaccPloegParams[] = {"cacc_ploeg."};
+constexpr std::string_view kMsAccParams[] = {"ms_acc."};
+// The ACC fallback's gains and minGap are MS_ACC's.
+constexpr std::string_view kMsCaccParams[] = {"ms_cacc.", "ms_acc."};
 
 constexpr AlgorithmInfo kAlgorithmRows[] = {
     {Algorithm::kDB,
@@ -87,22 +110,50 @@ constexpr AlgorithmInfo kAlgorithmRows[] = {
      &MakePerLaneController<&DbCommand>,
      &DbWeight,
      &NoBytes,
-     ChunkSizeClass::kFast},
+     ChunkSizeClass::kFast,
+     true},
     {Algorithm::kSD, "SD",
      "Safe distance, eqs. (3)-(4): least deceleration that matches the "
      "predecessor's speed before the gap shrinks to T_thw*v + eps",
      kSdParams, &MakePerLaneController<&SdCommand>, &SdWeight, &NoBytes,
-     ChunkSizeClass::kFast},
+     ChunkSizeClass::kFast, true},
     {Algorithm::kSMC, "SMC",
      "Sliding-mode CACC (PATH), eqs. (5)-(7): predecessor and lead "
      "accelerations with spacing-error feedback",
      kSmcParams, &MakePerLaneController<&SmcCommand>, &SmcWeight, &NoBytes,
-     ChunkSizeClass::kFast},
+     ChunkSizeClass::kFast, true},
     {Algorithm::kTKED, "TKED",
      "Cooperative MPC, eqs. (8)-(11): one planner minimises the summed "
      "relative kinetic energy density of every pair next to an ICV",
      kTkedParams, &MakeTkedController, &TkedWeight, &TkedBytes,
-     ChunkSizeClass::kSlow},
+     ChunkSizeClass::kSlow, true},
+    // The literature's controllers (docs/model.md section 5).
+    {Algorithm::kACC, "ACC",
+     "Constant-time-gap ACC (Plexe; Rajamani eq. 6.18): u = -(1/T)(v - v_p + "
+     "lambda(-s + T v + s0)), under a cruise control at v0",
+     kAccParams, &MakePerLaneController<&AccCommand>, &AccWeight, &NoBytes,
+     ChunkSizeClass::kFast, false},
+    {Algorithm::kCaccPath, "CACC_PATH",
+     "PATH CACC with Plexe's gains (Rajamani eq. 7.39): SMC's kernel at "
+     "C1 = 0.5, omega_n = 0.2, xi = 1 and a constant 5 m spacing",
+     kCaccPathParams, &MakePerLaneController<&CaccPathCommand>, &CaccPathWeight,
+     &NoBytes, ChunkSizeClass::kFast, false},
+    {Algorithm::kCaccPloeg, "CACC_PLOEG",
+     "Ploeg et al. (2011) CACC as in Plexe: h u' = -u + kp(s - r - h v) + "
+     "kd(v_p - v - h a) + u_p, u_p by V2V",
+     kCaccPloegParams,
+     &MakeStatefulLaneController<PloegState, &CaccPloegCommand>,
+     &CaccPloegWeight, &StateBytes<PloegState>, ChunkSizeClass::kFast, false},
+    {Algorithm::kMsAcc, "MS_ACC",
+     "Milanes-Shladover ACC as in SUMO's MSCFModel_ACC: speed, gap, "
+     "gap-closing and collision-avoidance laws, safe-speed override",
+     kMsAccParams, &MakeStatefulLaneController<MsAccState, &MsAccCommand>,
+     &MsAccWeight, &StateBytes<MsAccState>, ChunkSizeClass::kFast, false},
+    {Algorithm::kMsCacc, "MS_CACC",
+     "Milanes-Shladover CACC as in SUMO's MSCFModel_CACC; falls back to "
+     "MS_ACC's law behind a car that sends no V2V",
+     kMsCaccParams, &MakeStatefulLaneController<MsCaccState, &MsCaccCommand>,
+     &MsCaccWeight, &StateBytes<MsCaccState>, ChunkSizeClass::kFast, false},
 };
 static_assert(
     [] {

@@ -10,6 +10,7 @@
 
 #include <memory>
 #include <span>
+#include <vector>
 
 #include "lane_view.h"
 #include "simcore/params.h"
@@ -63,6 +64,38 @@ class PerLaneController final : public Controller {
 template <LaneKernel K>
 std::unique_ptr<Controller> MakePerLaneController(const Params& params) {
   return std::make_unique<PerLaneController<K>>(params);
+}
+
+// A per-car rule with state (an integrator, a control mode): kernel `K` of a
+// lane, the parameters and the car's own `State`, which starts as State{} at
+// every iteration. Pure but for that state, passed explicitly.
+template <typename State>
+using StatefulLaneKernel = double (*)(const Params& params,
+                                      const LaneView& lane, State* state);
+
+template <typename State, StatefulLaneKernel<State> K>
+class StatefulLaneController final : public Controller {
+ public:
+  explicit StatefulLaneController(const Params& params) : params_(params) {}
+  void BeginIteration(const StepView& initial,
+                      std::span<const int> icvs) override {
+    (void)icvs;
+    states_.assign(static_cast<size_t>(initial.n), State{});
+  }
+  void Decide(const StepView& view, std::span<const int> icvs,
+              double* a_des) override {
+    for (int i : icvs)
+      a_des[i] = K(params_, MakeLaneView(view, i), &states_[i]);
+  }
+
+ private:
+  const Params& params_;
+  std::vector<State> states_;  // per car, index 0 = car 1
+};
+
+template <typename State, StatefulLaneKernel<State> K>
+std::unique_ptr<Controller> MakeStatefulLaneController(const Params& params) {
+  return std::make_unique<StatefulLaneController<State, K>>(params);
 }
 
 // The catalogue's controller for `algorithm` (AlgorithmInfoOf(algorithm)

@@ -17,12 +17,18 @@ struct LaneView {
   int car = 0;   // 0-based index (>= 1: every lane has a predecessor)
   // Own state at step k, and the car's own figures.
   double x_m = 0.0, v_mps = 0.0, a_mps2 = 0.0;
-  double max_decel_mps2 = 0.0;  // D_i
-  double initial_gap_m = 0.0;   // the bumper gap at step 0 (SMC's s_des)
+  double max_decel_mps2 = 0.0;       // D_i
+  double initial_gap_m = 0.0;        // the bumper gap at step 0 (SMC's s_des)
+  double length_m = 0.0;             // its own length
+  double cruise_v_mps = 0.0;         // v0: the platoon's speed at step 0, which
+                                     // the cruise controls of ACC and MS_* hold
+  double pred_max_decel_mps2 = 0.0;  // D_{i-1}
   // The predecessor measured now (on-board sensors, no delay).
   double gap_m = 0.0;  // bumper gap to it
   double pred_v_mps = 0.0, pred_a_mps2 = 0.0;
   // V2V (v2v_channel.h): the predecessor's and the lead's delayed messages.
+  // An HV sends nothing: behind one, pred_msg is left as nothing received
+  // (sent_step = -1; the CACCs' fallbacks, docs/model.md section 5).
   V2vMessage pred_msg;
   V2vMessage lead_msg;
   bool lead_brake_received = false;
@@ -39,11 +45,15 @@ inline LaneView MakeLaneView(const StepView& view, int i) {
   lane.a_mps2 = view.a_mps2[i];
   lane.max_decel_mps2 = p.max_decel_mps2[i];
   lane.initial_gap_m = p.gap_m[i];
+  lane.length_m = p.length_m[i];
+  lane.cruise_v_mps = p.v0_mps;
+  lane.pred_max_decel_mps2 = p.max_decel_mps2[i - 1];
   lane.gap_m = BumperGap(view.x_m[i - 1], view.x_m[i], p.length_m[i - 1]);
   lane.pred_v_mps = view.v_mps[i - 1];
   lane.pred_a_mps2 = view.a_mps2[i - 1];
   if (view.msg) {
-    lane.pred_msg = view.msg[i - 1];
+    if (!view.type || view.type[i - 1] != VehicleType::kHV)
+      lane.pred_msg = view.msg[i - 1];
     lane.lead_msg.sent_step = view.msg[0].sent_step;
   }
   lane.lead_msg.v_mps = view.lead_v_msg_mps;

@@ -71,6 +71,14 @@ ParamInfo HvModelParam() {
   return info;
 }
 
+// A key added with a new model: left out of a configuration's JSON while at
+// its default, so that every existing study's summary and request hash read
+// as before the key existed (ParamInfo::omitted_at_default).
+ParamInfo OmittedAtDefault(ParamInfo info) {
+  info.omitted_at_default = true;
+  return info;
+}
+
 std::vector<ParamInfo> BuildRegistry() {
   return {
       PL_INT("platoon.n_vehicles", "-", platoon.n_vehicles, 2, 64,
@@ -188,6 +196,143 @@ std::vector<ParamInfo> BuildRegistry() {
                 "TKED: its HV neighbours predicted at their current "
                 "acceleration (open_loop) or by eq. (1) after a fixed onset "
                 "(hv_model, population-mean reaction time and sensitivity)"),
+      // The literature's controllers (docs/model.md section 5): ACC,
+      // CACC_PATH, CACC_PLOEG, MS_ACC, MS_CACC.
+      OmittedAtDefault(PL_REAL("acc.time_gap_s", "s", acc.time_gap_s, 0, 10,
+                               true, false,
+                               "ACC: time gap T of the spacing policy T v + "
+                               "s0 (Plexe's ACC, Rajamani eq. 6.18)")),
+      OmittedAtDefault(PL_REAL("acc.lambda_per_s", "1/s", acc.lambda_per_s, 0,
+                               10, true, false,
+                               "ACC: lambda, the gain on the spacing error")),
+      OmittedAtDefault(PL_REAL("acc.standstill_m", "m", acc.standstill_m, 0, 50,
+                               false, false,
+                               "ACC: s0, the gap kept at standstill")),
+      OmittedAtDefault(PL_REAL("acc.cc_gain_per_s", "1/s", acc.cc_gain_per_s, 0,
+                               10, true, false,
+                               "ACC: gain kp of the cruise control that holds "
+                               "the platoon's initial speed")),
+      OmittedAtDefault(PL_REAL("acc.cc_max_accel_mps2", "m/s^2",
+                               acc.cc_max_accel_mps2, 0, 10, false, false,
+                               "ACC: the cruise control's largest "
+                               "acceleration")),
+      OmittedAtDefault(PL_REAL("acc.cc_max_decel_mps2", "m/s^2",
+                               acc.cc_max_decel_mps2, 0, 20, false, false,
+                               "ACC: the cruise control's largest "
+                               "deceleration (magnitude)")),
+      OmittedAtDefault(PL_REAL("cacc_path.c1", "-", cacc_path.gains.c, 0, 1,
+                               false, true,
+                               "CACC_PATH: weight C1 of the lead against the "
+                               "predecessor (Rajamani eq. 7.39)")),
+      OmittedAtDefault(PL_REAL("cacc_path.omega_n_radps", "rad/s",
+                               cacc_path.gains.omega_n_radps, 0, 10, true,
+                               false,
+                               "CACC_PATH: controller bandwidth "
+                               "omega_n")),
+      OmittedAtDefault(PL_REAL("cacc_path.xi", "-", cacc_path.gains.xi, 1, 10,
+                               false, false,
+                               "CACC_PATH: damping ratio xi (>= 1)")),
+      OmittedAtDefault(PL_REAL("cacc_path.spacing_m", "m", cacc_path.spacing_m,
+                               0, 200, false, false,
+                               "CACC_PATH: the constant desired gap")),
+      OmittedAtDefault(PL_REAL("cacc_ploeg.time_gap_s", "s",
+                               cacc_ploeg.time_gap_s, 0, 10, true, false,
+                               "CACC_PLOEG: time gap h of the spacing policy "
+                               "r + h v (Ploeg et al. 2011)")),
+      OmittedAtDefault(PL_REAL("cacc_ploeg.kp_per_s2", "1/s^2",
+                               cacc_ploeg.kp_per_s2, 0, 100, false, false,
+                               "CACC_PLOEG: gain kp on the spacing error")),
+      OmittedAtDefault(PL_REAL("cacc_ploeg.kd_per_s", "1/s",
+                               cacc_ploeg.kd_per_s, 0, 100, false, false,
+                               "CACC_PLOEG: gain kd on its rate")),
+      OmittedAtDefault(PL_REAL("cacc_ploeg.standstill_m", "m",
+                               cacc_ploeg.standstill_m, 0, 50, false, false,
+                               "CACC_PLOEG: r, the gap kept at standstill")),
+      OmittedAtDefault(PL_REAL("ms_acc.time_gap_s", "s", ms_acc.time_gap_s, 0,
+                               10, true, false,
+                               "MS_ACC: desired time gap (SUMO's tau)")),
+      OmittedAtDefault(PL_REAL("ms_acc.min_gap_m", "m", ms_acc.min_gap_m, 0, 50,
+                               false, false,
+                               "MS_ACC, MS_CACC: SUMO's minGap, taken off the "
+                               "bumper gap before the laws")),
+      OmittedAtDefault(PL_REAL("ms_acc.speed_gain_per_s", "1/s",
+                               ms_acc.speed_gain_per_s, -10, 0, false, true,
+                               "MS_ACC: speed control gain on v - v0")),
+      OmittedAtDefault(PL_REAL("ms_acc.gcc_gain_speed_per_s", "1/s",
+                               ms_acc.gcc_gain_speed_per_s, 0, 10, false, false,
+                               "MS_ACC: gap closing gain on v_p - v")),
+      OmittedAtDefault(PL_REAL("ms_acc.gcc_gain_space_per_s2", "1/s^2",
+                               ms_acc.gcc_gain_space_per_s2, 0, 10, false,
+                               false,
+                               "MS_ACC: gap closing gain on the spacing "
+                               "error")),
+      OmittedAtDefault(PL_REAL("ms_acc.gc_gain_speed_per_s", "1/s",
+                               ms_acc.gc_gain_speed_per_s, 0, 10, false, false,
+                               "MS_ACC: gap control gain on v_p - v")),
+      OmittedAtDefault(PL_REAL("ms_acc.gc_gain_space_per_s2", "1/s^2",
+                               ms_acc.gc_gain_space_per_s2, 0, 10, false, false,
+                               "MS_ACC: gap control gain on the spacing "
+                               "error")),
+      OmittedAtDefault(PL_REAL("ms_acc.ca_gain_speed_per_s", "1/s",
+                               ms_acc.ca_gain_speed_per_s, 0, 10, false, false,
+                               "MS_ACC: collision avoidance gain on v_p - v")),
+      OmittedAtDefault(PL_REAL("ms_acc.ca_gain_space_per_s2", "1/s^2",
+                               ms_acc.ca_gain_space_per_s2, 0, 10, false, false,
+                               "MS_ACC: collision avoidance gain on the "
+                               "spacing error")),
+      OmittedAtDefault(PL_REAL("ms_acc.speed_control_gap_m", "m",
+                               ms_acc.speed_control_gap_m, 0, 1000, false,
+                               false, "MS_ACC: speed control above this gap")),
+      OmittedAtDefault(PL_REAL("ms_acc.gap_control_gap_m", "m",
+                               ms_acc.gap_control_gap_m, 0, 1000, false, false,
+                               "MS_ACC: gap control below this gap (at most "
+                               "ms_acc.speed_control_gap_m)")),
+      OmittedAtDefault(PL_REAL("ms_acc.override_mps", "m/s",
+                               ms_acc.override_mps, 0, 50, false, false,
+                               "MS_ACC: margin over SUMO's safe speed beyond "
+                               "which the safe speed overrides")),
+      OmittedAtDefault(PL_REAL("ms_cacc.time_gap_s", "s", ms_cacc.time_gap_s, 0,
+                               10, true, false,
+                               "MS_CACC: desired time gap (SUMO's tau)")),
+      OmittedAtDefault(PL_REAL("ms_cacc.speed_gain_per_s", "1/s",
+                               ms_cacc.speed_gain_per_s, -10, 0, false, true,
+                               "MS_CACC: speed control gain on v - v0")),
+      OmittedAtDefault(PL_REAL("ms_cacc.gcc_gain_gap", "1/s",
+                               ms_cacc.gcc_gain_gap, 0, 10, false, false,
+                               "MS_CACC: gap closing gain on e (a speed step "
+                               "per 0.1 s)")),
+      OmittedAtDefault(PL_REAL("ms_cacc.gcc_gain_gap_dot", "-",
+                               ms_cacc.gcc_gain_gap_dot, 0, 10, false, false,
+                               "MS_CACC: gap closing gain on e'")),
+      OmittedAtDefault(PL_REAL("ms_cacc.gc_gain_gap", "1/s",
+                               ms_cacc.gc_gain_gap, 0, 10, false, false,
+                               "MS_CACC: gap control gain on e")),
+      OmittedAtDefault(PL_REAL("ms_cacc.gc_gain_gap_dot", "-",
+                               ms_cacc.gc_gain_gap_dot, 0, 10, false, false,
+                               "MS_CACC: gap control gain on e'")),
+      OmittedAtDefault(PL_REAL("ms_cacc.ca_gain_gap", "1/s",
+                               ms_cacc.ca_gain_gap, 0, 10, false, false,
+                               "MS_CACC: collision avoidance gain on e")),
+      OmittedAtDefault(PL_REAL("ms_cacc.ca_gain_gap_dot", "-",
+                               ms_cacc.ca_gain_gap_dot, 0, 10, false, false,
+                               "MS_CACC: collision avoidance gain on e'")),
+      OmittedAtDefault(PL_REAL("ms_cacc.acc_time_gap_s", "s",
+                               ms_cacc.acc_time_gap_s, 0, 10, true, false,
+                               "MS_CACC: time gap of its ACC fallback behind "
+                               "a car that sends no V2V")),
+      OmittedAtDefault(PL_REAL("ms_cacc.speed_control_time_gap_s", "s",
+                               ms_cacc.speed_control_time_gap_s, 0, 100, false,
+                               false,
+                               "MS_CACC: speed control above this time gap")),
+      OmittedAtDefault(PL_REAL("ms_cacc.gap_control_time_gap_s", "s",
+                               ms_cacc.gap_control_time_gap_s, 0, 100, false,
+                               false,
+                               "MS_CACC: gap control below this time gap (at "
+                               "most ms_cacc.speed_control_time_gap_s)")),
+      OmittedAtDefault(PL_REAL("ms_cacc.override_mps", "m/s",
+                               ms_cacc.override_mps, 0, 50, false, false,
+                               "MS_CACC: cap of the margin over SUMO's safe "
+                               "speed (the margin is min(this, gap))")),
       PL_REAL("crash.contact_gap_m", "m", crash.contact_gap_m, 0, 1, true,
               false,
               "a contact happens when the gap falls below this while closing"),
@@ -331,6 +476,11 @@ Status ValidateParams(const Params& params) {
        {params.hv.reaction_time_s.min, params.hv.reaction_time_s.max}},
       {"hv.sensitivity_per_s.max",
        {params.hv.sensitivity_per_s.min, params.hv.sensitivity_per_s.max}},
+      {"ms_acc.speed_control_gap_m",
+       {params.ms_acc.gap_control_gap_m, params.ms_acc.speed_control_gap_m}},
+      {"ms_cacc.speed_control_time_gap_s",
+       {params.ms_cacc.gap_control_time_gap_s,
+        params.ms_cacc.speed_control_time_gap_s}},
   };
   for (const auto& [key, range] : pairs) {
     Status s = ordered(key, range.first, range.second);

@@ -119,8 +119,9 @@ void Pipeline::Sense(int k) {
   } else {
     hv->Sense(k, x_m.data(), v, a, a_des_mps2.data());
   }
-  // V2V: every car's state of step k - comm_delay (the initial state before).
-  v2v.Send(k, v, a);
+  // V2V: every car's state of step k - comm_delay (the initial state before);
+  // a_des is the command each car executes (decided at step k - 1).
+  v2v.Send(k, v, a, a_des_mps2.data());
   view.msg = v2v.received();
   const V2vMessage& lead = view.msg[0];
   view.lead_v_msg_mps = lead.v_mps;

@@ -18,6 +18,10 @@ struct V2vMessage {
   double a_mps2 = 0.0;  // its actual acceleration then
   int sent_step = -1;   // that step; -1: nothing received yet (the initial
                         // state stands in: v0, a = 0)
+  // Its commanded acceleration then: the a_des (after the clamp) it was
+  // executing, decided at the step before (0 before step 0). Ploeg's CACC
+  // feeds it forward.
+  double u_mps2 = 0.0;
 };
 
 // The fixed-delay channel of one simulator: a ring of the last delay + 1
@@ -31,17 +35,19 @@ class V2vChannel {
     delay_ = delay_steps;
     ring_ = delay_steps + 1;
     ring_msgs_.assign(static_cast<size_t>(n) * ring_, V2vMessage{});
-    initial_.assign(n, V2vMessage{v0_mps, 0.0, -1});
+    initial_.assign(n, V2vMessage{v0_mps, 0.0, -1, 0.0});
     received_ = initial_.data();
   }
 
-  // The start of step k: every car sends (v, a) of step k; then received()
-  // holds, per car, its state of step k - delay (the initial state while
-  // k < delay).
-  void Send(int k, const double* v_mps, const double* a_mps2) {
+  // The start of step k: every car sends (v, a) of step k and its command u
+  // in force (the previous step's a_des); then received() holds, per car, its
+  // state of step k - delay (the initial state while k < delay).
+  void Send(int k, const double* v_mps, const double* a_mps2,
+            const double* u_mps2) {
     V2vMessage* const out =
         ring_msgs_.data() + static_cast<size_t>(k % ring_) * n_;
-    for (int i = 0; i < n_; ++i) out[i] = V2vMessage{v_mps[i], a_mps2[i], k};
+    for (int i = 0; i < n_; ++i)
+      out[i] = V2vMessage{v_mps[i], a_mps2[i], k, u_mps2[i]};
     if (k >= delay_) {
       received_ =
           ring_msgs_.data() + static_cast<size_t>((k - delay_) % ring_) * n_;

@@ -79,12 +79,22 @@ check "trace has 11 rows per step" test "$(($(wc -l < "$T/t.csv") - 1))" -eq $((
 "$BIN" params > "$T/params.txt"
 check "params lists keys" grep -qE '^sd.time_headway_s +s +1 ' "$T/params.txt"
 check "params lists the driver seam hv.model" grep -qE '^hv.model +- +paper +one of paper ' "$T/params.txt"
+# The table stays readable: a long range (tked.algorithm's choices) wraps
+# inside its column, never into the description (which starts where the
+# header's does, after two spaces).
+desc_col=$(head -1 "$T/params.txt" | awk '{ print index($0, "description") }')
+check "params: no range runs into its description" awk -v c="$desc_col" \
+  'NR > 1 && length($0) >= c - 1 && substr($0, c - 2, 2) != "  " { print; bad = 1 } END { exit bad }' "$T/params.txt"
+check "params: tked.algorithm's choices wrap in their column" \
+  grep -qE '^tked.algorithm +- +lbfgs +one of lbfgs, slsqp, mma, +TKED: the solver' "$T/params.txt"
+check "params lists the controllers' gains" \
+  bash -c "grep -qE '^acc.time_gap_s +s +1.5 ' '$T/params.txt' && grep -qE '^cacc_ploeg.kd_per_s +1/s +0.7 ' '$T/params.txt' && grep -qE '^cacc_path.omega_n_radps +rad/s +0.2 ' '$T/params.txt' && grep -qE '^ms_cacc.gc_gain_gap +1/s +0.45 ' '$T/params.txt'"
 
 # algorithms: the catalogue, one line per algorithm the API serves (its names
 # are the ones run --algorithms takes), then the driver models.
 "$BIN" algorithms > "$T/algorithms.txt"
 check "algorithms exits 0" test $? -eq 0
-for a in DB SD SMC TKED; do
+for a in DB SD SMC TKED ACC CACC_PATH CACC_PLOEG MS_ACC MS_CACC; do
   check "algorithms lists $a with its chunk class and weight" \
     grep -qE "^$a +(fast|slow)/[0-9]+ +[0-9.]+ " "$T/algorithms.txt"
 done

@@ -138,7 +138,8 @@ struct World {
       v.push_back(15 + 15 * u(rng));
       a.push_back(-6 + 8 * u(rng));
       v_prev.push_back(v.back() + 0.2 * u(rng));
-      msg.push_back(V2vMessage{v.back() + u(rng), a.back() - u(rng), 3});
+      msg.push_back(
+          V2vMessage{v.back() + u(rng), a.back() - u(rng), 3, a.back()});
       type.push_back(i == 0 ? VehicleType::kLeader : VehicleType::kICV);
     }
     view.step = 4;
@@ -224,7 +225,8 @@ TEST(V2vChannelTest, EveryCarsMessageArrivesTheDelayLate) {
     for (int k = 0; k < 10; ++k) {
       const double v[3] = {30.0 - k, 31.0 - k, 32.0 - k};
       const double a[3] = {-1.0 * k, -2.0 * k, -3.0 * k};
-      ch.Send(k, v, a);
+      const double u[3] = {0.5 * k, 0.25 * k, 0.125 * k};
+      ch.Send(k, v, a, u);
       for (int i = 0; i < 3; ++i) {
         const V2vMessage& m = ch.received()[i];
         if (k < delay) {
@@ -235,6 +237,7 @@ TEST(V2vChannelTest, EveryCarsMessageArrivesTheDelayLate) {
           EXPECT_EQ(m.sent_step, k - delay);
           EXPECT_EQ(m.v_mps, 30.0 + i - (k - delay)) << delay << " " << k;
           EXPECT_EQ(m.a_mps2, -(i + 1.0) * (k - delay));
+          EXPECT_EQ(m.u_mps2, 0.5 / (1 << i) * (k - delay));
         }
       }
     }

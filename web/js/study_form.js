@@ -4,12 +4,24 @@
 // "Reproduce the paper": its experiment design (Section 4), as form values. The paper
 // ran 1000 iterations per MPR (100 for TKED, for its cost); a study has one iteration
 // count for every point, so TKED gets 1000 as well: more, never fewer, than the paper.
+// Its algorithms are the catalogue's rows marked `paper` (GET /api/v1/algorithms):
+// paperPreset(catalogue) fills them in.
 export const PAPER_PRESET = Object.freeze({
   name: 'Reproduce the paper',
-  algorithms: Object.freeze(['DB', 'SD', 'SMC', 'TKED']),
   mpr: '0:1:0.1',
   iterations: '1000',
 });
+
+// The catalogue's algorithms (GET /api/v1/algorithms) in the form's order: the
+// paper's four first, then the literature's baselines, each in the catalogue's order.
+export function orderAlgorithms(algorithms = []) {
+  return [...algorithms.filter((a) => a.paper), ...algorithms.filter((a) => !a.paper)];
+}
+
+// The paper preset with the paper's algorithms from the catalogue.
+export function paperPreset(algorithms = []) {
+  return { ...PAPER_PRESET, algorithms: algorithms.filter((a) => a.paper).map((a) => a.name) };
+}
 
 // "0:1:0.1" or "0, 0.5, 1" -> the API's mpr value; throws Error with a message.
 export function parseMprText(text) {

@@ -47,6 +47,9 @@ struct AlgorithmInfo {
   // cost model's chunk memory bound).
   int64_t (*controller_bytes)(const Params& params);
   ChunkSizeClass chunk_size_class;
+  // One of the paper's four (DB, SD, SMC, TKED), which lists, forms and the
+  // reproduction put first; false for the literature's baselines.
+  bool paper;
 };
 
 // Every algorithm, in the order of their values (AlgorithmCatalogue()[i]

@@ -119,6 +119,67 @@ struct TkedParams {
   TkedHvPrediction hv_prediction = TkedHvPrediction::kHvModel;
 };
 
+// Section 5, the baselines of the literature (docs/model.md section 5).
+// ACC: Plexe's constant-time-gap ACC (Rajamani eq. 6.18) behind its cruise
+// control (Rajamani eq. 5.5), the smaller command wins.
+struct AccParams {
+  double time_gap_s = 1.5;         // [s] T
+  double lambda_per_s = 0.1;       // [1/s] lambda, the spacing-error gain
+  double standstill_m = 2.0;       // [m] s0, the gap at standstill
+  double cc_gain_per_s = 1.0;      // [1/s] the cruise control's kp
+  double cc_max_accel_mps2 = 1.5;  // [m/s^2] its bounds
+  double cc_max_decel_mps2 = 1.5;
+};
+
+// CACC_PATH: SMC's kernel (Rajamani eq. 7.39) with Plexe's gains and a
+// constant spacing instead of the initial gap.
+struct CaccPathParams {
+  SmcParams gains{0.5, 0.2, 1.0};  // C1, omega_n [rad/s], xi
+  double spacing_m = 5.0;          // [m] the constant desired gap
+};
+
+// CACC_PLOEG: Ploeg et al. (2011) as in Plexe, u integrated per step.
+struct CaccPloegParams {
+  double time_gap_s = 0.5;    // [s] h
+  double kp_per_s2 = 0.2;     // [1/s^2] kp
+  double kd_per_s = 0.7;      // [1/s] kd
+  double standstill_m = 2.0;  // [m] r, the gap at standstill
+};
+
+// MS_ACC: SUMO's MSCFModel_ACC (Milanes & Shladover 2014/2016, Xiao et al.
+// 2017/2018): speed, gap, gap-closing and collision-avoidance laws.
+struct MsAccParams {
+  double time_gap_s = 1.0;              // [s] SUMO's default tau
+  double min_gap_m = 2.5;               // [m] SUMO's default minGap
+  double speed_gain_per_s = -0.4;       // [1/s] speed control
+  double gcc_gain_speed_per_s = 0.8;    // [1/s] gap closing, on dv
+  double gcc_gain_space_per_s2 = 0.04;  // [1/s^2] gap closing, on e
+  double gc_gain_speed_per_s = 0.07;    // [1/s] gap control, on dv
+  double gc_gain_space_per_s2 = 0.23;   // [1/s^2] gap control, on e
+  double ca_gain_speed_per_s = 0.23;    // [1/s] collision avoidance, on dv
+  double ca_gain_space_per_s2 = 0.8;    // [1/s^2] collision avoidance, on e
+  double speed_control_gap_m = 120.0;   // [m] speed control above this gap
+  double gap_control_gap_m = 100.0;     // [m] gap control below it
+  double override_mps = 2.0;  // [m/s] the safe-speed override's margin
+};
+
+// MS_CACC: SUMO's MSCFModel_CACC; behind a predecessor that sends nothing it
+// is MS_ACC with acc_time_gap_s (SUMO's fallback).
+struct MsCaccParams {
+  double time_gap_s = 1.0;                // [s] SUMO's default tau
+  double speed_gain_per_s = -0.4;         // [1/s] speed control
+  double gcc_gain_gap = 0.005;            // [1/s per 0.1 s] gap closing, on e
+  double gcc_gain_gap_dot = 0.05;         // [- per 0.1 s] gap closing, on e'
+  double gc_gain_gap = 0.45;              // gap control, on e
+  double gc_gain_gap_dot = 0.0125;        // gap control, on e'
+  double ca_gain_gap = 0.45;              // collision avoidance, on e
+  double ca_gain_gap_dot = 0.05;          // collision avoidance, on e'
+  double acc_time_gap_s = 1.0;            // [s] the ACC fallback's time gap
+  double speed_control_time_gap_s = 2.0;  // [s] speed control above
+  double gap_control_time_gap_s = 1.5;    // [s] gap control below
+  double override_mps = 2.0;  // [m/s] the safe-speed override's margin cap
+};
+
 // Section 6: collisions.
 struct CrashParams {
   double contact_gap_m = 0.05;  // [m] contact when the gap falls below this
@@ -143,6 +204,12 @@ struct Params {
   SdParams sd;
   SmcParams smc;
   TkedParams tked;
+  // The literature's controllers (docs/model.md section 5).
+  AccParams acc;
+  CaccPathParams cacc_path;
+  CaccPloegParams cacc_ploeg;
+  MsAccParams ms_acc;
+  MsCaccParams ms_cacc;
   CrashParams crash;
   StatsParams stats;
 };

@@ -17,12 +17,26 @@ namespace simcore {
 
 // The ICVs' collision-avoidance algorithm (the HVs and the lead are the same
 // for all).
-enum class Algorithm : uint8_t { kDB = 0, kSD = 1, kSMC = 2, kTKED = 3 };
+// The paper's four come first; the baselines of the literature (ACC and the
+// CACCs of Plexe and SUMO, docs/model.md section 5) follow.
+enum class Algorithm : uint8_t {
+  kDB = 0,
+  kSD = 1,
+  kSMC = 2,
+  kTKED = 3,
+  kACC = 4,
+  kCaccPath = 5,
+  kCaccPloeg = 6,
+  kMsAcc = 7,
+  kMsCacc = 8
+};
 
 // Every algorithm, in the order of their values: tables indexed by Algorithm
 // are sized std::size(kAlgorithms).
-inline constexpr Algorithm kAlgorithms[] = {Algorithm::kDB, Algorithm::kSD,
-                                            Algorithm::kSMC, Algorithm::kTKED};
+inline constexpr Algorithm kAlgorithms[] = {
+    Algorithm::kDB,        Algorithm::kSD,    Algorithm::kSMC,
+    Algorithm::kTKED,      Algorithm::kACC,   Algorithm::kCaccPath,
+    Algorithm::kCaccPloeg, Algorithm::kMsAcc, Algorithm::kMsCacc};
 static_assert(
     [] {
       for (std::size_t i = 0; i < std::size(kAlgorithms); ++i) {
@@ -32,7 +46,7 @@ static_assert(
     }(),
     "kAlgorithms[i] must have the value i");
 
-const char* AlgorithmName(Algorithm algorithm);  // "DB", "SD", "SMC", "TKED"
+const char* AlgorithmName(Algorithm algorithm);  // "DB", "SD", ..., "MS_CACC"
 std::optional<Algorithm> ParseAlgorithm(
     std::string_view name);                  // exact, upper case
 std::span<const Algorithm> AllAlgorithms();  // kAlgorithms

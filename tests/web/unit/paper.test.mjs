@@ -5,7 +5,7 @@ import { test } from 'node:test';
 import assert from 'node:assert/strict';
 import { claimsTable, evidenceNumbers, verdictSummary } from '../../../web/js/claims.js';
 import { paperFigures, paperMprs } from '../../../web/js/specs/paper.js';
-import { PAPER_PRESET, buildStudyRequest } from '../../../web/js/study_form.js';
+import { PAPER_PRESET, buildStudyRequest, orderAlgorithms, paperPreset } from '../../../web/js/study_form.js';
 import { paperHash, parseRoute } from '../../../web/js/routes.js';
 import { summary } from './fixtures.mjs';
 
@@ -83,12 +83,23 @@ test('paperMprs: the paper\'s MPRs the study has, else the nearest ones', () => 
   assert.deepEqual(paperMprs(summary(['SD'], [0, 1])), [0, 1]);
 });
 
-test('the "Reproduce the paper" preset is the paper\'s design', () => {
-  const body = buildStudyRequest({ ...PAPER_PRESET, seed: '', params: {} });
+// The catalogue as GET /api/v1/algorithms lists it (names and the paper flag).
+const CATALOGUE = ['DB', 'SD', 'SMC', 'TKED', 'ACC', 'CACC_PATH', 'CACC_PLOEG', 'MS_ACC', 'MS_CACC']
+  .map((name, i) => ({ name, paper: i < 4 }));
+
+test('the "Reproduce the paper" preset is the paper\'s design, its algorithms the catalogue\'s paper rows', () => {
+  const body = buildStudyRequest({ ...paperPreset(CATALOGUE), seed: '', params: {} });
   assert.deepEqual(body, {
     name: 'Reproduce the paper', algorithms: ['DB', 'SD', 'SMC', 'TKED'], mpr: { from: 0, to: 1, step: 0.1 }, iterations: 1000,
   });
-  assert.throws(() => { PAPER_PRESET.algorithms.push('X'); });
+  assert.throws(() => { PAPER_PRESET.name = 'X'; });
+});
+
+test('the form lists the paper\'s algorithms first, then the baselines, from the catalogue', () => {
+  const shuffled = [CATALOGUE[5], CATALOGUE[0], CATALOGUE[8], CATALOGUE[2], CATALOGUE[1], CATALOGUE[4], CATALOGUE[3], CATALOGUE[6], CATALOGUE[7]];
+  assert.deepEqual(orderAlgorithms(shuffled).map((a) => a.name),
+    ['DB', 'SMC', 'SD', 'TKED', 'CACC_PATH', 'MS_CACC', 'ACC', 'CACC_PLOEG', 'MS_ACC']);
+  assert.deepEqual(orderAlgorithms(CATALOGUE).map((a) => a.name), CATALOGUE.map((a) => a.name));
 });
 
 test('the Paper view\'s route', () => {

@@ -3,7 +3,7 @@
 // its errors[{field, message}] are shown next to the fields they name.
 
 import { getAlgorithms, createStudy, ApiError } from '../api.js';
-import { buildStudyRequest, fieldTarget, groupParameters, parameterHint, PAPER_PRESET } from '../study_form.js';
+import { buildStudyRequest, fieldTarget, groupParameters, orderAlgorithms, parameterHint, paperPreset } from '../study_form.js';
 import { studyHash } from '../routes.js';
 import { h, clear, errorBox } from '../dom.js';
 
@@ -50,7 +50,9 @@ export function render(root, _route, ctx) {
 }
 
 function buildForm(catalogue, ctx) {
-  const algorithms = catalogue.algorithms || [];
+  // The paper's four first, then the literature's baselines (ACC, the CACCs).
+  const algorithms = orderAlgorithms(catalogue.algorithms || []);
+  const preset = paperPreset(algorithms);
   const parameters = catalogue.parameters || [];
   const form = h('form', { id: 'new-study', novalidate: true, class: 'form' });
   const formError = h('div', { class: 'form-error', 'aria-live': 'assertive' });
@@ -60,6 +62,9 @@ function buildForm(catalogue, ctx) {
   const algoSet = h('fieldset', { id: 'algorithms', class: 'field algorithms', dataset: { field: 'algorithms' }, 'aria-describedby': 'algorithms-error' },
     h('legend', {}, 'Algorithms'));
   algorithms.forEach((a, i) => {
+    if (i === 0 || a.paper !== algorithms[i - 1].paper) {
+      algoSet.append(h('p', { class: 'hint' }, a.paper ? 'The paper\'s algorithms' : 'Baselines from the literature (Plexe, SUMO)'));
+    }
     const id = `algo-${a.name}`;
     const box = h('input', { type: 'checkbox', id, name: 'algorithm', value: a.name });
     if (i === 0) box.checked = true;
@@ -85,16 +90,16 @@ function buildForm(catalogue, ctx) {
   const submit = h('button', { type: 'submit', class: 'primary' }, 'Submit study');
   // The paper's design in one click; the parameters stay as they are (defaults
   // unless changed), the seed too.
-  const preset = h('button', { type: 'button', id: 'preset-paper' }, 'Reproduce the paper');
-  preset.addEventListener('click', () => {
-    name.value = PAPER_PRESET.name;
-    for (const box of algoSet.querySelectorAll('input[type=checkbox]')) box.checked = PAPER_PRESET.algorithms.includes(box.value);
-    mpr.value = PAPER_PRESET.mpr;
-    iterations.value = PAPER_PRESET.iterations;
+  const presetButton = h('button', { type: 'button', id: 'preset-paper' }, 'Reproduce the paper');
+  presetButton.addEventListener('click', () => {
+    name.value = preset.name;
+    for (const box of algoSet.querySelectorAll('input[type=checkbox]')) box.checked = preset.algorithms.includes(box.value);
+    mpr.value = preset.mpr;
+    iterations.value = preset.iterations;
     submit.focus();
   });
   form.append(
-    h('div', { class: 'actions preset' }, preset,
+    h('div', { class: 'actions preset' }, presetButton,
       h('p', { class: 'hint' }, 'Fills in the paper\'s experiment: DB, SD, SMC and TKED at MPR 0, 0.1, …, 1 with 1000 iterations each (the paper ran 100 for TKED; one study runs every point alike).')),
     fieldBlock('study-name', 'Name (optional)', name),
     algoSet,
