@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "simcore/param_registry.h"
+#include "simcore/types.h"
 
 namespace platoonlab::api {
 namespace {
@@ -47,21 +48,33 @@ bool ReadInteger(const json& v, const std::string& field, int64_t lo,
   return true;
 }
 
+// "valid: DB, SD, ..." from the catalogue (simcore/catalogue.h).
+std::string ValidAlgorithms() {
+  std::string valid = "valid: ";
+  bool first = true;
+  for (simcore::Algorithm a : simcore::AllAlgorithms()) {
+    if (!first) valid += ", ";
+    valid += simcore::AlgorithmName(a);
+    first = false;
+  }
+  return valid;
+}
+
 void ReadAlgorithms(const json& v, StudySpec* spec,
                     std::vector<FieldError>* errors) {
   if (!v.is_array() || v.empty()) {
-    errors->push_back(
-        {"algorithms",
-         Shown(v) + " is not a non-empty list of names "
-                    "(e.g. [\"SD\", \"DB\"]); valid: DB, SD, SMC, TKED"});
+    errors->push_back({"algorithms", Shown(v) +
+                                         " is not a non-empty list of names "
+                                         "(e.g. [\"SD\", \"DB\"]); " +
+                                         ValidAlgorithms()});
     return;
   }
   spec->algorithms.clear();
   for (const json& name : v) {
     if (!name.is_string()) {
       errors->push_back(
-          {"algorithms", Shown(name) + " is not an algorithm name; valid: DB, "
-                                       "SD, SMC, TKED"});
+          {"algorithms",
+           Shown(name) + " is not an algorithm name; " + ValidAlgorithms()});
       return;
     }
     simcore::Algorithm a;
@@ -190,9 +203,8 @@ void ParseStudyRequest(const std::string& body, StudySpec* spec,
     }
   }
   if (!doc.contains("algorithms")) {
-    errors->push_back({"algorithms",
-                       "is required (e.g. [\"SD\", \"DB\"]); valid: DB, SD, "
-                       "SMC, TKED"});
+    errors->push_back({"algorithms", "is required (e.g. [\"SD\", \"DB\"]); " +
+                                         ValidAlgorithms()});
   } else {
     ReadAlgorithms(doc["algorithms"], spec, errors);
   }

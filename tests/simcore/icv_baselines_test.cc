@@ -40,10 +40,11 @@ struct StringTrace {
 
 // n cars at v0 with every gap gap0_m: car 1 commands lead(t), the others run
 // `alg` (or, where `hv` is set, replay the lead's command: a car that sends
-// no V2V).
+// no V2V). Steps from `record_from` on are recorded.
 StringTrace RunString(const Params& params, Algorithm alg, int n, double v0,
                       double gap0_m, const std::function<double(double)>& lead,
-                      int steps, const std::vector<bool>& hv = {}) {
+                      int steps, const std::vector<bool>& hv = {},
+                      int record_from = 0) {
   std::vector<CarSpec> cars(n, CarSpec{1500.0, 4.0, 9.0, gap0_m});
   const Platoon p = MakePlatoon(v0, cars);
   std::vector<double> x = p.x0_m, v(n, v0), a(n, 0.0), a_des(n, 0.0),
@@ -96,6 +97,7 @@ StringTrace RunString(const Params& params, Algorithm alg, int n, double v0,
       v[i] = s.v_mps;
       a[i] = s.a_mps2;
     }
+    if (k < record_from) continue;
     std::vector<double> gaps(n, 0.0);
     for (int i = 1; i < n; ++i)
       gaps[i] = BumperGap(x[i - 1], x[i], p.length_m[i - 1]);
@@ -228,15 +230,15 @@ std::vector<double> PloegAmplitudes(double h, double tau, double dt,
   const int steps = static_cast<int>(std::ceil(12 * period / dt));
   const double gap0 = params.cacc_ploeg.standstill_m + h * v0;
   auto lead = [&](double t) { return amp * w * std::cos(w * t); };
-  const StringTrace tr =
-      RunString(params, Algorithm::kCaccPloeg, n, v0, gap0, lead, steps);
-  std::vector<double> a(n, 0.0);
   const int from = steps - static_cast<int>(4 * period / dt);
+  const StringTrace tr = RunString(params, Algorithm::kCaccPloeg, n, v0, gap0,
+                                   lead, steps, {}, from);
+  std::vector<double> a(n, 0.0);
   for (int i = 0; i < n; ++i) {
     double lo = 1e9, hi = -1e9;
-    for (int k = from; k < steps; ++k) {
-      lo = std::min(lo, tr.v[k][i]);
-      hi = std::max(hi, tr.v[k][i]);
+    for (const std::vector<double>& v : tr.v) {
+      lo = std::min(lo, v[i]);
+      hi = std::max(hi, v[i]);
     }
     a[i] = 0.5 * (hi - lo);
   }
