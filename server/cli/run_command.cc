@@ -8,6 +8,7 @@
 #include <iostream>
 #include <memory>
 #include <sstream>
+#include <string_view>
 #include <thread>
 
 #include "api/summary_json.h"
@@ -72,7 +73,16 @@ std::string Fixed(const std::optional<double>& v, int digits) {
 }
 
 void PrintTable(const std::vector<simcore::SummaryPoint>& points) {
-  std::cout << std::left << std::setw(6) << "alg" << std::setw(6) << "mpr"
+  // The first column fits the longest name of the study, two spaces after
+  // (6 for the paper's four, as before the longer names).
+  size_t alg_width = 6;
+  for (const auto& p : points) {
+    alg_width = std::max(
+        alg_width,
+        std::string_view(simcore::AlgorithmName(p.algorithm)).size() + 2);
+  }
+  const int aw = static_cast<int>(alg_width);
+  std::cout << std::left << std::setw(aw) << "alg" << std::setw(6) << "mpr"
             << std::setw(11) << "iterations" << std::setw(26)
             << "crash_rate [95% CI]" << std::setw(10) << "P(crash)"
             << std::setw(14) << "kJ/crash" << std::setw(14) << "kJ/iteration"
@@ -81,7 +91,7 @@ void PrintTable(const std::vector<simcore::SummaryPoint>& points) {
     const std::string rate = Fixed(p.crash_rate, 4) + " [" +
                              Fixed(p.crash_rate_ci95.lo, 4) + ", " +
                              Fixed(p.crash_rate_ci95.hi, 4) + "]";
-    std::cout << std::setw(6) << simcore::AlgorithmName(p.algorithm)
+    std::cout << std::setw(aw) << simcore::AlgorithmName(p.algorithm)
               << std::setw(6) << Fixed(p.mpr, 2) << std::setw(11)
               << p.iterations << std::setw(26) << rate << std::setw(10)
               << Fixed(p.any_crash_probability, 3) << std::setw(14)

@@ -61,12 +61,16 @@ double TkedWeight(const Params& p) {
   return (kTkedBase + kTkedPerCell * h * (blocks + kTkedColumns)) * evaluations;
 }
 
-// The literature's controllers, measured the same way (MEASURED below).
-double AccWeight(const Params&) { return 1.0; }
+// The literature's controllers, measured the same way, twice each with N =
+// 1000 beside SD, under a load average of ~20 on the shared 2-core machine
+// (ns per vehicle-step, the two runs): SD 81, 74; ACC 130, 97; CACC_PATH 103,
+// 98; CACC_PLOEG 99, 142; MS_ACC 98, 125; MS_CACC 174, 195. The weights are
+// the mean over SD's, rounded up (CACC_PATH is SMC's kernel: SMC's weight).
+double AccWeight(const Params&) { return 1.5; }
 double CaccPathWeight(const Params&) { return 1.7; }
-double CaccPloegWeight(const Params&) { return 1.5; }
-double MsAccWeight(const Params&) { return 1.5; }
-double MsCaccWeight(const Params&) { return 1.5; }
+double CaccPloegWeight(const Params&) { return 1.7; }
+double MsAccWeight(const Params&) { return 1.6; }
+double MsCaccWeight(const Params&) { return 2.5; }
 
 int64_t NoBytes(const Params&) { return 0; }
 
