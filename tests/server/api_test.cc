@@ -5,6 +5,7 @@
 
 #include <map>
 #include <set>
+#include <vector>
 #include <sstream>
 #include <thread>
 
@@ -407,9 +408,19 @@ TEST_F(ApiTest, AlgorithmsListEveryParameter) {
   ASSERT_TRUE(res && res->status == 200);
   json doc = json::parse(res->body);
   ExpectValid("Algorithms", doc);
-  std::set<std::string> names;
-  for (const auto& a : doc["algorithms"]) names.insert(a["name"]);
-  EXPECT_EQ(names, (std::set<std::string>{"DB", "SD", "SMC", "TKED"}));
+  // The catalogue's order: the paper's four (paper = true) first, then the
+  // literature's baselines.
+  std::vector<std::string> names;
+  std::vector<bool> paper;
+  for (const auto& a : doc["algorithms"]) {
+    names.push_back(a["name"]);
+    paper.push_back(a["paper"]);
+  }
+  EXPECT_EQ(names, (std::vector<std::string>{"DB", "SD", "SMC", "TKED", "ACC",
+                                             "CACC_PATH", "CACC_PLOEG",
+                                             "MS_ACC", "MS_CACC"}));
+  EXPECT_EQ(paper, (std::vector<bool>{true, true, true, true, false, false,
+                                      false, false, false}));
   std::string params;
   ASSERT_EQ(RunCli("params", &params), 0);
   for (const auto& p : doc["parameters"]) {
