@@ -123,7 +123,7 @@ constexpr const char* kDocument = R"json({
           "max": {"type": ["number", "null"]},
           "min_exclusive": {"type": "boolean"},
           "max_exclusive": {"type": "boolean"},
-          "kind": {"type": "string", "enum": ["real", "integer", "choice"]},
+          "kind": {"type": "string", "enum": ["real", "integer", "choice", "list"]},
           "choices": {"type": "array", "items": {"type": "string"}},
           "range": {"type": "string"},
           "description": {"type": "string"}
@@ -142,7 +142,9 @@ constexpr const char* kDocument = R"json({
             {"type": "array", "minItems": 1, "maxItems": 1001, "items": {"type": "number", "minimum": 0, "maximum": 1}}]},
           "iterations": {"type": "integer", "minimum": 1, "maximum": 10000000, "description": "per (algorithm, MPR) point"},
           "seed": {"type": "integer", "minimum": 0, "maximum": 9223372036854775807, "default": 42},
-          "params": {"type": "object", "description": "{\"<key>\": value} overrides; keys as GET /api/v1/algorithms lists them", "additionalProperties": {"type": ["number", "string"]}}
+          "params": {"type": "object", "description": "{\"<key>\": value} overrides; keys as GET /api/v1/algorithms lists them (a list key as \"2,5,9\" or [2, 5, 9])", "additionalProperties": {"type": ["number", "string", "array"]}},
+          "lead_profile": {"type": "object", "description": "the lead's acceleration a(t), piecewise linear (lead.manoeuvre = profile; docs/model.md section 11.4)", "required": ["t_s", "a_mps2"], "additionalProperties": false,
+            "properties": {"t_s": {"type": "array", "minItems": 1, "maxItems": 10000, "items": {"type": "number", "minimum": 0, "maximum": 3600}}, "a_mps2": {"type": "array", "minItems": 1, "maxItems": 10000, "items": {"type": "number", "minimum": -20, "maximum": 10}}}}
         }
       },
       "Study": {
@@ -164,7 +166,7 @@ constexpr const char* kDocument = R"json({
           "algorithms": {"type": "array", "items": {"type": "string", "enum": "<algorithm names>"}},
           "mpr": {"type": "array", "items": {"type": "number", "minimum": 0, "maximum": 1}},
           "iterations": {"type": "integer", "minimum": 1},
-          "config": {"type": "object", "additionalProperties": {"type": ["number", "string"]}},
+          "config": {"type": "object", "additionalProperties": {"type": ["number", "string", "object"]}},
           "error": {"type": ["string", "null"]},
           "links": {"type": "object", "required": ["self", "summary", "iterations", "crashes"],
             "properties": {"self": {"type": "string"}, "summary": {"type": "string"}, "iterations": {"type": "string"}, "crashes": {"type": "string"}}},

@@ -175,8 +175,11 @@ ApiResponse Handlers::Algorithms(ApiRequest& req) {
     j["unit"] = p.unit;
     const char* kind = p.kind == simcore::ParamKind::kReal      ? "real"
                        : p.kind == simcore::ParamKind::kInteger ? "integer"
+                       : p.kind == simcore::ParamKind::kList    ? "list"
                                                                 : "choice";
-    if (p.kind == simcore::ParamKind::kChoice) {
+    if (p.kind == simcore::ParamKind::kList) {
+      j["default"] = p.get_text(simcore::Params{});  // "" (none)
+    } else if (p.kind == simcore::ParamKind::kChoice) {
       j["default"] = p.FormatValue(p.DefaultValue());
     } else if (p.kind == simcore::ParamKind::kInteger) {
       j["default"] = static_cast<int64_t>(p.DefaultValue());

@@ -15,8 +15,9 @@ using study::kMaxSeed;
 using study::MprRange;
 using study::StudySpec;
 
-constexpr const char* kFields[] = {"name",       "algorithms", "mpr",
-                                   "iterations", "seed",       "params"};
+constexpr const char* kFields[] = {"name",        "algorithms", "mpr",
+                                   "iterations",  "seed",       "params",
+                                   "lead_profile"};
 
 // Never a dump of user data: a container is named by kind and size.
 std::string Shown(const json& v) { return study::FlatExcerpt(v); }
@@ -174,7 +175,8 @@ void ParseStudyRequest(const std::string& body, StudySpec* spec,
           {key.empty() ? "body" : field,
            std::string(key.empty() ? "has a member with an empty name; "
                                    : "unknown field; ") +
-               "valid: name, algorithms, mpr, iterations, seed, params"});
+               "valid: name, algorithms, mpr, iterations, seed, params, "
+               "lead_profile"});
     }
   }
   if (doc.contains("name")) {
@@ -215,13 +217,32 @@ void ParseStudyRequest(const std::string& body, StudySpec* spec,
   if (doc.contains("seed")) {
     ReadInteger(doc["seed"], "seed", 0, kMaxSeed, &spec->seed, errors);
   }
+  bool params_ok = true;
   if (doc.contains("params")) {
     simcore::Status s =
         study::ApplyParamsJson(doc["params"], "params", &spec->params, ranges);
     if (!s.ok()) {
       errors->push_back({s.field(), s.message()});
-    } else if (ranges == study::ParamRanges::kCheck) {
-      s = simcore::ValidateParams(spec->params);
+      params_ok = false;
+    }
+  }
+  if (doc.contains(study::kLeadProfileKey)) {
+    simcore::Status s = study::ApplyLeadProfileJson(
+        doc[study::kLeadProfileKey], study::kLeadProfileKey, &spec->params);
+    if (!s.ok()) {
+      errors->push_back({s.field(), s.message()});
+      params_ok = false;
+    }
+  }
+  if (params_ok && ranges == study::ParamRanges::kCheck &&
+      (doc.contains("params") || doc.contains(study::kLeadProfileKey))) {
+    simcore::Status s = simcore::ValidateParams(spec->params);
+    if (!s.ok()) {
+      // The profile is a field of the request, the rest are params.
+      const bool top = s.field().starts_with(study::kLeadProfileKey);
+      errors->push_back({top ? s.field() : "params." + s.field(), s.message()});
+    } else if (!spec->mprs.empty()) {
+      s = study::CheckIcvPositions(spec->params, spec->mprs);
       if (!s.ok()) errors->push_back({"params." + s.field(), s.message()});
     }
   }

@@ -13,9 +13,10 @@ commands:
   run      a study on the command line:
            run --algorithms SD,DB,SMC --mpr 0:1:0.1 --iterations 1000 --seed 42
                [--threads N] [--chunk N] [--set key=value ...] [--json FILE|-] [--db FILE]
+               [--lead-profile FILE.csv]
   trace    one iteration's trajectory as CSV:
            trace --algorithm SD --mpr 0.5 --iteration 17 --seed 42 [--set key=value ...]
-                 [--csv FILE|-]
+                 [--csv FILE|-] [--lead-profile FILE.csv]
   reproduce  the paper's design (DB, SD, SMC, TKED x MPR 0:1:0.1), its claims checked:
            reproduce --out DIR [--iterations 1000] [--tked-iterations 1000] [--seed 42]
                      [--threads N] [--set key=value ...] [--calibrate KEY]

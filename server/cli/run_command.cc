@@ -95,7 +95,7 @@ void PrintTable(const std::vector<simcore::SummaryPoint>& points) {
 
 int RunCommand(int argc, char** argv) {
   Args args({"--algorithms", "--mpr", "--iterations", "--seed", "--threads",
-             "--chunk", "--set", "--json", "--db", "--name"},
+             "--chunk", "--set", "--json", "--db", "--name", "--lead-profile"},
             {}, {"--set"});
   if (!args.Parse(argc, argv, 2)) return UsageError("run", args.error());
 
@@ -118,6 +118,8 @@ int RunCommand(int argc, char** argv) {
   spec.iterations = iterations;
   spec.seed = seed;
   if (!ApplySets(args, &spec.params)) return kExitUsage;
+  s = study::CheckIcvPositions(spec.params, spec.mprs);
+  if (!s.ok()) return UsageError("--set " + s.field(), s.message());
   // The server's admission figures, before a run that may take long (the CLI
   // refuses nothing: its user owns the machine).
   const study::CostEstimate cost = study::EstimateCost(spec);

@@ -13,7 +13,8 @@
 namespace platoonlab::cli {
 
 int TraceCommand(int argc, char** argv) {
-  Args args({"--algorithm", "--mpr", "--iteration", "--seed", "--set", "--csv"},
+  Args args({"--algorithm", "--mpr", "--iteration", "--seed", "--set", "--csv",
+             "--lead-profile"},
             {}, {"--set"});
   if (!args.Parse(argc, argv, 2)) return UsageError("trace", args.error());
   simcore::Algorithm algorithm;

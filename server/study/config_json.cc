@@ -22,9 +22,76 @@ Json ConfigToJson(const simcore::Params& params) {
       case ParamKind::kReal:
         config[info.key] = v;
         break;
+      case ParamKind::kList:
+        config[info.key] = info.get_text(params);
+        break;
     }
   }
+  // The lead's profile (lead.manoeuvre = profile), stored with the study so
+  // that it resumes; absent otherwise.
+  if (!params.lead.profile_t_s.empty()) {
+    config[kLeadProfileKey] = LeadProfileToJson(params.lead);
+  }
   return config;
+}
+
+Json LeadProfileToJson(const simcore::LeadParams& lead) {
+  Json j = Json::object();
+  j["t_s"] = lead.profile_t_s;
+  j["a_mps2"] = lead.profile_a_mps2;
+  return j;
+}
+
+simcore::Status ApplyLeadProfileJson(const nlohmann::json& value,
+                                     const std::string& field,
+                                     simcore::Params* params) {
+  if (!value.is_object()) {
+    return simcore::Status::InvalidArgument(
+        field,
+        FlatExcerpt(value) + " is not {\"t_s\": [...], \"a_mps2\": [...]}");
+  }
+  std::vector<double> columns[2];
+  const char* names[2] = {"t_s", "a_mps2"};
+  for (const auto& [key, v] : value.items()) {
+    if (key != names[0] && key != names[1]) {
+      return simcore::Status::InvalidArgument(
+          field + "." + key.substr(0, 64) + (key.size() > 64 ? "..." : ""),
+          "unknown field; valid: t_s, a_mps2");
+    }
+  }
+  for (int c = 0; c < 2; ++c) {
+    const std::string name = field + "." + names[c];
+    if (!value.contains(names[c])) {
+      return simcore::Status::InvalidArgument(
+          name, "is required (a list of numbers)");
+    }
+    const nlohmann::json& list = value[names[c]];
+    if (!list.is_array() || list.empty()) {
+      return simcore::Status::InvalidArgument(
+          name, FlatExcerpt(list) + " is not a non-empty list of numbers");
+    }
+    if (list.size() > static_cast<size_t>(simcore::kMaxLeadProfilePoints)) {
+      return simcore::Status::InvalidArgument(
+          name, std::to_string(list.size()) + " points; at most " +
+                    std::to_string(simcore::kMaxLeadProfilePoints));
+    }
+    for (const nlohmann::json& x : list) {
+      if (!x.is_number()) {
+        return simcore::Status::InvalidArgument(
+            name, FlatExcerpt(x) + " is not a number");
+      }
+      columns[c].push_back(x.get<double>());
+    }
+  }
+  simcore::Status s = simcore::CheckLeadProfile(columns[0], columns[1]);
+  if (!s.ok()) {
+    // Its fields are named lead_profile(.t_s|.a_mps2): under `field` here.
+    std::string sub = s.field().substr(std::string(kLeadProfileKey).size());
+    return simcore::Status::InvalidArgument(field + sub, s.message());
+  }
+  params->lead.profile_t_s = std::move(columns[0]);
+  params->lead.profile_a_mps2 = std::move(columns[1]);
+  return simcore::Status::Ok();
 }
 
 std::string FlatExcerpt(const nlohmann::json& value) {
@@ -89,6 +156,11 @@ simcore::Status ApplyParamsJson(const nlohmann::json& overrides,
         field_prefix, "must be an object of {\"key\": value}");
   }
   for (const auto& [key, value] : overrides.items()) {
+    if (key == kLeadProfileKey && ranges == ParamRanges::kAsStored) {
+      simcore::Status s = ApplyLeadProfileJson(value, prefix + key, params);
+      if (!s.ok()) return s;
+      continue;
+    }
     const ParamInfo* info = simcore::FindParam(key);
     if (!info) {
       // The client's name, cut short (a known one is short).
@@ -97,7 +169,34 @@ simcore::Status ApplyParamsJson(const nlohmann::json& overrides,
           "unknown parameter (GET /api/v1/algorithms lists them)");
     }
     simcore::Status s;
-    if (info->kind == ParamKind::kChoice) {
+    if (info->kind == ParamKind::kList) {
+      // "2,5,9", or a list of numbers.
+      std::string text;
+      if (value.is_string()) {
+        text = value.get<std::string>();
+      } else if (value.is_array()) {
+        for (const nlohmann::json& x : value) {
+          if (!x.is_number()) {
+            return simcore::Status::InvalidArgument(
+                prefix + key, FlatExcerpt(x) + " is not a number; expected " +
+                                  info->RangeText());
+          }
+          if (!text.empty()) text += ",";
+          text += nlohmann::json(x).dump();
+        }
+      } else {
+        return simcore::Status::InvalidArgument(
+            prefix + key, FlatExcerpt(value) + " is not a list; expected " +
+                              info->RangeText());
+      }
+      if (text.size() > 4096) {
+        return simcore::Status::InvalidArgument(
+            prefix + key, std::to_string(text.size()) +
+                              " bytes; at most 4096 (" + info->RangeText() +
+                              ")");
+      }
+      s = info->set_text(*params, text);
+    } else if (info->kind == ParamKind::kChoice) {
       if (!value.is_string()) {
         return simcore::Status::InvalidArgument(
             prefix + key, FlatExcerpt(value) + " is not a string; expected " +

@@ -16,8 +16,20 @@ namespace platoonlab::study {
 // Key order is kept: documents are written in the order they are built.
 using Json = nlohmann::ordered_json;
 
-// {"platoon.n_vehicles": 11, ..., "hv.reaction": "onset"}: every parameter.
+// {"platoon.n_vehicles": 11, ..., "hv.reaction": "onset"}: every parameter
+// (a key at its default left out where the registry says so), and the lead's
+// profile under "lead_profile" when there is one.
 Json ConfigToJson(const simcore::Params& params);
+
+// The key of the lead's profile in a study request and a stored
+// configuration: {"t_s": [...], "a_mps2": [...]} (docs/model.md section 11.4).
+inline constexpr const char* kLeadProfileKey = "lead_profile";
+Json LeadProfileToJson(const simcore::LeadParams& lead);
+// Reads a lead profile into params->lead; errors name `field`(.t_s|.a_mps2),
+// the value and the limit (simcore::CheckLeadProfile).
+simcore::Status ApplyLeadProfileJson(const nlohmann::json& value,
+                                     const std::string& field,
+                                     simcore::Params* params);
 // How ApplyParamsJson treats values outside today's ranges.
 enum class ParamRanges {
   kCheck,  // a request: each value within the registry's range

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "simcore/format.h"
+#include "simcore/platoon.h"
 #include "study/points.h"
 
 namespace platoonlab::study {
@@ -45,6 +46,26 @@ std::string Excerpt(std::string_view text) {
 double Tidy(double v) { return std::round(v * 1e12) / 1e12; }
 
 }  // namespace
+
+Status CheckIcvPositions(const simcore::Params& params,
+                         const std::vector<double>& mprs) {
+  if (params.placement.placement != simcore::IcvPlacement::kExplicit)
+    return Status::Ok();
+  const int n = params.platoon.n_vehicles;
+  const int listed = static_cast<int>(params.placement.positions.size());
+  for (double mpr : mprs) {
+    const int k = simcore::IcvCount(n, mpr);
+    if (k > listed) {
+      return Bad("icv.positions",
+                 "MPR " + FormatNumber(mpr) + " makes " + std::to_string(k) +
+                     " of the " + std::to_string(n - 1) +
+                     " followers ICVs, but icv.positions lists " +
+                     std::to_string(listed) +
+                     " (list at least as many cars as the largest MPR needs)");
+    }
+  }
+  return Status::Ok();
+}
 
 int64_t IterationsTotal(const StudySpec& spec) {
   return spec.iterations *

@@ -48,6 +48,11 @@ Status CheckMprList(const std::vector<double>& mprs, std::string_view field);
 Status CheckIterations(int64_t iterations, std::string_view field);
 Status CheckSeed(int64_t seed, std::string_view field);
 
+// icv.placement = explicit: the largest MPR's ICV count within the listed
+// positions (docs/model.md section 11.1); errors name icv.positions.
+Status CheckIcvPositions(const simcore::Params& params,
+                         const std::vector<double>& mprs);
+
 // Iterations over all (algorithm, MPR) points: what a study's progress counts
 // up to and what the per-study quota limits.
 int64_t IterationsTotal(const StudySpec& spec);

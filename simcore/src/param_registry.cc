@@ -71,7 +71,7 @@ ParamInfo HvModelParam() {
   return info;
 }
 
-std::vector<ParamInfo> BuildRegistry() {
+std::vector<ParamInfo> PaperRegistry() {
   return {
       PL_INT("platoon.n_vehicles", "-", platoon.n_vehicles, 2, 64,
              "cars in the platoon: car 1 is the lead, cars 2..n follow"),
@@ -203,9 +203,271 @@ std::vector<ParamInfo> BuildRegistry() {
   };
 }
 
+// Scenarios (docs/model.md section 11). Every key is left out of a
+// configuration while at its default (the paper's scenario), so that stored
+// configurations, summaries and request hashes keep their bytes.
+
+// "2,5,9" -> numbers; false on an element that is not a finite number.
+bool SplitNumbers(std::string_view text, std::vector<double>* out,
+                  std::string* bad) {
+  out->clear();
+  size_t i = 0;
+  while (i <= text.size()) {
+    size_t j = text.find(',', i);
+    if (j == std::string_view::npos) j = text.size();
+    std::string_view item = text.substr(i, j - i);
+    while (!item.empty() && item.front() == ' ') item.remove_prefix(1);
+    while (!item.empty() && item.back() == ' ') item.remove_suffix(1);
+    if (item.empty() && j == text.size() && out->empty() && i == 0) break;
+    double v = 0.0;
+    const char* end = item.data() + item.size();
+    auto r = std::from_chars(item.data(), end, v);
+    if (item.empty() || r.ec != std::errc() || r.ptr != end ||
+        !std::isfinite(v)) {
+      *bad = std::string(item.substr(0, 20));
+      return false;
+    }
+    out->push_back(v);
+    i = j + 1;
+  }
+  return true;
+}
+
+std::string JoinNumbers(const std::vector<double>& values) {
+  std::string s;
+  for (size_t i = 0; i < values.size(); ++i) {
+    if (i > 0) s += ",";
+    s += FormatNumber(values[i]);
+  }
+  return s;
+}
+
+constexpr int kMaxCarNumber = 64;  // platoon.n_vehicles' upper bound
+constexpr int kMaxLatencySteps = 50;
+
+Status SetPositions(Params& p, std::string_view text) {
+  std::vector<double> values;
+  std::string bad;
+  if (!SplitNumbers(text, &values, &bad)) {
+    return Status::InvalidArgument(
+        "icv.positions", "'" + bad +
+                             "' is not a car number; expected a list of car "
+                             "numbers 2..n such as \"2,5,9\"");
+  }
+  std::vector<int> cars;
+  for (double v : values) {
+    if (v != std::floor(v) || v < 2 || v > kMaxCarNumber) {
+      return Status::InvalidArgument(
+          "icv.positions", "car " + FormatNumber(v) +
+                               " is outside the platoon: ICVs are followers, "
+                               "cars 2..n (platoon.n_vehicles)");
+    }
+    const int car = static_cast<int>(v);
+    for (int c : cars) {
+      if (c == car) {
+        return Status::InvalidArgument(
+            "icv.positions", "car " + std::to_string(car) + " is listed twice");
+      }
+    }
+    cars.push_back(car);
+  }
+  p.placement.positions = std::move(cars);
+  return Status::Ok();
+}
+
+std::string GetPositions(const Params& p) {
+  std::string s;
+  for (size_t i = 0; i < p.placement.positions.size(); ++i) {
+    if (i > 0) s += ",";
+    s += std::to_string(p.placement.positions[i]);
+  }
+  return s;
+}
+
+Status SetLatencyTable(Params& p, std::string_view text) {
+  std::vector<double> values;
+  std::string bad;
+  if (!SplitNumbers(text, &values, &bad)) {
+    return Status::InvalidArgument(
+        "v2v.latency_table",
+        "'" + bad +
+            "' is not a number; expected weights of a latency of 0, 1, 2, ... "
+            "steps such as \"0.2,0.5,0.3\"");
+  }
+  if (values.size() > kMaxLatencySteps + 1) {
+    return Status::InvalidArgument(
+        "v2v.latency_table",
+        std::to_string(values.size()) + " weights; at most " +
+            std::to_string(kMaxLatencySteps + 1) + " (latencies 0.." +
+            std::to_string(kMaxLatencySteps) + " steps)");
+  }
+  for (double v : values) {
+    if (v < 0) {
+      return Status::InvalidArgument(
+          "v2v.latency_table",
+          FormatNumber(v) + " is a negative weight; weights are >= 0");
+    }
+  }
+  p.v2v.latency_table = std::move(values);
+  return Status::Ok();
+}
+
+std::string GetLatencyTable(const Params& p) {
+  return JoinNumbers(p.v2v.latency_table);
+}
+
+ParamInfo ListParam(std::string key, std::string unit, std::string desc,
+                    std::string format, std::string (*get_text)(const Params&),
+                    Status (*set_text)(Params&, std::string_view),
+                    double (*count)(const Params&),
+                    void (*clear)(Params&, double)) {
+  ParamInfo info{std::move(key),
+                 std::move(unit),
+                 std::move(desc),
+                 ParamKind::kList,
+                 0,
+                 1e9,
+                 false,
+                 false,
+                 {},
+                 count,
+                 clear};
+  info.get_text = get_text;
+  info.set_text = set_text;
+  info.list_format = std::move(format);
+  return info;
+}
+
+// A vehicle class's keys under `KEY` (fleet.truck, fleet.bus).
+#define PL_CLASS(KEY, FIELD, WHAT)                                             \
+  PL_REAL(KEY ".mass_kg.min", "kg", FIELD.mass_kg.min, 0, 100000, true, false, \
+          "lower bound of a " WHAT "'s mass, U(min, max)"),                    \
+      PL_REAL(KEY ".mass_kg.max", "kg", FIELD.mass_kg.max, 0, 100000, true,    \
+              false, "upper bound of a " WHAT "'s mass, U(min, max)"),         \
+      PL_REAL(KEY ".length_base_m", "m", FIELD.length_base_m, 0, 50, true,     \
+              false,                                                           \
+              "a " WHAT "'s length at its lowest mass (linear in mass)"),      \
+      PL_REAL(KEY ".length_span_m", "m", FIELD.length_span_m, 0, 50, false,    \
+              false, "a " WHAT "'s length at its highest mass minus lowest"),  \
+      PL_NORMAL(KEY ".max_decel_mps2", "m/s^2", FIELD.max_decel_mps2, 0, 20,   \
+                "a " WHAT                                                      \
+                "'s maximum deceleration (magnitude), N(mean, sd) "            \
+                "clamped"),                                                    \
+      PL_NORMAL(KEY ".reaction_time_s", "s", FIELD.reaction_time_s, 0, 10,     \
+                "a human " WHAT                                                \
+                " driver's reaction time, N(mean, sd) clamped")
+
+std::vector<ParamInfo> ScenarioParams() {
+  std::vector<ParamInfo> params = {
+      PL_CHOICE(
+          "icv.placement", placement.placement, IcvPlacement,
+          ({"random", "front", "back", "spread", "clustered", "explicit"}),
+          "which followers are the ICVs: random (the paper's, drawn per "
+          "iteration), front (cars 2, 3, ...), back (cars n, n-1, ...), "
+          "spread (evenly spaced), clustered (one block at a random "
+          "place), explicit (icv.positions)"),
+      ListParam(
+          "icv.positions", "car",
+          "icv.placement = explicit: the ICVs' car numbers in the order "
+          "they become ICVs (at MPR m the first round(m (n - 1)))",
+          "a list of car numbers 2..n, e.g. \"2,5,9\"", &GetPositions,
+          &SetPositions,
+          [](const Params& p) {
+            return static_cast<double>(p.placement.positions.size());
+          },
+          [](Params& p, double) { p.placement.positions.clear(); }),
+      PL_CHOICE("platoon.v0_distribution", v0.distribution, V0Distribution,
+                ({"uniform", "normal"}),
+                "the platoon's initial speed: uniform U(platoon.v0_kmh.min, "
+                "max) (the paper's), or normal N(platoon.v0_kmh.mean, sd) "
+                "clamped to [min, max]"),
+      PL_REAL("platoon.v0_kmh.mean", "km/h", v0.mean_kmh, 0, 300, false, false,
+              "mean of the initial speed (platoon.v0_distribution = normal)"),
+      PL_REAL("platoon.v0_kmh.sd", "km/h", v0.sd_kmh, 0, 300, false, false,
+              "standard deviation of the initial speed (normal)"),
+      PL_REAL("fleet.truck_share", "-", fleet.truck_share, 0, 1, false, false,
+              "share of trucks among cars 1..n, each car drawn on its own "
+              "(independent of the ICV placement); 0 = no trucks"),
+      PL_REAL("fleet.bus_share", "-", fleet.bus_share, 0, 1, false, false,
+              "share of buses among cars 1..n (truck_share + bus_share <= 1)"),
+      PL_CLASS("fleet.truck", fleet.truck, "truck"),
+      PL_CLASS("fleet.bus", fleet.bus, "bus"),
+      PL_CHOICE("v2v.latency", v2v.latency, V2vLatency,
+                ({"fixed", "uniform", "normal", "table"}),
+                "V2V latency per message: fixed (icv.comm_delay_steps, the "
+                "paper's), uniform over v2v.latency_steps.min..max, normal "
+                "round(N(mean, sd)) clamped to [min, max], or table "
+                "(v2v.latency_table)"),
+      PL_INT("v2v.latency_steps.min", "steps", v2v.latency_min_steps, 0,
+             kMaxLatencySteps, "shortest V2V latency (uniform, normal)"),
+      PL_INT("v2v.latency_steps.max", "steps", v2v.latency_max_steps, 0,
+             kMaxLatencySteps, "longest V2V latency (uniform, normal)"),
+      PL_REAL("v2v.latency_steps.mean", "steps", v2v.latency_mean_steps, 0,
+              kMaxLatencySteps, false, false,
+              "mean V2V latency (v2v.latency = normal)"),
+      PL_REAL("v2v.latency_steps.sd", "steps", v2v.latency_sd_steps, 0,
+              kMaxLatencySteps, false, false,
+              "standard deviation of the V2V latency (normal)"),
+      ListParam(
+          "v2v.latency_table", "-",
+          "v2v.latency = table: weights of a latency of 0, 1, 2, ... "
+          "steps (a measured histogram; normalised)",
+          "a list of weights >= 0, e.g. \"0.2,0.5,0.3\"", &GetLatencyTable,
+          &SetLatencyTable,
+          [](const Params& p) {
+            return static_cast<double>(p.v2v.latency_table.size());
+          },
+          [](Params& p, double) { p.v2v.latency_table.clear(); }),
+      PL_CHOICE("v2v.loss", v2v.loss, V2vLoss,
+                ({"none", "bernoulli", "gilbert_elliott"}),
+                "V2V packet loss per message: none (the paper's), bernoulli "
+                "(each lost with v2v.loss_p), gilbert_elliott (a two-state "
+                "burst channel, v2v.ge.*); a receiver holds the last message "
+                "it got"),
+      PL_REAL("v2v.loss_p", "-", v2v.loss_p, 0, 1, false, false,
+              "bernoulli: probability that a message is lost"),
+      PL_REAL("v2v.ge.p_good_bad", "-", v2v.ge_p_good_bad, 0, 1, false, false,
+              "gilbert_elliott: per message, P(good -> bad)"),
+      PL_REAL("v2v.ge.p_bad_good", "-", v2v.ge_p_bad_good, 0, 1, true, false,
+              "gilbert_elliott: per message, P(bad -> good) (mean burst "
+              "length 1 / this)"),
+      PL_REAL("v2v.ge.loss_good", "-", v2v.ge_loss_good, 0, 1, false, false,
+              "gilbert_elliott: loss probability in the good state"),
+      PL_REAL("v2v.ge.loss_bad", "-", v2v.ge_loss_bad, 0, 1, false, false,
+              "gilbert_elliott: loss probability in the bad state"),
+      PL_CHOICE("lead.manoeuvre", lead.manoeuvre, LeadManoeuvre,
+                ({"stop", "slow_to", "pulse", "stop_and_go", "profile"}),
+                "what the lead does from t = 0: stop (full braking at -D_1, "
+                "the paper's), slow_to (-D_1 down to lead.slow_to_kmh, then "
+                "hold), pulse (lead.pulse_decel_mps2 for lead.pulse_s), "
+                "stop_and_go (a = -A sin(2 pi t / T)), profile (the study's "
+                "lead_profile)"),
+      PL_REAL("lead.slow_to_kmh", "km/h", lead.slow_to_kmh, 0, 300, false,
+              false, "slow_to: the speed the lead brakes down to"),
+      PL_REAL("lead.pulse_decel_mps2", "m/s^2", lead.pulse_decel_mps2, 0, 20,
+              true, false,
+              "pulse: the lead's deceleration (magnitude; at most D_1)"),
+      PL_REAL("lead.pulse_s", "s", lead.pulse_s, 0, 3600, true, false,
+              "pulse: how long the lead brakes"),
+      PL_REAL("lead.wave_amplitude_mps2", "m/s^2", lead.wave_amplitude_mps2, 0,
+              20, true, false, "stop_and_go: the amplitude A of a(t)"),
+      PL_REAL("lead.wave_period_s", "s", lead.wave_period_s, 0.1, 3600, false,
+              false, "stop_and_go: the period T of a(t)"),
+  };
+  for (ParamInfo& p : params) p.omitted_at_default = true;
+  return params;
+}
+
+std::vector<ParamInfo> BuildRegistry() {
+  std::vector<ParamInfo> registry = PaperRegistry();
+  for (ParamInfo& p : ScenarioParams()) registry.push_back(std::move(p));
+  return registry;
+}
+
 }  // namespace
 
 std::string ParamInfo::RangeText() const {
+  if (kind == ParamKind::kList) return list_format;
   if (kind == ParamKind::kChoice) {
     std::string s = "one of ";
     for (size_t i = 0; i < choices.size(); ++i) {
@@ -254,6 +516,15 @@ const ParamInfo* FindParam(std::string_view key) {
 }
 
 Status SetParamValue(Params& params, const ParamInfo& info, double value) {
+  if (info.kind == ParamKind::kList) {
+    // A list is set from its text; its number 0 is the empty list.
+    if (value != 0.0) {
+      return Status::InvalidArgument(
+          info.key, "is a list; give it as text: " + info.list_format);
+    }
+    info.set(params, 0.0);
+    return Status::Ok();
+  }
   const bool integral = std::isfinite(value) && value == std::floor(value);
   const bool in_range =
       std::isfinite(value) &&
@@ -292,6 +563,7 @@ Status SetParamFromText(Params& params, std::string_view key,
   }
   if (info->kind == ParamKind::kChoice)
     return SetParamChoice(params, *info, text);
+  if (info->kind == ParamKind::kList) return info->set_text(params, text);
   double value = 0.0;
   const char* end = text.data() + text.size();
   auto r = std::from_chars(text.data(), end, value);
@@ -306,10 +578,140 @@ Status SetParamFromText(Params& params, std::string_view key,
   return SetParamValue(params, *info, value);
 }
 
+// The relations of the scenario keys (docs/model.md section 11).
+Status ValidateScenario(const Params& params) {
+  const int n = params.platoon.n_vehicles;
+  const ScenarioIcvParams& pl = params.placement;
+  if (pl.placement == IcvPlacement::kExplicit && pl.positions.empty()) {
+    return Status::InvalidArgument(
+        "icv.positions",
+        "is required with icv.placement = explicit (a list "
+        "of car numbers 2..n, e.g. \"2,5,9\")");
+  }
+  if (pl.placement != IcvPlacement::kExplicit && !pl.positions.empty()) {
+    return Status::InvalidArgument(
+        "icv.positions", "is given, but icv.placement is not explicit");
+  }
+  for (int car : pl.positions) {
+    if (car > n) {
+      return Status::InvalidArgument(
+          "icv.positions",
+          "car " + std::to_string(car) +
+              " is outside the platoon: the followers are cars 2.." +
+              std::to_string(n) +
+              " (platoon.n_vehicles = " + std::to_string(n) + ")");
+    }
+  }
+  const FleetParams& f = params.fleet;
+  if (f.truck_share + f.bus_share > 1.0) {
+    return Status::InvalidArgument(
+        "fleet.bus_share", FormatNumber(f.bus_share) +
+                               " + fleet.truck_share = " +
+                               FormatNumber(f.truck_share) + " exceeds 1");
+  }
+  const std::pair<const char*, const VehicleClassParams*> classes[] = {
+      {"fleet.truck", &f.truck}, {"fleet.bus", &f.bus}};
+  for (const auto& [prefix, c] : classes) {
+    const std::string key(prefix);
+    if (c->mass_kg.min > c->mass_kg.max) {
+      return Status::InvalidArgument(key + ".mass_kg.max",
+                                     FormatNumber(c->mass_kg.max) +
+                                         " is below the lower bound " +
+                                         FormatNumber(c->mass_kg.min));
+    }
+    if (c->max_decel_mps2.min > c->max_decel_mps2.max) {
+      return Status::InvalidArgument(key + ".max_decel_mps2.max",
+                                     FormatNumber(c->max_decel_mps2.max) +
+                                         " is below the lower bound " +
+                                         FormatNumber(c->max_decel_mps2.min));
+    }
+    if (c->max_decel_mps2.min <= 0.0) {
+      return Status::InvalidArgument(
+          key + ".max_decel_mps2.min",
+          "must be above 0 (every vehicle must be able to brake)");
+    }
+    if (c->reaction_time_s.min > c->reaction_time_s.max) {
+      return Status::InvalidArgument(key + ".reaction_time_s.max",
+                                     FormatNumber(c->reaction_time_s.max) +
+                                         " is below the lower bound " +
+                                         FormatNumber(c->reaction_time_s.min));
+    }
+  }
+  const V2vParams& v2v = params.v2v;
+  if (v2v.latency_min_steps > v2v.latency_max_steps) {
+    return Status::InvalidArgument("v2v.latency_steps.max",
+                                   std::to_string(v2v.latency_max_steps) +
+                                       " is below the lower bound " +
+                                       std::to_string(v2v.latency_min_steps));
+  }
+  if (v2v.latency == V2vLatency::kTable) {
+    double sum = 0.0;
+    for (double w : v2v.latency_table) sum += w;
+    if (!(sum > 0.0)) {
+      return Status::InvalidArgument(
+          "v2v.latency_table",
+          "is required with v2v.latency = table, with a weight above 0 "
+          "(e.g. \"0.2,0.5,0.3\" for 0, 1, 2 steps)");
+    }
+  } else if (!v2v.latency_table.empty()) {
+    return Status::InvalidArgument("v2v.latency_table",
+                                   "is given, but v2v.latency is not table");
+  }
+  const LeadParams& lead = params.lead;
+  const size_t points = lead.profile_t_s.size();
+  if (lead.manoeuvre == LeadManoeuvre::kProfile && points == 0) {
+    return Status::InvalidArgument("lead_profile",
+                                   "is required with lead.manoeuvre = profile");
+  }
+  if (lead.manoeuvre != LeadManoeuvre::kProfile && points > 0) {
+    return Status::InvalidArgument(
+        "lead_profile", "is given, but lead.manoeuvre is not profile");
+  }
+  return CheckLeadProfile(lead.profile_t_s, lead.profile_a_mps2);
+}
+
+Status CheckLeadProfile(const std::vector<double>& t_s,
+                        const std::vector<double>& a_mps2) {
+  if (t_s.size() != a_mps2.size()) {
+    return Status::InvalidArgument("lead_profile",
+                                   std::to_string(t_s.size()) + " times but " +
+                                       std::to_string(a_mps2.size()) +
+                                       " accelerations; one of each per point");
+  }
+  if (t_s.size() > static_cast<size_t>(kMaxLeadProfilePoints)) {
+    return Status::InvalidArgument(
+        "lead_profile", std::to_string(t_s.size()) + " points; at most " +
+                            std::to_string(kMaxLeadProfilePoints));
+  }
+  for (size_t i = 0; i < t_s.size(); ++i) {
+    const std::string at = " (point " + std::to_string(i + 1) + ")";
+    if (!std::isfinite(t_s[i]) || t_s[i] < 0 || t_s[i] > 3600) {
+      return Status::InvalidArgument(
+          "lead_profile.t_s",
+          FormatNumber(t_s[i]) + " is outside the valid range [0, 3600]" + at);
+    }
+    if (i > 0 && !(t_s[i] > t_s[i - 1])) {
+      return Status::InvalidArgument(
+          "lead_profile.t_s", FormatNumber(t_s[i]) + " does not follow " +
+                                  FormatNumber(t_s[i - 1]) +
+                                  ": times must increase" + at);
+    }
+    if (!std::isfinite(a_mps2[i]) || a_mps2[i] < -20 || a_mps2[i] > 10) {
+      return Status::InvalidArgument(
+          "lead_profile.a_mps2", FormatNumber(a_mps2[i]) +
+                                     " is outside the valid range [-20, 10]" +
+                                     at);
+    }
+  }
+  return Status::Ok();
+}
+
 Status ValidateParams(const Params& params) {
   for (const ParamInfo& info : ParamRegistry()) {
     Params copy = params;
-    Status s = SetParamValue(copy, info, info.get(params));
+    Status s = info.kind == ParamKind::kList
+                   ? info.set_text(copy, info.get_text(params))
+                   : SetParamValue(copy, info, info.get(params));
     if (!s.ok()) return s;
   }
   auto ordered = [](const char* key, double lo, double hi) {
@@ -378,7 +780,7 @@ Status ValidateParams(const Params& params) {
     return Status::InvalidArgument("time.t_max_s",
                                    "gives more than 10^6 steps");
   }
-  return Status::Ok();
+  return ValidateScenario(params);
 }
 
 }  // namespace simcore

@@ -82,6 +82,9 @@ enum class StreamPurpose : uint8_t {
   // Streams of their own (keys from kFirstOwnStream on).
   kFleetClasses = 16,  // vehicle classes of a mixed fleet
   kV2vLoss = 17,       // V2V message latencies and losses
+  // Scenarios (docs/model.md section 11).
+  kIcvCluster = 24,    // where icv.placement = clustered puts its block
+  kInitialSpeed = 25,  // platoon.v0_distribution = normal
 };
 inline constexpr uint8_t kFirstOwnStream = 16;
 inline constexpr uint8_t kOwnStreams = 16;  // keys 16..31

@@ -4,6 +4,7 @@
 #include <cassert>
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 #include "controller.h"
 #include "driver.h"
@@ -42,6 +43,9 @@ struct Pipeline {
   bool Measure(double t_after, std::vector<TraceSample>* trace);
 
   void AppendTrace(double t, std::vector<TraceSample>* trace) const;
+  // The lead's desired acceleration at step k (lead.manoeuvre, docs/model.md
+  // section 11.4), before the clamp to [-D_1, a_max].
+  double LeadCommand(int k);
 
   const Params& prm;
   std::unique_ptr<Driver> hv;  // the catalogue's model for hv.model
@@ -62,7 +66,52 @@ struct Pipeline {
   StepView view;         // what the ICVs see, updated by Sense
   double min_gap = 0.0;  // [m] over all pairs and steps so far
   double min_ttc = kNoTtc;
+  double lead_cmd = 0.0;     // the lead's command of this step
+  int lead_brake_step = -1;  // the first step the lead commanded braking
+  bool slowed = false;       // slow_to: the lead has reached its speed
 };
+
+double Pipeline::LeadCommand(int k) {
+  const double v = v_mps[0];
+  const double dmax = p->max_decel_mps2[0];
+  const LeadParams& lead = prm.lead;
+  const double t = k * prm.time.dt_s;
+  double a = 0.0;
+  switch (lead.manoeuvre) {
+    case LeadManoeuvre::kStop:
+      return v > 0.0 ? -dmax : 0.0;
+    case LeadManoeuvre::kSlowTo:
+      // Released when the actuator's lag would carry it to the speed:
+      // a first-order lag sheds a further a * tau after the release.
+      slowed = slowed ||
+               v + a_mps2[0] * prm.kinematics.tau_s <= lead.slow_to_kmh / 3.6;
+      return slowed ? 0.0 : -dmax;
+    case LeadManoeuvre::kPulse:
+      a = t < lead.pulse_s ? -lead.pulse_decel_mps2 : 0.0;
+      break;
+    case LeadManoeuvre::kStopAndGo:
+      a = -lead.wave_amplitude_mps2 *
+          std::sin(2.0 * std::numbers::pi * t / lead.wave_period_s);
+      break;
+    case LeadManoeuvre::kProfile: {
+      const std::vector<double>& ts = lead.profile_t_s;
+      const std::vector<double>& as = lead.profile_a_mps2;
+      if (t <= ts.front()) {
+        a = as.front();
+      } else if (t >= ts.back()) {
+        a = as.back();
+      } else {
+        const size_t j = static_cast<size_t>(
+            std::upper_bound(ts.begin(), ts.end(), t) - ts.begin());
+        const double w = (t - ts[j - 1]) / (ts[j] - ts[j - 1]);
+        a = as[j - 1] + w * (as[j] - as[j - 1]);
+      }
+      break;
+    }
+  }
+  // A stopped lead does not brake further (nor roll back).
+  return v > 0.0 || a > 0.0 ? a : 0.0;
+}
 
 void Pipeline::Begin(const Platoon& platoon, int icv_count) {
   p = &platoon;
@@ -78,7 +127,10 @@ void Pipeline::Begin(const Platoon& platoon, int icv_count) {
   pair_contacted.assign(n, 0);
   hit_by_follower.assign(n, 0);
   contact_now.assign(n, 0);
-  v2v.Begin(n, comm_delay, platoon.v0_mps);
+  v2v.Begin(n, comm_delay, platoon.v0_mps, prm.v2v, platoon.stream_seed);
+  lead_cmd = 0.0;
+  lead_brake_step = -1;
+  slowed = false;
   for (int i = 0; i < n; ++i) {
     x_m[i] = platoon.x0_m[i];
     v_mps[i] = platoon.v0_mps;
@@ -96,6 +148,7 @@ void Pipeline::Begin(const Platoon& platoon, int icv_count) {
   view.brake_step = hv->brake_steps();
   view.cue_step = hv->cue_steps();
   view.msg = v2v.received();
+  view.msg_fresh = v2v.fresh();
   view.type = types.data();
   view.platoon = &platoon;
   view.lead_v_msg_mps = platoon.v0_mps;
@@ -119,22 +172,28 @@ void Pipeline::Sense(int k) {
   } else {
     hv->Sense(k, x_m.data(), v, a, a_des_mps2.data());
   }
-  // V2V: every car's state of step k - comm_delay (the initial state before).
+  // The lead's command of this step (a function of time and its own state,
+  // so known before it sends) and its brake event: the first step it brakes.
+  lead_cmd = LeadCommand(k);
+  if (lead_brake_step < 0 && lead_cmd < 0.0) lead_brake_step = k;
+  // V2V: every car's state of step k - comm_delay (the initial state before),
+  // or the newest message received under v2v.latency / v2v.loss.
   v2v.Send(k, v, a);
   view.msg = v2v.received();
   const V2vMessage& lead = view.msg[0];
   view.lead_v_msg_mps = lead.v_mps;
   view.lead_a_msg_mps2 = lead.a_mps2;
-  view.lead_brake_received = lead.sent_step >= 0;  // it brakes from k = 0
+  // The paper's lead brakes from k = 0: every message carries the event.
+  view.lead_brake_received =
+      lead_brake_step >= 0 && lead.sent_step >= lead_brake_step;
   view.step = k;
 }
 
 void Pipeline::Decide(Controller* controller) {
-  const double* const v = v_mps.data();
   double* const a_des = a_des_mps2.data();
   const double* const dmax = p->max_decel_mps2.data();
   const double a_max = prm.kinematics.a_max_mps2;
-  a_des[0] = v[0] > 0.0 ? -dmax[0] : 0.0;  // the lead
+  a_des[0] = lead_cmd;  // the lead (Sense)
   if (paper) {
     paper->Decide(view.step, hvs, a_des);
   } else {

@@ -37,6 +37,11 @@ struct StepView {
   double lead_v_msg_mps = 0.0;
   double lead_a_msg_mps2 = 0.0;
   bool lead_brake_received = false;
+  // V2V quality (docs/model.md section 11.3): per car, 1 when its message
+  // arrived at this step, 0 when the one held is older (lost or late; its age
+  // is step - msg[i].sent_step). A controller with a fallback reads it; every
+  // controller otherwise holds the last value received.
+  const char* msg_fresh = nullptr;
 };
 
 }  // namespace simcore

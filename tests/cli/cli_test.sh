@@ -122,6 +122,40 @@ bad "unknown option '--bogus'" run --bogus 1
 bad "--seed" run --seed -5
 bad "--set time.dt_s" run --set time.dt_s=0.6
 bad "[0.001, 1]" run --set time.dt_s=0.0005
+# Scenarios (docs/model.md section 11): placements outside the platoon,
+# malformed, oversized and inconsistent lead profiles.
+bad "--set icv.positions: car 12 is outside the platoon" run --mpr 0.2 \
+  --set icv.placement=explicit --set icv.positions=2,5,12
+bad "icv.positions lists 2" run --mpr 0.5 --set icv.placement=explicit --set icv.positions=2,5
+bad "--set icv.positions: is given, but icv.placement is not explicit" run --set icv.positions=3
+bad "--set fleet.bus_share" run --set fleet.truck_share=0.7 --set fleet.bus_share=0.5
+bad "--set v2v.loss: 'lossy' is not valid" run --set v2v.loss=lossy
+printf 't_s,a_mps2\n0,-3\n2,abc\n' > "$T/profile_bad.csv"
+bad "--lead-profile: line 3: '2,abc' is not two numbers" run \
+  --set lead.manoeuvre=profile --lead-profile "$T/profile_bad.csv"
+printf '0,-3\n0,-2\n' > "$T/profile_order.csv"
+bad "times must increase" run --set lead.manoeuvre=profile --lead-profile "$T/profile_order.csv"
+awk 'BEGIN { for (i = 0; i <= 10000; ++i) printf "%d,-1\n", i / 10 }' > "$T/profile_big.csv"
+bad "more than 10000 points" run --set lead.manoeuvre=profile --lead-profile "$T/profile_big.csv"
+bad "--lead-profile: is required with lead.manoeuvre = profile" run --set lead.manoeuvre=profile
+printf '0,-3\n' > "$T/profile_one.csv"
+bad "--lead-profile: is given, but lead.manoeuvre is not profile" run --lead-profile "$T/profile_one.csv"
+bad "--lead-profile: cannot read" run --set lead.manoeuvre=profile --lead-profile "$T/none.csv"
+
+# A profile on the command line is the profile of the study request: the
+# stored configuration and the summary carry it.
+printf '# t_s,a_mps2\nt_s,a_mps2\n0,-3\n2,-3\n4,0\n' > "$T/profile.csv"
+"$BIN" run --algorithms SD --mpr 0.5 --iterations 4 --seed 3 --set lead.manoeuvre=profile \
+  --lead-profile "$T/profile.csv" --json "$T/profile.json" > /dev/null 2>&1
+check "run --lead-profile writes its summary" test -s "$T/profile.json"
+check "the summary's config holds the profile" python3 -c "
+import json, sys
+c = json.load(open('$T/profile.json'))['config']
+sys.exit(0 if c['lead_profile'] == {'t_s': [0, 2, 4], 'a_mps2': [-3, -3, 0]} and c['lead.manoeuvre'] == 'profile' else 1)"
+check "a default study's config names no scenario key" python3 -c "
+import json, sys
+c = json.load(open('$T/a.json'))['config']
+sys.exit(1 if any(k.startswith(('fleet.', 'v2v.', 'lead.')) or k in ('icv.placement', 'lead_profile') for k in c) else 0)"
 
 # A run of more than a second prints the server's cost prediction first (the
 # run is then stopped: only the prediction is checked).

@@ -422,6 +422,68 @@ TEST_F(ApiTest, AlgorithmsListEveryParameter) {
   EXPECT_GT(doc["parameters"].size(), 30u);
 }
 
+// Scenario keys (docs/model.md section 11): bad values are a 400 naming the
+// field, and nothing is stored; a good profile is stored with the study.
+TEST_F(ApiTest, ScenarioKeysAreValidatedAndTheProfileIsStored) {
+  const json base = {{"algorithms", {"SD"}},
+                     {"mpr", json::array({0.2})},
+                     {"iterations", 8},
+                     {"seed", 5}};
+  auto refused = [&](json body, const std::string& field,
+                     const std::string& words) {
+    auto res = cli_->Post("/api/v1/studies", body.dump(), kJson);
+    ASSERT_TRUE(res);
+    EXPECT_EQ(res->status, 400) << res->body;
+    EXPECT_NE(res->body.find("\"" + field + "\""), std::string::npos)
+        << field << ": " << res->body;
+    EXPECT_NE(res->body.find(words), std::string::npos) << res->body;
+  };
+  json b = base;
+  b["params"] = {{"icv.placement", "explicit"}, {"icv.positions", "2,5,12"}};
+  refused(b, "params.icv.positions", "car 12 is outside the platoon");
+  b["params"] = {{"icv.placement", "explicit"}, {"icv.positions", {2, 40}}};
+  refused(b, "params.icv.positions", "car 40 is outside the platoon");
+  b = base;
+  b["mpr"] = json::array({0.5});
+  b["params"] = {{"icv.placement", "explicit"}, {"icv.positions", "2,3"}};
+  refused(b, "params.icv.positions", "lists 2");
+  b = base;
+  b["params"] = {{"lead.manoeuvre", "profile"}};
+  refused(b, "lead_profile", "is required");
+  b["lead_profile"] = "0,-3";
+  refused(b, "lead_profile", "is not {");
+  b["lead_profile"] = {{"t_s", {0, 1}}, {"a_mps2", {-3, "x"}}};
+  refused(b, "lead_profile.a_mps2", "is not a number");
+  b["lead_profile"] = {{"t_s", {0, 1}}, {"a_mps2", {-3}}};
+  refused(b, "lead_profile", "2 times but 1 accelerations");
+  json big_t = json::array(), big_a = json::array();
+  for (int i = 0; i <= 10000; ++i) {
+    big_t.push_back(i);
+    big_a.push_back(-1);
+  }
+  b["lead_profile"] = {{"t_s", big_t}, {"a_mps2", big_a}};
+  refused(b, "lead_profile.t_s", "at most 10000");
+  b["params"] = {{"v2v.loss", "gilbert_elliott"}, {"v2v.ge.p_bad_good", 0}};
+  b.erase("lead_profile");
+  refused(b, "params.v2v.ge.p_bad_good", "outside the valid range");
+  auto list = cli_->Get("/api/v1/studies");
+  ASSERT_TRUE(list && list->status == 200);
+  EXPECT_TRUE(json::parse(list->body)["studies"].empty()) << list->body;
+
+  b = base;
+  b["params"] = {{"lead.manoeuvre", "profile"}, {"icv.placement", "explicit"},
+                 {"icv.positions", {9, 3}},     {"fleet.truck_share", 0.2},
+                 {"v2v.loss", "bernoulli"},     {"v2v.loss_p", 0.1}};
+  b["lead_profile"] = {{"t_s", {0, 2}}, {"a_mps2", {-4, -4}}};
+  const int64_t id = Submit(b);
+  ASSERT_GT(id, 0);
+  json done = WaitForStudy(*cli_, id);
+  ASSERT_EQ(done["status"], "successful") << done.dump();
+  EXPECT_EQ(done["config"]["icv.positions"], "9,3");
+  EXPECT_EQ(done["config"]["lead_profile"], b["lead_profile"]);
+  ExpectValid("Study", done);
+}
+
 TEST_F(ApiTest, HealthMetricsAndOpenApi) {
   auto health = cli_->Get("/healthz");
   ASSERT_TRUE(health && health->status == 200);

@@ -3,6 +3,7 @@
 // --json).
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <thread>
 
 #include "server_process.h"
@@ -64,6 +65,71 @@ TEST(ResumeTest, Kill9MidStudyThenRestartGivesTheUninterruptedResult) {
   ASSERT_EQ(ours.size(), theirs.size());
   for (size_t i = 0; i < ours.size(); ++i)
     ASSERT_EQ(ours[i], theirs[i]) << "row " << i;
+}
+
+}  // namespace
+}  // namespace platoonlab::testing
+
+namespace platoonlab::testing {
+namespace {
+
+// A study with a lead profile (docs/model.md section 11.4) and an ICV
+// placement: the profile is stored with the study, read back when the server
+// resumes it after kill -9, and the result is the CLI's with the same profile
+// as CSV (--lead-profile), byte for byte.
+TEST(ResumeTest, ALeadProfileIsStoredWithTheStudyAndResumes) {
+  TempDir dir;
+  ServerProcess server(dir.path(), {"--workers", "1"});
+  ASSERT_TRUE(server.Start());
+  auto cli = server.Client();
+  const json body = {
+      {"algorithms", {"SD"}},
+      {"mpr", {{"from", 0}, {"to", 1}, {"step", 0.2}}},
+      {"iterations", 3000},
+      {"seed", 77},
+      {"params", {{"lead.manoeuvre", "profile"}, {"icv.placement", "back"}}},
+      {"lead_profile", {{"t_s", {0, 1, 3}}, {"a_mps2", {-2, -6, -6}}}}};
+  auto res = cli->Post("/api/v1/studies", body.dump(), "application/json");
+  ASSERT_EQ(res->status, 201) << res->body;
+  const json created = json::parse(res->body);
+  EXPECT_EQ(created["config"]["lead_profile"], body["lead_profile"]);
+  EXPECT_EQ(created["config"]["icv.placement"], "back");
+  const int64_t id = created["id"];
+  const std::string path = "/api/v1/studies/" + std::to_string(id);
+
+  int progress = 0;
+  for (int i = 0; i < 2000 && progress < 5; ++i) {
+    auto r = cli->Get(path.c_str());
+    if (r && r->status == 200) progress = json::parse(r->body)["progress"];
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  server.Kill9();
+  ASSERT_GE(progress, 5);
+  ASSERT_LT(progress, 80) << "the study ran too fast to be interrupted";
+
+  ASSERT_TRUE(server.Start());
+  cli = server.Client();
+  json done = WaitForStudy(*cli, id);
+  ASSERT_EQ(done["status"], "successful");
+  EXPECT_EQ(done["config"]["lead_profile"], body["lead_profile"]);
+  auto summary = cli->Get((path + "/summary").c_str());
+  ASSERT_TRUE(summary && summary->status == 200);
+
+  {
+    std::ofstream csv(dir.File("profile.csv"));
+    csv << "t_s,a_mps2\n0,-2\n1,-6\n3,-6\n";
+  }
+  std::string out;
+  const std::string ref_json = dir.File("ref.json");
+  ASSERT_EQ(RunCli("run --algorithms SD --mpr 0:1:0.2 --iterations 3000 "
+                   "--seed 77 --threads 2 --set lead.manoeuvre=profile "
+                   "--set icv.placement=back --lead-profile " +
+                       dir.File("profile.csv") + " --json " + ref_json,
+                   &out),
+            0)
+      << out;
+  EXPECT_EQ(summary->body, ReadFile(ref_json));
+  server.Stop();
 }
 
 }  // namespace

@@ -14,7 +14,9 @@
 
 namespace simcore {
 
-enum class ParamKind { kReal, kInteger, kChoice };
+// kList: a list of numbers given as text ("2,5,9"); its numeric value (get)
+// is the number of elements, its content is read and written as text.
+enum class ParamKind { kReal, kInteger, kChoice, kList };
 
 struct ParamInfo {
   std::string key;          // dotted path, grouped by part of the model
@@ -32,11 +34,17 @@ struct ParamInfo {
   // (hv.model = paper): left out of a configuration's JSON while at its
   // default, so that summaries and request hashes read as before it existed.
   bool omitted_at_default = false;
+  // kList: the list as text ("2,5,9", "" when empty), its parser (checks each
+  // element; the relations to other fields are ValidateParams'), and what an
+  // element is ("car numbers 2..n").
+  std::string (*get_text)(const Params&) = nullptr;
+  Status (*set_text)(Params&, std::string_view) = nullptr;
+  std::string list_format = {};
 
   double DefaultValue() const { return get(Params{}); }
-  // "[0, 10]", "(0, 1]", "one of onset, delayed".
+  // "[0, 10]", "(0, 1]", "one of onset, delayed", a list's format.
   std::string RangeText() const;
-  // 1.5, 11, "onset".
+  // 1.5, 11, "onset" (a list: its number of elements).
   std::string FormatValue(double value) const;
 };
 
@@ -54,9 +62,9 @@ std::span<const LegacyParam> LegacyParams();
 // nullptr when the key is unknown.
 const ParamInfo* FindParam(std::string_view key);
 
-// Sets `key` from text ("1.5", "onset"): unknown key, unparsable text and
-// values outside the range are errors naming the key, the value and the valid
-// range.
+// Sets `key` from text ("1.5", "onset", "2,5,9"): unknown key, unparsable text
+// and values outside the range are errors naming the key, the value and the
+// valid range.
 Status SetParamFromText(Params& params, std::string_view key,
                         std::string_view text);
 // Sets a numeric value (choice params take the choice's index) with a range
@@ -69,6 +77,15 @@ Status SetParamChoice(Params& params, const ParamInfo& info,
 // Range checks of every field plus the relations between fields (min <= max of
 // a clamp, dt < tau, ...). The first problem found is returned.
 Status ValidateParams(const Params& params);
+// The scenario keys' relations alone (docs/model.md section 11; part of
+// ValidateParams): icv.positions inside the platoon, the fleet's shares, the
+// V2V latency's bounds, the lead's profile.
+Status ValidateScenario(const Params& params);
+// A lead profile: as many times as accelerations, at most
+// kMaxLeadProfilePoints, times increasing in [0, 3600] s, accelerations in
+// [-20, 10] m/s^2. Errors name lead_profile(.t_s|.a_mps2) and the point.
+Status CheckLeadProfile(const std::vector<double>& t_s,
+                        const std::vector<double>& a_mps2);
 
 }  // namespace simcore
 

@@ -8,6 +8,8 @@
 #ifndef SIMCORE_PARAMS_H_
 #define SIMCORE_PARAMS_H_
 
+#include <vector>
+
 namespace simcore {
 
 // A normal distribution clamped to [min, max] (min(max(x, lo), hi), no redraw).
@@ -133,6 +135,105 @@ struct StatsParams {
   double energy_max_kj = 600.0;
 };
 
+// Scenarios (docs/model.md section 11): where the ICVs sit, a mixed fleet, the
+// V2V channel's quality and the lead's manoeuvre. Every default is the paper's
+// scenario and draws nothing: today's platoons keep their bits.
+
+// icv.placement: which followers are the ICVs at a given MPR (section 11.1).
+enum class IcvPlacement {
+  kRandom = 0,     // the paper's: a random order, drawn per iteration
+  kFront = 1,      // cars 2, 3, ...
+  kBack = 2,       // cars n, n-1, ...
+  kSpread = 3,     // evenly spaced over cars 2..n
+  kClustered = 4,  // one contiguous block at a random place
+  kExplicit = 5,   // the cars of icv.positions, in the order listed
+};
+// platoon.v0_distribution: how the platoon's initial speed is drawn.
+enum class V0Distribution { kUniform = 0, kNormal = 1 };
+
+struct ScenarioIcvParams {
+  IcvPlacement placement = IcvPlacement::kRandom;
+  std::vector<int> positions;  // [car numbers] icv.positions (explicit)
+};
+
+struct InitialSpeedParams {
+  V0Distribution distribution = V0Distribution::kUniform;
+  double mean_kmh = 105.0;  // [km/h] normal: clamped to platoon.v0_kmh
+  double sd_kmh = 3.0;      // [km/h]
+};
+
+// A vehicle class of a mixed fleet (section 11.2): its own mass, length,
+// maximum deceleration and, driven by a human, reaction time.
+struct VehicleClassParams {
+  UniformRange mass_kg;
+  double length_base_m;  // [m] L at the lowest mass
+  double length_span_m;  // [m] L(max mass) - L(min mass)
+  ClampedNormal max_decel_mps2;
+  ClampedNormal reaction_time_s;
+};
+
+// The shares of trucks and buses among cars 1..n (the rest are cars, drawn
+// as section 2 says); 0 = no draw.
+struct FleetParams {
+  double truck_share = 0.0;  // [-]
+  double bus_share = 0.0;    // [-]
+  VehicleClassParams truck{{10000.0, 40000.0},
+                           12.0,
+                           4.5,
+                           {3.0, 0.5, 1.5, 6.0},
+                           {1.1, 0.22, 0.1, 3.0}};
+  VehicleClassParams bus{{11000.0, 19000.0},
+                         10.5,
+                         3.0,
+                         {3.5, 0.5, 1.5, 6.0},
+                         {1.1, 0.22, 0.1, 3.0}};
+};
+
+// The V2V channel (section 11.3): latency per message and losses.
+enum class V2vLatency { kFixed = 0, kUniform = 1, kNormal = 2, kTable = 3 };
+enum class V2vLoss { kNone = 0, kBernoulli = 1, kGilbertElliott = 2 };
+
+struct V2vParams {
+  V2vLatency latency = V2vLatency::kFixed;  // fixed: icv.comm_delay_steps
+  int latency_min_steps = 0;                // [steps] uniform, normal clamp
+  int latency_max_steps = 5;                // [steps]
+  double latency_mean_steps = 1.0;          // [steps] normal
+  double latency_sd_steps = 0.5;            // [steps] normal
+  // [-] table: weight of a latency of 0, 1, 2, ... steps (normalised)
+  std::vector<double> latency_table;
+  V2vLoss loss = V2vLoss::kNone;
+  double loss_p = 0.0;  // [-] bernoulli: P(a message is lost)
+  // Gilbert-Elliott: P(good -> bad), P(bad -> good) per message, and the loss
+  // probability in each state.
+  double ge_p_good_bad = 0.01;
+  double ge_p_bad_good = 0.25;
+  double ge_loss_good = 0.0;
+  double ge_loss_bad = 1.0;
+};
+
+// The lead's manoeuvre (section 11.4).
+enum class LeadManoeuvre {
+  kStop = 0,       // the paper's: full braking at -D_1 to a stop
+  kSlowTo = 1,     // braking at -D_1 down to lead.slow_to_kmh, then hold
+  kPulse = 2,      // braking at lead.pulse_decel_mps2 for lead.pulse_s
+  kStopAndGo = 3,  // a = -A sin(2 pi t / T)
+  kProfile = 4,    // a(t) from the study's lead_profile
+};
+
+struct LeadParams {
+  LeadManoeuvre manoeuvre = LeadManoeuvre::kStop;
+  double slow_to_kmh = 50.0;         // [km/h]
+  double pulse_decel_mps2 = 4.0;     // [m/s^2] magnitude
+  double pulse_s = 2.0;              // [s]
+  double wave_amplitude_mps2 = 2.0;  // [m/s^2] A
+  double wave_period_s = 10.0;       // [s] T
+  // profile: a(t) piecewise linear through (t_s[i], a_mps2[i]), the last value
+  // after the last point; at most kMaxLeadProfilePoints points
+  std::vector<double> profile_t_s;
+  std::vector<double> profile_a_mps2;
+};
+inline constexpr int kMaxLeadProfilePoints = 10000;
+
 struct Params {
   PlatoonParams platoon;
   VehicleParams vehicle;
@@ -145,6 +246,12 @@ struct Params {
   TkedParams tked;
   CrashParams crash;
   StatsParams stats;
+  // Scenarios (section 11).
+  ScenarioIcvParams placement;
+  InitialSpeedParams v0;
+  FleetParams fleet;
+  V2vParams v2v;
+  LeadParams lead;
 };
 
 }  // namespace simcore

@@ -19,6 +19,9 @@ int64_t IterationStreamSeed(uint64_t study_seed, uint64_t iteration);
 // Number of ICVs among the followers: round(mpr * (n - 1)).
 int IcvCount(int n_vehicles, double mpr);
 
+// A vehicle's class in a mixed fleet (docs/model.md section 11.2).
+enum class VehicleClass : uint8_t { kCar = 0, kTruck = 1, kBus = 2 };
+
 struct Platoon {
   int64_t stream_seed = 0;
   int n = 0;
@@ -34,6 +37,12 @@ struct Platoon {
   std::vector<double> sensitivity_per_s;  // HV alpha_i (0 for car 1)
   std::vector<int>
       icv_order;  // car numbers 2..n in ICV order; the first k are ICVs
+  // Scenarios (section 11): each car's class (all cars unless fleet.*_share
+  // > 0), and how icv_order is read: spread and clustered choose the first k
+  // by the count itself (clustered at cluster_u in [0, 1)).
+  std::vector<VehicleClass> vehicle_class;
+  IcvPlacement placement = IcvPlacement::kRandom;
+  double cluster_u = 0.0;
 
   // Types of cars 1..n when `icv_count` followers are ICVs (index 0 = car 1).
   std::vector<VehicleType> Types(int icv_count) const;
