@@ -66,7 +66,9 @@ TEST(IcvPlacementTest, SpreadIsEvenAndClusteredIsOneBlockAnywhere) {
       lo = std::min(lo, cars[j] - cars[j - 1]);
       hi = std::max(hi, cars[j] - cars[j - 1]);
     }
-    if (k > 1) EXPECT_LE(hi - lo, 1) << "k = " << k;
+    if (k > 1) {
+      EXPECT_LE(hi - lo, 1) << "k = " << k;
+    }
   }
 
   const Params clustered = With({{"icv.placement", "clustered"}});
@@ -79,7 +81,7 @@ TEST(IcvPlacementTest, SpreadIsEvenAndClusteredIsOneBlockAnywhere) {
     ++count[cars[0]];
   }
   // Every start (cars 2..8) about equally often: 1000 each, sd ~29.
-  for (int car = 2; car < 2 + starts; ++car)
+  for (int car = 2; car < 2 + starts; ++car)  // NOLINT
     EXPECT_NEAR(count[car], n / starts, 150) << "block at car " << car;
 }
 
@@ -276,7 +278,9 @@ TEST(V2vChannelTest, DbWithoutTheBrakeEventDoesNotBrake) {
   std::vector<TraceSample> trace;
   sim.Run(Algorithm::kDB, 1.0, 42, 0, &rec, &trace);
   for (const TraceSample& s : trace)
-    if (s.type == VehicleType::kICV) EXPECT_EQ(s.a_des_mps2, 0.0);
+    if (s.type == VehicleType::kICV) {
+      EXPECT_EQ(s.a_des_mps2, 0.0);
+    }
   Simulator paper{Params{}};
   trace.clear();
   paper.Run(Algorithm::kDB, 1.0, 42, 0, &rec, &trace);
@@ -318,8 +322,12 @@ TEST(LeadManoeuvreTest, StopSlowToAndPulse) {
   EXPECT_NEAR(pulse.back().v_mps, v0 - 8.0, 0.05);
   for (const TraceSample& s : pulse) {
     const double t_cmd = s.t_s - 0.1;  // a sample after step k holds its a_des
-    if (s.t_s > 0.0 && t_cmd < 1.95) EXPECT_EQ(s.a_des_mps2, -4.0) << s.t_s;
-    if (t_cmd > 2.05) EXPECT_EQ(s.a_des_mps2, 0.0) << s.t_s;
+    if (s.t_s > 0.0 && t_cmd < 1.95) {
+      EXPECT_EQ(s.a_des_mps2, -4.0) << s.t_s;
+    }
+    if (t_cmd > 2.05) {
+      EXPECT_EQ(s.a_des_mps2, 0.0) << s.t_s;
+    }
   }
 }
 
@@ -356,14 +364,18 @@ TEST(LeadManoeuvreTest, ProfileIsPiecewiseLinear) {
   ASSERT_TRUE(ValidateParams(p).ok());
   const std::vector<TraceSample> lead = LeadTrace(p);
   const double v0 = lead.front().v_mps;
+  double area = 0.0;  // of the commands, each held over its step
   for (const TraceSample& s : lead) {
     if (s.t_s == 0.0) continue;
     const double t = s.t_s - 0.1;
     const double want = t <= 2.0 ? -3.0 : t >= 4.0 ? 0.0 : -3.0 + 1.5 * (t - 2);
     EXPECT_NEAR(s.a_des_mps2, want, 1e-12) << t;
+    area += 0.1 * want;
   }
-  // The area: 2 x 3 + 2 x 3 / 2 = 9 m/s.
-  EXPECT_NEAR(lead.back().v_mps, v0 - 9.0, 0.05);
+  // The area: 2 x 3 + 2 x 3 / 2 = 9 m/s, held per step 9.15 (the ramp
+  // sampled at the start of each step); the lag keeps it.
+  EXPECT_NEAR(area, -9.15, 1e-9);
+  EXPECT_NEAR(lead.back().v_mps, v0 + area, 0.02);
 }
 
 TEST(LeadManoeuvreTest, ProfilesAreValidated) {
