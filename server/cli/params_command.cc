@@ -2,6 +2,7 @@
 // description.
 #include <iomanip>
 #include <iostream>
+#include <string>
 
 #include "cli/args.h"
 #include "cli/commands.h"
@@ -17,8 +18,16 @@ int ParamsCommand(int argc, char** argv) {
             << "description\n";
   for (const simcore::ParamInfo& p : simcore::ParamRegistry()) {
     std::cout << std::setw(34) << p.key << std::setw(11) << p.unit
-              << std::setw(10) << p.FormatValue(p.DefaultValue())
-              << std::setw(28) << p.RangeText() << p.description << "\n";
+              << std::setw(10) << p.FormatValue(p.DefaultValue());
+    // A range longer than its column (a choice with many values) keeps its
+    // line; the description goes under its own column on the next.
+    const std::string range = p.RangeText();
+    if (range.size() < 28) {
+      std::cout << std::setw(28) << range << p.description << "\n";
+    } else {
+      std::cout << range << "\n"
+                << std::string(34 + 11 + 10 + 28, ' ') << p.description << "\n";
+    }
   }
   return kExitOk;
 }

@@ -76,14 +76,11 @@ int64_t ChunkPeakBytes(Algorithm algorithm, const Params& p,
   const int64_t n = p.platoon.n_vehicles;
   // The simulator: per car a dozen doubles and flags (pipeline, platoon,
   // drivers), the V2V channel's ring (speed and acceleration of every car
-  // over comm_delay + 1 steps) and its messages, and the delayed HV model's
-  // speed history of ceil(RT_max / dt) + 1 steps per car.
+  // over comm_delay + 1 steps) and its messages, and the HV drivers' own
+  // (the driver catalogue's driver_bytes: the histories of their delays).
   int64_t bytes =
       64 * 1024 + n * 256 + 16 * n * (p.icv.comm_delay_steps + 1) + 24 * n;
-  const int64_t reaction_steps = static_cast<int64_t>(
-      std::ceil(p.hv.reaction_time_s.max / p.time.dt_s - 1e-9));
-  if (p.hv.reaction == simcore::HvReaction::kDelayed)
-    bytes += 8 * n * (reaction_steps + 1);
+  bytes += simcore::DriverModelInfoOf(p.hv.model).driver_bytes(p);
   // The controller's own tables (TKED's problem and NLopt's storage).
   bytes += simcore::AlgorithmInfoOf(algorithm).controller_bytes(p);
   // The chunk's records: each with its layout (n bytes) and at most n - 1

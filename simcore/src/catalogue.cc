@@ -10,6 +10,8 @@
 #include "db_controller.h"
 #include "driver.h"
 #include "hv_driver.h"
+#include "hv_following.h"
+#include "hv_paper.h"
 #include "sd_controller.h"
 #include "simcore/param_registry.h"
 #include "smc_controller.h"
@@ -114,15 +116,56 @@ static_assert(
     }(),
     "one catalogue row per Algorithm, in the order of their values");
 
+// The longest reaction delay of a driver, in steps.
+int64_t MaxReactionSteps(const Params& p) {
+  return hv_paper::ReactionSteps(std::min(p.hv.reaction_time_s.max, 1e6),
+                                 p.time.dt_s);
+}
+
+// The delayed reading's speed history (8 bytes per car and step of delay).
+int64_t PaperDriverBytes(const Params& p) {
+  if (p.hv.reaction != HvReaction::kDelayed) return 0;
+  return 8 * int64_t{p.platoon.n_vehicles} * (MaxReactionSteps(p) + 1);
+}
+
+// hv_following.h: per car a ring of perceptions (3 doubles per step of
+// delay), the delays, Gipps' drivers (6 doubles).
+int64_t FollowingDriverBytes(const Params& p) {
+  const int64_t n = p.platoon.n_vehicles;
+  return n * (24 * (MaxReactionSteps(p) + 1) + 8 + 48);
+}
+
 constexpr DriverModelInfo kDriverRows[] = {
     {HvModel::kPaper, "paper",
      "the paper's stimulus-response model, eq. (1): a_des = alpha_i (v_{i-1} "
      "- v_i) after the reaction time (hv.reaction, hv.brake_lights, "
      "hv.looming_threshold_radps)",
-     &MakePaperDriver},
+     &MakePaperDriver, &PaperDriverBytes, true},
+    {HvModel::kIdm, "idm",
+     "the Intelligent Driver Model (Treiber, Hennecke & Helbing 2000) on what "
+     "the driver saw RT_i ago (hv.idm.*)",
+     &MakeFollowingDriver, &FollowingDriverBytes, false},
+    {HvModel::kGipps, "gipps",
+     "Gipps' safe-speed model (1981) with its published per-driver "
+     "distributions, on what the driver saw RT_i ago (hv.gipps.*)",
+     &MakeFollowingDriver, &FollowingDriverBytes, false},
+    {HvModel::kOvm, "ovm",
+     "the optimal velocity model (Bando et al. 1995) with its calibrated "
+     "optimal-velocity function, on what the driver saw RT_i ago (hv.ovm.*)",
+     &MakeFollowingDriver, &FollowingDriverBytes, false},
 };
-static_assert(kDriverRows[0].model == HvModel::kPaper,
-              "one driver row per HvModel, in the order of their values");
+static_assert(
+    [] {
+      const HvModel models[] = {HvModel::kPaper, HvModel::kIdm, HvModel::kGipps,
+                                HvModel::kOvm};
+      if (std::size(kDriverRows) != std::size(models)) return false;
+      for (std::size_t i = 0; i < std::size(kDriverRows); ++i) {
+        if (kDriverRows[i].model != models[i]) return false;
+        if (static_cast<std::size_t>(kDriverRows[i].model) != i) return false;
+      }
+      return true;
+    }(),
+    "one driver row per HvModel, in the order of their values");
 
 }  // namespace
 

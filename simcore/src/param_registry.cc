@@ -47,16 +47,17 @@ namespace {
 // hv.model: its choices are the driver catalogue's rows.
 ParamInfo HvModelParam() {
   std::vector<std::string> names;
-  std::string which;
   for (const DriverModelInfo& d : DriverModelCatalogue()) {
     names.emplace_back(d.name);
-    if (!which.empty()) which += "; ";
-    which += std::string(d.name) + ": " + d.description;
   }
+  // One line: the rows' own descriptions are what `platoonlab algorithms`
+  // and GET /api/v1/algorithms list.
   ParamInfo info{
       "hv.model",
       "-",
-      "the human driver model (" + which + ")",
+      "the human driver model: paper = eq. (1) (section 4); idm, gipps, ovm "
+      "on a reaction-delay buffer (hv.idm.*, hv.gipps.*, hv.ovm.*); "
+      "'platoonlab algorithms' describes each",
       ParamKind::kChoice,
       0,
       static_cast<double>(names.size() - 1),
@@ -71,8 +72,63 @@ ParamInfo HvModelParam() {
   return info;
 }
 
+// The parameters of the driver models beside the paper's (hv.model = idm,
+// gipps, ovm; docs/model.md section 4): left out of a configuration while at
+// their defaults, so that every stored configuration keeps its bytes.
+std::vector<ParamInfo> DriverModelParams() {
+  std::vector<ParamInfo> params = {
+      PL_REAL("hv.idm.desired_speed_kmh", "km/h", hv.idm.desired_speed_kmh, 0,
+              400, true, false,
+              "IDM: desired speed v0 (Treiber et al. 2000: 120 km/h)"),
+      PL_REAL("hv.idm.time_headway_s", "s", hv.idm.time_headway_s, 0, 10, false,
+              false, "IDM: safe time headway T (1.6 s)"),
+      PL_REAL("hv.idm.min_gap_m", "m", hv.idm.min_gap_m, 0, 50, false, false,
+              "IDM: minimum (jam) gap s0 (2 m)"),
+      PL_REAL("hv.idm.max_accel_mps2", "m/s^2", hv.idm.max_accel_mps2, 0, 10,
+              true, false, "IDM: maximum acceleration a (0.73 m/s^2)"),
+      PL_REAL("hv.idm.comfortable_decel_mps2", "m/s^2",
+              hv.idm.comfortable_decel_mps2, 0, 20, true, false,
+              "IDM: comfortable deceleration b (1.67 m/s^2)"),
+      PL_REAL("hv.idm.delta", "-", hv.idm.delta, 0, 20, true, false,
+              "IDM: acceleration exponent delta (4)"),
+      PL_NORMAL("hv.gipps.max_accel_mps2", "m/s^2", hv.gipps.max_accel_mps2,
+                0.01, 10,
+                "Gipps: a driver's maximum acceleration a_n, N(mean, sd) "
+                "clamped (Gipps 1981: N(1.7, 0.3^2))"),
+      PL_REAL("hv.gipps.decel_to_accel", "-", hv.gipps.decel_to_accel, 0, 20,
+              true, false,
+              "Gipps: a driver's hardest intended braking b_n = -this * a_n "
+              "(2.0)"),
+      PL_NORMAL("hv.gipps.effective_size_m", "m", hv.gipps.effective_size_m, 0,
+                50,
+                "Gipps: the predecessor's effective size s_{n-1} (length + "
+                "margin), N(mean, sd) clamped (N(6.5, 0.3^2)); at least the "
+                "predecessor's length"),
+      PL_NORMAL("hv.gipps.desired_speed_kmh", "km/h",
+                hv.gipps.desired_speed_kmh, 0.1, 400,
+                "Gipps: a driver's desired speed V_n, N(mean, sd) clamped "
+                "(published N(20, 3.2^2) m/s; mean read as 120 km/h)"),
+      PL_REAL("hv.gipps.tau_s", "s", hv.gipps.tau_s, 0, 10, true, false,
+              "Gipps: tau, the step of the safe-speed rule (2/3 s)"),
+      PL_REAL("hv.ovm.sensitivity_per_s", "1/s", hv.ovm.sensitivity_per_s, 0,
+              100, true, false, "OVM: sensitivity a (Bando et al. 1995: 2)"),
+      PL_REAL("hv.ovm.v_scale_mps", "m/s", hv.ovm.v_scale_mps, 0, 100, true,
+              false,
+              "OVM: V(dx) = this * (tanh(c (dx - inflection)) + offset) "
+              "(16.8)"),
+      PL_REAL("hv.ovm.c_per_m", "1/m", hv.ovm.c_per_m, 0, 10, true, false,
+              "OVM: c of V(dx) (0.086)"),
+      PL_REAL("hv.ovm.inflection_m", "m", hv.ovm.inflection_m, 0, 500, false,
+              false, "OVM: inflection headway of V(dx), front to front (25 m)"),
+      PL_REAL("hv.ovm.offset", "-", hv.ovm.offset, 0, 1, false, false,
+              "OVM: offset of V(dx) (0.913)"),
+  };
+  for (ParamInfo& info : params) info.omitted_at_default = true;
+  return params;
+}
+
 std::vector<ParamInfo> BuildRegistry() {
-  return {
+  std::vector<ParamInfo> registry = {
       PL_INT("platoon.n_vehicles", "-", platoon.n_vehicles, 2, 64,
              "cars in the platoon: car 1 is the lead, cars 2..n follow"),
       PL_REAL("platoon.v0_kmh.min", "km/h", platoon.v0_kmh.min, 0, 300, false,
@@ -201,6 +257,15 @@ std::vector<ParamInfo> BuildRegistry() {
               "upper edge of the energy histogram; larger losses count in the "
               "last bin"),
   };
+  // The driver models' keys after the paper's driver's (hv.reaction).
+  std::vector<ParamInfo> drivers = DriverModelParams();
+  for (auto it = registry.begin(); it != registry.end(); ++it) {
+    if (it->key == "hv.reaction") {
+      registry.insert(it + 1, drivers.begin(), drivers.end());
+      break;
+    }
+  }
+  return registry;
 }
 
 }  // namespace
@@ -331,6 +396,15 @@ Status ValidateParams(const Params& params) {
        {params.hv.reaction_time_s.min, params.hv.reaction_time_s.max}},
       {"hv.sensitivity_per_s.max",
        {params.hv.sensitivity_per_s.min, params.hv.sensitivity_per_s.max}},
+      {"hv.gipps.max_accel_mps2.max",
+       {params.hv.gipps.max_accel_mps2.min,
+        params.hv.gipps.max_accel_mps2.max}},
+      {"hv.gipps.effective_size_m.max",
+       {params.hv.gipps.effective_size_m.min,
+        params.hv.gipps.effective_size_m.max}},
+      {"hv.gipps.desired_speed_kmh.max",
+       {params.hv.gipps.desired_speed_kmh.min,
+        params.hv.gipps.desired_speed_kmh.max}},
   };
   for (const auto& [key, range] : pairs) {
     Status s = ordered(key, range.first, range.second);

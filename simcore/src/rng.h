@@ -82,6 +82,7 @@ enum class StreamPurpose : uint8_t {
   // Streams of their own (keys from kFirstOwnStream on).
   kFleetClasses = 16,  // vehicle classes of a mixed fleet
   kV2vLoss = 17,       // V2V message latencies and losses
+  kDriverModel = 18,   // per-driver parameters of hv.model (gipps)
 };
 inline constexpr uint8_t kFirstOwnStream = 16;
 inline constexpr uint8_t kOwnStreams = 16;  // keys 16..31

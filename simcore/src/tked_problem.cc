@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "hv_paper.h"
+#include "simcore/catalogue.h"
 #include "simcore/models.h"
 
 namespace simcore {
@@ -104,7 +105,10 @@ void TkedProblem::Build(const StepView& view, std::span<const int> group,
     }
   }
   hv_columns_.clear();
-  if (params_.tked.hv_prediction == TkedHvPrediction::kHvModel) {
+  // A driver model whose rule TKED does not predict (the driver catalogue's
+  // tked_predicts_model) leaves its HVs open loop (docs/tked.md section 1).
+  if (params_.tked.hv_prediction == TkedHvPrediction::kHvModel &&
+      DriverModelInfoOf(params_.hv.model).tked_predicts_model) {
     BuildHvColumns(view, previous_plan);
   }
   speed_ = fixed_speed_;

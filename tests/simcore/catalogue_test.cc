@@ -109,10 +109,10 @@ TEST(DriverCatalogueTest, HvModelChoicesAreTheCatalogueRows) {
   EXPECT_EQ(info->FormatValue(info->DefaultValue()), "paper");
   Params p;
   EXPECT_TRUE(SetParamFromText(p, "hv.model", "paper").ok());
-  const Status bad = SetParamFromText(p, "hv.model", "idm");
+  const Status bad = SetParamFromText(p, "hv.model", "krauss");
   EXPECT_FALSE(bad.ok());
   EXPECT_EQ(bad.field(), "hv.model");
-  EXPECT_NE(bad.message().find("'idm'"), std::string::npos) << bad.message();
+  EXPECT_NE(bad.message().find("'krauss'"), std::string::npos) << bad.message();
   EXPECT_NE(bad.message().find("paper"), std::string::npos) << bad.message();
 }
 

@@ -136,6 +136,10 @@ async function main() {
     const paramInputs = await page.$$('[data-param]');
     check('advanced section has one control per parameter', paramInputs.length === catalogue.parameters.length && paramInputs.length > 0,
       `${paramInputs.length} controls for ${catalogue.parameters.length} parameters`);
+    const driverOptions = await page.evaluate(() => [...(document.getElementById('param-hv.model')?.options || [])].map((o) => o.value));
+    check('the form offers hv.model with every driver model, the paper\'s first',
+      driverOptions.join(',') === (catalogue.driver_models || []).map((d) => d.name).join(',') && driverOptions[0] === 'paper',
+      `options ${driverOptions.join(',')}`);
     const unlabelled = await page.$$eval('#new-study input, #new-study select', (els) => els
       .filter((e) => !(e.labels && e.labels.length) && !e.getAttribute('aria-label')).map((e) => e.name || e.id));
     check('every form control has a label', unlabelled.length === 0, unlabelled.join(', '));

@@ -62,6 +62,13 @@ struct DriverModelInfo {
   const char* description;  // one line
   // The HV drivers of one simulator; `params` outlives them.
   std::unique_ptr<Driver> (*make_driver)(const Params& params);
+  // Bytes the drivers hold at their peak (their histories; the cost model's
+  // chunk memory bound).
+  int64_t (*driver_bytes)(const Params& params);
+  // Whether TKED's prediction of its HV neighbours (tked.hv_prediction =
+  // hv_model) follows this model's rule; false: they are predicted open loop
+  // at their current acceleration (docs/tked.md section 1).
+  bool tked_predicts_model;
 };
 
 // Every human driver model, in the order of their values.

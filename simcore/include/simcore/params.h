@@ -27,8 +27,9 @@ enum class HeadwayMode { kTime = 0, kDistance = 1 };
 enum class HvReaction { kOnset = 0, kDelayed = 1 };
 // The human driver model (hv.model; the driver catalogue,
 // simcore/catalogue.h, holds one row per value): paper = the stimulus-response
-// model of eq. (1) with the readings below.
-enum class HvModel { kPaper = 0 };
+// model of eq. (1) with the readings below; idm, gipps, ovm: the
+// car-following models of docs/model.md section 4 ("Other driver models").
+enum class HvModel { kPaper = 0, kIdm = 1, kGipps = 2, kOvm = 3 };
 // What turns a car's brake lights on (docs/model.md section 4): its actual
 // deceleration below the threshold, or any braking command (a_des < 0).
 enum class BrakeLights { kActual = 0, kCommanded = 1 };
@@ -74,6 +75,37 @@ struct KinematicsParams {
   double a_max_mps2 = 2.0;  // [m/s^2] upper clamp of every a_des
 };
 
+// Section 4, other driver models (hv.model = idm, gipps, ovm): each driver
+// perceives through a buffer of what it saw RT_i ago (hv.reaction_time_s).
+// IDM: Treiber, Hennecke & Helbing 2000, Table 1 (motorway).
+struct IdmParams {
+  double desired_speed_kmh = 120.0;      // [km/h] v0
+  double time_headway_s = 1.6;           // [s] T
+  double min_gap_m = 2.0;                // [m] s0
+  double max_accel_mps2 = 0.73;          // [m/s^2] a
+  double comfortable_decel_mps2 = 1.67;  // [m/s^2] b
+  double delta = 4.0;                    // [-] acceleration exponent
+};
+// Gipps 1981: the published distributions of his simulations, per driver.
+struct GippsParams {
+  ClampedNormal max_accel_mps2{1.7, 0.3, 0.8, 2.6};    // [m/s^2] a_n
+  double decel_to_accel = 2.0;                         // [-] b_n = -this a_n
+  ClampedNormal effective_size_m{6.5, 0.3, 5.6, 7.4};  // [m] s_{n-1}
+  // [km/h] V_n; Gipps' N(20, 3.2^2) m/s has its spread kept, its mean read
+  // as a motorway's (docs/model.md section 4)
+  ClampedNormal desired_speed_kmh{120.0, 11.52, 80.0, 160.0};
+  double tau_s = 2.0 / 3.0;  // [s] Gipps' tau: the planning step of eq. (6)
+};
+// OVM: Bando et al. 1995, V(dx) = v_scale (tanh(c (dx - inflection)) +
+// offset), dx the front-to-front headway, with their calibrated values.
+struct OvmParams {
+  double sensitivity_per_s = 2.0;  // [1/s] a
+  double v_scale_mps = 16.8;       // [m/s]
+  double c_per_m = 0.086;          // [1/m]
+  double inflection_m = 25.0;      // [m]
+  double offset = 0.913;           // [-]
+};
+
 // Section 4: the human driver.
 struct HvParams {
   HvModel model = HvModel::kPaper;
@@ -85,6 +117,9 @@ struct HvParams {
   // faster than this (width / gap^2 * closing speed); 0 = off
   double looming_threshold_radps = 0.0;
   HvReaction reaction = HvReaction::kOnset;
+  IdmParams idm;
+  GippsParams gipps;
+  OvmParams ovm;
 };
 
 // Section 5: the automated cars.

@@ -67,6 +67,21 @@ function buildForm(catalogue, ctx) {
   });
   algoSet.append(h('p', { class: 'field-error', id: 'algorithms-error', 'aria-live': 'polite' }));
 
+  // The human driver model (hv.model), one option per row of the driver
+  // catalogue, the paper's first; the rest of its parameters stay under Advanced.
+  const driverParam = parameters.find((p) => p.key === 'hv.model');
+  const driverModels = catalogue.driver_models || [];
+  let driverBlock = null;
+  if (driverParam) {
+    const sel = paramControl(driverParam);
+    for (const o of sel.options) {
+      const row = driverModels.find((d) => d.name === o.value);
+      if (row && row.description) o.textContent = `${o.value} — ${row.description}`;
+    }
+    driverBlock = fieldBlock('param-hv.model', 'Human driver model (hv.model)', sel,
+      'The paper\'s stimulus–response model, or IDM, Gipps or OVM behind each driver\'s reaction time (their parameters: Advanced, hv.idm.*, hv.gipps.*, hv.ovm.*).');
+  }
+
   const mpr = h('input', { type: 'text', name: 'mpr', value: '0:1:0.1', autocomplete: 'off' });
   const iterations = h('input', { type: 'number', name: 'iterations', value: '1000', min: '1', step: '1' });
   const seed = h('input', { type: 'number', name: 'seed', step: '1', placeholder: 'chosen by the server' });
@@ -76,6 +91,7 @@ function buildForm(catalogue, ctx) {
   for (const { group, params } of groupParameters(parameters)) {
     const fs = h('fieldset', { class: 'param-group' }, h('legend', {}, group));
     for (const p of params) {
+      if (driverBlock && p.key === 'hv.model') continue; // offered above
       const hint = [parameterHint(p), p.description].filter(Boolean).join(' — ');
       fs.append(fieldBlock(`param-${p.key}`, p.key, paramControl(p), hint));
     }
@@ -98,6 +114,7 @@ function buildForm(catalogue, ctx) {
       h('p', { class: 'hint' }, 'Fills in the paper\'s experiment: DB, SD, SMC and TKED at MPR 0, 0.1, …, 1 with 1000 iterations each (the paper ran 100 for TKED; one study runs every point alike).')),
     fieldBlock('study-name', 'Name (optional)', name),
     algoSet,
+    ...(driverBlock ? [driverBlock] : []),
     fieldBlock('mpr', 'MPR (market penetration rate of ICVs)', mpr, 'A range from:to:step, inclusive (0:1:0.1 gives 0, 0.1, …, 1), or a list such as 0, 0.5, 1.'),
     fieldBlock('iterations', 'Iterations per algorithm and MPR', iterations),
     fieldBlock('seed', 'Seed (optional)', seed, 'The same seed and parameters give the same results.'),
