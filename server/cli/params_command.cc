@@ -19,6 +19,8 @@ int ParamsCommand(int argc, char** argv) {
   for (const simcore::ParamInfo& p : simcore::ParamRegistry()) {
     std::cout << std::setw(34) << p.key << std::setw(11) << p.unit
               << std::setw(10) << p.FormatValue(p.DefaultValue());
+    // A default longer than its column (2/3 s) keeps one space after it.
+    if (p.FormatValue(p.DefaultValue()).size() >= 10) std::cout << ' ';
     // A range longer than its column (a choice with many values) keeps its
     // line; the description goes under its own column on the next.
     const std::string range = p.RangeText();

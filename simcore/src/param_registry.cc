@@ -93,20 +93,20 @@ std::vector<ParamInfo> DriverModelParams() {
               "IDM: acceleration exponent delta (4)"),
       PL_NORMAL("hv.gipps.max_accel_mps2", "m/s^2", hv.gipps.max_accel_mps2,
                 0.01, 10,
-                "Gipps: a driver's maximum acceleration a_n, N(mean, sd) "
+                "a Gipps driver's maximum acceleration a_n, N(mean, sd) "
                 "clamped (Gipps 1981: N(1.7, 0.3^2))"),
       PL_REAL("hv.gipps.decel_to_accel", "-", hv.gipps.decel_to_accel, 0, 20,
               true, false,
               "Gipps: a driver's hardest intended braking b_n = -this * a_n "
               "(2.0)"),
-      PL_NORMAL("hv.gipps.effective_size_m", "m", hv.gipps.effective_size_m, 0,
-                50,
-                "Gipps: the predecessor's effective size s_{n-1} (length + "
-                "margin), N(mean, sd) clamped (N(6.5, 0.3^2)); at least the "
-                "predecessor's length"),
+      PL_NORMAL(
+          "hv.gipps.effective_size_m", "m", hv.gipps.effective_size_m, 0, 50,
+          "a Gipps driver's predecessor's effective size s_{n-1} (length + "
+          "margin), N(mean, sd) clamped (N(6.5, 0.3^2)); at least the "
+          "predecessor's length"),
       PL_NORMAL("hv.gipps.desired_speed_kmh", "km/h",
                 hv.gipps.desired_speed_kmh, 0.1, 400,
-                "Gipps: a driver's desired speed V_n, N(mean, sd) clamped "
+                "a Gipps driver's desired speed V_n, N(mean, sd) clamped "
                 "(published N(20, 3.2^2) m/s; mean read as 120 km/h)"),
       PL_REAL("hv.gipps.tau_s", "s", hv.gipps.tau_s, 0, 10, true, false,
               "Gipps: tau, the step of the safe-speed rule (2/3 s)"),

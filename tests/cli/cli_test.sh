@@ -78,7 +78,13 @@ check "trace has 11 rows per step" test "$(($(wc -l < "$T/t.csv") - 1))" -eq $((
 # params.
 "$BIN" params > "$T/params.txt"
 check "params lists keys" grep -qE '^sd.time_headway_s +s +1 ' "$T/params.txt"
-check "params lists the driver seam hv.model" grep -qE '^hv.model +- +paper +one of paper ' "$T/params.txt"
+check "params lists the driver seam hv.model" grep -qE '^hv.model +- +paper +one of paper, ' "$T/params.txt"
+check "params lists hv.model's choices" grep -qE '^hv.model +- +paper +one of paper, idm, gipps, ovm$' "$T/params.txt"
+check "params: a range too long for its column keeps its line, the description the next" \
+  bash -c "grep -A1 -E '^hv.model ' '$T/params.txt' | tail -1 | grep -qE '^ {83}the human driver model'"
+for k in hv.idm.time_headway_s hv.gipps.max_accel_mps2.mean hv.gipps.tau_s hv.ovm.sensitivity_per_s; do
+  check "params lists $k" grep -qE "^$k " "$T/params.txt"
+done
 
 # algorithms: the catalogue, one line per algorithm the API serves (its names
 # are the ones run --algorithms takes), then the driver models.
@@ -117,6 +123,9 @@ bad "--iterations" run --iterations ten
 bad "--set foo.bar: unknown parameter" run --set foo.bar=1
 bad "--set crash.restitution: 2 is outside the valid range [0, 1]" run --set crash.restitution=2
 bad "not a number" run --set sd.eps_m=abc
+bad "--set hv.model: 'krauss' is not valid; expected one of paper, idm, gipps, ovm" run --set hv.model=krauss
+bad "--set hv.idm.delta: 0 is outside the valid range (0, 20]" run --set hv.idm.delta=0
+bad "hv.gipps.max_accel_mps2.max" run --set hv.gipps.max_accel_mps2.min=3
 bad "not key=value" run --set sd.eps_m
 bad "unknown option '--bogus'" run --bogus 1
 bad "--seed" run --seed -5

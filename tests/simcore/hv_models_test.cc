@@ -394,6 +394,25 @@ TEST(FollowingDriverTest, EveryModelRunsIterations) {
   }
 }
 
+// The rows: TKED predicts only the paper's rule; the drivers' memory (the
+// cost model's) is their delay histories.
+TEST(FollowingDriverTest, CatalogueRowsOfTheModels) {
+  const Params params;
+  for (const DriverModelInfo& row : DriverModelCatalogue()) {
+    EXPECT_EQ(row.tked_predicts_model, row.model == HvModel::kPaper)
+        << row.name;
+  }
+  const int64_t n = params.platoon.n_vehicles;
+  const int64_t d = 30;  // ceil(3.0 s / 0.1 s): hv.reaction_time_s.max
+  EXPECT_EQ(DriverModelInfoOf(HvModel::kPaper).driver_bytes(params), 0);
+  Params delayed;
+  delayed.hv.reaction = HvReaction::kDelayed;
+  EXPECT_EQ(DriverModelInfoOf(HvModel::kPaper).driver_bytes(delayed),
+            8 * n * (d + 1));
+  EXPECT_GE(DriverModelInfoOf(HvModel::kIdm).driver_bytes(params),
+            24 * n * (d + 1));
+}
+
 // Bad values get the registry's named errors.
 TEST(FollowingDriverTest, BadValuesAreNamed) {
   Params p;
