@@ -68,7 +68,10 @@ int64_t EnergyBins(const Params& p) {
 }
 
 double AlgorithmWeight(Algorithm algorithm, const Params& params) {
-  return simcore::AlgorithmInfoOf(algorithm).cost_weight(params);
+  // The driver model's extra (0 for the paper's) on every vehicle-step, an
+  // upper bound for the ICVs' share.
+  return simcore::AlgorithmInfoOf(algorithm).cost_weight(params) +
+         simcore::DriverModelInfoOf(params.hv.model).extra_cost_weight;
 }
 
 int64_t ChunkPeakBytes(Algorithm algorithm, const Params& p,

@@ -34,7 +34,8 @@ int64_t EnergyBins(const simcore::Params& params);
 
 // Cost of one vehicle-step of `algorithm` in SD vehicle-steps [-] (SD = 1):
 // measured weights for DB, SD and SMC; TKED's grows with its prediction
-// tables (H x blocks) and its evaluation cap (cost_model.cc says how).
+// tables (H x blocks) and its evaluation cap (cost_model.cc says how); plus
+// the driver model's extra (hv.model; 0 for the paper's).
 double AlgorithmWeight(simcore::Algorithm algorithm,
                        const simcore::Params& params);
 

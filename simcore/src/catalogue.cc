@@ -135,24 +135,36 @@ int64_t FollowingDriverBytes(const Params& p) {
   return n * (24 * (MaxReactionSteps(p) + 1) + 8 + 48);
 }
 
+// The driver models' cost beyond the paper's per vehicle-step, SD = 1 (the
+// algorithms' units). Measured on one core with
+//   build/platoonlab run --algorithms SD --mpr 0,0.5 --iterations 3000
+//       --threads 1 --seed 42 --set hv.model=M --json out.json
+// as wall time / vehicle-steps, twice in turn on a busy machine (load ~22):
+// paper 55 and 41 ns, idm 78 and 83, gipps 86 and 86, ovm 138 and 96 (OVM's
+// tanh); the extra over the paper's, in units of the paper's 41-55 ns SD
+// vehicle-step, rounded up.
+constexpr double kIdmExtraWeight = 1.0;
+constexpr double kGippsExtraWeight = 1.1;
+constexpr double kOvmExtraWeight = 1.7;
+
 constexpr DriverModelInfo kDriverRows[] = {
     {HvModel::kPaper, "paper",
      "the paper's stimulus-response model, eq. (1): a_des = alpha_i (v_{i-1} "
      "- v_i) after the reaction time (hv.reaction, hv.brake_lights, "
      "hv.looming_threshold_radps)",
-     &MakePaperDriver, &PaperDriverBytes, true},
+     &MakePaperDriver, &PaperDriverBytes, true, 0.0},
     {HvModel::kIdm, "idm",
      "the Intelligent Driver Model (Treiber, Hennecke & Helbing 2000) on what "
      "the driver saw RT_i ago (hv.idm.*)",
-     &MakeFollowingDriver, &FollowingDriverBytes, false},
+     &MakeFollowingDriver, &FollowingDriverBytes, false, kIdmExtraWeight},
     {HvModel::kGipps, "gipps",
      "Gipps' safe-speed model (1981) with its published per-driver "
      "distributions, on what the driver saw RT_i ago (hv.gipps.*)",
-     &MakeFollowingDriver, &FollowingDriverBytes, false},
+     &MakeFollowingDriver, &FollowingDriverBytes, false, kGippsExtraWeight},
     {HvModel::kOvm, "ovm",
      "the optimal velocity model (Bando et al. 1995) with its calibrated "
      "optimal-velocity function, on what the driver saw RT_i ago (hv.ovm.*)",
-     &MakeFollowingDriver, &FollowingDriverBytes, false},
+     &MakeFollowingDriver, &FollowingDriverBytes, false, kOvmExtraWeight},
 };
 static_assert(
     [] {

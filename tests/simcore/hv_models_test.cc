@@ -401,6 +401,9 @@ TEST(FollowingDriverTest, CatalogueRowsOfTheModels) {
   for (const DriverModelInfo& row : DriverModelCatalogue()) {
     EXPECT_EQ(row.tked_predicts_model, row.model == HvModel::kPaper)
         << row.name;
+    // The paper's driver is the cost model's unit; the others cost more.
+    EXPECT_EQ(row.extra_cost_weight > 0.0, row.model != HvModel::kPaper)
+        << row.name;
   }
   const int64_t n = params.platoon.n_vehicles;
   const int64_t d = 30;  // ceil(3.0 s / 0.1 s): hv.reaction_time_s.max

@@ -69,6 +69,9 @@ struct DriverModelInfo {
   // hv_model) follows this model's rule; false: they are predicted open loop
   // at their current acceleration (docs/tked.md section 1).
   bool tked_predicts_model;
+  // What an HV's vehicle-step costs beyond the paper's driver, in the cost
+  // model's units (SD = 1; measured: simcore/src/catalogue.cc says how).
+  double extra_cost_weight;
 };
 
 // Every human driver model, in the order of their values.
