@@ -54,10 +54,12 @@ int ParamsCommand(int argc, char** argv) {
             << "description\n";
   for (const simcore::ParamInfo& p : simcore::ParamRegistry()) {
     const std::vector<std::string> range = WrapList(p.RangeText(), kRangeWidth);
+    const std::string def = p.FormatValue(p.DefaultValue());
     std::cout << std::setw(static_cast<int>(key_width)) << p.key
-              << std::setw(11) << p.unit << std::setw(10)
-              << p.FormatValue(p.DefaultValue()) << std::setw(kRangeWidth)
-              << range[0] << p.description << "\n";
+              << std::setw(11) << p.unit << std::setw(10) << def;
+    // A default longer than its column (2/3 s) keeps one space after it.
+    if (def.size() >= 10) std::cout << ' ';
+    std::cout << std::setw(kRangeWidth) << range[0] << p.description << "\n";
     for (size_t i = 1; i < range.size(); ++i) {
       std::cout << std::string(key_width + 21, ' ') << range[i] << "\n";
     }

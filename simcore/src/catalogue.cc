@@ -12,6 +12,8 @@
 #include "db_controller.h"
 #include "driver.h"
 #include "hv_driver.h"
+#include "hv_following.h"
+#include "hv_paper.h"
 #include "ms_acc_controller.h"
 #include "ms_cacc_controller.h"
 #include "sd_controller.h"
@@ -169,15 +171,68 @@ static_assert(
     }(),
     "one catalogue row per Algorithm, in the order of their values");
 
+// The longest reaction delay of a driver, in steps.
+int64_t MaxReactionSteps(const Params& p) {
+  return hv_paper::ReactionSteps(std::min(p.hv.reaction_time_s.max, 1e6),
+                                 p.time.dt_s);
+}
+
+// The delayed reading's speed history (8 bytes per car and step of delay).
+int64_t PaperDriverBytes(const Params& p) {
+  if (p.hv.reaction != HvReaction::kDelayed) return 0;
+  return 8 * int64_t{p.platoon.n_vehicles} * (MaxReactionSteps(p) + 1);
+}
+
+// hv_following.h: per car a ring of perceptions (3 doubles per step of
+// delay), the delays, Gipps' drivers (6 doubles).
+int64_t FollowingDriverBytes(const Params& p) {
+  const int64_t n = p.platoon.n_vehicles;
+  return n * (24 * (MaxReactionSteps(p) + 1) + 8 + 48);
+}
+
+// The driver models' cost beyond the paper's per vehicle-step, SD = 1 (the
+// algorithms' units). Measured on one core with
+//   build/platoonlab run --algorithms SD --mpr 0,0.5 --iterations 3000
+//       --threads 1 --seed 42 --set hv.model=M --json out.json
+// as wall time / vehicle-steps, twice in turn on a busy machine (load ~22):
+// paper 55 and 41 ns, idm 78 and 83, gipps 86 and 86, ovm 138 and 96 (OVM's
+// tanh); the extra over the paper's, in units of the paper's 41-55 ns SD
+// vehicle-step, rounded up.
+constexpr double kIdmExtraWeight = 1.0;
+constexpr double kGippsExtraWeight = 1.1;
+constexpr double kOvmExtraWeight = 1.7;
+
 constexpr DriverModelInfo kDriverRows[] = {
     {HvModel::kPaper, "paper",
      "the paper's stimulus-response model, eq. (1): a_des = alpha_i (v_{i-1} "
      "- v_i) after the reaction time (hv.reaction, hv.brake_lights, "
      "hv.looming_threshold_radps)",
-     &MakePaperDriver},
+     &MakePaperDriver, &PaperDriverBytes, true, 0.0},
+    {HvModel::kIdm, "idm",
+     "the Intelligent Driver Model (Treiber, Hennecke & Helbing 2000) on what "
+     "the driver saw RT_i ago (hv.idm.*)",
+     &MakeFollowingDriver, &FollowingDriverBytes, false, kIdmExtraWeight},
+    {HvModel::kGipps, "gipps",
+     "Gipps' safe-speed model (1981) with its published per-driver "
+     "distributions, on what the driver saw RT_i ago (hv.gipps.*)",
+     &MakeFollowingDriver, &FollowingDriverBytes, false, kGippsExtraWeight},
+    {HvModel::kOvm, "ovm",
+     "the optimal velocity model (Bando et al. 1995) with its calibrated "
+     "optimal-velocity function, on what the driver saw RT_i ago (hv.ovm.*)",
+     &MakeFollowingDriver, &FollowingDriverBytes, false, kOvmExtraWeight},
 };
-static_assert(kDriverRows[0].model == HvModel::kPaper,
-              "one driver row per HvModel, in the order of their values");
+static_assert(
+    [] {
+      const HvModel models[] = {HvModel::kPaper, HvModel::kIdm, HvModel::kGipps,
+                                HvModel::kOvm};
+      if (std::size(kDriverRows) != std::size(models)) return false;
+      for (std::size_t i = 0; i < std::size(kDriverRows); ++i) {
+        if (kDriverRows[i].model != models[i]) return false;
+        if (static_cast<std::size_t>(kDriverRows[i].model) != i) return false;
+      }
+      return true;
+    }(),
+    "one driver row per HvModel, in the order of their values");
 
 }  // namespace
 

@@ -82,6 +82,7 @@ enum class StreamPurpose : uint8_t {
   // Streams of their own (keys from kFirstOwnStream on).
   kFleetClasses = 16,  // vehicle classes of a mixed fleet
   kV2vLoss = 17,       // V2V message latencies and losses
+  kDriverModel = 18,   // per-driver parameters of hv.model (gipps)
   // Scenarios (docs/model.md section 11).
   kIcvCluster = 24,    // where icv.placement = clustered puts its block
   kInitialSpeed = 25,  // platoon.v0_distribution = normal

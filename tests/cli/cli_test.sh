@@ -78,7 +78,7 @@ check "trace has 11 rows per step" test "$(($(wc -l < "$T/t.csv") - 1))" -eq $((
 # params.
 "$BIN" params > "$T/params.txt"
 check "params lists keys" grep -qE '^sd.time_headway_s +s +1 ' "$T/params.txt"
-check "params lists the driver seam hv.model" grep -qE '^hv.model +- +paper +one of paper ' "$T/params.txt"
+check "params lists the driver seam hv.model" grep -qE '^hv.model +- +paper +one of paper, idm, gipps, ' "$T/params.txt"
 # The table stays readable: a long range (tked.algorithm's choices) wraps
 # inside its column, never into the description (which starts where the
 # header's does, after two spaces).
@@ -89,6 +89,9 @@ check "params: tked.algorithm's choices wrap in their column" \
   grep -qE '^tked.algorithm +- +lbfgs +one of lbfgs, slsqp, mma, +TKED: the solver' "$T/params.txt"
 check "params lists the controllers' gains" \
   bash -c "grep -qE '^acc.time_gap_s +s +1.5 ' '$T/params.txt' && grep -qE '^cacc_ploeg.kd_per_s +1/s +0.7 ' '$T/params.txt' && grep -qE '^cacc_path.omega_n_radps +rad/s +0.2 ' '$T/params.txt' && grep -qE '^ms_cacc.gc_gain_gap +1/s +0.45 ' '$T/params.txt'"
+for k in hv.idm.time_headway_s hv.gipps.max_accel_mps2.mean hv.gipps.tau_s hv.ovm.sensitivity_per_s; do
+  check "params lists $k" grep -qE "^$k " "$T/params.txt"
+done
 
 # algorithms: the catalogue, one line per algorithm the API serves (its names
 # are the ones run --algorithms takes), then the driver models.
@@ -127,6 +130,9 @@ bad "--iterations" run --iterations ten
 bad "--set foo.bar: unknown parameter" run --set foo.bar=1
 bad "--set crash.restitution: 2 is outside the valid range [0, 1]" run --set crash.restitution=2
 bad "not a number" run --set sd.eps_m=abc
+bad "--set hv.model: 'krauss' is not valid; expected one of paper, idm, gipps, ovm" run --set hv.model=krauss
+bad "--set hv.idm.delta: 0 is outside the valid range (0, 20]" run --set hv.idm.delta=0
+bad "hv.gipps.max_accel_mps2.max" run --set hv.gipps.max_accel_mps2.min=3
 bad "not key=value" run --set sd.eps_m
 bad "unknown option '--bogus'" run --bogus 1
 bad "--seed" run --seed -5
