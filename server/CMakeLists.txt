@@ -29,9 +29,20 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET GLOBAL cpp-httplib)
 find_package(OpenSSL REQUIRED)
 
+# The commit the binary is built from, for the provenance of reproduce's
+# claims.json and the server's claims documents (study/build_info.h; checked at
+# every build, the file changes only with the commit).
+set(GIT_COMMIT_CC ${CMAKE_CURRENT_BINARY_DIR}/git_commit.cc)
+add_custom_target(platoonlab_git_commit
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DOUT=${GIT_COMMIT_CC}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/git_commit.cmake
+  BYPRODUCTS ${GIT_COMMIT_CC})
+
 # study/: the domain (spec, plan, status, stored row, request hash, clock).
-platoonlab_layer(study PUBLIC simcore nlohmann_json::nlohmann_json
+platoonlab_layer(study SOURCES ${GIT_COMMIT_CC}
+                 PUBLIC simcore nlohmann_json::nlohmann_json
                  PRIVATE OpenSSL::Crypto)
+add_dependencies(platoonlab_study platoonlab_git_commit)
 
 # store/: the only SQL; migrations embedded from migrations/NNNN_*.sql.
 file(GLOB MIGRATION_FILES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/migrations/*.sql)
@@ -69,35 +80,24 @@ set(REPORT_SCRIPTS
     summary.js=${WEB_DIR}/js/summary.js
     specs/base.js=${WEB_DIR}/js/specs/base.js
     specs/study.js=${WEB_DIR}/js/specs/study.js)
-set(REPORT_SCRIPT_FILES "")
-foreach(entry ${REPORT_SCRIPTS})
-  string(REGEX REPLACE "^[^=]*=" "" path "${entry}")
-  list(APPEND REPORT_SCRIPT_FILES ${path})
-endforeach()
 if(NOT EXISTS ${WEB_DIR}/node_modules/vega/build/vega.min.js)
   message(WARNING "web/node_modules is missing (run `npm ci` in web/): "
-                  "reproduce's report.html will have tables but no figures")
-  set(REPORT_SCRIPT_DEPENDS ${WEB_DIR}/js/specs/study.js)
-else()
-  set(REPORT_SCRIPT_DEPENDS ${REPORT_SCRIPT_FILES})
+                  "report.html will have tables but no figures until it is there "
+                  "(the next build after `npm ci` embeds it; no re-run of CMake needed)")
 endif()
 string(REPLACE ";" "\\;" REPORT_SCRIPTS_ARG "${REPORT_SCRIPTS}")
 set(EMBEDDED_REPORT ${CMAKE_CURRENT_BINARY_DIR}/embedded_report_scripts.cc)
-add_custom_command(
-  OUTPUT ${EMBEDDED_REPORT}
+# Run at every build, not only when a file CMake knew of at configure time
+# changed: a build configured before web/node_modules existed picks up the
+# Vega libraries at the first build after `npm ci` (the output is rewritten
+# only when it changes, so nothing recompiles otherwise).
+add_custom_target(platoonlab_report_scripts
   COMMAND ${CMAKE_COMMAND} "-DFILES=${REPORT_SCRIPTS_ARG}" -DOUT=${EMBEDDED_REPORT}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/embed_report.cmake
-  DEPENDS ${REPORT_SCRIPT_DEPENDS} ${CMAKE_CURRENT_SOURCE_DIR}/cli/embed_report.cmake
+  BYPRODUCTS ${EMBEDDED_REPORT}
   COMMENT "Embedding the report's scripts (web/node_modules, web/js)")
-# The commit the binary is built from, for reproduce's provenance (checked at
-# every build; the file changes only with the commit).
-set(GIT_COMMIT_CC ${CMAKE_CURRENT_BINARY_DIR}/git_commit.cc)
-add_custom_target(platoonlab_git_commit
-  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DOUT=${GIT_COMMIT_CC}
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/git_commit.cmake
-  BYPRODUCTS ${GIT_COMMIT_CC})
-add_executable(platoonlab ${CLI_SOURCES} ${EMBEDDED_REPORT} ${GIT_COMMIT_CC})
-add_dependencies(platoonlab platoonlab_git_commit)
+add_executable(platoonlab ${CLI_SOURCES} ${EMBEDDED_REPORT})
+add_dependencies(platoonlab platoonlab_report_scripts)
 target_include_directories(platoonlab PRIVATE ${PLATOONLAB_LAYER_ROOT}/cli)
 target_link_libraries(platoonlab PRIVATE platoonlab_http)
 

@@ -301,6 +301,18 @@ std::string ReportMarkdown(const ReportInput& in) {
   return o.str();
 }
 
+bool ReportHasFigures() {
+  int libs = 0;
+  for (const EmbeddedScript& s : EmbeddedReportScripts()) {
+    const std::string name = s.name;
+    if (name == "vega" || name == "vega-lite" || name == "vega-embed") {
+      if (s.text[0] == '\0') return false;
+      ++libs;
+    }
+  }
+  return libs == 3;
+}
+
 std::string ReportHtml(const ReportInput& in) {
   std::ostringstream o;
   o << "<!doctype html>\n<html lang=\"en\">\n<head>\n<meta "

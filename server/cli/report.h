@@ -25,6 +25,16 @@ struct EmbeddedScript {
 };
 const std::vector<EmbeddedScript>& EmbeddedReportScripts();
 
+// Whether this binary carries the Vega libraries (web/node_modules at build
+// time): without them report.html has tables and no figures, and the
+// commands that write one say so on stderr.
+bool ReportHasFigures();
+
+// The warning those commands print when ReportHasFigures() is false.
+inline constexpr const char* kNoFiguresWarning =
+    "platoonlab: WARNING: this build has no web/node_modules (run `npm ci` in "
+    "web/, then build again): report.html has tables but NO FIGURES";
+
 // | claim | paper | our numbers | verdict (crash_rate) | verdict (any crash) |
 std::string ClaimsTableMarkdown(const study::Json& claims);
 std::string ReportMarkdown(const ReportInput& in);

@@ -22,17 +22,12 @@
 #include "jobs/chunk.h"
 #include "jobs/local_runner.h"
 #include "simcore/param_registry.h"
+#include "study/build_info.h"
 #include "study/claims.h"
 #include "study/config_json.h"
 #include "study/study_spec.h"
 
-#ifndef PLATOONLAB_VERSION
-#define PLATOONLAB_VERSION "0.1.0"
-#endif
-
 namespace platoonlab::cli {
-
-extern const char* const kGitCommit;  // git_commit.cc, generated at build time
 
 namespace {
 
@@ -301,6 +296,7 @@ int ReproduceCommand(int argc, char** argv) {
               << " (MPR-0 crash rate " << c.rate << ")\n";
   }
 
+  if (!ReportHasFigures()) std::cerr << kNoFiguresWarning << "\n";
   RunResult result;
   simcore::Status s = RunDesign(params, iterations, tked_iterations, seed,
                                 static_cast<int>(threads), true, &result);
@@ -311,16 +307,14 @@ int ReproduceCommand(int argc, char** argv) {
   study::Json claims = study::EvaluateClaims(result.claims);
   const double seconds =
       std::chrono::duration<double>(Clock::now() - start).count();
-  study::Json provenance = {
-      {"version", PLATOONLAB_VERSION},
-      {"git_commit", std::string(kGitCommit).empty() ? study::Json(nullptr)
-                                                     : study::Json(kGitCommit)},
-      {"seed", seed},
-      {"iterations", iterations},
-      {"tked_iterations", tked_iterations},
-      {"algorithms", {"DB", "SD", "SMC", "TKED"}},
-      {"mprs", "0:1:0.1"},
-      {"config", study::ConfigToJson(params)}};
+  study::Json provenance = {{"version", study::kVersion},
+                            {"git_commit", study::GitCommitJson()},
+                            {"seed", seed},
+                            {"iterations", iterations},
+                            {"tked_iterations", tked_iterations},
+                            {"algorithms", {"DB", "SD", "SMC", "TKED"}},
+                            {"mprs", "0:1:0.1"},
+                            {"config", study::ConfigToJson(params)}};
   if (!calibration.is_null()) provenance["calibration"] = calibration;
   claims["provenance"] = std::move(provenance);
 
@@ -335,6 +329,7 @@ int ReproduceCommand(int argc, char** argv) {
   std::cerr << "platoonlab: " << (iterations * 33 + tked_iterations * 11)
             << " iterations in " << seconds << " s; wrote " << dir
             << "/claims.json, report.md, report.html\n";
+  if (!ReportHasFigures()) std::cerr << kNoFiguresWarning << "\n";
   std::cout << ClaimsTableMarkdown(claims);
   return kExitOk;
 }

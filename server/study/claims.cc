@@ -8,7 +8,9 @@
 #include <optional>
 
 #include "simcore/stats.h"
+#include "study/build_info.h"
 #include "study/claims_marker.h"
+#include "study/paired_stats.h"
 #include "study/points.h"
 
 namespace platoonlab::study {
@@ -16,50 +18,14 @@ namespace platoonlab::study {
 namespace {
 
 constexpr double kAlpha = 0.05;
-constexpr double kZ95 = 1.959963984540054;
+using paired::kZ95;
+using paired::Mean;
+using paired::StdErr;
 // Claim 10's "almost none": at most one platoon in a hundred crashes at the
 // car.
 constexpr double kAlmostNone = 0.01;
 // "almost every position": at least this share of the positions.
 constexpr double kAlmostEvery = 0.8;
-
-// Upper-tail quantile of the standard normal: Acklam's rational approximation
-// refined by one Halley step on erfc (relative error ~1e-15).
-double NormalQuantile(double p) {
-  static const double a[] = {-3.969683028665376e+01, 2.209460984245205e+02,
-                             -2.759285104469687e+02, 1.383577518672690e+02,
-                             -3.066479806614716e+01, 2.506628277459239e+00};
-  static const double b[] = {-5.447609879822406e+01, 1.615858368580409e+02,
-                             -1.556989798598866e+02, 6.680131188771972e+01,
-                             -1.328068155288572e+01};
-  static const double c[] = {-7.784894002430293e-03, -3.223964580411365e-01,
-                             -2.400758277161838e+00, -2.549732539343734e+00,
-                             4.374664141464968e+00,  2.938163982698783e+00};
-  static const double d[] = {7.784695709041462e-03, 3.224671290700398e-01,
-                             2.445134137142996e+00, 3.754408661907416e+00};
-  double x;
-  if (p < 0.02425) {
-    const double q = std::sqrt(-2 * std::log(p));
-    x = (((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) /
-        ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1);
-  } else if (p <= 1 - 0.02425) {
-    const double q = p - 0.5, r = q * q;
-    x = (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) *
-        q / (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1);
-  } else {
-    const double q = std::sqrt(-2 * std::log(1 - p));
-    x = -(((((c[0] * q + c[1]) * q + c[2]) * q + c[3]) * q + c[4]) * q + c[5]) /
-        ((((d[0] * q + d[1]) * q + d[2]) * q + d[3]) * q + 1);
-  }
-  const double e = 0.5 * std::erfc(-x / std::sqrt(2.0)) - p;
-  const double u = e * std::sqrt(2 * M_PI) * std::exp(x * x / 2);
-  return x - u / (1 + x * u / 2);
-}
-
-double TwoSidedP(double estimate, double se) {
-  if (se <= 0) return estimate == 0 ? 1.0 : 0.0;
-  return std::erfc(std::fabs(estimate / se) / std::sqrt(2.0));
-}
 
 Json Pair(double lo, double hi) { return Json::array({lo, hi}); }
 
@@ -77,7 +43,7 @@ std::string MprText(double mpr) {
 
 // --- per-iteration series ----------------------------------------------------
 
-using Series = std::vector<double>;
+using Series = paired::Series;
 
 // The two readings of the paper's "average crash rate" (docs/summary.md).
 enum class Reading { kCrashRate, kAnyCrash };
@@ -149,19 +115,6 @@ Series CarsCrashes(const PointRecords& p, int first, int last) {
   return s;
 }
 
-double Mean(const Series& s) {
-  return s.empty() ? 0.0 : std::accumulate(s.begin(), s.end(), 0.0) / s.size();
-}
-
-// Standard error of the mean of s (sample variance).
-double StdErr(const Series& s) {
-  if (s.size() < 2) return 0.0;
-  const double m = Mean(s);
-  double ss = 0;
-  for (double v : s) ss += (v - m) * (v - m);
-  return std::sqrt(ss / (s.size() - 1) / s.size());
-}
-
 // --- comparisons
 // ---------------------------------------------------------------
 
@@ -191,104 +144,75 @@ struct Comparison {
   }
 };
 
-// Paired difference a_j - b_j over the iterations both have, times `scale`.
-Comparison PairedDiff(std::string what, std::string metric, const Series& a,
-                      const Series& b, int side, double scale = 1.0) {
-  const size_t n = std::min(a.size(), b.size());
-  Series d(n);
-  for (size_t j = 0; j < n; ++j) d[j] = a[j] - b[j];
+Comparison FromEstimate(std::string what, std::string metric,
+                        const paired::Estimate& e, int side) {
   Comparison c;
   c.what = std::move(what);
   c.metric = std::move(metric);
-  c.n = static_cast<int>(n);
+  c.n = e.n;
   c.side = side;
-  c.estimate = Mean(d) * scale;
-  c.se = StdErr(d) * scale;
-  c.defined = n > 0;
+  c.estimate = e.estimate;
+  c.se = e.se;
+  c.defined = e.defined;
   return c;
+}
+
+// Paired difference a_j - b_j over the iterations both have, times `scale`.
+Comparison PairedDiff(std::string what, std::string metric, const Series& a,
+                      const Series& b, int side, double scale = 1.0) {
+  return FromEstimate(std::move(what), std::move(metric),
+                      paired::PairedDifference(a, b, scale), side);
 }
 
 // Mean of s minus a constant (a one-sample comparison).
 Comparison OneSample(std::string what, std::string metric, const Series& s,
                      double offset, int side) {
-  Comparison c;
-  c.what = std::move(what);
-  c.metric = std::move(metric);
-  c.n = static_cast<int>(s.size());
-  c.side = side;
-  c.estimate = Mean(s) - offset;
-  c.se = StdErr(s);
-  c.defined = !s.empty();
-  return c;
+  return FromEstimate(std::move(what), std::move(metric),
+                      paired::OneSample(s, offset), side);
 }
 
 // Energy per crash of a point: R = sum E / sum C [kJ], with the influence
 // function of the ratio per iteration, (E_j - R C_j) / mean(C).
-struct Ratio {
-  double value = 0;
-  bool defined = false;
-  Series influence;
-};
+using paired::Ratio;
 
 Ratio EnergyPerCrash(const PointRecords& p, size_t n) {
-  Ratio r;
   n = std::min(n, p.iterations.size());
-  double e = 0, k = 0;
+  Series e(n), k(n);
   for (size_t j = 0; j < n; ++j) {
-    e += p.iterations[j].energy_loss_j / 1000.0;
-    k += p.iterations[j].crashes;
+    e[j] = p.iterations[j].energy_loss_j / 1000.0;
+    k[j] = p.iterations[j].crashes;
   }
-  if (k <= 0) return r;
-  r.defined = true;
-  r.value = e / k;
-  const double mean_k = k / n;
-  r.influence.resize(n);
-  for (size_t j = 0; j < n; ++j) {
-    r.influence[j] = (p.iterations[j].energy_loss_j / 1000.0 -
-                      r.value * p.iterations[j].crashes) /
-                     mean_k;
-  }
-  return r;
+  return paired::RatioOfSums(e, k, n);
 }
 
 // Difference of the energy per crash of a and b (delta method, paired).
 Comparison RatioDiff(const PointRecords& a, const PointRecords& b, int side) {
   const size_t n = std::min(a.iterations.size(), b.iterations.size());
   const Ratio ra = EnergyPerCrash(a, n), rb = EnergyPerCrash(b, n);
-  Comparison c;
-  c.what = Label(a) + " - " + Label(b);
-  c.metric = "energy_loss_per_crash_kj";
-  c.n = static_cast<int>(n);
-  c.side = side;
-  c.defined = ra.defined && rb.defined;
-  if (!c.defined) return c;
-  Series d(n);
-  for (size_t j = 0; j < n; ++j) d[j] = ra.influence[j] - rb.influence[j];
-  c.estimate = ra.value - rb.value;
-  c.se = StdErr(d);
-  return c;
+  return FromEstimate(Label(a) + " - " + Label(b), "energy_loss_per_crash_kj",
+                      paired::RatioDifference(ra, rb, n), side);
 }
 
 // Holm's step-down over one claim's comparisons: the comparison with the k-th
 // smallest p (k = 0..m-1) gets the interval at level alpha / (m - k).
 void Adjust(std::vector<Comparison>* cs) {
-  std::vector<size_t> order;
+  std::vector<double> p(cs->size());
+  std::vector<bool> defined(cs->size());
   for (size_t i = 0; i < cs->size(); ++i) {
     Comparison& c = (*cs)[i];
-    c.p = c.defined ? TwoSidedP(c.estimate, c.se) : 1.0;
-    c.lo = c.estimate - kZ95 * c.se;
-    c.hi = c.estimate + kZ95 * c.se;
-    if (c.defined) order.push_back(i);
+    c.p = c.defined ? paired::TwoSidedP(c.estimate, c.se) : 1.0;
+    const paired::Interval ci = paired::NormalInterval(c.estimate, c.se);
+    c.lo = ci.lo;
+    c.hi = ci.hi;
+    p[i] = c.p;
+    defined[i] = c.defined;
   }
-  std::stable_sort(order.begin(), order.end(),
-                   [&](size_t x, size_t y) { return (*cs)[x].p < (*cs)[y].p; });
-  const size_t m = order.size();
-  for (size_t k = 0; k < m; ++k) {
-    Comparison& c = (*cs)[order[k]];
-    const double level = kAlpha / (m - k);
-    const double z = NormalQuantile(1 - level / 2);
-    c.lo_holm = c.estimate - z * c.se;
-    c.hi_holm = c.estimate + z * c.se;
+  const std::vector<double> z = paired::HolmCriticalValues(p, defined, kAlpha);
+  for (size_t i = 0; i < cs->size(); ++i) {
+    Comparison& c = (*cs)[i];
+    if (!c.defined) continue;
+    c.lo_holm = c.estimate - z[i] * c.se;
+    c.hi_holm = c.estimate + z[i] * c.se;
   }
 }
 
@@ -1088,7 +1012,11 @@ Json NotCoveredClaims(int cars) {
 
 std::string ClaimsDocumentText(Json doc, const StudyRow& row) {
   // What the numbers were computed from (the CLI's reproduce adds its own).
+  // The server binary that serves it names its version and commit, as
+  // reproduce's claims.json does.
   Json provenance = Json::object();
+  provenance["version"] = kVersion;
+  provenance["git_commit"] = GitCommitJson();
   provenance["study"] = row.id;
   provenance["seed"] = row.seed;
   provenance["iterations"] = row.iterations;

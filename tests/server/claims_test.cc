@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 
+#include <cstdio>
 #include <set>
 #include <thread>
 
@@ -13,6 +14,19 @@
 
 namespace platoonlab::testing {
 namespace {
+
+// git rev-parse HEAD of the source tree; empty outside a git checkout.
+std::string HeadCommit() {
+  FILE* f = popen(
+      "git -C '" PLATOONLAB_SOURCE_DIR "' rev-parse HEAD 2>/dev/null", "r");
+  if (!f) return "";
+  char buf[64] = {0};
+  const size_t n = fread(buf, 1, sizeof buf - 1, f);
+  pclose(f);
+  std::string s(buf, n);
+  while (!s.empty() && (s.back() == '\n' || s.back() == '\r')) s.pop_back();
+  return s.size() == 40 ? s : "";
+}
 
 constexpr const char* kJson = "application/json";
 
@@ -119,6 +133,16 @@ TEST_F(ClaimsTest, AFinishedStudysClaimsAreComputedOnceStoredAndServed) {
   EXPECT_EQ(doc["provenance"]["seed"], 5);
   EXPECT_EQ(doc["provenance"]["iterations"], 100);
   EXPECT_EQ(doc["provenance"]["config"], done["config"]);
+  // The commit the server was built from, as reproduce's claims.json names
+  // it ("<sha>" or "<sha>-dirty").
+  EXPECT_EQ(doc["provenance"]["version"], "0.1.0");
+  const std::string head = HeadCommit();
+  if (!head.empty()) {
+    ASSERT_TRUE(doc["provenance"]["git_commit"].is_string())
+        << doc["provenance"].dump();
+    EXPECT_EQ(doc["provenance"]["git_commit"].get<std::string>().substr(0, 40),
+              head);
+  }
 
   ASSERT_EQ(doc["claims"].size(), 14u);
   std::set<std::string> ids, covered;
