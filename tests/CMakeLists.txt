@@ -78,6 +78,13 @@ add_test(NAME libm_variants
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/libm_variants.sh $<TARGET_FILE:platoonlab>
                  $<TARGET_FILE:det_log_compare>)
 set_tests_properties(golden_digest libm_variants PROPERTIES LABELS cli TIMEOUT 300)
+# Sweeps on the command line: the grid, common random numbers, bad sweeps.
+add_test(NAME cli_sweep
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/sweep_test.sh $<TARGET_FILE:platoonlab>)
+set_tests_properties(cli_sweep PROPERTIES LABELS cli TIMEOUT 300)
+add_test(NAME cli_sensitivity
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/sensitivity_test.sh $<TARGET_FILE:platoonlab>)
+set_tests_properties(cli_sensitivity PROPERTIES LABELS cli TIMEOUT 300)
 
 # A real single-node Slurm cluster started by the script (needs root; exits 77,
 # skipped, otherwise).

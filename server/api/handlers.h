@@ -71,6 +71,7 @@ class Handlers {
   ApiResponse Crashes(ApiRequest& req);
   ApiResponse Trajectory(ApiRequest& req);
   ApiResponse Claims(ApiRequest& req);
+  ApiResponse Compare(ApiRequest& req);  // compare_handler.cc
   ApiResponse OpenApi(ApiRequest& req);
   ApiResponse Health(ApiRequest& req);
   ApiResponse Metrics(ApiRequest& req);

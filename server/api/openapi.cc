@@ -142,7 +142,13 @@ constexpr const char* kDocument = R"json({
             {"type": "array", "minItems": 1, "maxItems": 1001, "items": {"type": "number", "minimum": 0, "maximum": 1}}]},
           "iterations": {"type": "integer", "minimum": 1, "maximum": 10000000, "description": "per (algorithm, MPR) point"},
           "seed": {"type": "integer", "minimum": 0, "maximum": 9223372036854775807, "default": 42},
-          "params": {"type": "object", "description": "{\"<key>\": value} overrides; keys as GET /api/v1/algorithms lists them", "additionalProperties": {"type": ["number", "string"]}}
+          "params": {"type": "object", "description": "{\"<key>\": value} overrides; keys as GET /api/v1/algorithms lists them", "additionalProperties": {"type": ["number", "string"]}},
+          "sweep": {"type": "array", "maxItems": 2, "description": "one or two numeric parameters swept besides the MPR (docs/model.md, Sweeps)",
+            "items": {"oneOf": [
+              {"type": "object", "required": ["key", "from", "to", "step"], "additionalProperties": false,
+               "properties": {"key": {"type": "string"}, "from": {"type": "number"}, "to": {"type": "number"}, "step": {"type": "number", "exclusiveMinimum": 0}}},
+              {"type": "object", "required": ["key", "values"], "additionalProperties": false,
+               "properties": {"key": {"type": "string"}, "values": {"type": "array", "minItems": 1, "maxItems": 1001, "items": {"type": "number"}}}}]}}
         }
       },
       "Study": {
@@ -165,6 +171,8 @@ constexpr const char* kDocument = R"json({
           "mpr": {"type": "array", "items": {"type": "number", "minimum": 0, "maximum": 1}},
           "iterations": {"type": "integer", "minimum": 1},
           "config": {"type": "object", "additionalProperties": {"type": ["number", "string"]}},
+          "sweep": {"type": "array", "description": "a sweep study's sweeps (absent without one)", "items": {"type": "object", "required": ["key", "values"], "additionalProperties": false,
+            "properties": {"key": {"type": "string"}, "values": {"type": "array", "items": {"type": "number"}}}}},
           "error": {"type": ["string", "null"]},
           "links": {"type": "object", "required": ["self", "summary", "iterations", "crashes"],
             "properties": {"self": {"type": "string"}, "summary": {"type": "string"}, "iterations": {"type": "string"}, "crashes": {"type": "string"}}},
@@ -355,7 +363,21 @@ constexpr const char* kDocument = R"json({
           "304": {"description": "not modified (If-None-Match)"},
           "404": {"$ref": "#/components/responses/Problem"},
           "409": {"$ref": "#/components/responses/Problem"},
-          "503": {"$ref": "#/components/responses/Problem"}}}}
+          "503": {"$ref": "#/components/responses/Problem"}}}},
+    "/api/v1/studies/{id}/compare": {
+      "parameters": [{"$ref": "#/components/parameters/id"}],
+      "get": {"summary": "two points of a study compared, paired by iteration: a - b with its normal 95 % interval and two-sided p",
+        "parameters": [
+          {"name": "a", "in": "query", "required": true, "schema": {"type": "string"}, "description": "ALGORITHM@MPR, with @KEY=VALUE for every swept key (SD@0.5@hv.reaction_time_s.mean=1.2)"},
+          {"name": "b", "in": "query", "required": true, "schema": {"type": "string"}},
+          {"name": "metric", "in": "query", "schema": {"type": "string", "enum": ["crash_rate", "any_crash_probability", "mean_crashes_per_iteration", "mean_energy_loss_per_iteration_kj", "energy_loss_per_crash_kj"], "default": "crash_rate"}}],
+        "responses": {"200": {"description": "the paired comparison",
+          "content": {"application/json": {"schema": {"type": "object", "required": ["a", "b", "metric", "n", "difference", "ci95", "p"],
+            "properties": {"a": {"type": "string"}, "b": {"type": "string"}, "metric": {"type": "string"}, "n": {"type": "integer", "minimum": 0},
+              "difference": {"type": ["number", "null"]}, "ci95": {"type": ["array", "null"], "items": {"type": "number"}}, "p": {"type": ["number", "null"]},
+              "note": {"type": "string"}, "paired": {"type": "string"}}}}}},
+          "400": {"$ref": "#/components/responses/Problem"},
+          "404": {"$ref": "#/components/responses/Problem"}}}}
   }
 })json";
 

@@ -144,6 +144,78 @@ bool FindMpr(const study::StudyPlan& plan, const std::string& text, int* index,
   return false;
 }
 
+std::set<std::string> SweepQueryNames(const ApiRequest& req) {
+  std::set<std::string> out;
+  for (const auto& [k, v] : req.query) {
+    if (k.rfind(kSweepQueryPrefix, 0) == 0) out.insert(k);
+  }
+  return out;
+}
+
+bool FindGridPoints(const study::StudyPlan& plan, const ApiRequest& req,
+                    std::vector<int>* out, bool* filtered,
+                    std::vector<FieldError>* errors) {
+  out->clear();
+  *filtered = false;
+  const size_t before = errors->size();
+  int mpr_index = -1;
+  if (auto m = req.Query("mpr")) {
+    *filtered = true;
+    FindMpr(plan, *m, &mpr_index, errors);
+  }
+  // Per sweep: the index of its value asked for, or -1 (any).
+  std::vector<int> wanted(plan.sweep.size(), -1);
+  for (const std::string& name : SweepQueryNames(req)) {
+    *filtered = true;
+    const std::string key = name.substr(std::string(kSweepQueryPrefix).size());
+    size_t k = 0;
+    while (k < plan.sweep.size() && plan.sweep[k].key != key) ++k;
+    if (k == plan.sweep.size()) {
+      std::string valid;
+      for (const study::SweepAxis& a : plan.sweep)
+        valid += (valid.empty() ? "" : ", ") + (kSweepQueryPrefix + a.key);
+      errors->push_back(
+          {name, "this study does not sweep " + Quote(key) +
+                     "; valid: " + (valid.empty() ? "none" : valid)});
+      continue;
+    }
+    const std::string text = req.Query(name).value_or("");
+    double v = 0;
+    const int found =
+        ParseReal(text, &v) ? study::FindPoint(plan.sweep[k].values, v) : -1;
+    if (found < 0) {
+      std::string valid;
+      for (double x : plan.sweep[k].values)
+        valid += (valid.empty() ? "" : ", ") + simcore::FormatNumber(x);
+      errors->push_back({name, Quote(text) + " is not a value of " + key +
+                                   " in this study; valid: " + valid});
+      continue;
+    }
+    wanted[k] = found;
+  }
+  if (errors->size() > before || !*filtered) return errors->size() == before;
+  const int n_mprs = static_cast<int>(plan.mprs.size());
+  for (int g = 0; g < plan.grid_points(); ++g) {
+    if (mpr_index >= 0 && g % n_mprs != mpr_index) continue;
+    int64_t s = plan.sweep_index_of(g);
+    bool match = true;
+    for (size_t k = plan.sweep.size(); k-- > 0;) {
+      const int64_t n = static_cast<int64_t>(plan.sweep[k].values.size());
+      if (wanted[k] >= 0 && s % n != wanted[k]) match = false;
+      s /= n;
+    }
+    if (match) out->push_back(g);
+  }
+  return true;
+}
+
+Json SweepValuesJson(const study::StudyPlan& plan, int grid) {
+  if (plan.sweep.empty()) return nullptr;
+  Json j = Json::object();
+  for (const auto& [key, value] : plan.sweep_values_at(grid)) j[key] = value;
+  return j;
+}
+
 bool FindAlgorithm(const study::StudyPlan& plan, const std::string& text,
                    simcore::Algorithm* out, std::vector<FieldError>* errors) {
   std::string valid;

@@ -16,9 +16,12 @@
 #include "api/problem.h"
 #include "store/study_store.h"
 #include "store/writer.h"
+#include "study/config_json.h"
 #include "study/study_plan.h"
 
 namespace platoonlab::api {
+
+using study::Json;
 
 // 'text', cut to its first 40 bytes: how an error message shows a value.
 std::string Quote(const std::string& text);
@@ -56,6 +59,19 @@ std::optional<ApiResponse> LoadStudyPlan(store::ReadPool* reads,
 // among the study's; false (error appended) otherwise.
 bool FindMpr(const study::StudyPlan& plan, const std::string& text, int* index,
              std::vector<FieldError>* errors);
+// The query parameters a sweep adds ("sweep.<key>"), those of `req` that
+// look like one (accepted by CheckQuery before the study is read).
+inline constexpr const char* kSweepQueryPrefix = "sweep.";
+std::set<std::string> SweepQueryNames(const ApiRequest& req);
+// The grid points (stored mpr_index, study/sweep.h) that ?mpr= and
+// ?sweep.<key>= name together: every swept key's filter must be one of the
+// study's keys and name one of its values. `*filtered` false when neither
+// is given. False (errors appended) otherwise.
+bool FindGridPoints(const study::StudyPlan& plan, const ApiRequest& req,
+                    std::vector<int>* out, bool* filtered,
+                    std::vector<FieldError>* errors);
+// {"<key>": value, ...} of grid point `grid` (null without a sweep).
+Json SweepValuesJson(const study::StudyPlan& plan, int grid);
 bool FindAlgorithm(const study::StudyPlan& plan, const std::string& text,
                    simcore::Algorithm* out, std::vector<FieldError>* errors);
 

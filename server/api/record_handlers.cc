@@ -1,6 +1,10 @@
 // The records of a study: /iterations and /crashes, as JSON pages with a
 // keyset cursor or as one streamed CSV. Both forms come from the record
 // codec's column tables.
+#include <memory>
+#include <set>
+#include <string_view>
+
 #include "api/handlers.h"
 #include "api/json_response.h"
 #include "api/query.h"
@@ -10,6 +14,37 @@ namespace platoonlab::api {
 namespace {
 
 constexpr int kCsvPage = 2000;  // rows read per transaction while streaming
+
+// The columns of a study's records: the codec's, and for a sweep study one
+// "sweep.<key>" column per swept parameter right after "mpr".
+template <typename Row>
+using ColumnList = std::shared_ptr<const std::vector<Column<Row>>>;
+
+// What the sweep columns read: the plan and the columns' names.
+struct SweepColumnsState {
+  study::StudyPlan plan;
+  std::vector<std::string> names;  // "sweep.<key>"
+};
+
+template <typename Row>
+ColumnList<Row> StudyColumns(Columns<Row> base, const study::StudyPlan& plan) {
+  auto out = std::make_shared<std::vector<Column<Row>>>();
+  auto state = std::make_shared<SweepColumnsState>();
+  state->plan = plan;
+  for (const study::SweepAxis& a : plan.sweep)
+    state->names.push_back(kSweepQueryPrefix + a.key);
+  for (const Column<Row>& c : base) {
+    out->push_back(c);
+    if (std::string_view(c.name) != "mpr") continue;
+    for (size_t k = 0; k < plan.sweep.size(); ++k) {
+      out->push_back({state->names[k].c_str(), [state, k](const Row& r) {
+                        return Cell(
+                            state->plan.sweep_values_at(r.mpr_index)[k].second);
+                      }});
+    }
+  }
+  return out;
+}
 
 // Reads up to filter.limit rows after the filter's cursor, in key order
 // (StudyStore::ListIterations or ListCrashes).
@@ -22,14 +57,15 @@ using PageReader = Status (store::StudyStore::*)(int64_t study_id,
 template <typename Row>
 ApiResponse CsvList(store::ReadPool* reads, int64_t study_id,
                     store::RecordFilter f, int64_t limit, const char* what,
-                    PageReader<Row> read, Columns<Row> columns) {
+                    PageReader<Row> read, ColumnList<Row> column_list) {
   ApiResponse r;
   r.content_type = "text/csv; charset=utf-8";
   r.SetHeader("Content-Disposition", "attachment; filename=\"study-" +
                                          std::to_string(study_id) + "-" + what +
                                          ".csv\"");
   r.stream = [reads, f, limit, study_id, read,
-              columns](const ChunkSink& sink) mutable {
+              column_list](const ChunkSink& sink) mutable {
+    const Columns<Row> columns(*column_list);
     if (!sink(CsvHeader(columns))) return false;
     int64_t left = limit;
     while (left > 0) {
@@ -56,7 +92,8 @@ template <typename Row>
 ApiResponse JsonPage(store::ReadPool* reads, const ApiRequest& req,
                      int64_t study_id, store::RecordFilter f, int64_t limit,
                      const char* what, PageReader<Row> read,
-                     Columns<Row> columns) {
+                     ColumnList<Row> column_list) {
+  const Columns<Row> columns(*column_list);
   f.limit = static_cast<int>(limit) + 1;  // one more: is there a next page?
   std::vector<Row> rows;
   Status s = reads->With(
@@ -67,11 +104,14 @@ ApiResponse JsonPage(store::ReadPool* reads, const ApiRequest& req,
     list.push_back(RowJson(rows[i], columns));
   Json next = nullptr;
   if (rows.size() > static_cast<size_t>(limit)) {
-    next = Link("/api/v1/studies/" + std::to_string(study_id) + "/" + what,
-                {{"algorithm", req.Query("algorithm").value_or("")},
-                 {"mpr", req.Query("mpr").value_or("")},
-                 {"limit", std::to_string(limit)},
-                 {"cursor", CursorOf(rows[limit - 1])}});
+    std::vector<std::pair<std::string, std::string>> q = {
+        {"algorithm", req.Query("algorithm").value_or("")},
+        {"mpr", req.Query("mpr").value_or("")}};
+    for (const std::string& name : SweepQueryNames(req))
+      q.emplace_back(name, req.Query(name).value_or(""));
+    q.emplace_back("limit", std::to_string(limit));
+    q.emplace_back("cursor", CursorOf(rows[limit - 1]));
+    next = Link("/api/v1/studies/" + std::to_string(study_id) + "/" + what, q);
   }
   return JsonResponse(200, {{what, list}, {"next", next}});
 }
@@ -84,9 +124,10 @@ ApiResponse Handlers::Iterations(ApiRequest& req) {
 ApiResponse Handlers::Crashes(ApiRequest& req) { return Records(req, true); }
 
 ApiResponse Handlers::Records(ApiRequest& req, bool crashes) {
-  if (auto bad =
-          CheckQuery(req, {"algorithm", "mpr", "limit", "cursor", "format"}))
-    return *bad;
+  std::set<std::string> allowed = {"algorithm", "mpr", "limit", "cursor",
+                                   "format"};
+  allowed.merge(SweepQueryNames(req));  // checked against the study below
+  if (auto bad = CheckQuery(req, allowed)) return *bad;
   study::StudyRow row;
   study::StudyPlan plan;
   if (auto err = LoadStudyPlan(reads_, req, &row, &plan)) return *err;
@@ -97,9 +138,14 @@ ApiResponse Handlers::Records(ApiRequest& req, bool crashes) {
     if (FindAlgorithm(plan, *a, &alg, &errors))
       f.algorithm = simcore::AlgorithmName(alg);
   }
-  if (auto m = req.Query("mpr")) {
-    int index = 0;
-    if (FindMpr(plan, *m, &index, &errors)) f.mpr_index = index;
+  std::vector<int> grid;
+  bool filtered = false;
+  if (FindGridPoints(plan, req, &grid, &filtered, &errors) && filtered) {
+    if (grid.size() == 1) {
+      f.mpr_index = grid[0];
+    } else {
+      f.mpr_indices = grid;
+    }
   }
   const std::string format = req.Query("format").value_or("json");
   if (format != "json" && format != "csv") {
@@ -114,14 +160,18 @@ ApiResponse Handlers::Records(ApiRequest& req, bool crashes) {
 
   if (crashes) {
     return csv ? CsvList(reads_, row.id, f, limit, "crashes",
-                         &store::StudyStore::ListCrashes, CrashRowColumns())
+                         &store::StudyStore::ListCrashes,
+                         StudyColumns(CrashRowColumns(), plan))
                : JsonPage(reads_, req, row.id, f, limit, "crashes",
-                          &store::StudyStore::ListCrashes, CrashRowColumns());
+                          &store::StudyStore::ListCrashes,
+                          StudyColumns(CrashRowColumns(), plan));
   }
   return csv ? CsvList(reads_, row.id, f, limit, "iterations",
-                       &store::StudyStore::ListIterations, IterationColumns())
+                       &store::StudyStore::ListIterations,
+                       StudyColumns(IterationColumns(), plan))
              : JsonPage(reads_, req, row.id, f, limit, "iterations",
-                        &store::StudyStore::ListIterations, IterationColumns());
+                        &store::StudyStore::ListIterations,
+                        StudyColumns(IterationColumns(), plan));
 }
 
 }  // namespace platoonlab::api

@@ -43,6 +43,8 @@ void Handlers::Register(Router* router) {
                bind(&Handlers::Trajectory), true});
   router->Add(
       {"GET", "/api/v1/studies/{id}/claims", bind(&Handlers::Claims), true});
+  router->Add(
+      {"GET", "/api/v1/studies/{id}/compare", bind(&Handlers::Compare), true});
 }
 
 }  // namespace platoonlab::api

@@ -15,8 +15,8 @@ using study::kMaxSeed;
 using study::MprRange;
 using study::StudySpec;
 
-constexpr const char* kFields[] = {"name",       "algorithms", "mpr",
-                                   "iterations", "seed",       "params"};
+constexpr const char* kFields[] = {"name", "algorithms", "mpr",  "iterations",
+                                   "seed", "params",     "sweep"};
 
 // Never a dump of user data: a container is named by kind and size.
 std::string Shown(const json& v) { return study::FlatExcerpt(v); }
@@ -174,7 +174,8 @@ void ParseStudyRequest(const std::string& body, StudySpec* spec,
           {key.empty() ? "body" : field,
            std::string(key.empty() ? "has a member with an empty name; "
                                    : "unknown field; ") +
-               "valid: name, algorithms, mpr, iterations, seed, params"});
+               "valid: name, algorithms, mpr, iterations, seed, params, "
+               "sweep"});
     }
   }
   if (doc.contains("name")) {
@@ -225,6 +226,12 @@ void ParseStudyRequest(const std::string& body, StudySpec* spec,
       if (!s.ok()) errors->push_back({"params." + s.field(), s.message()});
     }
   }
+  if (doc.contains("sweep")) {
+    simcore::Status s = study::SweepFromRequestJson(doc["sweep"], &spec->sweep);
+    if (s.ok() && errors->empty())
+      s = study::CheckSweep(spec->sweep, spec->params, "sweep");
+    if (!s.ok()) errors->push_back({s.field(), s.message()});
+  }
 }
 
 Json StudyToJson(const study::StudyRow& r) {
@@ -249,6 +256,8 @@ Json StudyToJson(const study::StudyRow& r) {
   j["mpr"] = Json::parse(r.mprs_json);
   j["iterations"] = r.iterations;
   j["config"] = Json::parse(r.config_json);
+  // Only a sweep study has one (a study without reads as before).
+  if (!r.sweep_json.empty()) j["sweep"] = Json::parse(r.sweep_json);
   j["error"] = opt(r.error);
   const std::string self = "/api/v1/studies/" + std::to_string(r.id);
   j["links"] = {{"self", self},

@@ -160,23 +160,27 @@ void SummaryCache::RefreshLoop() {
 }
 
 Status SummaryCache::BuildFromScratch(const study::StudyRow& study,
-                                      std::vector<simcore::SummaryPoint>* out) {
+                                      std::vector<simcore::SummaryPoint>* out,
+                                      std::vector<SweepValues>* sweep) {
   study::StudyPlan plan;
   Status s = study::PlanFromRow(study, &plan);
   if (!s.ok()) return s;
   out->clear();
+  if (sweep) sweep->clear();
   return reads_->With([&](store::StudyStore& st) {
     for (simcore::Algorithm a : plan.algorithms) {
-      for (size_t m = 0; m < plan.mprs.size(); ++m) {
-        simcore::PointAggregator agg(plan.params, a, plan.mprs[m]);
-        Status r = st.ForEachRecord(study.id, simcore::AlgorithmName(a),
-                                    static_cast<int>(m), 0,
+      for (int m = 0; m < plan.grid_points(); ++m) {
+        simcore::PointAggregator agg(plan.params_at(m), a, plan.mpr_of(m));
+        Status r = st.ForEachRecord(study.id, simcore::AlgorithmName(a), m, 0,
                                     [&](const simcore::IterationRecord& rec) {
                                       agg.Add(rec);
                                       return true;
                                     });
         if (!r.ok()) return r;
-        if (agg.iterations() > 0) out->push_back(agg.Finish());
+        if (agg.iterations() > 0) {
+          out->push_back(agg.Finish());
+          if (sweep) sweep->push_back(plan.sweep_values_at(m));
+        }
       }
     }
     return Status::Ok();
@@ -190,8 +194,8 @@ Status SummaryCache::Build(const study::StudyRow& study, Aggregation* g,
     Status s = study::PlanFromRow(study, &g->plan);
     if (!s.ok()) return s;
     for (simcore::Algorithm a : g->plan.algorithms) {
-      for (double mpr : g->plan.mprs)
-        g->points.emplace_back(g->plan.params, a, mpr);
+      for (int m = 0; m < g->plan.grid_points(); ++m)
+        g->points.emplace_back(g->plan.params_at(m), a, g->plan.mpr_of(m));
     }
     g->next.assign(g->points.size(), 0);
     g->ready = true;
@@ -200,11 +204,12 @@ Status SummaryCache::Build(const study::StudyRow& study, Aggregation* g,
   const bool successful = study.status == study::StudyStatus::kSuccessful;
   const bool active = study::IsActive(study.status);
   std::vector<simcore::SummaryPoint> points;
+  std::vector<SweepValues> sweep;  // per point, a sweep study's
   Status s;
   if (active || successful) {
     // Records are added in iteration order; a point stops at its first gap (a
     // chunk still running) and goes on from there next time.
-    const size_t n_mprs = plan.mprs.size();
+    const size_t n_mprs = static_cast<size_t>(plan.grid_points());
     s = reads_->With([&](store::StudyStore& st) {
       for (size_t p = 0; p < g->points.size(); ++p) {
         const char* alg = simcore::AlgorithmName(plan.algorithms[p / n_mprs]);
@@ -227,16 +232,19 @@ Status SummaryCache::Build(const study::StudyRow& study, Aggregation* g,
     for (int64_t n : g->next) complete = complete && n == plan.iterations;
     if (successful && !complete) {
       s = BuildFromScratch(
-          study, &points);  // not expected: a successful study has no gaps
+          study, &points,
+          &sweep);  // not expected: a successful study has no gaps
     } else {
       for (size_t p = 0; p < g->points.size(); ++p) {
-        if (successful || g->next[p] > 0)
+        if (successful || g->next[p] > 0) {
           points.push_back(g->points[p].Finish());
+          sweep.push_back(plan.sweep_values_at(static_cast<int>(p % n_mprs)));
+        }
       }
     }
   } else {
     // Dismissed or failed: every record kept, gaps and all.
-    s = BuildFromScratch(study, &points);
+    s = BuildFromScratch(study, &points, &sweep);
   }
   if (!s.ok()) return s;
   // Each point: its histogram and per-car counts, and at most three sketch
@@ -249,7 +257,8 @@ Status SummaryCache::Build(const study::StudyRow& study, Aggregation* g,
                        plan.params.platoon.n_vehicles + 1)) +
              3 * 64 * taken;
   auto doc = std::make_shared<SummaryDoc>();
-  doc->body = SummaryText(plan.seed, plan.params, points, !successful);
+  doc->body = SummaryText(plan.seed, plan.params, points, !successful,
+                          plan.sweep.empty() ? nullptr : &sweep);
   doc->etag = BodyEtag(doc->body);
   doc->iterations_done = study.iterations_done;
   doc->status = study.status;

@@ -19,6 +19,7 @@
 #include <string>
 #include <thread>
 
+#include "api/summary_json.h"
 #include "simcore/stats.h"
 #include "store/study_store.h"
 #include "store/writer.h"
@@ -81,7 +82,8 @@ class SummaryCache {
                std::shared_ptr<const SummaryDoc>* out);
   // Every stored record from the start (studies that stopped with gaps).
   Status BuildFromScratch(const study::StudyRow& study,
-                          std::vector<simcore::SummaryPoint>* out);
+                          std::vector<simcore::SummaryPoint>* out,
+                          std::vector<SweepValues>* sweep = nullptr);
   // Builds and stores; clears the entry's `building`.
   Status Refresh(const study::StudyRow& study,
                  std::shared_ptr<const SummaryDoc>* out);

@@ -15,10 +15,15 @@ Json Pair(double lo, double hi) {
 
 }  // namespace
 
-Json PointToJson(const simcore::SummaryPoint& p) {
+Json PointToJson(const simcore::SummaryPoint& p, const SweepValues& sweep) {
   Json j = Json::object();
   j["algorithm"] = simcore::AlgorithmName(p.algorithm);
   j["mpr"] = p.mpr;
+  if (!sweep.empty()) {
+    Json values = Json::object();
+    for (const auto& [key, value] : sweep) values[key] = value;
+    j["sweep"] = std::move(values);
+  }
   j["iterations"] = p.iterations;
   j["crashes"] = p.crashes;
   j["crash_rate"] = Number(p.crash_rate);
@@ -59,22 +64,26 @@ Json PointToJson(const simcore::SummaryPoint& p) {
 
 Json SummaryToJson(int64_t seed, const simcore::Params& params,
                    const std::vector<simcore::SummaryPoint>& points,
-                   bool partial) {
+                   bool partial, const std::vector<SweepValues>* sweep) {
   Json doc = Json::object();
   doc["schema"] = kSummarySchema;
   doc["seed"] = seed;
   if (partial) doc["partial"] = true;
   doc["config"] = study::ConfigToJson(params);
   Json pts = Json::array();
-  for (const auto& p : points) pts.push_back(PointToJson(p));
+  for (size_t i = 0; i < points.size(); ++i) {
+    pts.push_back(sweep && i < sweep->size()
+                      ? PointToJson(points[i], (*sweep)[i])
+                      : PointToJson(points[i]));
+  }
   doc["points"] = std::move(pts);
   return doc;
 }
 
 std::string SummaryText(int64_t seed, const simcore::Params& params,
                         const std::vector<simcore::SummaryPoint>& points,
-                        bool partial) {
-  return SummaryToJson(seed, params, points, partial).dump(2) + "\n";
+                        bool partial, const std::vector<SweepValues>* sweep) {
+  return SummaryToJson(seed, params, points, partial, sweep).dump(2) + "\n";
 }
 
 }  // namespace platoonlab::api

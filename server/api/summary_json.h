@@ -20,14 +20,24 @@ using study::Json;
 
 inline constexpr const char* kSummarySchema = "platoonlab.summary/1";
 
-Json PointToJson(const simcore::SummaryPoint& point);
+// The values of the swept parameters at a point (study/sweep.h), (key,
+// value) in the sweep's order; empty without a sweep.
+using SweepValues = std::vector<std::pair<std::string, double>>;
+
+// `sweep`: the point's sweep values, written as "sweep": {key: value} after
+// "mpr" when not empty.
+Json PointToJson(const simcore::SummaryPoint& point,
+                 const SweepValues& sweep = {});
+// `sweep`, when given, holds one entry per point (a sweep study's).
 Json SummaryToJson(int64_t seed, const simcore::Params& params,
                    const std::vector<simcore::SummaryPoint>& points,
-                   bool partial);
+                   bool partial,
+                   const std::vector<SweepValues>* sweep = nullptr);
 // The document as served and written: 2-space indent, trailing newline.
 std::string SummaryText(int64_t seed, const simcore::Params& params,
                         const std::vector<simcore::SummaryPoint>& points,
-                        bool partial);
+                        bool partial,
+                        const std::vector<SweepValues>* sweep = nullptr);
 
 }  // namespace platoonlab::api
 

@@ -20,8 +20,10 @@ using simcore::FormatNumber;
 // part, and one small JSON object at a time keeps the memory to the trace and
 // the text (docs/api.md states the bound).
 std::string TrajectoryText(const study::StudyPlan& plan, simcore::Algorithm alg,
-                           double mpr, int64_t iteration) {
-  simcore::Simulator sim(plan.params);
+                           int grid, int64_t iteration) {
+  const double mpr = plan.mpr_of(grid);
+  const simcore::Params params = plan.params_at(grid);
+  simcore::Simulator sim(params);
   simcore::IterationRecord record;
   std::vector<simcore::TraceSample> trace;
   sim.Run(alg, mpr, static_cast<uint64_t>(plan.seed),
@@ -40,9 +42,10 @@ std::string TrajectoryText(const study::StudyPlan& plan, simcore::Algorithm alg,
   Json doc = Json::object();
   doc["algorithm"] = simcore::AlgorithmName(alg);
   doc["mpr"] = mpr;
+  if (!plan.sweep.empty()) doc["sweep"] = SweepValuesJson(plan, grid);
   doc["iteration"] = iteration;
   doc["stream_seed"] = record.stream_seed;
-  doc["dt_s"] = plan.params.time.dt_s;
+  doc["dt_s"] = params.time.dt_s;
   doc["layout"] = record.layout;
   doc["steps"] = record.steps;
   doc["cars"] = std::move(cars);
@@ -73,8 +76,9 @@ std::string TrajectoryText(const study::StudyPlan& plan, simcore::Algorithm alg,
 }  // namespace
 
 ApiResponse Handlers::Trajectory(ApiRequest& req) {
-  if (auto bad = CheckQuery(req, {"algorithm", "mpr", "iteration"}))
-    return *bad;
+  std::set<std::string> allowed = {"algorithm", "mpr", "iteration"};
+  allowed.merge(SweepQueryNames(req));  // checked against the study below
+  if (auto bad = CheckQuery(req, allowed)) return *bad;
   study::StudyRow row;
   study::StudyPlan plan;
   if (auto err = LoadStudyPlan(reads_, req, &row, &plan)) return *err;
@@ -88,10 +92,25 @@ ApiResponse Handlers::Trajectory(ApiRequest& req) {
     errors.push_back(
         {"algorithm", "is required (one of the study's algorithms)"});
   }
-  if (auto m = req.Query("mpr")) {
-    FindMpr(plan, *m, &mpr_index, &errors);
-  } else {
+  if (!req.Query("mpr")) {
     errors.push_back({"mpr", "is required (one of the study's MPRs)"});
+  } else {
+    // With a sweep, every swept key names its value: one point.
+    std::vector<int> grid;
+    bool filtered = false;
+    if (FindGridPoints(plan, req, &grid, &filtered, &errors)) {
+      if (grid.size() == 1) {
+        mpr_index = grid[0];
+      } else {
+        for (const study::SweepAxis& a : plan.sweep) {
+          if (!req.Query(kSweepQueryPrefix + a.key)) {
+            errors.push_back(
+                {kSweepQueryPrefix + a.key,
+                 "is required (one of the study's values of " + a.key + ")"});
+          }
+        }
+      }
+    }
   }
   if (!req.Query("iteration")) {
     errors.push_back({"iteration", "is required (an integer in [0, " +
@@ -102,18 +121,18 @@ ApiResponse Handlers::Trajectory(ApiRequest& req) {
   }
   if (!errors.empty()) return ValidationProblem(errors);
 
-  const double mpr = plan.mprs[mpr_index];
+  const simcore::Params point_params = plan.params_at(mpr_index);
   // Bounded by the cost model before any work: the iteration's weighted
   // steps and its samples (the trace, then one JSON object per sample).
   const study::TrajectoryCost cost =
-      study::EstimateTrajectory(alg, plan.params);
+      study::EstimateTrajectory(alg, point_params);
   const study::CostLimits& limits = options_.limits;
   if (cost.cost > limits.max_trajectory_cost ||
       cost.samples > limits.max_trajectory_samples) {
     return Problem(
         422, "this iteration may run " +
-                 std::to_string(study::MaxSteps(plan.params)) + " steps of " +
-                 std::to_string(plan.params.platoon.n_vehicles) +
+                 std::to_string(study::MaxSteps(point_params)) + " steps of " +
+                 std::to_string(point_params.platoon.n_vehicles) +
                  " cars: up to " + std::to_string(cost.samples) +
                  " samples and a cost of " + FormatNumber(cost.cost) +
                  " vehicle-steps; /trajectory answers at most " +
@@ -135,9 +154,9 @@ ApiResponse Handlers::Trajectory(ApiRequest& req) {
   auto result = std::make_shared<std::promise<std::string>>();
   std::future<std::string> body = result->get_future();
   const bool admitted =
-      trajectories_->TrySubmit([result, alg, mpr, iteration, plan] {
+      trajectories_->TrySubmit([result, alg, mpr_index, iteration, plan] {
         try {
-          result->set_value(TrajectoryText(plan, alg, mpr, iteration));
+          result->set_value(TrajectoryText(plan, alg, mpr_index, iteration));
         } catch (...) {
           result->set_exception(std::current_exception());
         }

@@ -13,6 +13,7 @@ commands:
   run      a study on the command line:
            run --algorithms SD,DB,SMC --mpr 0:1:0.1 --iterations 1000 --seed 42
                [--threads N] [--chunk N] [--set key=value ...] [--json FILE|-] [--db FILE]
+               [--sweep KEY=from:to:step|KEY=v1,v2,... (one or two)]
   trace    one iteration's trajectory as CSV:
            trace --algorithm SD --mpr 0.5 --iteration 17 --seed 42 [--set key=value ...]
                  [--csv FILE|-]
@@ -20,6 +21,11 @@ commands:
            reproduce --out DIR [--iterations 1000] [--tked-iterations 1000] [--seed 42]
                      [--threads N] [--set key=value ...] [--calibrate KEY]
            writes DIR/claims.json, DIR/report.md, DIR/report.html
+  sensitivity  each parameter moved -/+ a step on the same platoons, the paired change
+           of the crash rate and the energy (docs/model.md, "Sensitivity"):
+           sensitivity --algorithm SD --mpr 0.5 [--keys K1,K2,...|all] [--iterations 1000]
+                       [--seed 42] [--threads N] [--set key=value ...] [--out DIR]
+           writes DIR/sensitivity.json, DIR/sensitivity.html
   params   every model parameter: key, unit, default, range, description
   algorithms  every algorithm and human driver model of the catalogue: name, chunk size
            class, cost weight, parameters, description
@@ -53,13 +59,15 @@ int main(int argc, char** argv) {
   if (command == "params") return ParamsCommand(argc, argv);
   if (command == "algorithms") return AlgorithmsCommand(argc, argv);
   if (command == "reproduce") return ReproduceCommand(argc, argv);
+  if (command == "sensitivity") return SensitivityCommand(argc, argv);
   if (command == "serve") return ServeCommand(argc, argv);
   if (command == "token") return TokenCommand(argc, argv);
   if (command == "backup") return BackupCommand(argc, argv);
   if (command == "quota") return QuotaCommand(argc, argv);
   if (command == "worker") return WorkerCommand(argc, argv);
   std::cerr << "platoonlab: unknown command '" << command
-            << "' (valid: run, reproduce, trace, params, algorithms, serve, "
+            << "' (valid: run, reproduce, sensitivity, trace, params, "
+               "algorithms, serve, "
                "token, quota, backup, worker, help)\n";
   return 2;
 }

@@ -16,6 +16,7 @@
 #include "cli/common.h"
 #include "jobs/chunk.h"
 #include "jobs/local_runner.h"
+#include "simcore/format.h"
 #include "store/migrations.h"
 #include "store/study_store.h"
 #include "study/clock.h"
@@ -71,13 +72,18 @@ std::string Fixed(const std::optional<double>& v, int digits) {
   return o.str();
 }
 
-void PrintTable(const std::vector<simcore::SummaryPoint>& points) {
+void PrintTable(const std::vector<simcore::SummaryPoint>& points,
+                const study::StudySpec& spec) {
   std::cout << std::left << std::setw(6) << "alg" << std::setw(6) << "mpr"
             << std::setw(11) << "iterations" << std::setw(26)
             << "crash_rate [95% CI]" << std::setw(10) << "P(crash)"
             << std::setw(14) << "kJ/crash" << std::setw(14) << "kJ/iteration"
             << "fallbacks\n";
-  for (const auto& p : points) {
+  const size_t n_mprs = spec.mprs.size();
+  const size_t grid =
+      n_mprs * static_cast<size_t>(study::SweepPoints(spec.sweep));
+  for (size_t i = 0; i < points.size(); ++i) {
+    const simcore::SummaryPoint& p = points[i];
     const std::string rate = Fixed(p.crash_rate, 4) + " [" +
                              Fixed(p.crash_rate_ci95.lo, 4) + ", " +
                              Fixed(p.crash_rate_ci95.hi, 4) + "]";
@@ -87,7 +93,11 @@ void PrintTable(const std::vector<simcore::SummaryPoint>& points) {
               << Fixed(p.any_crash_probability, 3) << std::setw(14)
               << Fixed(p.energy_per_crash_mean_kj, 1) << std::setw(14)
               << Fixed(p.mean_energy_loss_per_iteration_kj, 2)
-              << p.solver_fallbacks << "\n";
+              << p.solver_fallbacks;
+    for (const auto& [key, value] : study::SweepValuesAt(
+             spec.sweep, static_cast<int64_t>((i % grid) / n_mprs)))
+      std::cout << "  " << key << "=" << simcore::FormatNumber(value);
+    std::cout << "\n";
   }
 }
 
@@ -95,8 +105,8 @@ void PrintTable(const std::vector<simcore::SummaryPoint>& points) {
 
 int RunCommand(int argc, char** argv) {
   Args args({"--algorithms", "--mpr", "--iterations", "--seed", "--threads",
-             "--chunk", "--set", "--json", "--db", "--name"},
-            {}, {"--set"});
+             "--chunk", "--set", "--json", "--db", "--name", "--sweep"},
+            {}, {"--set", "--sweep"});
   if (!args.Parse(argc, argv, 2)) return UsageError("run", args.error());
 
   study::StudySpec spec;
@@ -118,6 +128,14 @@ int RunCommand(int argc, char** argv) {
   spec.iterations = iterations;
   spec.seed = seed;
   if (!ApplySets(args, &spec.params)) return kExitUsage;
+  for (const std::string& text : args.All("--sweep")) {
+    study::SweepAxis axis;
+    s = study::ParseSweepText(text, "--sweep", &axis);
+    if (!s.ok()) return UsageError(s.field(), s.message());
+    spec.sweep.push_back(std::move(axis));
+  }
+  s = study::CheckSweep(spec.sweep, spec.params, "--sweep");
+  if (!s.ok()) return UsageError(s.field(), s.message());
   // The server's admission figures, before a run that may take long (the CLI
   // refuses nothing: its user owns the machine).
   const study::CostEstimate cost = study::EstimateCost(spec);
@@ -188,13 +206,23 @@ int RunCommand(int argc, char** argv) {
   }
   const std::string json_path = args.Get("--json");
   if (!json_path.empty()) {
+    // A sweep study's points: algorithm-major over sweep points x MPRs.
+    std::vector<api::SweepValues> sweep;
+    const size_t n_mprs = spec.mprs.size();
+    const size_t grid =
+        n_mprs * static_cast<size_t>(study::SweepPoints(spec.sweep));
+    for (size_t i = 0; i < points.size() && !spec.sweep.empty(); ++i) {
+      sweep.push_back(study::SweepValuesAt(
+          spec.sweep, static_cast<int64_t>((i % grid) / n_mprs)));
+    }
     if (!WriteOutput(json_path,
-                     api::SummaryText(spec.seed, spec.params, points, false),
+                     api::SummaryText(spec.seed, spec.params, points, false,
+                                      spec.sweep.empty() ? nullptr : &sweep),
                      "--json")) {
       return kExitFailure;
     }
   }
-  if (json_path != "-") PrintTable(points);
+  if (json_path != "-") PrintTable(points, spec);
   return kExitOk;
 }
 

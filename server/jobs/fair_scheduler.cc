@@ -63,7 +63,7 @@ std::optional<Chunk> FairScheduler::Next() {
     c.point_index = r.point_index;
     c.algorithm = p.plan->algorithm_of(r.point_index);
     c.mpr_index = p.plan->mpr_index_of(r.point_index);
-    c.mpr = p.plan->mprs[c.mpr_index];
+    c.mpr = p.plan->mpr_of(c.mpr_index);
     c.first = r.from;
     c.count = std::min(ChunkSizeFor(c.algorithm), r.to - r.from);
     r.from += c.count;
@@ -93,7 +93,7 @@ std::optional<Chunk> FairScheduler::Take(int64_t study_id, int point_index,
     c.point_index = point_index;
     c.algorithm = p.plan->algorithm_of(point_index);
     c.mpr_index = p.plan->mpr_index_of(point_index);
-    c.mpr = p.plan->mprs[c.mpr_index];
+    c.mpr = p.plan->mpr_of(c.mpr_index);
     c.first = first;
     c.count = std::min(ChunkSizeFor(c.algorithm), r->to - first);
     // What is left of the range: before the chunk and after it.

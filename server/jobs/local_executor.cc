@@ -101,6 +101,7 @@ void LocalExecutor::WorkerLoop(Slot* slot) {
   (void)setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)),
                     kWorkerNice);
   std::shared_ptr<const study::StudyPlan> sim_plan;
+  int64_t sim_sweep_index = 0;  // the sweep point of sim_plan simulated
   std::unique_ptr<simcore::Simulator> sim;
   for (;;) {
     Chunk chunk;
@@ -114,10 +115,13 @@ void LocalExecutor::WorkerLoop(Slot* slot) {
       slot->study = chunk.plan->id;
       slot->stop = abandon_.load();
     }
-    if (sim_plan != chunk.plan) {
-      sim = std::make_unique<simcore::Simulator>(chunk.plan->params);
+    const int64_t sweep_index = chunk.plan->sweep_index_of(chunk.mpr_index);
+    if (sim_plan != chunk.plan || sim_sweep_index != sweep_index) {
+      sim = std::make_unique<simcore::Simulator>(
+          chunk.plan->params_at(chunk.mpr_index));
       sim->set_cancel_flag(&slot->stop);
       sim_plan = chunk.plan;
+      sim_sweep_index = sweep_index;
     }
     std::vector<simcore::IterationRecord> records(
         static_cast<size_t>(chunk.count));

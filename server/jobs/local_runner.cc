@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "simcore/simulation.h"
+#include "study/sweep.h"
 
 namespace platoonlab::jobs {
 
@@ -48,13 +49,30 @@ Status RunStudyLocally(const study::StudySpec& spec,
   };
   points->clear();
 
+  // The grid of one algorithm: sweep points (outer) x MPRs; grid index g is
+  // the stored mpr_index (= the MPR's index without a sweep).
+  const size_t n_mprs = spec.mprs.size();
+  const size_t grid = n_mprs * static_cast<size_t>(SweepPoints(spec.sweep));
+  int64_t sims_sweep_index = 0;  // the sims are built with spec.params
+  if (!spec.sweep.empty()) sims_sweep_index = -1;
   for (size_t a = 0; a < spec.algorithms.size(); ++a) {
     const simcore::Algorithm algorithm = spec.algorithms[a];
-    for (size_t m = 0; m < spec.mprs.size(); ++m) {
+    for (size_t g = 0; g < grid; ++g) {
+      const size_t m = g % n_mprs;
+      const int64_t sweep_index = static_cast<int64_t>(g / n_mprs);
       const double mpr = spec.mprs[m];
-      const LocalPoint point{static_cast<int>(a * spec.mprs.size() + m),
-                             algorithm, static_cast<int>(m), mpr};
-      simcore::PointAggregator agg(spec.params, algorithm, mpr);
+      const simcore::Params params =
+          spec.sweep.empty()
+              ? spec.params
+              : study::ParamsAtSweepPoint(spec.params, spec.sweep, sweep_index);
+      if (sweep_index != sims_sweep_index) {
+        for (auto& sim : sims)
+          sim = std::make_unique<simcore::Simulator>(params);
+        sims_sweep_index = sweep_index;
+      }
+      const LocalPoint point{static_cast<int>(a * grid + g), algorithm,
+                             static_cast<int>(g), mpr};
+      simcore::PointAggregator agg(params, algorithm, mpr);
       for (uint64_t start = 0; start < n; start += window) {
         const uint64_t len = std::min(window, n - start);
         std::vector<IterationRecord>& records = buffers[current];

@@ -117,7 +117,7 @@ int SlurmExecutor::ChunksPerTask(const Chunk& c) const {
   int64_t chunks = 0;
   for (simcore::Algorithm a : plan.algorithms) {
     const int64_t size = ChunkSizeFor(a);
-    chunks += static_cast<int64_t>(plan.mprs.size()) *
+    chunks += static_cast<int64_t>(plan.grid_points()) *
               ((plan.iterations + size - 1) / size);
   }
   const int64_t m = std::max(1, options_.max_running);
@@ -460,7 +460,8 @@ SlurmExecutor::ResultRead SlurmExecutor::ReadResult(const EntryPtr& e,
                             spool::ResultName(c.point_index, c.first) + "." +
                             std::to_string(NowMs());
   const int64_t study = c.plan->id, first = c.first, count = c.count;
-  const int point = c.point_index, cars = c.plan->params.platoon.n_vehicles;
+  const int point = c.point_index,
+            cars = c.plan->params_at(c.mpr_index).platoon.n_vehicles;
   Read r;
   Status s = io_.Call<Read>(
       [=](Read* out) {
@@ -817,8 +818,9 @@ Status SlurmExecutor::WriteBatchFiles(
     t.results_dir = spool::StudyDir(options_.server_id, study) + "/results";
     for (const EntryPtr& e : tasks[i]) {
       const Chunk& c = e->chunk;
-      t.chunks.push_back(
-          {c.point_index, c.algorithm, c.mpr_index, c.mpr, c.first, c.count});
+      t.chunks.push_back({c.point_index, c.algorithm, c.mpr_index, c.mpr,
+                          c.first, c.count,
+                          c.plan->sweep_values_at(c.mpr_index)});
     }
     const std::string path = dir + "/" + std::to_string(i) + ".task";
     s = io_.Run([path, text = spool::TaskToJson(t)] {

@@ -8,11 +8,13 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <type_traits>
 
 #include "jobs/spool_check.h"
 #include "jobs/spool_fs.h"
+#include "simcore/param_registry.h"
 #include "simcore/record_schema.h"
 #include "simcore/simulation.h"
 #include "study/config_json.h"
@@ -193,6 +195,11 @@ std::string TaskToJson(const Task& t) {
                       {"mpr", c.mpr},
                       {"first", c.first},
                       {"count", c.count}});
+    if (!c.sweep.empty()) {
+      json sw = json::array();
+      for (const auto& [key, value] : c.sweep) sw.push_back({key, value});
+      chunks.back()["sweep"] = std::move(sw);
+    }
   }
   j["chunks"] = std::move(chunks);
   return j.dump() + "\n";
@@ -238,6 +245,15 @@ Status ParseTask(std::string_view text, Task* out) {
       tc.mpr = c.at("mpr").get<double>();
       tc.first = c.at("first").get<int64_t>();
       tc.count = c.at("count").get<int64_t>();
+      if (c.contains("sweep")) {
+        const json& sw = c.at("sweep");
+        if (!sw.is_array() || sw.size() > study::kMaxSweeps)
+          return Status::InvalidArgument("task.chunks", "bad sweep");
+        for (const json& kv : sw) {
+          tc.sweep.emplace_back(kv.at(0).get<std::string>(),
+                                kv.at(1).get<double>());
+        }
+      }
       if (tc.point_index < 0 || tc.first < 0 || tc.count < 1 ||
           tc.count > 1'000'000) {
         return Status::InvalidArgument("task.chunks", "bad chunk range");
@@ -444,8 +460,26 @@ Status RunTask(const std::string& spool_dir, const std::string& task_path,
   Fd results;
   s = OpenDirUnder(root.get(), task.results_dir, true, &results);
   if (!s.ok()) return finish(s);
-  simcore::Simulator sim(params);
+  std::vector<std::pair<std::string, double>> sim_sweep;
+  auto sim = std::make_unique<simcore::Simulator>(params);
   for (const TaskChunk& c : task.chunks) {
+    simcore::Params chunk_params = params;
+    if (!c.sweep.empty()) {
+      for (const auto& [key, value] : c.sweep) {
+        const simcore::ParamInfo* info = simcore::FindParam(key);
+        Status v = info ? simcore::SetParamValue(chunk_params, *info, value)
+                        : Status::InvalidArgument(key, "unknown parameter");
+        if (v.ok()) v = simcore::ValidateParams(chunk_params);
+        if (!v.ok()) {
+          return finish(Status::InvalidArgument(
+              "--task", task_path + ": chunks.sweep: " + v.ToString()));
+        }
+      }
+    }
+    if (c.sweep != sim_sweep) {
+      sim = std::make_unique<simcore::Simulator>(chunk_params);
+      sim_sweep = c.sweep;
+    }
     const std::string name = ResultName(c.point_index, c.first);
     std::string existing;
     std::vector<IterationRecord> records;
@@ -454,15 +488,15 @@ Status RunTask(const std::string& spool_dir, const std::string& task_path,
         DecodeResult(existing, task.study_id, c.point_index, c.first, c.count,
                      &records)
             .ok() &&
-        CheckRecords(records, c.first, c.count, params.platoon.n_vehicles)
+        CheckRecords(records, c.first, c.count, chunk_params.platoon.n_vehicles)
             .ok()) {
       continue;
     }
     records.assign(static_cast<size_t>(c.count), IterationRecord{});
     for (int64_t i = 0; i < c.count; ++i) {
-      sim.Run(c.algorithm, c.mpr, static_cast<uint64_t>(task.seed),
-              static_cast<uint64_t>(c.first + i),
-              &records[static_cast<size_t>(i)]);
+      sim->Run(c.algorithm, c.mpr, static_cast<uint64_t>(task.seed),
+               static_cast<uint64_t>(c.first + i),
+               &records[static_cast<size_t>(i)]);
     }
     s = WriteFileAtomicAt(
         results.get(), name,

@@ -17,6 +17,7 @@
 #include <functional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "simcore/status.h"
@@ -42,6 +43,9 @@ struct TaskChunk {
   double mpr = 0.0;
   int64_t first = 0;
   int64_t count = 0;
+  // A sweep study's values at the chunk's point, set over the task's config
+  // (study/sweep.h); empty without a sweep (and then not written).
+  std::vector<std::pair<std::string, double>> sweep;
 };
 
 struct Task {

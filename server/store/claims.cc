@@ -26,12 +26,15 @@ Status StudyStore::ReadClaimsInput(const study::StudyPlan& plan,
                                    const std::atomic<bool>* stop) {
   *out = study::ClaimsInput();
   out->cars = plan.params.platoon.n_vehicles;
+  // The claims are the paper's design's: a sweep study is not that design
+  // (every claim not_covered), whatever its points.
+  if (!plan.sweep.empty()) return Status::Ok();
   // Points in the plan's order (algorithm-major); rows come in key order.
   std::map<std::pair<std::string, int64_t>, size_t> index;
   for (int p = 0; p < plan.points(); ++p) {
     study::PointRecords pr;
     pr.algorithm = std::string(simcore::AlgorithmName(plan.algorithm_of(p)));
-    pr.mpr = plan.mprs[static_cast<size_t>(plan.mpr_index_of(p))];
+    pr.mpr = plan.mpr_of(plan.mpr_index_of(p));
     pr.iterations.reserve(static_cast<size_t>(plan.iterations));
     index[{pr.algorithm, plan.mpr_index_of(p)}] = out->points.size();
     out->points.push_back(std::move(pr));

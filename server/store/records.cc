@@ -162,6 +162,12 @@ std::string RecordWhere(const RecordFilter& f, bool with_car) {
   std::string w = " WHERE study_id = ?1";
   if (f.algorithm) w += " AND algorithm = ?2";
   if (f.mpr_index) w += " AND mpr_index = ?3";
+  if (!f.mpr_indices.empty()) {
+    w += " AND mpr_index IN (";
+    for (size_t i = 0; i < f.mpr_indices.size(); ++i)
+      w += (i ? "," : "") + std::to_string(f.mpr_indices[i]);
+    w += ")";
+  }
   if (!f.after_algorithm.empty()) {
     w += with_car
              ? " AND (algorithm, mpr_index, iteration, car) > (?4, ?5, ?6, ?7)"

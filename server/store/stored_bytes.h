@@ -24,7 +24,7 @@ inline int64_t StudyRowBytes(const study::StudyRow& r) {
   return 15 + 8 * 7 + TextBytes(r.name) + TextBytes(r.owner) +
          TextBytes("accepted") + TextBytes(r.algorithms_json) +
          TextBytes(r.mprs_json) + TextBytes(r.config_json) +
-         TextBytes(r.created_at);
+         TextBytes(r.created_at) + TextBytes(r.sweep_json);
 }
 
 // One iterations row (16 columns, 14 numbers).

@@ -14,7 +14,7 @@ using study::StudyStatus;
 constexpr const char* kStudyColumns =
     R"sql(id, name, owner, status, seed, algorithms_json, mprs_json,
           iterations, config_json, iterations_done, iterations_total,
-          created_at, started_at, finished_at, error)sql";
+          created_at, started_at, finished_at, error, sweep_json)sql";
 
 std::optional<std::string> OptText(const Statement& st, int col) {
   if (st.IsNull(col)) return std::nullopt;
@@ -39,6 +39,7 @@ StudyRow ReadStudy(const Statement& st) {
   r.started_at = OptText(st, 12);
   r.finished_at = OptText(st, 13);
   r.error = OptText(st, 14);
+  r.sweep_json = st.Text(15);
   return r;
 }
 
@@ -126,8 +127,9 @@ Status StudyStore::InsertStudy(const StudyRow& r, int64_t* id) {
       R"sql(INSERT INTO studies (name, owner, status, seed, algorithms_json,
                                  mprs_json, iterations, config_json,
                                  iterations_done, iterations_total, created_at,
-                                 stored_bytes)
-            VALUES (?1, ?2, 'accepted', ?3, ?4, ?5, ?6, ?7, 0, ?8, ?9, ?10))sql",
+                                 stored_bytes, sweep_json)
+            VALUES (?1, ?2, 'accepted', ?3, ?4, ?5, ?6, ?7, 0, ?8, ?9, ?10,
+                    ?11))sql",
       &s);
   if (!st) return s;
   st->Bind(1, std::string_view(r.name))
@@ -137,7 +139,7 @@ Status StudyStore::InsertStudy(const StudyRow& r, int64_t* id) {
       .Bind(5, std::string_view(r.mprs_json));
   st->Bind(6, r.iterations).Bind(7, std::string_view(r.config_json));
   st->Bind(8, r.iterations_total).Bind(9, std::string_view(r.created_at));
-  st->Bind(10, StudyRowBytes(r));
+  st->Bind(10, StudyRowBytes(r)).Bind(11, std::string_view(r.sweep_json));
   s = st->Run();
   if (!s.ok()) return s;
   *id = db_.LastInsertId();

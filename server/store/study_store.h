@@ -78,6 +78,9 @@ struct CrashRow {
 // (algorithm, mpr_index, iteration[, car]).
 struct RecordFilter {
   std::optional<std::string> algorithm;
+  // A sweep study's filter naming several points (mpr_index IN (...));
+  // empty: no such filter.
+  std::vector<int> mpr_indices;
   std::optional<int> mpr_index;
   // Rows strictly after this key; empty algorithm: from the start.
   std::string after_algorithm;

@@ -994,10 +994,11 @@ Json EvaluateClaims(const ClaimsInput& input) {
 Json PointsOnlyClaims(const StudyPlan& plan) {
   ClaimsInput input;
   input.cars = plan.params.platoon.n_vehicles;
-  for (int p = 0; p < plan.points(); ++p) {
+  // A sweep study is not the paper's design: every claim not_covered.
+  for (int p = 0; p < (plan.sweep.empty() ? plan.points() : 0); ++p) {
     PointRecords pr;
     pr.algorithm = std::string(simcore::AlgorithmName(plan.algorithm_of(p)));
-    pr.mpr = plan.mprs[static_cast<size_t>(plan.mpr_index_of(p))];
+    pr.mpr = plan.mpr_of(plan.mpr_index_of(p));
     pr.iterations.emplace_back();
     input.points.push_back(std::move(pr));
   }

@@ -135,4 +135,110 @@ simcore::Status ApplyStoredConfig(const nlohmann::json& stored,
   return ApplyParamsJson(stored, field_prefix, params, ParamRanges::kAsStored);
 }
 
+Json SweepToJson(const std::vector<SweepAxis>& sweep) {
+  Json out = Json::array();
+  for (const SweepAxis& a : sweep) {
+    Json j = Json::object();
+    j["key"] = a.key;
+    j["values"] = a.values;
+    out.push_back(std::move(j));
+  }
+  return out;
+}
+
+std::string SweepToJsonText(const std::vector<SweepAxis>& sweep) {
+  return sweep.empty() ? std::string() : SweepToJson(sweep).dump();
+}
+
+simcore::Status SweepFromJsonText(const std::string& text,
+                                  std::vector<SweepAxis>* out) {
+  out->clear();
+  try {
+    for (const auto& j : nlohmann::json::parse(text)) {
+      SweepAxis a;
+      a.key = j.at("key").get<std::string>();
+      a.values = j.at("values").get<std::vector<double>>();
+      out->push_back(std::move(a));
+    }
+  } catch (const nlohmann::json::exception& e) {
+    return simcore::Status::Corruption(
+        "sweep", std::string("stored sweep is unreadable: ") + e.what());
+  }
+  return simcore::Status::Ok();
+}
+
+simcore::Status SweepFromRequestJson(const nlohmann::json& j,
+                                     std::vector<SweepAxis>* out) {
+  using simcore::Status;
+  out->clear();
+  if (!j.is_array()) {
+    return Status::InvalidArgument(
+        "sweep", "must be an array of {key, from, to, step} or {key, values}");
+  }
+  if (j.size() > kMaxSweeps) {
+    return Status::InvalidArgument("sweep", std::to_string(j.size()) +
+                                                " sweeps; at most " +
+                                                std::to_string(kMaxSweeps));
+  }
+  for (size_t i = 0; i < j.size(); ++i) {
+    const std::string f = "sweep[" + std::to_string(i) + "]";
+    const nlohmann::json& e = j[i];
+    if (!e.is_object()) {
+      return Status::InvalidArgument(
+          f, "must be {key, from, to, step} or {key, values}");
+    }
+    for (auto it = e.begin(); it != e.end(); ++it) {
+      const std::string& k = it.key();
+      if (k != "key" && k != "from" && k != "to" && k != "step" &&
+          k != "values") {
+        return Status::InvalidArgument(
+            f + "." + k.substr(0, 40),
+            "unknown field; expected key with from, to, step or values");
+      }
+    }
+    if (!e.contains("key") || !e["key"].is_string()) {
+      return Status::InvalidArgument(f + ".key",
+                                     "is required: a parameter's key (string)");
+    }
+    const std::string key = e["key"].get<std::string>();
+    SweepAxis a;
+    if (e.contains("values")) {
+      if (e.contains("from") || e.contains("to") || e.contains("step")) {
+        return Status::InvalidArgument(
+            f, "takes values or from, to, step, not both");
+      }
+      if (!e["values"].is_array()) {
+        return Status::InvalidArgument(f + ".values",
+                                       "must be an array of numbers");
+      }
+      if (e["values"].size() > kMaxSweepValues) {
+        return Status::InvalidArgument(
+            f + ".values", std::to_string(e["values"].size()) +
+                               " values; at most " +
+                               std::to_string(kMaxSweepValues) + " per sweep");
+      }
+      a.key = key;
+      for (const auto& v : e["values"]) {
+        if (!v.is_number()) {
+          return Status::InvalidArgument(f + ".values",
+                                         "must be an array of numbers");
+        }
+        a.values.push_back(v.get<double>());
+      }
+    } else {
+      for (const char* part : {"from", "to", "step"}) {
+        if (!e.contains(part) || !e[part].is_number()) {
+          return Status::InvalidArgument(
+              f + "." + part, "is required (a number) unless values is given");
+        }
+      }
+      Status s = SweepRange(key, e["from"].get<double>(), e["to"].get<double>(),
+                            e["step"].get<double>(), f, &a);
+      if (!s.ok()) return s;
+    }
+    out->push_back(std::move(a));
+  }
+  return Status::Ok();
+}
+
 }  // namespace platoonlab::study

@@ -10,6 +10,7 @@
 
 #include "simcore/params.h"
 #include "simcore/status.h"
+#include "study/sweep.h"
 
 namespace platoonlab::study {
 
@@ -54,6 +55,18 @@ std::string FlatExcerpt(const nlohmann::json& value);
 simcore::Status ApplyStoredConfig(const nlohmann::json& stored,
                                   const std::string& field_prefix,
                                   simcore::Params* params);
+
+// A study's sweep as stored and served: [{"key": K, "values": [...]}, ...];
+// "" for no sweep (the text of a study from before sweeps).
+std::string SweepToJsonText(const std::vector<SweepAxis>& sweep);
+Json SweepToJson(const std::vector<SweepAxis>& sweep);
+// The stored text back (no range checks: as accepted).
+simcore::Status SweepFromJsonText(const std::string& text,
+                                  std::vector<SweepAxis>* out);
+// A request's "sweep": [{key, from, to, step} | {key, values}], at most
+// kMaxSweeps; shape errors name sweep[i].field. CheckSweep is the caller's.
+simcore::Status SweepFromRequestJson(const nlohmann::json& j,
+                                     std::vector<SweepAxis>* out);
 
 }  // namespace platoonlab::study
 

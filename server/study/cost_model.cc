@@ -116,6 +116,37 @@ TrajectoryCost EstimateTrajectory(Algorithm algorithm, const Params& p) {
 }
 
 CostEstimate EstimateCost(const StudySpec& spec) {
+  if (!spec.sweep.empty()) {
+    // The total over the sweep points, each priced with its own parameters
+    // (a swept platoon size or horizon changes the cost of its points).
+    CostEstimate total;
+    StudySpec point = spec;
+    point.sweep.clear();
+    const int64_t n = SweepPoints(spec.sweep);
+    double vehicle_steps = 0.0;
+    for (int64_t i = 0; i < n; ++i) {
+      point.params = ParamsAtSweepPoint(spec.params, spec.sweep, i);
+      const CostEstimate e = EstimateCost(point);
+      total.max_steps = std::max(total.max_steps, e.max_steps);
+      vehicle_steps += static_cast<double>(e.vehicle_steps);
+      total.weighted_cost += e.weighted_cost;
+      total.iteration_cost = std::max(total.iteration_cost, e.iteration_cost);
+      total.core_seconds += e.core_seconds;
+      total.chunk_peak_bytes =
+          std::max(total.chunk_peak_bytes, e.chunk_peak_bytes);
+      total.summary_bytes =
+          std::min<int64_t>(total.summary_bytes + e.summary_bytes -
+                                (i > 0 ? kSummaryConfigBytes : 0),
+                            INT64_MAX / 2);
+    }
+    total.vehicle_steps = static_cast<int64_t>(std::min(vehicle_steps, 9.2e18));
+    total.sweep_points = n;
+    for (const SweepAxis& a : spec.sweep) {
+      if (!total.sweep_keys.empty()) total.sweep_keys += " x ";
+      total.sweep_keys += a.key + " (" + std::to_string(a.values.size()) + ")";
+    }
+    return total;
+  }
   CostEstimate e;
   const Params& p = spec.params;
   e.max_steps = MaxSteps(p);
@@ -143,18 +174,28 @@ CostEstimate EstimateCost(const StudySpec& spec) {
 std::vector<CostViolation> CheckCost(const CostEstimate& e,
                                      const CostLimits& limits) {
   std::vector<CostViolation> out;
+  // A sweep multiplies the points: the answer names it first.
+  const std::string sweep_params = e.sweep_keys.empty() ? "" : "sweep, ";
+  const std::string sweep_text =
+      e.sweep_keys.empty()
+          ? ""
+          : " over the sweep of " + e.sweep_keys + ": " +
+                std::to_string(e.sweep_points) + " sweep points";
   if (e.weighted_cost > limits.max_study_cost) {
     out.push_back(
         {"max_study_cost",
-         "iterations, mpr, algorithms, params.platoon.n_vehicles, "
-         "params.time.t_max_s, params.time.dt_s (TKED: params.tked.horizon_s, "
-         "params.tked.blocks, params.tked.max_evaluations)",
+         sweep_params +
+             "iterations, mpr, algorithms, params.platoon.n_vehicles, "
+             "params.time.t_max_s, params.time.dt_s (TKED: "
+             "params.tked.horizon_s, params.tked.blocks, "
+             "params.tked.max_evaluations)",
          e.weighted_cost, limits.max_study_cost,
          "the study's predicted cost is " + Sci(e.weighted_cost) +
              " vehicle-steps (iterations x MPR points x cars x " +
              std::to_string(e.max_steps) + " steps, weighted by algorithm; ~" +
-             Sci(e.core_seconds) + " s on one core); the server's limit is " +
-             Sci(limits.max_study_cost) + " (serve --max-study-cost)"});
+             Sci(e.core_seconds) + " s on one core)" + sweep_text +
+             "; the server's limit is " + Sci(limits.max_study_cost) +
+             " (serve --max-study-cost)"});
   }
   if (e.chunk_peak_bytes > limits.max_chunk_bytes) {
     out.push_back(
@@ -173,8 +214,9 @@ std::vector<CostViolation> CheckCost(const CostEstimate& e,
   if (e.summary_bytes > limits.max_summary_bytes) {
     out.push_back(
         {"max_summary_bytes",
-         "algorithms, mpr, params.platoon.n_vehicles, "
-         "params.stats.energy_max_kj, params.stats.energy_bin_kj",
+         sweep_params +
+             "algorithms, mpr, params.platoon.n_vehicles, "
+             "params.stats.energy_max_kj, params.stats.energy_bin_kj",
          static_cast<double>(e.summary_bytes),
          static_cast<double>(limits.max_summary_bytes),
          "the summary document could grow to " +

@@ -69,6 +69,11 @@ struct CostEstimate {
   double core_seconds = 0.0;
   int64_t chunk_peak_bytes = 0;  // the largest chunk's, one worker
   int64_t summary_bytes = 0;     // bound of the summary document
+  // A sweep study is admitted by its total over the sweep points: how many
+  // there are and what is swept ("hv.reaction_time_s.mean x ..."); 1 and ""
+  // without a sweep.
+  int64_t sweep_points = 1;
+  std::string sweep_keys;
 };
 
 // Measured time of one SD vehicle-step [ns] (cost_model.cc says how).

@@ -15,6 +15,9 @@ std::string RequestHash(const StudySpec& spec) {
   j["iterations"] = spec.iterations;
   j["seed"] = spec.seed;
   j["config"] = ConfigToJson(spec.params);
+  // Only with a sweep, so that a study without one hashes as before.
+  if (!spec.sweep.empty())
+    j["sweep"] = Json::parse(SweepToJsonText(spec.sweep));
   return Sha256Hex(j.dump());
 }
 

@@ -22,6 +22,10 @@ Status PlanFromRow(const StudyRow& row, StudyPlan* out) {
     // As accepted: a range tightened since must not strand a stored study
     // (its RequestHash and idempotency key stay those of its request), and a
     // key it lacks takes the reading it was submitted under.
+    if (!row.sweep_json.empty()) {
+      Status sw = SweepFromJsonText(row.sweep_json, &p.sweep);
+      if (!sw.ok()) return Status::Corruption(sw.field(), sw.message());
+    }
     Status s = ApplyStoredConfig(nlohmann::json::parse(row.config_json),
                                  "config", &p.params);
     if (!s.ok()) return Status::Corruption(s.field(), s.message());

@@ -17,6 +17,7 @@ StudyRow NewStudyRow(const StudySpec& spec, const std::string& owner,
   r.mprs_json = Json(spec.mprs).dump();
   r.iterations = spec.iterations;
   r.config_json = ConfigToJson(spec.params).dump();
+  r.sweep_json = SweepToJsonText(spec.sweep);
   r.iterations_total = IterationsTotal(spec);
   r.created_at = now;
   return r;

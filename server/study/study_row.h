@@ -24,6 +24,8 @@ struct StudyRow {
   std::string mprs_json;        // [0,0.5,1]
   int64_t iterations = 0;       // per (algorithm, MPR) point
   std::string config_json;      // every resolved parameter
+  // [{"key": ..., "values": [...]}, ...] (study/sweep.h); empty: no sweep.
+  std::string sweep_json;
   int64_t iterations_done = 0;
   int64_t iterations_total = 0;
   std::string created_at;

@@ -48,7 +48,8 @@ double Tidy(double v) { return std::round(v * 1e12) / 1e12; }
 
 int64_t IterationsTotal(const StudySpec& spec) {
   return spec.iterations *
-         static_cast<int64_t>(spec.algorithms.size() * spec.mprs.size());
+         static_cast<int64_t>(spec.algorithms.size() * spec.mprs.size()) *
+         SweepPoints(spec.sweep);
 }
 
 Status CheckAlgorithmName(std::string_view name, std::string_view field,

@@ -12,6 +12,7 @@
 #include "simcore/params.h"
 #include "simcore/status.h"
 #include "simcore/types.h"
+#include "study/sweep.h"
 
 namespace platoonlab::study {
 
@@ -30,6 +31,8 @@ struct StudySpec {
   int64_t iterations = 1000;  // per (algorithm, MPR) point
   int64_t seed = 42;
   simcore::Params params;
+  // Parameters swept besides the MPR (study/sweep.h); empty: the MPR only.
+  std::vector<SweepAxis> sweep;
 };
 
 // "SD,DB,SMC" -> algorithms; `field` names the option in errors.
@@ -48,8 +51,8 @@ Status CheckMprList(const std::vector<double>& mprs, std::string_view field);
 Status CheckIterations(int64_t iterations, std::string_view field);
 Status CheckSeed(int64_t seed, std::string_view field);
 
-// Iterations over all (algorithm, MPR) points: what a study's progress counts
-// up to and what the per-study quota limits.
+// Iterations over all (algorithm, MPR, sweep) points: what a study's progress
+// counts up to and what the per-study quota limits.
 int64_t IterationsTotal(const StudySpec& spec);
 
 }  // namespace platoonlab::study
