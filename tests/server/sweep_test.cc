@@ -30,7 +30,8 @@ std::map<int64_t, double> Crashes(httplib::Client& cli, int64_t id,
   auto r = cli.Get(StudyPath(id, "/iterations?limit=1000&" + query).c_str());
   EXPECT_TRUE(r && r->status == 200) << (r ? r->body : "no answer");
   if (!r || r->status != 200) return out;
-  for (const json& row : json::parse(r->body)["iterations"])
+  const json doc = json::parse(r->body);
+  for (const json& row : doc["iterations"])
     out[row["iteration"].get<int64_t>()] = row["crashes"].get<double>();
   return out;
 }
@@ -147,7 +148,8 @@ TEST(SweepTest, ASweepStudyRunsFiltersAndCompares) {
       continue;
     }
     ASSERT_EQ(cl->status, 200) << cl->body;
-    for (const json& claim : json::parse(cl->body)["claims"])
+    const json doc = json::parse(cl->body);
+    for (const json& claim : doc["claims"])
       EXPECT_EQ(claim["verdict"], "not_covered") << claim["id"];
     break;
   }
