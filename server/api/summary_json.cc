@@ -69,10 +69,16 @@ Json SsmPointToJson(const simcore::SsmPointStats& m) {
   return j;
 }
 
-Json PointToJson(const simcore::SummaryPoint& p, int schema) {
+Json PointToJson(const simcore::SummaryPoint& p, int schema,
+                 const SweepValues& sweep) {
   Json j = Json::object();
   j["algorithm"] = simcore::AlgorithmName(p.algorithm);
   j["mpr"] = p.mpr;
+  if (!sweep.empty()) {
+    Json values = Json::object();
+    for (const auto& [key, value] : sweep) values[key] = value;
+    j["sweep"] = std::move(values);
+  }
   j["iterations"] = p.iterations;
   j["crashes"] = p.crashes;
   j["crash_rate"] = Number(p.crash_rate);
@@ -114,7 +120,8 @@ Json PointToJson(const simcore::SummaryPoint& p, int schema) {
 
 Json SummaryToJson(int64_t seed, const simcore::Params& params,
                    const std::vector<simcore::SummaryPoint>& points,
-                   bool partial, int schema) {
+                   bool partial, int schema,
+                   const std::vector<SweepValues>* sweep) {
   Json doc = Json::object();
   doc["schema"] = schema >= 2 ? kSummarySchema2 : kSummarySchema;
   doc["seed"] = seed;
@@ -130,15 +137,21 @@ Json SummaryToJson(int64_t seed, const simcore::Params& params,
         {"injury_shape", params.ssm.injury_shape}};
   }
   Json pts = Json::array();
-  for (const auto& p : points) pts.push_back(PointToJson(p, schema));
+  for (size_t i = 0; i < points.size(); ++i) {
+    pts.push_back(sweep && i < sweep->size()
+                      ? PointToJson(points[i], schema, (*sweep)[i])
+                      : PointToJson(points[i], schema));
+  }
   doc["points"] = std::move(pts);
   return doc;
 }
 
 std::string SummaryText(int64_t seed, const simcore::Params& params,
                         const std::vector<simcore::SummaryPoint>& points,
-                        bool partial, int schema) {
-  return SummaryToJson(seed, params, points, partial, schema).dump(2) + "\n";
+                        bool partial, int schema,
+                        const std::vector<SweepValues>* sweep) {
+  return SummaryToJson(seed, params, points, partial, schema, sweep).dump(2) +
+         "\n";
 }
 
 }  // namespace platoonlab::api
