@@ -196,14 +196,15 @@ int RunCommand(int argc, char** argv) {
   if (db) {
     options.sink = [&](const jobs::LocalPoint& point,
                        std::span<const simcore::IterationRecord> recs) {
-      const store::ChunkWrite write = jobs::MakeChunkWrite(
-          study_id, point.point_index, point.algorithm, point.mpr_index,
-          point.mpr,
-          std::vector<simcore::IterationRecord>(recs.begin(), recs.end()));
+      // The window's records are written where they are (no copy).
+      store::ChunkWrite write =
+          jobs::MakeChunkWrite(study_id, point.point_index, point.algorithm,
+                               point.mpr_index, point.mpr, {});
+      write.first = static_cast<int64_t>(recs.front().iteration);
       store::ChunkOutcome outcome;
       store::Transaction tx(db->connection());
       simcore::Status st = tx.Begin();
-      if (st.ok()) st = db->CommitChunk(write, study::NowUtc(), &outcome);
+      if (st.ok()) st = db->CommitChunk(write, recs, study::NowUtc(), &outcome);
       return st.ok() ? tx.Commit() : st;
     };
   }

@@ -89,10 +89,10 @@ void BindField(Statement& st, int i, const Field& f, const Record& r) {
       st.Bind(i, v);
     }
   } else if constexpr (std::is_same_v<T, std::string>) {
-    st.Bind(i, std::string_view(v));
+    st.BindStatic(i, std::string_view(v));
   } else {
     static_assert(std::is_same_v<T, simcore::VehicleType>);
-    st.Bind(i, std::string_view(simcore::VehicleTypeName(v)));
+    st.BindStatic(i, std::string_view(simcore::VehicleTypeName(v)));
   }
 }
 
@@ -103,7 +103,8 @@ void ReadFields(const Statement& st, int c, const Fields& fields, Record* r) {
                         [&](const auto& f) { ReadField(st, c++, f, r); });
 }
 
-// Binds parameters i, i + 1, ... to the table's fields.
+// Binds parameters i, i + 1, ... to the table's fields (texts without a copy:
+// the record outlives the statement's run).
 template <typename Fields, typename Record>
 void BindFields(Statement& st, int i, const Fields& fields, const Record& r) {
   simcore::ForEachField(fields,
@@ -136,29 +137,63 @@ constexpr int kIterationKeys =
     5;                         // study_id, algorithm, mpr_index, iteration, mpr
 constexpr int kCrashKeys = 4;  // study_id, algorithm, mpr_index, iteration
 
-const std::string& InsertIterationSql() {
-  static const std::string kSql =
-      "INSERT OR REPLACE INTO iterations (study_id, algorithm, mpr_index, "
-      "iteration, mpr, " +
-      ColumnList(simcore::IterationFields()) + ") VALUES (" +
-      Placeholders(
-          kIterationKeys +
-          static_cast<int>(
-              simcore::FieldCount<decltype(simcore::IterationFields())>())) +
-      ")";
-  return kSql;
+// Rows per INSERT statement: a chunk's rows go in statements of kInsertRows
+// rows (one bind pass, one VDBE run, one statement end each), the rest one
+// row at a time, so that SQLite's per-statement cost is paid once per
+// kInsertRows rows.
+constexpr int kInsertRows = 32;
+
+constexpr int kIterationColumns =
+    kIterationKeys +
+    static_cast<int>(
+        simcore::FieldCount<decltype(simcore::IterationFields())>());
+constexpr int kCrashColumns =
+    kCrashKeys +
+    static_cast<int>(simcore::FieldCount<decltype(simcore::CrashFields())>());
+
+// "(?, ?, ...), (?, ...)": `rows` rows of `columns` parameters, numbered in
+// order (row r's column j is parameter r * columns + j + 1).
+std::string ValueRows(int rows, int columns) {
+  std::string out;
+  for (int r = 0; r < rows; ++r) {
+    out += r ? ", (" : "(";
+    for (int j = 0; j < columns; ++j) out += j ? ", ?" : "?";
+    out += ')';
+  }
+  return out;
 }
 
+// INSERT OR REPLACE of `rows` iteration rows.
+std::string InsertIterationSql(int rows) {
+  return "INSERT OR REPLACE INTO iterations (study_id, algorithm, mpr_index, "
+         "iteration, mpr, " +
+         ColumnList(simcore::IterationFields()) + ") VALUES " +
+         ValueRows(rows, kIterationColumns);
+}
+
+std::string InsertCrashSql(int rows) {
+  return "INSERT OR REPLACE INTO crashes (study_id, algorithm, mpr_index, "
+         "iteration, " +
+         ColumnList(simcore::CrashFields()) + ") VALUES " +
+         ValueRows(rows, kCrashColumns);
+}
+
+// The texts of the statements (static: the statement cache keys them by
+// address).
+const std::string& InsertIterationsSql() {
+  static const std::string kSql = InsertIterationSql(kInsertRows);
+  return kSql;
+}
+const std::string& InsertIterationSql() {
+  static const std::string kSql = InsertIterationSql(1);
+  return kSql;
+}
+const std::string& InsertCrashesSql() {
+  static const std::string kSql = InsertCrashSql(kInsertRows);
+  return kSql;
+}
 const std::string& InsertCrashSql() {
-  static const std::string kSql =
-      "INSERT OR REPLACE INTO crashes (study_id, algorithm, mpr_index, "
-      "iteration, " +
-      ColumnList(simcore::CrashFields()) + ") VALUES (" +
-      Placeholders(
-          kCrashKeys +
-          static_cast<int>(
-              simcore::FieldCount<decltype(simcore::CrashFields())>())) +
-      ")";
+  static const std::string kSql = InsertCrashSql(1);
   return kSql;
 }
 
@@ -304,6 +339,12 @@ Status StudyStore::ListCrashes(int64_t study_id, const RecordFilter& f,
 
 Status StudyStore::CommitChunk(const ChunkWrite& c, const std::string& now,
                                ChunkOutcome* out) {
+  return CommitChunk(c, c.records, now, out);
+}
+
+Status StudyStore::CommitChunk(const ChunkWrite& c,
+                               std::span<const IterationRecord> records,
+                               const std::string& now, ChunkOutcome* out) {
   *out = ChunkOutcome();
   Status s;
   // The ledger row first: only an active study takes records, and a chunk that
@@ -315,43 +356,82 @@ Status StudyStore::CommitChunk(const ChunkWrite& c, const std::string& now,
             WHERE id = ?1 AND status IN )sql" ACTIVE_STATUSES,
       &s);
   if (!ledger) return s;
-  const int64_t count = static_cast<int64_t>(c.records.size());
+  const int64_t count = static_cast<int64_t>(records.size());
   ledger->Bind(1, c.study_id).Bind(2, int64_t{c.point_index}).Bind(3, c.first);
   ledger->Bind(4, count).Bind(5, std::string_view(now));
   s = ledger->Run();
   if (!s.ok()) return s;
   if (db_.Changes() == 0) return Status::Ok();
 
-  Statement* ins = Cached(InsertIterationSql().c_str(), &s);
-  if (!ins) return s;
-  Statement* crash = Cached(InsertCrashSql().c_str(), &s);
-  if (!crash) return s;
   const std::string_view alg = simcore::AlgorithmName(c.algorithm);
   int64_t bytes = ChunkRowBytes(now);
-  for (const IterationRecord& r : c.records) {
-    bytes += IterationRowBytes(alg, r);
-    const int64_t it = static_cast<int64_t>(r.iteration);
-    Statement& q = *ins;
-    q.Bind(1, c.study_id)
-        .Bind(2, alg)
-        .Bind(3, int64_t{c.mpr_index})
-        .Bind(4, it)
-        .Bind(5, c.mpr);
-    BindFields(q, kIterationKeys + 1, simcore::IterationFields(), r);
+  // Iteration rows in statements of kInsertRows rows; crash rows (of any
+  // iterations) likewise, the rest of each one row at a time. Every text is
+  // bound without a copy (it outlives the statement's run).
+  Statement* ins_many = Cached(InsertIterationsSql().c_str(), &s);
+  if (!ins_many) return s;
+  Statement* ins_one = Cached(InsertIterationSql().c_str(), &s);
+  if (!ins_one) return s;
+  Statement* crash_many = Cached(InsertCrashesSql().c_str(), &s);
+  if (!crash_many) return s;
+  Statement* crash_one = Cached(InsertCrashSql().c_str(), &s);
+  if (!crash_one) return s;
+  auto bind_iteration = [&](Statement& q, int base, const IterationRecord& r) {
+    q.Bind(base + 1, c.study_id)
+        .BindStatic(base + 2, alg)
+        .Bind(base + 3, int64_t{c.mpr_index})
+        .Bind(base + 4, static_cast<int64_t>(r.iteration))
+        .Bind(base + 5, c.mpr);
+    BindFields(q, base + kIterationKeys + 1, simcore::IterationFields(), r);
+  };
+  struct PendingCrash {
+    const simcore::CrashRecord* crash;
+    int64_t iteration;
+  };
+  PendingCrash crashes[kInsertRows];
+  int n_crashes = 0;
+  auto bind_crash = [&](Statement& q, int base, const PendingCrash& k) {
+    q.Bind(base + 1, c.study_id)
+        .BindStatic(base + 2, alg)
+        .Bind(base + 3, int64_t{c.mpr_index})
+        .Bind(base + 4, k.iteration);
+    BindFields(q, base + kCrashKeys + 1, simcore::CrashFields(), *k.crash);
+  };
+  const size_t n_records = records.size();
+  size_t i = 0;
+  while (i < n_records) {
+    const bool many = i + kInsertRows <= n_records;
+    const size_t rows = many ? kInsertRows : 1;
+    Statement& q = many ? *ins_many : *ins_one;
+    for (size_t r = 0; r < rows; ++r) {
+      const IterationRecord& rec = records[i + r];
+      bytes += IterationRowBytes(alg, rec);
+      bind_iteration(q, static_cast<int>(r) * kIterationColumns, rec);
+    }
     s = q.Run();
     if (!s.ok()) return s;
-    for (const simcore::CrashRecord& k : r.crash_records) {
-      bytes += CrashRowBytes(alg, simcore::VehicleTypeName(k.striker_type),
-                             simcore::VehicleTypeName(k.struck_type));
-      Statement& cq = *crash;
-      cq.Bind(1, c.study_id)
-          .Bind(2, alg)
-          .Bind(3, int64_t{c.mpr_index})
-          .Bind(4, it);
-      BindFields(cq, kCrashKeys + 1, simcore::CrashFields(), k);
-      s = cq.Run();
-      if (!s.ok()) return s;
+    // The crash rows of these iterations (after them: the foreign key).
+    for (size_t r = 0; r < rows; ++r) {
+      const IterationRecord& rec = records[i + r];
+      for (const simcore::CrashRecord& k : rec.crash_records) {
+        bytes += CrashRowBytes(alg, simcore::VehicleTypeName(k.striker_type),
+                               simcore::VehicleTypeName(k.struck_type));
+        crashes[n_crashes++] = {&k, static_cast<int64_t>(rec.iteration)};
+        if (n_crashes == kInsertRows) {
+          for (int j = 0; j < kInsertRows; ++j)
+            bind_crash(*crash_many, j * kCrashColumns, crashes[j]);
+          s = crash_many->Run();
+          if (!s.ok()) return s;
+          n_crashes = 0;
+        }
+      }
     }
+    i += rows;
+  }
+  for (int j = 0; j < n_crashes; ++j) {
+    bind_crash(*crash_one, 0, crashes[j]);
+    s = crash_one->Run();
+    if (!s.ok()) return s;
   }
   Statement* progress = Cached(
       R"sql(UPDATE studies SET

@@ -159,6 +159,11 @@ Statement& Statement::Bind(int i, std::string_view v) {
                     SQLITE_TRANSIENT);
   return *this;
 }
+Statement& Statement::BindStatic(int i, std::string_view v) {
+  sqlite3_bind_text(stmt_, i, v.data(), static_cast<int>(v.size()),
+                    SQLITE_STATIC);
+  return *this;
+}
 Statement& Statement::BindNull(int i) {
   sqlite3_bind_null(stmt_, i);
   return *this;

@@ -91,6 +91,8 @@ class Statement {
   Statement& Bind(int i, int64_t v);
   Statement& Bind(int i, double v);
   Statement& Bind(int i, std::string_view v);
+  // A text SQLite does not copy: `v` must outlive the statement's next run.
+  Statement& BindStatic(int i, std::string_view v);
   Statement& BindNull(int i);
   Statement& Bind(int i, std::optional<double> v) {
     return v ? Bind(i, *v) : BindNull(i);

@@ -12,6 +12,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -190,6 +191,11 @@ class StudyStore {
                               const std::string& now);
   Status CommitChunk(const ChunkWrite& chunk, const std::string& now,
                      ChunkOutcome* out);
+  // The same with the records held elsewhere (`chunk.records` unused): no copy
+  // of them.
+  Status CommitChunk(const ChunkWrite& chunk,
+                     std::span<const simcore::IterationRecord> records,
+                     const std::string& now, ChunkOutcome* out);
   // accepted -> running (started_at = now); no-op otherwise.
   Status MarkRunning(int64_t study_id, const std::string& now, bool* changed);
   // accepted/running -> dismissed; `changed` false when already terminal.
