@@ -38,17 +38,6 @@ std::string ColumnList(const Fields& fields, std::string_view prefix = "") {
   return out;
 }
 
-// "?1, ?2, ..., ?n".
-std::string Placeholders(int n) {
-  std::string out;
-  for (int i = 1; i <= n; ++i) {
-    if (i > 1) out += ", ";
-    out += '?';
-    out += std::to_string(i);
-  }
-  return out;
-}
-
 template <typename Field, typename Record>
 void ReadField(const Statement& st, int col, const Field& f, Record* r) {
   using T = typename Field::ValueType;
@@ -204,8 +193,10 @@ std::string RecordWhere(const RecordFilter& f, bool with_car) {
   if (f.mpr_index) w += " AND mpr_index = ?3";
   if (!f.mpr_indices.empty()) {
     w += " AND mpr_index IN (";
-    for (size_t i = 0; i < f.mpr_indices.size(); ++i)
-      w += (i ? "," : "") + std::to_string(f.mpr_indices[i]);
+    for (size_t i = 0; i < f.mpr_indices.size(); ++i) {
+      if (i) w += ',';
+      w += std::to_string(f.mpr_indices[i]);
+    }
     w += ")";
   }
   if (!f.after_algorithm.empty()) {

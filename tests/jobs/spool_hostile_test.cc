@@ -170,7 +170,7 @@ TEST(Worker, DoesNotFollowASymlinkInsideTheSpool) {
   t.seed = 42;
   t.config_json = study::ConfigToJson(simcore::Params{}).dump();
   t.results_dir = "srv/s3/results";
-  t.chunks = {{0, simcore::Algorithm::kSD, 0, 0.5, 0, 2}};
+  t.chunks = {{0, simcore::Algorithm::kSD, 0, 0.5, 0, 2, {}}};
   const fs::path task = spool.path() / "srv" / "s3" / "b1" / "0.task";
   ASSERT_TRUE(WriteFileAtomic(task.string(), TaskToJson(t)).ok());
   EXPECT_FALSE(RunTask(spool.path().string(), task.string(), nullptr).ok());
@@ -210,7 +210,7 @@ TEST(Worker, RefusesValuesTheServerWouldRefuse) {
   base.seed = 42;
   base.config_json = study::ConfigToJson(simcore::Params{}).dump();
   base.results_dir = "srv/s3/results";
-  base.chunks = {{0, simcore::Algorithm::kSD, 0, 0.5, 0, 2}};
+  base.chunks = {{0, simcore::Algorithm::kSD, 0, 0.5, 0, 2, {}}};
   struct Case {
     std::string what, word;
     Task task;

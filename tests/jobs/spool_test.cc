@@ -104,7 +104,7 @@ TEST(TaskFile, RoundTripsAndRefusesPathsOutsideTheSpool) {
   t.attempt = 2;
   t.config_json = study::ConfigToJson(simcore::Params{}).dump();
   t.results_dir = "abc123/s9/results";
-  t.chunks = {{4, simcore::Algorithm::kSMC, 1, 0.1 + 0.2, 64, 36}};
+  t.chunks = {{4, simcore::Algorithm::kSMC, 1, 0.1 + 0.2, 64, 36, {}}};
   Task back;
   ASSERT_TRUE(ParseTask(TaskToJson(t), &back).ok());
   EXPECT_EQ(back.owner, "alice");
@@ -129,8 +129,8 @@ TEST(Worker, RunsATaskIntoTheSpoolAndMarksIt) {
   t.seed = 42;
   t.config_json = study::ConfigToJson(simcore::Params{}).dump();
   t.results_dir = "srv/s3/results";
-  t.chunks = {{0, simcore::Algorithm::kSD, 0, 0.0, 0, 5},
-              {1, simcore::Algorithm::kSD, 1, 1.0, 5, 3}};
+  t.chunks = {{0, simcore::Algorithm::kSD, 0, 0.0, 0, 5, {}},
+              {1, simcore::Algorithm::kSD, 1, 1.0, 5, 3, {}}};
   const std::string task_path = (dir / "b1" / "0.task").string();
   ASSERT_TRUE(WriteFileAtomic(task_path, TaskToJson(t)).ok());
   const simcore::Status run = RunTask(dir.string(), task_path, nullptr);
@@ -174,7 +174,7 @@ TEST(Worker, ATaskFileWrittenBeforeNewtonRunsOnLbfgs) {
   t.seed = 42;
   t.config_json = config.str();
   t.results_dir = "srv/s4/results";
-  t.chunks = {{8, simcore::Algorithm::kTKED, 8, 0.8, 0, 3}};
+  t.chunks = {{8, simcore::Algorithm::kTKED, 8, 0.8, 0, 3, {}}};
   const std::string task_path = (dir / "b1" / "0.task").string();
   ASSERT_TRUE(WriteFileAtomic(task_path, TaskToJson(t)).ok());
   const simcore::Status run = RunTask(dir.string(), task_path, nullptr);

@@ -20,9 +20,10 @@ TEST(PairedStatsTest, NormalQuantileInvertsTheNormalCdf) {
     const double cdf = 0.5 * std::erfc(-x / std::sqrt(2.0));
     EXPECT_NEAR(cdf / p, 1.0, 1e-12) << p;
     // Symmetry where 1 - p is exact enough (1 - 1e-12 is 1e-12 to 1e-4).
-    if (p >= 1e-6 && p <= 1 - 1e-6)
+    if (p >= 1e-6 && p <= 1 - 1e-6) {
       EXPECT_NEAR(NormalQuantile(1 - p), -x, 1e-9 * std::max(1.0, std::fabs(x)))
           << p;
+    }
   }
 }
 
