@@ -17,24 +17,24 @@ namespace {
 
 constexpr size_t kRangeWidth = 28;  // the column, two spaces before the next
 
-// `text` cut at ", " into lines of at most width - 2 characters (a single
-// item longer than that stays whole on its line).
+// `text` cut at spaces into lines of at most width - 2 characters (a single
+// word longer than that stays whole on its line).
 std::vector<std::string> WrapList(const std::string& text, size_t width) {
   std::vector<std::string> lines;
   std::string line;
   size_t start = 0;
   while (start <= text.size()) {
-    size_t comma = text.find(", ", start);
-    const bool last = comma == std::string::npos;
-    std::string item =
-        text.substr(start, last ? std::string::npos : comma + 1 - start);
-    if (!line.empty() && line.size() + 1 + item.size() > width - 2) {
+    const size_t space = text.find(' ', start);
+    const bool last = space == std::string::npos;
+    const std::string word =
+        text.substr(start, last ? std::string::npos : space - start);
+    if (!line.empty() && line.size() + 1 + word.size() > width - 2) {
       lines.push_back(line);
       line.clear();
     }
-    line += (line.empty() ? "" : " ") + item;
+    line += (line.empty() ? "" : " ") + word;
     if (last) break;
-    start = comma + 2;
+    start = space + 1;
   }
   if (!line.empty()) lines.push_back(line);
   return lines;

@@ -5,9 +5,9 @@
 
 #include <map>
 #include <set>
-#include <vector>
 #include <sstream>
 #include <thread>
+#include <vector>
 
 #include "server_process.h"
 

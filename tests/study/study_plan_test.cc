@@ -102,6 +102,9 @@ TEST(StoredConfigTest, TheDriverSeamIsOmittedAtItsDefault) {
   ASSERT_TRUE(PlanFromRow(RowWithConfig(named), &plan).ok());
   EXPECT_EQ(plan.params.hv.model, simcore::HvModel::kPaper);
   named["hv.model"] = "idm";
+  ASSERT_TRUE(PlanFromRow(RowWithConfig(named), &plan).ok());
+  EXPECT_EQ(plan.params.hv.model, simcore::HvModel::kIdm);
+  named["hv.model"] = "krauss";  // not a driver model of the catalogue
   EXPECT_FALSE(PlanFromRow(RowWithConfig(named), &plan).ok());
 }
 

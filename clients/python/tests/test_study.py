@@ -182,7 +182,8 @@ def test_trajectory_equals_cli_trace(twin: Twin) -> None:
     crash_rows = rows(traj.crashes)
     if not NO_PANDAS:  # with or without a crash, the columns of the schema
         assert columns(traj.crashes) == [
-            "car", "time_s", "impact_speed_mps", "energy_loss_j", "striker_type", "struck_type"
+            "car", "time_s", "impact_speed_mps", "energy_loss_j", "striker_type", "struck_type",
+            "delta_v_front_mps", "delta_v_rear_mps", "injury_risk",
         ]
     recorded = [
         r for r in rows(twin.study.crashes(algorithm="SD", mpr=0.5)) if r["iteration"] == 3
