@@ -11,6 +11,7 @@
 #include "simcore/format.h"
 #include "study/paired_stats.h"
 #include "study/points.h"
+#include "study/text.h"
 
 namespace platoonlab::api {
 namespace {
@@ -21,24 +22,14 @@ constexpr const char* kMetrics[] = {
     "crash_rate", "any_crash_probability", "mean_crashes_per_iteration",
     "mean_energy_loss_per_iteration_kj", "energy_loss_per_crash_kj"};
 
-std::vector<std::string> Split(const std::string& s, char sep) {
-  std::vector<std::string> out;
-  size_t start = 0;
-  for (;;) {
-    const size_t pos = s.find(sep, start);
-    out.push_back(
-        s.substr(start, pos == std::string::npos ? pos : pos - start));
-    if (pos == std::string::npos) return out;
-    start = pos + 1;
-  }
-}
-
 // "SD@0.5" or "SD@0.5@hv.reaction_time_s.mean=1.2[@...]": the algorithm and
 // the grid point (stored mpr_index); false (error appended) otherwise.
 bool ParsePoint(const study::StudyPlan& plan, const std::string& field,
                 const std::string& text, simcore::Algorithm* alg, int* grid,
                 std::vector<FieldError>* errors) {
-  const std::vector<std::string> parts = Split(text, '@');
+  std::vector<std::string> parts;
+  for (std::string_view part : study::SplitAt(text, '@'))
+    parts.emplace_back(part);
   const std::string form =
       plan.sweep.empty()
           ? "ALGORITHM@MPR (e.g. SD@0.5)"

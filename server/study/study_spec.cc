@@ -1,12 +1,12 @@
 #include "study/study_spec.h"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 
 #include "simcore/format.h"
 #include "simcore/platoon.h"
 #include "study/points.h"
+#include "study/text.h"
 
 namespace platoonlab::study {
 namespace {
@@ -15,31 +15,6 @@ using simcore::FormatNumber;
 
 Status Bad(std::string_view field, std::string message) {
   return Status::InvalidArgument(std::string(field), std::move(message));
-}
-
-bool ParseDouble(std::string_view text, double* out) {
-  const char* end = text.data() + text.size();
-  auto r = std::from_chars(text.data(), end, *out);
-  return !text.empty() && r.ec == std::errc() && r.ptr == end &&
-         std::isfinite(*out);
-}
-
-std::vector<std::string_view> Split(std::string_view s, char sep) {
-  std::vector<std::string_view> parts;
-  size_t start = 0;
-  for (;;) {
-    const size_t pos = s.find(sep, start);
-    parts.push_back(
-        s.substr(start, pos == std::string_view::npos ? pos : pos - start));
-    if (pos == std::string_view::npos) return parts;
-    start = pos + 1;
-  }
-}
-
-// A piece of the request in a message: at most 40 bytes of it.
-std::string Excerpt(std::string_view text) {
-  if (text.size() <= 40) return std::string(text);
-  return std::string(text.substr(0, 37)) + "...";
 }
 
 // Rounds away the binary noise of from + i * step (0.30000000000000004 -> 0.3).
@@ -94,7 +69,7 @@ Status CheckAlgorithmName(std::string_view name, std::string_view field,
 Status ParseAlgorithmList(std::string_view csv, std::string_view field,
                           std::vector<simcore::Algorithm>* out) {
   out->clear();
-  for (std::string_view name : Split(csv, ',')) {
+  for (std::string_view name : SplitAt(csv, ',')) {
     simcore::Algorithm a;
     Status s = CheckAlgorithmName(name, field, &a);
     if (!s.ok()) return s;
@@ -142,10 +117,11 @@ Status MprRange(double from, double to, double step, std::string_view field,
 Status ParseMprText(std::string_view text, std::string_view field,
                     std::vector<double>* out) {
   if (text.find(':') != std::string_view::npos) {
-    auto parts = Split(text, ':');
+    auto parts = SplitAt(text, ':');
     double v[3];
-    if (parts.size() != 3 || !ParseDouble(parts[0], &v[0]) ||
-        !ParseDouble(parts[1], &v[1]) || !ParseDouble(parts[2], &v[2])) {
+    if (parts.size() != 3 || !ParseFiniteDouble(parts[0], &v[0]) ||
+        !ParseFiniteDouble(parts[1], &v[1]) ||
+        !ParseFiniteDouble(parts[2], &v[2])) {
       std::string message = "'";
       message += Excerpt(text);
       message +=
@@ -155,9 +131,9 @@ Status ParseMprText(std::string_view text, std::string_view field,
     return MprRange(v[0], v[1], v[2], field, out);
   }
   out->clear();
-  for (std::string_view part : Split(text, ',')) {
+  for (std::string_view part : SplitAt(text, ',')) {
     double v;
-    if (!ParseDouble(part, &v)) {
+    if (!ParseFiniteDouble(part, &v)) {
       std::string message = "'";
       message += Excerpt(part);
       message +=

@@ -1,11 +1,11 @@
 #include "study/sweep.h"
 
-#include <charconv>
 #include <cmath>
 
 #include "simcore/format.h"
 #include "simcore/param_registry.h"
 #include "study/points.h"
+#include "study/text.h"
 
 namespace platoonlab::study {
 namespace {
@@ -15,18 +15,6 @@ using simcore::Status;
 
 Status Bad(std::string_view field, std::string message) {
   return Status::InvalidArgument(std::string(field), std::move(message));
-}
-
-bool ParseDouble(std::string_view text, double* out) {
-  const char* end = text.data() + text.size();
-  auto r = std::from_chars(text.data(), end, *out);
-  return !text.empty() && r.ec == std::errc() && r.ptr == end &&
-         std::isfinite(*out);
-}
-
-std::string Excerpt(std::string_view text) {
-  if (text.size() <= 40) return std::string(text);
-  return std::string(text.substr(0, 37)) + "...";
 }
 
 // 'text' (an excerpt), built by appending (GCC 12 warns, wrongly, of
@@ -105,22 +93,12 @@ Status ParseSweepText(std::string_view text, std::string_view field,
   const simcore::ParamInfo* info = nullptr;
   Status s = NumericParam(key, field, &info);
   if (!s.ok()) return s;
-  auto split = [](std::string_view v, char sep) {
-    std::vector<std::string_view> parts;
-    size_t start = 0;
-    for (;;) {
-      const size_t pos = v.find(sep, start);
-      parts.push_back(
-          v.substr(start, pos == std::string_view::npos ? pos : pos - start));
-      if (pos == std::string_view::npos) return parts;
-      start = pos + 1;
-    }
-  };
   if (rest.find(':') != std::string_view::npos) {
-    auto parts = split(rest, ':');
+    auto parts = SplitAt(rest, ':');
     double v[3];
-    if (parts.size() != 3 || !ParseDouble(parts[0], &v[0]) ||
-        !ParseDouble(parts[1], &v[1]) || !ParseDouble(parts[2], &v[2])) {
+    if (parts.size() != 3 || !ParseFiniteDouble(parts[0], &v[0]) ||
+        !ParseFiniteDouble(parts[1], &v[1]) ||
+        !ParseFiniteDouble(parts[2], &v[2])) {
       return Bad(field, Quoted(rest) + " (sweep of " + info->key +
                             ") is not from:to:step or a list v1,v2,...");
     }
@@ -128,9 +106,9 @@ Status ParseSweepText(std::string_view text, std::string_view field,
   }
   out->key = info->key;
   out->values.clear();
-  for (std::string_view part : split(rest, ',')) {
+  for (std::string_view part : SplitAt(rest, ',')) {
     double v;
-    if (!ParseDouble(part, &v)) {
+    if (!ParseFiniteDouble(part, &v)) {
       return Bad(field, Quoted(part) + " (sweep of " + info->key +
                             ") is not a number");
     }

@@ -4,15 +4,7 @@
 # Usage: cli_test.sh path/to/platoonlab
 set -u
 BIN=${1:?usage: cli_test.sh path/to/platoonlab}
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-passed=0
-failed=0
-check() {  # check "description" command...
-  local what=$1
-  shift
-  if "$@"; then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL: $what" >&2; fi
-}
+. "$(dirname "$0")/check_lib.sh"
 
 # A study: table on stdout, JSON document, byte-identical for 1 and 2 threads.
 "$BIN" run --algorithms SD,DB --mpr 0:1:0.5 --iterations 300 --seed 7 --threads 1 \
@@ -195,5 +187,4 @@ bad_reproduce "--calibrate: 'hv.reaction' is not a real-valued parameter" --out 
   --calibrate hv.reaction
 bad_reproduce "--tked-iterations" --out "$T/repro" --tked-iterations 1
 
-echo "$passed passed, $failed failed"
-test "$failed" -eq 0
+finish

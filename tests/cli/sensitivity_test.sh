@@ -7,15 +7,7 @@
 # Usage: sensitivity_test.sh path/to/platoonlab
 set -u
 BIN=${1:?usage: sensitivity_test.sh path/to/platoonlab}
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-passed=0
-failed=0
-check() {  # check "description" command...
-  local what=$1
-  shift
-  if "$@"; then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL: $what" >&2; fi
-}
+. "$(dirname "$0")/check_lib.sh"
 
 mkdir "$T/out"
 "$BIN" sensitivity --algorithm SD --mpr 0.5 --iterations 150 --seed 4 \
@@ -69,5 +61,4 @@ bad "--mpr: takes one MPR" --mpr 0,0.5
 bad "--algorithm: takes one algorithm" --algorithm SD,DB
 bad "--keys: 'kinematics.tau_s' is listed twice" --keys kinematics.tau_s,kinematics.tau_s
 
-echo "$passed passed, $failed failed"
-test "$failed" -eq 0
+finish

@@ -6,15 +6,7 @@
 # Usage: sweep_test.sh path/to/platoonlab
 set -u
 BIN=${1:?usage: sweep_test.sh path/to/platoonlab}
-T=$(mktemp -d)
-trap 'rm -rf "$T"' EXIT
-passed=0
-failed=0
-check() {  # check "description" command...
-  local what=$1
-  shift
-  if "$@"; then passed=$((passed + 1)); else failed=$((failed + 1)); echo "FAIL: $what" >&2; fi
-}
+. "$(dirname "$0")/check_lib.sh"
 
 KEY=hv.reaction_time_s.mean
 "$BIN" run --algorithms SD,DB --mpr 0,0.5 --iterations 120 --seed 9 --threads 1 \
@@ -83,5 +75,4 @@ bad "is listed twice" --sweep $KEY=1,1.2,1
 bad "is not KEY=from:to:step" --sweep $KEY
 bad "3 sweeps; at most 2" --sweep $KEY=1 --sweep sd.time_headway_s=1 --sweep icv.comm_delay_steps=1
 
-echo "$passed passed, $failed failed"
-test "$failed" -eq 0
+finish

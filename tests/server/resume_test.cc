@@ -11,6 +11,21 @@
 namespace platoonlab::testing {
 namespace {
 
+// Kills the server with SIGKILL once the study at `path` is 5 % done, and
+// checks that it was not 80 % done yet.
+void Kill9Between5And80Percent(ServerProcess& server, const std::string& path) {
+  auto cli = server.Client();
+  int progress = 0;
+  for (int i = 0; i < 2000 && progress < 5; ++i) {
+    auto r = cli->Get(path.c_str());
+    if (r && r->status == 200) progress = json::parse(r->body)["progress"];
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  server.Kill9();
+  ASSERT_GE(progress, 5);
+  ASSERT_LT(progress, 80) << "the study ran too fast to be interrupted";
+}
+
 TEST(ResumeTest, Kill9MidStudyThenRestartGivesTheUninterruptedResult) {
   TempDir dir;
   ServerProcess server(dir.path(), {"--workers", "1"});
@@ -26,15 +41,7 @@ TEST(ResumeTest, Kill9MidStudyThenRestartGivesTheUninterruptedResult) {
   const std::string path = "/api/v1/studies/" + std::to_string(id);
 
   // Kill it between 5 % and 80 % done, without warning.
-  int progress = 0;
-  for (int i = 0; i < 2000 && progress < 5; ++i) {
-    auto r = cli->Get(path.c_str());
-    if (r && r->status == 200) progress = json::parse(r->body)["progress"];
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  }
-  server.Kill9();
-  ASSERT_GE(progress, 5);
-  ASSERT_LT(progress, 80) << "the study ran too fast to be interrupted";
+  ASSERT_NO_FATAL_FAILURE(Kill9Between5And80Percent(server, path));
 
   ASSERT_TRUE(server.Start());
   cli = server.Client();
@@ -97,15 +104,7 @@ TEST(ResumeTest, ALeadProfileIsStoredWithTheStudyAndResumes) {
   const int64_t id = created["id"];
   const std::string path = "/api/v1/studies/" + std::to_string(id);
 
-  int progress = 0;
-  for (int i = 0; i < 2000 && progress < 5; ++i) {
-    auto r = cli->Get(path.c_str());
-    if (r && r->status == 200) progress = json::parse(r->body)["progress"];
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  }
-  server.Kill9();
-  ASSERT_GE(progress, 5);
-  ASSERT_LT(progress, 80) << "the study ran too fast to be interrupted";
+  ASSERT_NO_FATAL_FAILURE(Kill9Between5And80Percent(server, path));
 
   ASSERT_TRUE(server.Start());
   cli = server.Client();
