@@ -2,37 +2,14 @@
 // with vega under node (no browser): the marks each figure is meant to draw exist.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import path from 'node:path';
-import { fileURLToPath, pathToFileURL } from 'node:url';
 import { crashRateSpec, crashByCarSpec, energySpec, histogramSpec, crashLocationSpec } from '../../../web/js/specs/study.js';
 import { compareCrashRateSpec } from '../../../web/js/specs/compare.js';
 import { spaceTimeSpec, speedSpec } from '../../../web/js/specs/replay.js';
 import { paperFigures } from '../../../web/js/specs/paper.js';
 import { summary, point, trajectory } from './fixtures.mjs';
+import { renderMarks } from './render.mjs';
 
-const modules = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../../../web/node_modules');
-const vl = await import(pathToFileURL(path.join(modules, 'vega-lite/build/index.js')).href);
-const vega = await import(pathToFileURL(path.join(modules, 'vega/build/vega.module.js')).href);
-
-// Renders a spec headless and counts the scenegraph items of each data mark type.
-async function marks(spec) {
-  const s = { ...spec, width: 500 }; // "container" needs a page
-  const { spec: vg } = vl.compile(s);
-  const view = new vega.View(vega.parse(vg), { renderer: 'none' });
-  await view.runAsync();
-  const counts = {};
-  const walk = (node) => {
-    if (!node) return;
-    if (node.marktype && node.role === 'mark') {
-      counts[node.marktype] = (counts[node.marktype] || 0) + (node.marktype === 'line' || node.marktype === 'area' ? (node.items.length ? 1 : 0) : node.items.length);
-    }
-    for (const item of node.items || []) walk(item);
-  };
-  walk(view.scenegraph().root);
-  const svg = await view.toSVG();
-  view.finalize();
-  return { counts, svg };
-}
+const marks = renderMarks;
 
 test('crash rate vs MPR: a line and a CI band per algorithm', async () => {
   const { counts, svg } = await marks(crashRateSpec(summary(['SD', 'DB', 'SMC'], [0, 0.5, 1])));

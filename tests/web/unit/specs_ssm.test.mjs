@@ -4,33 +4,13 @@
 // draw nothing; rendered headless with the pinned vega-lite and vega.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import path from 'node:path';
-import { fileURLToPath, pathToFileURL } from 'node:url';
 import { SSM_MEASURES, ssmRows, ssmSpec, ssmByCarRows, ssmByCarSpec, hasSsm, unrecordedPoints } from '../../../web/js/specs/ssm.js';
 import { compareSsmSpec, compareSsmByCarSpec } from '../../../web/js/specs/compare.js';
 import { summaryTable } from '../../../web/js/tables.js';
 import { summary, summary2, ssmOf } from './fixtures.mjs';
+import { renderMarks } from './render.mjs';
 
-const modules = path.resolve(path.dirname(fileURLToPath(import.meta.url)), '../../../web/node_modules');
-const vl = await import(pathToFileURL(path.join(modules, 'vega-lite/build/index.js')).href);
-const vega = await import(pathToFileURL(path.join(modules, 'vega/build/vega.module.js')).href);
-
-async function marks(spec) {
-  const { spec: vg } = vl.compile({ ...spec, width: 500 });
-  const view = new vega.View(vega.parse(vg), { renderer: 'none' });
-  await view.runAsync();
-  const counts = {};
-  const walk = (node) => {
-    if (!node) return;
-    if (node.marktype && node.role === 'mark') {
-      counts[node.marktype] = (counts[node.marktype] || 0) + (node.marktype === 'line' || node.marktype === 'area' ? (node.items.length ? 1 : 0) : node.items.length);
-    }
-    for (const item of node.items || []) walk(item);
-  };
-  walk(view.scenegraph().root);
-  view.finalize();
-  return counts;
-}
+const marks = async (spec) => (await renderMarks(spec)).counts;
 
 test('every measure vs MPR: the mean and its CI per point, a line and a band per algorithm', async () => {
   const s = summary2(['SD', 'DB', 'TKED'], [0, 0.5, 1]);
