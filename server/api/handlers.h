@@ -72,6 +72,8 @@ class Handlers {
   ApiResponse Trajectory(ApiRequest& req);
   ApiResponse Claims(ApiRequest& req);
   ApiResponse Compare(ApiRequest& req);  // compare_handler.cc
+  // Every point against a baseline point (compare_handler.cc).
+  ApiResponse Differences(ApiRequest& req);
   ApiResponse OpenApi(ApiRequest& req);
   ApiResponse Health(ApiRequest& req);
   ApiResponse Metrics(ApiRequest& req);

@@ -413,6 +413,24 @@ constexpr const char* kDocument = R"json({
               "difference": {"type": ["number", "null"]}, "ci95": {"type": ["array", "null"], "items": {"type": "number"}}, "p": {"type": ["number", "null"]},
               "note": {"type": "string"}, "paired": {"type": "string"}}}}}},
           "400": {"$ref": "#/components/responses/Problem"},
+          "404": {"$ref": "#/components/responses/Problem"}}}},
+    "/api/v1/studies/{id}/differences": {
+      "parameters": [{"$ref": "#/components/parameters/id"}],
+      "get": {"summary": "every point of a study (or those the filters name) against one baseline point, paired by iteration: what /compare?a=POINT&b=BASELINE answers, for all points in one pass over the records",
+        "parameters": [
+          {"name": "baseline", "in": "query", "required": true, "schema": {"type": "string"}, "description": "ALGORITHM@MPR, with @KEY=VALUE for every swept key"},
+          {"name": "metric", "in": "query", "schema": {"type": "string", "enum": ["crash_rate", "any_crash_probability", "mean_crashes_per_iteration", "mean_energy_loss_per_iteration_kj", "energy_loss_per_crash_kj"], "default": "crash_rate"}},
+          {"name": "algorithm", "in": "query", "schema": {"type": "string"}, "description": "only this algorithm's points"},
+          {"name": "mpr", "in": "query", "schema": {"type": "number"}, "description": "only the points at this MPR; sweep.<key>=value filters likewise"}],
+        "responses": {"200": {"description": "one entry per point, in the study's order (algorithm, then sweep point, then MPR)",
+          "content": {"application/json": {"schema": {"type": "object", "required": ["baseline", "metric", "points"],
+            "properties": {"baseline": {"type": "string"}, "metric": {"type": "string"}, "paired": {"type": "string"},
+              "points": {"type": "array", "items": {"type": "object", "required": ["point", "algorithm", "mpr", "n", "difference", "ci95", "p"],
+                "properties": {"point": {"type": "string"}, "algorithm": {"type": "string"}, "mpr": {"type": "number"},
+                  "sweep": {"type": "object", "additionalProperties": {"type": "number"}}, "n": {"type": "integer", "minimum": 0},
+                  "difference": {"type": ["number", "null"]}, "ci95": {"type": ["array", "null"], "items": {"type": "number"}},
+                  "p": {"type": ["number", "null"]}, "note": {"type": "string"}}}}}}}}},
+          "400": {"$ref": "#/components/responses/Problem"},
           "404": {"$ref": "#/components/responses/Problem"}}}}
   }
 })json";

@@ -45,6 +45,9 @@ void Handlers::Register(Router* router) {
       {"GET", "/api/v1/studies/{id}/claims", bind(&Handlers::Claims), true});
   router->Add(
       {"GET", "/api/v1/studies/{id}/compare", bind(&Handlers::Compare), true});
+  // Every point's paired difference to a baseline point (the heatmap's mode).
+  router->Add({"GET", "/api/v1/studies/{id}/differences",
+               bind(&Handlers::Differences), true});
 }
 
 }  // namespace platoonlab::api

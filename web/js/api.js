@@ -133,3 +133,22 @@ export function getTrajectory(id, { algorithm, mpr, iteration }) {
   const q = new URLSearchParams({ algorithm, mpr: String(mpr), iteration: String(iteration) });
   return request('GET', `${BASE}/studies/${encodeURIComponent(id)}/trajectory?${q}`);
 }
+
+// ---- Sweeps: two points compared, every point against a baseline point.
+// Points are named as web/js/sweep.js's pointName: "SD@0.5@hv.reaction_time_s.mean=1.2".
+export function getCompare(id, { a, b, metric = 'crash_rate' }) {
+  const q = new URLSearchParams({ a, b, metric });
+  return request('GET', `${BASE}/studies/${encodeURIComponent(id)}/compare?${q}`);
+}
+
+// `filters`: algorithm, mpr (each optional) to bound the points answered.
+export function getDifferences(id, { baseline, metric = 'crash_rate', ...filters }) {
+  const q = new URLSearchParams({ baseline, metric });
+  for (const [k, v] of Object.entries(filters)) if (v !== undefined && v !== null && v !== '') q.set(k, String(v));
+  return request('GET', `${BASE}/studies/${encodeURIComponent(id)}/differences?${q}`);
+}
+
+// platoonlab.sensitivity/1 of a sensitivity study; 404 for a study of another kind.
+export function getSensitivity(id) {
+  return request('GET', `${BASE}/studies/${encodeURIComponent(id)}/sensitivity`);
+}

@@ -12,6 +12,7 @@ import { compareCrashRateSpec, compareEnergySpec, compareLocationSpec, compareSs
 import { SSM_MEASURES, SSM_CRASH_MEASURES, hasSsm } from '../specs/ssm.js';
 import { ChartSlot } from '../charts.js';
 import { h, clear, errorBox } from '../dom.js';
+import { mountPointCompare } from './compare_points.js';
 
 export function render(root, route, ctx) {
   ctx.setTitle('Compare studies');
@@ -53,7 +54,10 @@ export function render(root, route, ctx) {
   }).catch((e) => { if (alive) clear(list).append(errorBox(e, 'Could not list the studies')); });
 
   if (ids.length < 2) {
-    root.append(h('p', {}, 'Pick two or more studies (for example the same study with one parameter changed).'));
+    root.append(h('p', {}, 'Pick two or more studies (for example the same study with one parameter changed), '
+      + 'or one study to compare two of its points.'));
+    // One study: two of its points (sweep values included), paired by the server.
+    if (ids.length === 1) mountPointCompare(root, { id: ids[0], query: route.query || {}, ctx, alive: () => alive });
     return () => { alive = false; };
   }
 

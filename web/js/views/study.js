@@ -17,6 +17,8 @@ import { summaryTable, flattenConfig, configValueText } from '../tables.js';
 import { summaryCsv } from '../downloads.js';
 import { ChartSlot, download } from '../charts.js';
 import { h, clear, errorBox, formatTime, progressBar, setProgress, poller } from '../dom.js';
+import { mountSweep } from './sweep_section.js';
+import { mountTornado } from './tornado_section.js';
 
 export function render(root, route, ctx) {
   const id = route.id;
@@ -30,7 +32,7 @@ export function render(root, route, ctx) {
   const jsonBtn = h('button', { type: 'button', disabled: true }, 'Download summary (JSON)');
   const csvBtn = h('button', { type: 'button', disabled: true }, 'Download summary (CSV)');
   const replayLink = h('a', { class: 'button', href: replayHash(id) }, 'Replay an iteration');
-  const compareLink = h('a', { class: 'button', href: compareHash([id]) }, 'Compare with other studies');
+  const compareLink = h('a', { class: 'button', href: compareHash([id]) }, 'Compare with other studies or two points');
   const paperLink = h('a', { class: 'button', href: paperHash(id) }, 'The paper\'s claims');
   const problems = h('div', { class: 'problems' });
   root.append(title, meta, pb.wrap, stateLine,
@@ -88,6 +90,12 @@ export function render(root, route, ctx) {
   const crashRate = new ChartSlot(trendGrid, 'crash-rate', { onError: onChartError });
   const energy = new ChartSlot(trendGrid, 'energy', { onError: onChartError });
   const locationChart = new ChartSlot(locGrid, 'crash-location', { onError: onChartError });
+  // A sweep study's lines and heatmap, a sensitivity study's tornado charts (first).
+  const sweep = mountSweep(figures, { id, ctx, onChartError, stem: () => `study-${id}` });
+  // Outside `figures`: a sensitivity study's document does not wait for a summary.
+  const tornadoHost = h('div', { class: 'tornado-host' });
+  waiting.before(tornadoHost);
+  const tornado = mountTornado(tornadoHost, { id, ctx, onChartError, stem: () => `study-${id}` });
   const byCar = new Map();
   const hists = new Map();
   const ssmCharts = new Map();
@@ -260,6 +268,7 @@ export function render(root, route, ctx) {
     energy.fileStem = `${stem()}-energy-loss`;
     crashRate.update(crashRateSpec(s));
     energy.update(energySpec(s));
+    sweep.update(s);
     drawByCar();
     drawHistograms();
     drawLocation();
@@ -286,6 +295,7 @@ export function render(root, route, ctx) {
       const r = await getStudy(id);
       s = r.data;
       if (r.changed || !study) showStudy(s);
+      await tornado.poll(s);
     } catch (e) {
       reportOnce(e, 'Could not load the study');
       if (e instanceof ApiError && e.status === 404) { finalDone = true; waiting.hidden = true; pb.wrap.hidden = true; }
@@ -309,6 +319,8 @@ export function render(root, route, ctx) {
     stop();
     for (const slot of [crashRate, energy, locationChart, ...byCar.values(), ...hists.values(), ...ssmCharts.values()]) slot.destroy();
     ssmCar?.destroy();
+    sweep.destroy();
+    tornado.destroy();
   };
 }
 
