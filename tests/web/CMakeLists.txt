@@ -21,3 +21,11 @@ add_test(NAME web_report
   COMMAND ${NODE_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/report.test.mjs
           $<TARGET_FILE:platoonlab> ${CMAKE_SOURCE_DIR}/web)
 set_tests_properties(web_report PROPERTIES LABELS web TIMEOUT 180)
+
+# The sweep views in Chromium (~30 s): a 1-D and a 2-D sweep study's lines and
+# heatmap, the paired-difference mode, two sweep points compared, a sensitivity
+# study's tornado (skipped while the server has none); screenshots in artifacts/.
+add_test(NAME web_browser_sweep
+  COMMAND ${NODE_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/sweep_browser.test.mjs
+          $<TARGET_FILE:platoonlab> ${CMAKE_SOURCE_DIR}/web ${CMAKE_BINARY_DIR})
+set_tests_properties(web_browser_sweep PROPERTIES LABELS web TIMEOUT 180)

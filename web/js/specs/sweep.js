@@ -62,6 +62,20 @@ export function heatmapRows(summary, measureKey, { algorithm, mpr, xKey, yKey })
   return rows;
 }
 
+// `dark` on the rows whose cell colour is dark: the low end of viridis
+// (sequential) or both ends of a diverging scale around 0.
+function markDark(rows, diverging) {
+  const vals = rows.map((r) => r.value).filter((v) => typeof v === 'number');
+  const lo = Math.min(...vals);
+  const hi = Math.max(...vals);
+  const extent = Math.max(...vals.map(Math.abs));
+  for (const r of rows) {
+    if (typeof r.value !== 'number') { r.dark = false; continue; }
+    r.dark = diverging ? extent > 0 && Math.abs(r.value) / extent > 0.6 : hi > lo && (r.value - lo) / (hi - lo) < 0.45;
+  }
+  return rows;
+}
+
 // The grid's axes: ordinal, the values in ascending order (y upwards).
 function gridEncoding(rows, xKey, yKey) {
   const xs = [...new Set(rows.map((r) => r.x))].sort((a, b) => a - b);
@@ -72,17 +86,23 @@ function gridEncoding(rows, xKey, yKey) {
   };
 }
 
-function textLayer(xy) {
+// The cells' numbers, with the cells' tooltip (the text covers the cell's middle),
+// white on the dark cells (`dark`, set by markDark).
+function textLayer(xy, tooltip) {
   return {
     mark: { type: 'text', fontSize: 11 },
-    encoding: { ...xy, text: { field: 'label' }, color: { value: '#111' } },
+    encoding: { ...xy, text: { field: 'label' }, color: { condition: { test: 'datum.dark', value: '#fff' }, value: '#111' }, tooltip },
   };
 }
 
 export function heatmapSpec(summary, measureKey, { algorithm, mpr, xKey, yKey }) {
   const info = sweepMeasure(measureKey);
-  const rows = heatmapRows(summary, measureKey, { algorithm, mpr, xKey, yKey });
+  const rows = markDark(heatmapRows(summary, measureKey, { algorithm, mpr, xKey, yKey }), false);
   const xy = gridEncoding(rows, xKey, yKey);
+  const tooltip = [{ field: 'x', title: xKey }, { field: 'y', title: yKey },
+    { field: 'value', title: info.label, format: info.format },
+    { field: 'lo', title: 'CI95 low', format: info.format }, { field: 'hi', title: 'CI95 high', format: info.format },
+    { field: 'ci_width', title: 'CI95 width', format: info.format }, { field: 'iterations' }];
   return {
     ...base(`${algorithm}: ${info.label} at MPR ${formatMpr(mpr)}`,
       `${info.label} of ${algorithm} at MPR ${formatMpr(mpr)} over ${xKey} and ${yKey}, one cell per sweep point; the CI width on hover`),
@@ -94,13 +114,10 @@ export function heatmapSpec(summary, measureKey, { algorithm, mpr, xKey, yKey })
         encoding: {
           ...xy,
           color: { field: 'value', type: 'quantitative', title: info.label, scale: { scheme: 'viridis' } },
-          tooltip: [{ field: 'x', title: xKey }, { field: 'y', title: yKey },
-            { field: 'value', title: info.label, format: info.format },
-            { field: 'lo', title: 'CI95 low', format: info.format }, { field: 'hi', title: 'CI95 high', format: info.format },
-            { field: 'ci_width', title: 'CI95 width', format: info.format }, { field: 'iterations' }],
+          tooltip,
         },
       },
-      textLayer(xy),
+      textLayer(xy, tooltip),
     ],
   };
 }
@@ -126,9 +143,13 @@ export function differenceRows(doc, { algorithm, mpr, xKey, yKey, baseline = nul
 
 export function differenceHeatmapSpec(doc, { algorithm, mpr, xKey, yKey, measureKey, baseline = null }) {
   const info = sweepMeasure(measureKey);
-  const rows = differenceRows(doc, { algorithm, mpr, xKey, yKey, baseline });
+  const rows = markDark(differenceRows(doc, { algorithm, mpr, xKey, yKey, baseline }), true);
   const xy = gridEncoding(rows, xKey, yKey);
   const extent = Math.max(1e-12, ...rows.map((r) => Math.abs(r.value || 0)));
+  const tooltip = [{ field: 'x', title: xKey }, { field: 'y', title: yKey },
+    { field: 'value', title: 'difference', format: info.format },
+    { field: 'lo', title: 'CI95 low', format: info.format }, { field: 'hi', title: 'CI95 high', format: info.format },
+    { field: 'ci_width', title: 'CI95 width', format: info.format }, { field: 'p', format: '.3g' }, { field: 'n' }];
   return {
     ...base(`${algorithm}: ${info.label} − baseline at MPR ${formatMpr(mpr)}`,
       `Paired difference of ${info.label} to the baseline point ${doc.baseline} (same platoons), one cell per sweep point; the CI and p on hover`),
@@ -141,10 +162,7 @@ export function differenceHeatmapSpec(doc, { algorithm, mpr, xKey, yKey, measure
           ...xy,
           color: { field: 'value', type: 'quantitative', title: `${info.label} − baseline`,
             scale: { scheme: 'blueorange', domain: [-extent, extent] } },
-          tooltip: [{ field: 'x', title: xKey }, { field: 'y', title: yKey },
-            { field: 'value', title: 'difference', format: info.format },
-            { field: 'lo', title: 'CI95 low', format: info.format }, { field: 'hi', title: 'CI95 high', format: info.format },
-            { field: 'ci_width', title: 'CI95 width', format: info.format }, { field: 'p', format: '.3g' }, { field: 'n' }],
+          tooltip,
         },
       },
       {
@@ -152,7 +170,7 @@ export function differenceHeatmapSpec(doc, { algorithm, mpr, xKey, yKey, measure
         transform: [{ filter: 'datum.baseline' }],
         encoding: xy,
       },
-      textLayer(xy),
+      textLayer(xy, tooltip),
     ],
   };
 }

@@ -268,7 +268,7 @@ export function render(root, route, ctx) {
     energy.fileStem = `${stem()}-energy-loss`;
     crashRate.update(crashRateSpec(s));
     energy.update(energySpec(s));
-    sweep.update(s);
+    sweep.update(s, { kind: study && study.kind });
     drawByCar();
     drawHistograms();
     drawLocation();

@@ -145,10 +145,13 @@ export function mountSweep(parent, { id, ctx, onChartError, stem }) {
 
   return {
     section,
-    update(s) {
+    // `kind`: the study's; a sensitivity study's one-at-a-time "sweep" is its
+    // tornado's (views/tornado_section.js), not a grid to draw here.
+    update(s, { kind } = {}) {
       const keys = sweepKeysOf(s);
-      section.hidden = !keys.length;
-      if (!keys.length) return;
+      const grid = kind !== 'sensitivity' && keys.length >= 1 && keys.length <= 2;
+      section.hidden = !grid;
+      if (!grid) return;
       summary = s;
       const n = new Set(s.points.map((p) => JSON.stringify(p.sweep))).size;
       intro.textContent = `${n} sweep points over ${keys.join(' × ')}, every algorithm and MPR; iteration j is the same platoon at every point wherever the swept parameter does not change the draws (docs/model.md, "Sweeps").`;

@@ -2,7 +2,8 @@
 // "sensitivity"): GET .../sensitivity answers the platoonlab.sensitivity/1
 // document of `platoonlab sensitivity`; one tornado per measure (crash rate,
 // energy loss), one-sided parameters marked. A 404 means the study is not a
-// sensitivity study (the section stays hidden); 409/503 mean "not yet".
+// sensitivity study (the section stays hidden); 409/503 mean "not yet"; a
+// document with "partial": true (a running study) is drawn and fetched again.
 
 import { getSensitivity, ApiError } from '../api.js';
 import { formatNumber } from '../format.js';
@@ -38,12 +39,13 @@ export function mountTornado(parent, { id, ctx, onChartError, stem }) {
       try {
         const r = await getSensitivity(id);
         doc = r.data;
-        state = 'done';
+        // While the study runs the document is partial: drawn, and fetched again.
+        state = doc.partial ? 'waiting' : 'done';
         jsonBtn.disabled = false;
         const one = (doc.parameters || []).filter((p) => p.one_sided).map((p) => p.key);
         note.textContent = `${doc.algorithm} at MPR ${formatNumber(doc.mpr)}, ${doc.iterations} iterations, seed ${doc.seed}: `
           + `each parameter moved one step down and up on the same platoons (relative step ${formatNumber(doc.relative_step)}); `
-          + `bars are the paired change, lines its 95 % interval${one.length ? `; one-sided: ${one.join(', ')}` : ''}.`;
+          + `bars are the paired change, lines its 95 % interval${one.length ? `; one-sided: ${one.join(', ')}` : ''}.${doc.partial ? ' Partial: the study is still running.' : ''}`;
         TORNADO_MEASURES.forEach((m, i) => slots[i].update(tornadoSpec(doc, m.key)));
       } catch (e) {
         if (e instanceof ApiError && e.status === 404) { state = 'none'; section.hidden = true; return; }
