@@ -53,8 +53,12 @@ export function mountSweep(parent, { id, ctx, onChartError, stem }) {
   section.append(intro, controls, linesGrid, heatBox);
   parent.prepend(section);
 
-  const lines = new ChartSlot(linesGrid, 'sweep-lines', { onError: onChartError });
-  const heat = new ChartSlot(heatGrid, 'sweep-heatmap', { onError: onChartError });
+  // The chart slots exist once there is something to draw (a study without a
+  // sweep has none: every figure of the page renders).
+  let linesSlot = null;
+  let heatSlot = null;
+  const lines = () => linesSlot || (linesSlot = new ChartSlot(linesGrid, 'sweep-lines', { onError: onChartError }));
+  const heat = () => heatSlot || (heatSlot = new ChartSlot(heatGrid, 'sweep-heatmap', { onError: onChartError }));
   let summary = null;
   let state = { measure: 'crash_rate', mpr: null, y: null, algorithm: null, bx: null, by: null };
   let diffKey = '';
@@ -80,7 +84,7 @@ export function mountSweep(parent, { id, ctx, onChartError, stem }) {
     const key = `${baseline}|${info.pairedMetric}|${summary.points.map((p) => p.iterations).join(',')}`;
     const opts = { algorithm: state.algorithm, mpr: state.mpr, xKey, yKey, measureKey: state.measure, baseline: { x: state.bx, y: state.by } };
     if (key === diffKey && diffDoc) {
-      heat.update(differenceHeatmapSpec(diffDoc, opts));
+      heat().update(differenceHeatmapSpec(diffDoc, opts));
       return true;
     }
     diffKey = key;
@@ -90,7 +94,7 @@ export function mountSweep(parent, { id, ctx, onChartError, stem }) {
       if (!alive || diffKey !== key) return;
       diffDoc = data;
       diffNote.textContent = `${info.label} of each cell − the baseline ${baseline}, paired by iteration (the same platoons); the 95 % interval, its width and p on hover.`;
-      heat.update(differenceHeatmapSpec(data, opts));
+      heat().update(differenceHeatmapSpec(data, opts));
     }).catch((e) => {
       if (!alive || diffKey !== key) return;
       diffKey = '';
@@ -119,8 +123,8 @@ export function mountSweep(parent, { id, ctx, onChartError, stem }) {
       fixed[yKey] = state.y;
     }
     yWrap.hidden = !yKey;
-    lines.fileStem = `${stem()}-sweep-${state.measure}-mpr-${formatMpr(state.mpr)}`;
-    lines.update(sweepLinesSpec(summary, state.measure, { key: xKey, mpr: state.mpr, fixed }));
+    lines().fileStem = `${stem()}-sweep-${state.measure}-mpr-${formatMpr(state.mpr)}`;
+    lines().update(sweepLinesSpec(summary, state.measure, { key: xKey, mpr: state.mpr, fixed }));
 
     heatBox.hidden = !yKey;
     if (!yKey) return;
@@ -136,11 +140,11 @@ export function mountSweep(parent, { id, ctx, onChartError, stem }) {
     fill(bxSel, xs.map((v) => [v, formatNumber(v)]), state.bx);
     fill(bySel, ys.map((v) => [v, formatNumber(v)]), state.by);
     baselineWrap.hidden = !diffBox.checked;
-    heat.fileStem = `${stem()}-heatmap-${state.algorithm}-${state.measure}${diffBox.checked ? '-difference' : ''}-mpr-${formatMpr(state.mpr)}`;
-    heat.figure.dataset.mode = diffBox.checked ? 'difference' : 'value';
+    heat().fileStem = `${stem()}-heatmap-${state.algorithm}-${state.measure}${diffBox.checked ? '-difference' : ''}-mpr-${formatMpr(state.mpr)}`;
+    heat().figure.dataset.mode = diffBox.checked ? 'difference' : 'value';
     if (diffBox.checked && drawDifferences(keys)) return;
     if (!diffBox.checked) diffNote.textContent = '';
-    heat.update(heatmapSpec(summary, state.measure, { algorithm: state.algorithm, mpr: state.mpr, xKey, yKey }));
+    heat().update(heatmapSpec(summary, state.measure, { algorithm: state.algorithm, mpr: state.mpr, xKey, yKey }));
   }
 
   return {
@@ -157,6 +161,6 @@ export function mountSweep(parent, { id, ctx, onChartError, stem }) {
       intro.textContent = `${n} sweep points over ${keys.join(' × ')}, every algorithm and MPR; iteration j is the same platoon at every point wherever the swept parameter does not change the draws (docs/model.md, "Sweeps").`;
       draw();
     },
-    destroy() { alive = false; lines.destroy(); heat.destroy(); section.remove(); },
+    destroy() { alive = false; linesSlot?.destroy(); heatSlot?.destroy(); section.remove(); },
   };
 }

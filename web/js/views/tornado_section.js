@@ -18,11 +18,18 @@ export function mountTornado(parent, { id, ctx, onChartError, stem }) {
   const grid = h('div', { class: 'chart-grid' });
   section.append(note, h('div', { class: 'actions' }, jsonBtn), grid);
   parent.prepend(section);
-  const slots = TORNADO_MEASURES.map((m) => {
-    const slot = new ChartSlot(grid, `tornado-${m.key}`, { onError: onChartError });
-    slot.fileStem = `${stem()}-tornado-${m.key}`;
-    return slot;
-  });
+  // Made when the document arrives (a study of another kind has none).
+  let slots = [];
+  const ensureSlots = () => {
+    if (!slots.length) {
+      slots = TORNADO_MEASURES.map((m) => {
+        const slot = new ChartSlot(grid, `tornado-${m.key}`, { onError: onChartError });
+        slot.fileStem = `${stem()}-tornado-${m.key}`;
+        return slot;
+      });
+    }
+    return slots;
+  };
   let doc = null;
   let state = 'unknown'; // unknown | none | waiting | done
   jsonBtn.addEventListener('click', () => download('sensitivity.json',
@@ -46,7 +53,7 @@ export function mountTornado(parent, { id, ctx, onChartError, stem }) {
         note.textContent = `${doc.algorithm} at MPR ${formatNumber(doc.mpr)}, ${doc.iterations} iterations, seed ${doc.seed}: `
           + `each parameter moved one step down and up on the same platoons (relative step ${formatNumber(doc.relative_step)}); `
           + `bars are the paired change, lines its 95 % interval${one.length ? `; one-sided: ${one.join(', ')}` : ''}.${doc.partial ? ' Partial: the study is still running.' : ''}`;
-        TORNADO_MEASURES.forEach((m, i) => slots[i].update(tornadoSpec(doc, m.key)));
+        TORNADO_MEASURES.forEach((m, i) => ensureSlots()[i].update(tornadoSpec(doc, m.key)));
       } catch (e) {
         if (e instanceof ApiError && e.status === 404) { state = 'none'; section.hidden = true; return; }
         if (e instanceof ApiError && (e.status === 409 || e.status === 503)) {
