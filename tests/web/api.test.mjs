@@ -156,3 +156,31 @@ test('every call resolves to {status, data, changed}; a 304 says so with the cac
   await assert.rejects(api.getStudy(999999), (e) => e instanceof api.ApiError && e.status === 404);
   await assert.rejects(api.getClaims(id), (e) => e instanceof api.ApiError && e.status === 409 && /dismissed/.test(e.message));
 });
+
+// ---- Sweeps: getCompare, getDifferences, getSensitivity (web/js/api.js).
+test('a sweep study: two points compared, every point against a baseline, no sensitivity document', async () => {
+  api.setToken(token);
+  const key = 'hv.reaction_time_s.mean';
+  const created = await api.createStudy({ algorithms: ['SD'], mpr: [0.5], iterations: 20, seed: 3, sweep: [{ key, values: [0.8, 1.6] }] });
+  const id = created.data.id;
+  for (let i = 0; i < 300; i++) {
+    const s = await api.getStudy(id);
+    if (!['accepted', 'running'].includes(s.data.status)) break;
+    await new Promise((r) => setTimeout(r, 100));
+  }
+  const a = `SD@0.5@${key}=1.6`;
+  const b = `SD@0.5@${key}=0.8`;
+  const cmp = await api.getCompare(id, { a, b, metric: 'crash_rate' });
+  assert.deepEqual(Object.keys(cmp).sort(), ['changed', 'data', 'status']);
+  assert.equal(cmp.data.a, a);
+  assert.equal(cmp.data.n, 20);
+  const diff = await api.getDifferences(id, { baseline: b, metric: 'crash_rate', algorithm: 'SD', mpr: '0.5' });
+  assert.equal(diff.data.points.length, 2);
+  const there = diff.data.points.find((p) => p.sweep[key] === 1.6);
+  assert.equal(there.difference, cmp.data.difference);
+  assert.ok(sent.some((s) => String(s.url).includes('/differences?') && String(s.url).includes('algorithm=SD')));
+  await assert.rejects(api.getDifferences(id, { baseline: 'SD@0.5' }), (e) => e instanceof api.ApiError && e.status === 400
+    && e.errors.some((x) => x.field === 'baseline'));
+  // Not a sensitivity study: 404 (also where the server has no such endpoint).
+  await assert.rejects(api.getSensitivity(id), (e) => e instanceof api.ApiError && e.status === 404);
+});

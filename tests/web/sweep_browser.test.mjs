@@ -207,6 +207,23 @@ async function main() {
       .querySelector('.chart-canvas').textContent.includes('MPR 1'), null, { timeout: 10000 });
     m = await linesMatch(1);
     check('1-D: choosing MPR 1 draws the summary\'s numbers at MPR 1', m.ok, m.detail);
+    // The figures vs MPR are those of one sweep point (the first, then the one chosen).
+    const atPoint = async (rt) => {
+      const labels = await markLabels(page, 'crash-rate', 'symbol');
+      const want = sum1.points.filter((p) => Math.abs(p.sweep[RT] - rt) < 1e-9);
+      const missing = want.filter((p) => !labels.some((l) => l.includes(`algorithm: ${p.algorithm}`) && l.includes(`MPR: ${p.mpr}`)
+        && Math.abs(Number((/crash rate: ([-0-9.e]+)/.exec(l) || [])[1]) - p.crash_rate) < 1e-5));
+      return { ok: labels.length === want.length && !missing.length, detail: `${labels.length} marks, ${missing.length} of ${want.length} missing; ${labels[0]}` };
+    };
+    let at = await atPoint(xs[0]);
+    check('sweep study: the crash rate vs MPR is that of the first sweep point', at.ok, at.detail);
+    await page.selectOption('#sweep-at-0', String(xs[xs.length - 1]));
+    for (let i = 0; i < 40; i++) { // the chart redraws asynchronously
+      at = await atPoint(xs[xs.length - 1]);
+      if (at.ok) break;
+      await sleep(250);
+    }
+    check('sweep study: choosing another sweep point redraws the figures vs MPR with its numbers', at.ok, at.detail);
     await page.selectOption('#sweep-measure', 'ssm.tet_s');
     await page.waitForFunction(() => document.querySelector('figure.chart[data-chart="sweep-lines"] .chart-canvas').textContent.includes('TET'), null, { timeout: 10000 });
     c = await counts(page, 'sweep-lines');

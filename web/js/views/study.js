@@ -91,7 +91,8 @@ export function render(root, route, ctx) {
   const energy = new ChartSlot(trendGrid, 'energy', { onError: onChartError });
   const locationChart = new ChartSlot(locGrid, 'crash-location', { onError: onChartError });
   // A sweep study's lines and heatmap, a sensitivity study's tornado charts (first).
-  const sweep = mountSweep(figures, { id, ctx, onChartError, stem: () => `study-${id}` });
+  const sweep = mountSweep(figures, { id, ctx, onChartError, stem: () => `study-${id}`,
+    onPointChange: () => { if (fullSummary) showSummary(fullSummary); } });
   // Outside `figures`: a sensitivity study's document does not wait for a summary.
   const tornadoHost = h('div', { class: 'tornado-host' });
   waiting.before(tornadoHost);
@@ -103,16 +104,17 @@ export function render(root, route, ctx) {
   let ssmMpr = null;
 
   let study = null;
-  let summary = null;
+  let summary = null; // what the MPR figures draw: a sweep study's points at one sweep point
+  let fullSummary = null; // the server's document (downloads, the sweep section)
   let histMprs = []; // the defaults near 0.2/0.5/0.8 until the user picks
   let histChosen = false;
   let locMpr = null;
 
   const stem = () => `study-${id}`;
   jsonBtn.addEventListener('click', () => download(`${stem()}-summary.json`,
-    new Blob([JSON.stringify(summary, null, 2)], { type: 'application/json' })));
+    new Blob([JSON.stringify(fullSummary, null, 2)], { type: 'application/json' })));
   csvBtn.addEventListener('click', () => download(`${stem()}-summary.csv`,
-    new Blob([summaryCsv(summary)], { type: 'text/csv' })));
+    new Blob([summaryCsv(fullSummary)], { type: 'text/csv' })));
   cancelBtn.addEventListener('click', async () => {
     cancelBtn.disabled = true;
     try { await cancelStudy(id); } catch (e) { ctx.reportError(e, 'Could not cancel the study'); }
@@ -258,7 +260,10 @@ export function render(root, route, ctx) {
     paramSummary.textContent = `Resolved parameters (${rows.length}, seed ${summary.seed ?? (study && study.seed) ?? '—'})`;
   }
 
-  function showSummary(s) {
+  function showSummary(full) {
+    fullSummary = full;
+    // A sweep study's MPR figures are those of one sweep point (chosen in its section).
+    const s = sweep.update(full, { kind: study && study.kind });
     summary = s;
     waiting.hidden = true;
     figures.hidden = false;
@@ -268,7 +273,6 @@ export function render(root, route, ctx) {
     energy.fileStem = `${stem()}-energy-loss`;
     crashRate.update(crashRateSpec(s));
     energy.update(energySpec(s));
-    sweep.update(s, { kind: study && study.kind });
     drawByCar();
     drawHistograms();
     drawLocation();
@@ -303,7 +307,7 @@ export function render(root, route, ctx) {
     }
     try {
       const r = await getSummary(id);
-      if (r.changed || !summary) showSummary(r.data);
+      if (r.changed || !fullSummary) showSummary(r.data);
       lastError = '';
     } catch (e) {
       // Before the first chunk is stored there may be no summary yet.

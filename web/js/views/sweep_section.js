@@ -8,7 +8,7 @@
 import { getDifferences } from '../api.js';
 import { formatMpr, formatNumber, sameMpr } from '../format.js';
 import { algorithmsOf, mprsOf, defaultMprChoices } from '../summary.js';
-import { sweepKeysOf, sweepValuesOf, availableMeasures, sweepMeasure, pointName } from '../sweep.js';
+import { sweepKeysOf, sweepValuesOf, availableMeasures, sweepMeasure, pointName, pointAt } from '../sweep.js';
 import { sweepLinesSpec, heatmapSpec, differenceHeatmapSpec } from '../specs/sweep.js';
 import { ChartSlot } from '../charts.js';
 import { h, clear } from '../dom.js';
@@ -23,7 +23,7 @@ function fill(select, items, value) {
   if (value !== undefined && value !== null) select.value = String(value);
 }
 
-export function mountSweep(parent, { id, ctx, onChartError, stem }) {
+export function mountSweep(parent, { id, ctx, onChartError, stem, onPointChange = () => {} }) {
   const section = h('section', { class: 'figure-group', id: 'fig-sweep', hidden: true }, h('h3', {}, 'Sweep'));
   const intro = h('p', { class: 'status', id: 'sweep-intro' });
   const measureSel = h('select', { id: 'sweep-measure' });
@@ -50,7 +50,10 @@ export function mountSweep(parent, { id, ctx, onChartError, stem }) {
       h('span', { class: 'check' }, diffBox, h('label', { for: 'sweep-diff' }, 'Difference to the baseline point (paired)')),
       baselineWrap),
     diffNote, heatGrid);
-  section.append(intro, controls, linesGrid, heatBox);
+  // The sweep point of the MPR figures below the section.
+  const atBox = h('div', { class: 'inline-choices', id: 'sweep-at' });
+  let at = {};
+  section.append(intro, controls, linesGrid, heatBox, atBox);
   parent.prepend(section);
 
   // The chart slots exist once there is something to draw (a study without a
@@ -104,6 +107,26 @@ export function mountSweep(parent, { id, ctx, onChartError, stem }) {
     return true;
   }
 
+  function drawAt(s, keys) {
+    const next = {};
+    for (const k of keys) {
+      const vs = sweepValuesOf(s, k);
+      next[k] = at[k] !== undefined && vs.some((v) => sameMpr(v, at[k])) ? at[k] : vs[0];
+    }
+    at = next;
+    const want = keys.join('\n');
+    if (atBox.dataset.keys !== want) {
+      atBox.dataset.keys = want;
+      clear(atBox).append(h('span', {}, 'The figures vs MPR below are at'));
+      keys.forEach((k, i) => {
+        const sel = h('select', { id: `sweep-at-${i}`, 'data-key': k });
+        sel.addEventListener('change', () => { at = { ...at, [k]: Number(sel.value) }; onPointChange(); });
+        atBox.append(h('label', { for: `sweep-at-${i}` }, `${k} =`), sel);
+      });
+    }
+    keys.forEach((k, i) => fill(atBox.querySelector(`#sweep-at-${i}`), sweepValuesOf(s, k).map((v) => [v, formatNumber(v)]), at[k]));
+  }
+
   function draw() {
     if (!summary) return;
     const keys = sweepKeysOf(summary);
@@ -151,15 +174,21 @@ export function mountSweep(parent, { id, ctx, onChartError, stem }) {
     section,
     // `kind`: the study's; a sensitivity study's one-at-a-time "sweep" is its
     // tornado's (views/tornado_section.js), not a grid to draw here.
+    // Returns the summary the MPR figures draw: `s` itself, or for a sweep
+    // study its points at the sweep point chosen in `#sweep-at`.
     update(s, { kind } = {}) {
       const keys = sweepKeysOf(s);
       const grid = kind !== 'sensitivity' && keys.length >= 1 && keys.length <= 2;
       section.hidden = !grid;
-      if (!grid) return;
+      if (!keys.length) return s;
+      drawAt(s, keys);
+      const filtered = { ...s, points: (s.points || []).filter((p) => pointAt(p, { fixed: at })) };
+      if (!grid) return filtered;
       summary = s;
       const n = new Set(s.points.map((p) => JSON.stringify(p.sweep))).size;
       intro.textContent = `${n} sweep points over ${keys.join(' × ')}, every algorithm and MPR; iteration j is the same platoon at every point wherever the swept parameter does not change the draws (docs/model.md, "Sweeps").`;
       draw();
+      return filtered;
     },
     destroy() { alive = false; linesSlot?.destroy(); heatSlot?.destroy(); section.remove(); },
   };
