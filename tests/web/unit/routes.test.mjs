@@ -24,3 +24,11 @@ test('hash builders round-trip through parseRoute', () => {
   const r = parseRoute(replayHash('5', { algorithm: 'DB', mpr: 0.30000000000000004, iteration: 0 }));
   assert.deepEqual(r.query, { algorithm: 'DB', mpr: '0.3', iteration: '0' });
 });
+
+test('the compare route keeps two sweep points of one study', () => {
+  const q = new URLSearchParams({ ids: '3', a: 'SD@0.5@hv.reaction_time_s.mean=1.2', b: 'DB@0.5@hv.reaction_time_s.mean=0.8' });
+  const r = parseRoute(`#/compare?${q}`);
+  assert.deepEqual(r.ids, ['3']);
+  assert.equal(r.query.a, 'SD@0.5@hv.reaction_time_s.mean=1.2');
+  assert.equal(r.query.b, 'DB@0.5@hv.reaction_time_s.mean=0.8');
+});

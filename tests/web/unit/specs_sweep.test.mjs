@@ -110,3 +110,11 @@ test('difference mode: the /differences points as cells, the baseline outlined, 
   assert.equal(counts.rect, 7); // six cells and the baseline's outline
   assert.equal(counts.text, 6);
 });
+
+test('a wide 2-D sweep (20 x 20) draws every cell, its numbers only on hover', async () => {
+  const values = Array.from({ length: 20 }, (_, i) => 0.5 + i * 0.1);
+  const s = sweepSummary(['SD'], [0.5], [{ key: RT, values }, { key: DELAY, values: values.map((v) => v * 2) }]);
+  const { counts } = await renderMarks(heatmapSpec(s, 'crash_rate', { algorithm: 'SD', mpr: 0.5, xKey: RT, yKey: DELAY }));
+  assert.equal(counts.rect, 400);
+  assert.ok(!counts.text);
+});

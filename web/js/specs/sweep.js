@@ -76,6 +76,10 @@ function markDark(rows, diverging) {
   return rows;
 }
 
+// Numbers in the cells while they fit (up to 12 columns); the tooltip always.
+const MAX_LABELLED_COLUMNS = 12;
+function labelled(rows) { return new Set(rows.map((r) => r.x)).size <= MAX_LABELLED_COLUMNS; }
+
 // The grid's axes: ordinal, the values in ascending order (y upwards).
 function gridEncoding(rows, xKey, yKey) {
   const xs = [...new Set(rows.map((r) => r.x))].sort((a, b) => a - b);
@@ -117,7 +121,7 @@ export function heatmapSpec(summary, measureKey, { algorithm, mpr, xKey, yKey })
           tooltip,
         },
       },
-      textLayer(xy, tooltip),
+      ...(labelled(rows) ? [textLayer(xy, tooltip)] : []),
     ],
   };
 }
@@ -170,7 +174,7 @@ export function differenceHeatmapSpec(doc, { algorithm, mpr, xKey, yKey, measure
         transform: [{ filter: 'datum.baseline' }],
         encoding: xy,
       },
-      textLayer(xy, tooltip),
+      ...(labelled(rows) ? [textLayer(xy, tooltip)] : []),
     ],
   };
 }
