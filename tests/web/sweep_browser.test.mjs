@@ -305,6 +305,7 @@ async function main() {
     const want = await (await fetch(`${base}/api/v1/studies/${s2.id}/compare?a=${encodeURIComponent(a)}&b=${encodeURIComponent(b)}&metric=crash_rate`)).json();
     check('compare view: two sweep points picked, /compare\'s answer shown', shown.a === a && shown.b === b && shown.n === String(want.n)
       && Number(shown.difference) === Number(want.difference.toPrecision(4)), `${JSON.stringify(shown)} vs ${JSON.stringify(want)}`);
+    check('compare view: nothing but the answer below the table', !(await page.textContent('#compare-points-result')).includes('null'));
     check('compare view: the points are kept in the URL', decodeURIComponent(await page.evaluate(() => location.hash)).includes(`a=${a}`));
     await shot(page, '#compare-points', 'compare-points.png');
 

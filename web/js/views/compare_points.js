@@ -72,7 +72,7 @@ export function mountPointCompare(root, { id, query, ctx, alive }) {
           h('caption', {}, `${m}: a − b, paired by iteration`),
           h('tbody', {}, row('a', data.a, 'a'), row('b', data.b, 'b'), row('difference a − b', formatNumber(data.difference), 'difference'),
             row('95 % interval', ci, 'ci95'), row('p (two-sided)', formatNumber(data.p), 'p'), row('paired iterations n', String(data.n), 'n'))),
-        data.note ? h('p', { class: 'status' }, data.note) : null);
+        ...(data.note ? [h('p', { class: 'status' }, data.note)] : []));
       } catch (e) {
         if (alive()) clear(result).append(errorBox(e, 'Could not compare the points'));
       }
