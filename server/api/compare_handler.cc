@@ -13,6 +13,7 @@
 #include "simcore/format.h"
 #include "study/paired_stats.h"
 #include "study/points.h"
+#include "study/sweep.h"
 #include "study/text.h"
 
 namespace platoonlab::api {
@@ -239,6 +240,18 @@ ApiResponse Handlers::Differences(ApiRequest& req) {
   if (!filtered) {
     grids.clear();
     for (int g = 0; g < plan.grid_points(); ++g) grids.push_back(g);
+  }
+  // The answer's size is bounded: one algorithm at one MPR (at most
+  // kMaxSweepPoints entries) always fits.
+  const int64_t answered = static_cast<int64_t>(algorithms.size()) *
+                           static_cast<int64_t>(grids.size());
+  if (answered > study::kMaxSweepPoints) {
+    return ValidationProblem(
+        {{"algorithm", "the study has " + std::to_string(answered) +
+                           " points, over the " +
+                           std::to_string(study::kMaxSweepPoints) +
+                           " one answer holds: name an algorithm and an mpr "
+                           "(or sweep.<key> values)"}});
   }
 
   // The baseline's series, then each point's in turn: the records of every

@@ -171,5 +171,39 @@ TEST(DifferencesTest, AStudyWithoutASweepHasNoSweepMember) {
   EXPECT_EQ(by["DB@1"]["n"], 25);
 }
 
+TEST(DifferencesTest, AnAnswerHoldsAtMostTenThousandPoints) {
+  TempDir dir;
+  ServerProcess server(dir.path());
+  ASSERT_TRUE(server.Start()) << server.Log();
+  auto cli = server.Client();
+  // 2 algorithms x 11 MPRs x 501 sweep values = 11,022 points.
+  const json body = {
+      {"algorithms", {"SD", "DB"}},
+      {"mpr", {0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1}},
+      {"iterations", 1},
+      {"seed", 1},
+      // a small summary per point, within the summary bound
+      {"params", {{"platoon.n_vehicles", 3}, {"stats.energy_bin_kj", 300}}},
+      {"sweep", {{{"key", kRt}, {"from", 0.5}, {"to", 1.5}, {"step", 0.002}}}}};
+  auto r = cli->Post("/api/v1/studies", body.dump(), "application/json");
+  ASSERT_TRUE(r && r->status == 201) << (r ? r->body : "no answer");
+  const int64_t id = json::parse(r->body)["id"];
+  const std::string baseline = "SD@0.5@" + std::string(kRt) + "=0.5";
+  auto all = cli->Get(
+      StudyPath(id, "/differences?baseline=" + Encode(baseline)).c_str());
+  std::string why;
+  EXPECT_TRUE(IsProblem(all, 400, &why)) << why;
+  EXPECT_NE(all->body.find("11022 points"), std::string::npos) << all->body;
+  EXPECT_NE(all->body.find("algorithm"), std::string::npos) << all->body;
+  // One algorithm at one MPR fits, whatever the study has recorded yet.
+  auto one =
+      cli->Get(StudyPath(id, "/differences?baseline=" + Encode(baseline) +
+                                 "&algorithm=SD&mpr=1")
+                   .c_str());
+  ASSERT_EQ(one->status, 200) << one->body;
+  EXPECT_EQ(json::parse(one->body)["points"].size(), 501u);
+  cli->Delete(StudyPath(id, "").c_str());
+}
+
 }  // namespace
 }  // namespace platoonlab::testing
