@@ -77,6 +77,9 @@ class Handlers {
   ApiResponse Metrics(ApiRequest& req);
   ApiResponse Limits(ApiRequest& req);
 
+  // A sensitivity study's document (sensitivity_handler.cc).
+  ApiResponse Sensitivity(ApiRequest& req);
+
  private:
   ApiResponse Records(ApiRequest& req, bool crashes);
   // The stored study of (owner, key) when `body` is the request that created

@@ -135,6 +135,7 @@ constexpr const char* kDocument = R"json({
         "required": ["algorithms", "mpr", "iterations"],
         "additionalProperties": false,
         "properties": {
+          "kind": {"type": "string", "enum": ["grid"], "description": "a grid study (the default); a sensitivity study is a SensitivityRequest"},
           "name": {"type": "string", "maxLength": 200},
           "algorithms": {"type": "array", "minItems": 1, "uniqueItems": true, "items": {"type": "string", "enum": "<algorithm names>"}},
           "mpr": {"oneOf": [
@@ -152,6 +153,39 @@ constexpr const char* kDocument = R"json({
                "properties": {"key": {"type": "string"}, "from": {"type": "number"}, "to": {"type": "number"}, "step": {"type": "number", "exclusiveMinimum": 0}}},
               {"type": "object", "required": ["key", "values"], "additionalProperties": false,
                "properties": {"key": {"type": "string"}, "values": {"type": "array", "minItems": 1, "maxItems": 1001, "items": {"type": "number"}}}}]}}
+        }
+      },
+      "SensitivityRequest": {
+        "type": "object", "required": ["kind"], "additionalProperties": false,
+        "description": "a sensitivity study (docs/api.md, Sensitivity studies): each key moved down and up around the base on the same platoons",
+        "properties": {
+          "kind": {"type": "string", "enum": ["sensitivity"]},
+          "name": {"type": "string", "maxLength": 200},
+          "algorithm": {"type": "string", "enum": "<algorithm names>", "default": "SD"},
+          "mpr": {"type": "number", "minimum": 0, "maximum": 1, "default": 0.5},
+          "iterations": {"type": "integer", "minimum": 2, "maximum": 10000000, "default": 1000, "description": "per run"},
+          "seed": {"type": "integer", "minimum": 0, "maximum": 9223372036854775807, "default": 42},
+          "keys": {"oneOf": [{"type": "array", "minItems": 1, "uniqueItems": true, "items": {"type": "string"}}, {"type": "string", "enum": ["all"]}],
+                   "description": "numeric parameters' keys; default the seven of platoonlab sensitivity"},
+          "params": {"type": "object", "description": "the base configuration's overrides, as StudyRequest's", "additionalProperties": {"type": ["number", "string", "array"]}},
+          "lead_profile": {"type": "object", "description": "as StudyRequest's"}
+        }
+      },
+      "Sensitivity": {
+        "type": "object", "required": ["schema", "algorithm", "mpr", "iterations", "seed", "relative_step", "base", "parameters", "partial", "progress", "study", "provenance"],
+        "description": "platoonlab.sensitivity/1, as platoonlab sensitivity writes it, with partial, progress and study",
+        "properties": {
+          "schema": {"type": "string", "enum": ["platoonlab.sensitivity/1"]},
+          "algorithm": {"type": "string"}, "mpr": {"type": "number"}, "iterations": {"type": "integer"}, "seed": {"type": "integer"},
+          "relative_step": {"type": "number"},
+          "base": {"type": "object", "properties": {"crash_rate": {"type": ["number", "null"]}, "mean_energy_loss_per_iteration_kj": {"type": ["number", "null"]}}},
+          "parameters": {"type": "array", "items": {"type": "object", "required": ["key", "unit", "base", "step", "down", "up", "one_sided"],
+            "properties": {"key": {"type": "string"}, "unit": {"type": "string"}, "base": {"type": "number"}, "step": {"type": "string"},
+              "down": {"type": ["object", "null"]}, "up": {"type": ["object", "null"]}, "note": {"type": "string"}, "one_sided": {"type": "boolean"}}}},
+          "partial": {"type": "boolean"},
+          "progress": {"type": "object", "required": ["status", "iterations_done", "iterations_total"], "properties": {"status": {"type": "string"}, "iterations_done": {"type": "integer"}, "iterations_total": {"type": "integer"}}},
+          "study": {"type": "integer"},
+          "provenance": {"type": "object"}
         }
       },
       "Study": {
@@ -175,10 +209,11 @@ constexpr const char* kDocument = R"json({
           "iterations": {"type": "integer", "minimum": 1},
           "config": {"type": "object", "additionalProperties": {"type": ["number", "string", "object"]}},
           "sweep": {"type": "array", "description": "a sweep study's sweeps (absent without one)", "items": {"type": "object", "required": ["key", "values"], "additionalProperties": false,
-            "properties": {"key": {"type": "string"}, "values": {"type": "array", "items": {"type": "number"}}}}},
+            "properties": {"key": {"type": "string"}, "values": {"type": "array", "items": {"type": "number"}}, "one_at_a_time": {"type": "boolean", "description": "a sensitivity study's: values [base, down, up], one key moved at a time"}}}},
+          "kind": {"type": "string", "enum": ["sensitivity"], "description": "a sensitivity study's (absent for a grid study)"},
           "error": {"type": ["string", "null"]},
           "links": {"type": "object", "required": ["self", "summary", "iterations", "crashes"],
-            "properties": {"self": {"type": "string"}, "summary": {"type": "string"}, "iterations": {"type": "string"}, "crashes": {"type": "string"}}},
+            "properties": {"self": {"type": "string"}, "summary": {"type": "string"}, "iterations": {"type": "string"}, "crashes": {"type": "string"}, "sensitivity": {"type": "string"}}},
           "executor": {"type": "string", "enum": ["local", "slurm"], "description": "where the server runs chunks (serve --executor)"},
           "slurm": {"type": "object", "required": ["jobs"], "additionalProperties": false,
             "description": "only with --executor slurm: the study's job arrays, newest last (at most 20)",
@@ -321,7 +356,7 @@ constexpr const char* kDocument = R"json({
     "/api/v1/studies": {
       "post": {"summary": "submit a study (stored before the answer)",
         "parameters": [{"name": "Idempotency-Key", "in": "header", "schema": {"type": "string", "minLength": 1, "maxLength": 200}}],
-        "requestBody": {"required": true, "content": {"application/json": {"schema": {"$ref": "#/components/schemas/StudyRequest"}}}},
+        "requestBody": {"required": true, "content": {"application/json": {"schema": {"oneOf": [{"$ref": "#/components/schemas/StudyRequest"}, {"$ref": "#/components/schemas/SensitivityRequest"}]}}}},
         "responses": {
           "201": {"description": "created", "headers": {"Location": {"schema": {"type": "string"}}}, "content": {"application/json": {"schema": {"$ref": "#/components/schemas/Study"}}}},
           "200": {"description": "the study an earlier request with the same Idempotency-Key created", "content": {"application/json": {"schema": {"$ref": "#/components/schemas/Study"}}}},
@@ -413,6 +448,12 @@ constexpr const char* kDocument = R"json({
               "difference": {"type": ["number", "null"]}, "ci95": {"type": ["array", "null"], "items": {"type": "number"}}, "p": {"type": ["number", "null"]},
               "note": {"type": "string"}, "paired": {"type": "string"}}}}}},
           "400": {"$ref": "#/components/responses/Problem"},
+          "404": {"$ref": "#/components/responses/Problem"}}}},
+    "/api/v1/studies/{id}/sensitivity": {
+      "parameters": [{"$ref": "#/components/parameters/id"}],
+      "get": {"summary": "a sensitivity study's document (platoonlab.sensitivity/1), partial while it runs",
+        "responses": {"200": {"description": "the document", "content": {"application/json": {"schema": {"$ref": "#/components/schemas/Sensitivity"}}}},
+          "304": {"description": "not modified (If-None-Match)"},
           "404": {"$ref": "#/components/responses/Problem"}}}}
   }
 })json";

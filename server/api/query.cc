@@ -197,12 +197,12 @@ bool FindGridPoints(const study::StudyPlan& plan, const ApiRequest& req,
   const int n_mprs = static_cast<int>(plan.mprs.size());
   for (int g = 0; g < plan.grid_points(); ++g) {
     if (mpr_index >= 0 && g % n_mprs != mpr_index) continue;
-    int64_t s = plan.sweep_index_of(g);
+    const int64_t s = plan.sweep_index_of(g);
     bool match = true;
-    for (size_t k = plan.sweep.size(); k-- > 0;) {
-      const int64_t n = static_cast<int64_t>(plan.sweep[k].values.size());
-      if (wanted[k] >= 0 && s % n != wanted[k]) match = false;
-      s /= n;
+    for (size_t k = 0; k < plan.sweep.size(); ++k) {
+      if (wanted[k] >= 0 &&
+          study::SweepValueIndex(plan.sweep, s, k) != wanted[k])
+        match = false;
     }
     if (match) out->push_back(g);
   }
@@ -212,7 +212,8 @@ bool FindGridPoints(const study::StudyPlan& plan, const ApiRequest& req,
 Json SweepValuesJson(const study::StudyPlan& plan, int grid) {
   if (plan.sweep.empty()) return nullptr;
   Json j = Json::object();
-  for (const auto& [key, value] : plan.sweep_values_at(grid)) j[key] = value;
+  for (const auto& [key, value] : plan.sweep_values_at(grid))
+    j[key] = study::SweepValueJson(key, value);
   return j;
 }
 

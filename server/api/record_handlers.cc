@@ -1,6 +1,7 @@
 // The records of a study: /iterations and /crashes, as JSON pages with a
 // keyset cursor or as one streamed CSV. Both forms come from the record
 // codec's column tables.
+#include <cmath>
 #include <memory>
 #include <set>
 #include <string_view>
@@ -37,10 +38,15 @@ ColumnList<Row> StudyColumns(Columns<Row> base, const study::StudyPlan& plan) {
     out->push_back(c);
     if (std::string_view(c.name) != "mpr") continue;
     for (size_t k = 0; k < plan.sweep.size(); ++k) {
-      out->push_back({state->names[k].c_str(), [state, k](const Row& r) {
-                        return Cell(
-                            state->plan.sweep_values_at(r.mpr_index)[k].second);
-                      }});
+      // An integer parameter's values as integers (study/sweep.h).
+      const bool integer = study::SweepKeyIsInteger(plan.sweep[k].key);
+      out->push_back(
+          {state->names[k].c_str(), [state, k, integer](const Row& r) {
+             const double v =
+                 state->plan.sweep_values_at(r.mpr_index)[k].second;
+             return integer ? Cell(static_cast<int64_t>(std::llround(v)))
+                            : Cell(v);
+           }});
     }
   }
   return out;

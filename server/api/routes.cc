@@ -45,6 +45,9 @@ void Handlers::Register(Router* router) {
       {"GET", "/api/v1/studies/{id}/claims", bind(&Handlers::Claims), true});
   router->Add(
       {"GET", "/api/v1/studies/{id}/compare", bind(&Handlers::Compare), true});
+  // A sensitivity study's document (sensitivity_handler.cc).
+  router->Add({"GET", "/api/v1/studies/{id}/sensitivity",
+               bind(&Handlers::Sensitivity), true});
 }
 
 }  // namespace platoonlab::api

@@ -4,6 +4,7 @@
 
 #include "simcore/param_registry.h"
 #include "simcore/types.h"
+#include "study/sensitivity.h"
 
 namespace platoonlab::api {
 namespace {
@@ -18,7 +19,7 @@ using study::StudySpec;
 
 constexpr const char* kFields[] = {"name",         "algorithms", "mpr",
                                    "iterations",   "seed",       "params",
-                                   "lead_profile", "sweep"};
+                                   "lead_profile", "sweep",      "kind"};
 
 // Never a dump of user data: a container is named by kind and size.
 std::string Shown(const json& v) { return study::FlatExcerpt(v); }
@@ -149,6 +150,147 @@ void ReadMpr(const json& v, StudySpec* spec, std::vector<FieldError>* errors) {
   if (!s.ok()) errors->push_back({s.field(), s.message()});
 }
 
+// ---- sensitivity studies (kind "sensitivity", study/sensitivity.h) ----
+
+constexpr const char* kSensitivityFields[] = {
+    "kind", "name", "algorithm", "mpr",         "iterations",
+    "seed", "keys", "params",    "lead_profile"};
+
+// {"kind": "sensitivity", "algorithm", "mpr", "iterations", "seed", "keys",
+// "params", "lead_profile"}: one algorithm at one MPR, the keys' steps as a
+// one-at-a-time sweep over the base configuration.
+void ParseSensitivityRequest(const json& doc, StudySpec* spec,
+                             std::vector<FieldError>* errors,
+                             study::ParamRanges ranges) {
+  for (const auto& [key, value] : doc.items()) {
+    if (std::find(std::begin(kSensitivityFields), std::end(kSensitivityFields),
+                  key) == std::end(kSensitivityFields)) {
+      std::string field = key.substr(0, 64);
+      if (field.size() < key.size()) field += "...";
+      errors->push_back({key.empty() ? "body" : field,
+                         "unknown field of a sensitivity study; valid: kind, "
+                         "name, algorithm, mpr, iterations, seed, keys, "
+                         "params, lead_profile"});
+    }
+  }
+  if (doc.contains("name")) {
+    const json& v = doc["name"];
+    if (!v.is_string() || v.get<std::string>().size() > kMaxNameLength) {
+      errors->push_back({"name", Shown(v) + " is not a string of at most " +
+                                     std::to_string(kMaxNameLength) +
+                                     " bytes"});
+    } else {
+      spec->name = v.get<std::string>();
+    }
+  }
+  const json alg = doc.value("algorithm", json("SD"));
+  if (!alg.is_string()) {
+    errors->push_back({"algorithm", Shown(alg) + " is not an algorithm name; " +
+                                        ValidAlgorithms()});
+  } else {
+    simcore::Algorithm a;
+    Status s = CheckAlgorithmName(alg.get<std::string>(), "algorithm", &a);
+    if (!s.ok())
+      errors->push_back({s.field(), s.message()});
+    else
+      spec->algorithms = {a};
+  }
+  const json mpr = doc.value("mpr", json(0.5));
+  if (!mpr.is_number()) {
+    errors->push_back(
+        {"mpr", Shown(mpr) + " is not a number; one MPR in [0, 1]"});
+  } else {
+    Status s = CheckMprList({mpr.get<double>()}, "mpr");
+    if (!s.ok())
+      errors->push_back({s.field(), s.message()});
+    else
+      spec->mprs = {mpr.get<double>()};
+  }
+  spec->iterations = 1000;
+  if (doc.contains("iterations")) {
+    ReadInteger(doc["iterations"], "iterations", 2, kMaxIterationsPerPoint,
+                &spec->iterations, errors);
+  }
+  if (doc.contains("seed")) {
+    ReadInteger(doc["seed"], "seed", 0, kMaxSeed, &spec->seed, errors);
+  }
+  bool params_ok = true;
+  if (doc.contains("params")) {
+    Status s =
+        study::ApplyParamsJson(doc["params"], "params", &spec->params, ranges);
+    if (!s.ok()) {
+      errors->push_back({s.field(), s.message()});
+      params_ok = false;
+    }
+  }
+  if (doc.contains(study::kLeadProfileKey)) {
+    Status s = study::ApplyLeadProfileJson(
+        doc[study::kLeadProfileKey], study::kLeadProfileKey, &spec->params);
+    if (!s.ok()) {
+      errors->push_back({s.field(), s.message()});
+      params_ok = false;
+    }
+  }
+  if (params_ok && ranges == study::ParamRanges::kCheck) {
+    Status s = simcore::ValidateParams(spec->params);
+    if (!s.ok()) {
+      const bool top = s.field().starts_with(study::kLeadProfileKey);
+      errors->push_back({top ? s.field() : "params." + s.field(), s.message()});
+      params_ok = false;
+    } else if (!spec->mprs.empty()) {
+      s = study::CheckIcvPositions(spec->params, spec->mprs);
+      if (!s.ok()) {
+        errors->push_back({"params." + s.field(), s.message()});
+        params_ok = false;
+      }
+    }
+  }
+  std::vector<std::string> names;
+  if (doc.contains("keys")) {
+    const json& v = doc["keys"];
+    if (v.is_string() && v.get<std::string>() == "all") {
+      names = {"all"};
+    } else if (!v.is_array() || v.empty()) {
+      errors->push_back({"keys", Shown(v) +
+                                     " is not \"all\" or a non-empty list of "
+                                     "numeric parameters' keys"});
+      return;
+    } else {
+      for (size_t i = 0; i < v.size(); ++i) {
+        if (!v[i].is_string()) {
+          errors->push_back({"keys[" + std::to_string(i) + "]",
+                             Shown(v[i]) + " is not a parameter's key"});
+          return;
+        }
+        names.push_back(v[i].get<std::string>());
+      }
+    }
+  }
+  std::vector<const simcore::ParamInfo*> keys;
+  Status s = study::ResolveSensitivityKeys(
+      names, "keys", names.size() != 1 || names[0] != "all", &keys);
+  if (!s.ok()) {
+    errors->push_back({s.field(), s.message()});
+    return;
+  }
+  // "all": every real and integer parameter (a list key is text).
+  const bool all = names.size() == 1 && names[0] == "all";
+  if (all) {
+    std::erase_if(keys, [](const simcore::ParamInfo* info) {
+      return info->kind == simcore::ParamKind::kList;
+    });
+  }
+  for (size_t i = 0; i < keys.size(); ++i) {
+    if (keys[i]->kind == simcore::ParamKind::kList) {
+      errors->push_back({"keys[" + std::to_string(i) + "]",
+                         "'" + keys[i]->key + "' is a list, not a number"});
+      return;
+    }
+  }
+  if (!params_ok || !errors->empty()) return;
+  spec->sweep =
+      study::SensitivitySweep(study::PlanSensitivity(spec->params, keys));
+}
 }  // namespace
 
 void ParseStudyRequest(const std::string& body, StudySpec* spec,
@@ -178,6 +320,19 @@ void ParseStudyRequest(const std::string& body, StudySpec* spec,
     errors->push_back({"body", Shown(doc) + " is not a JSON object"});
     return;
   }
+  if (doc.contains("kind")) {
+    const json& kind = doc["kind"];
+    if (kind == json(study::kSensitivityKind)) {
+      ParseSensitivityRequest(doc, spec, errors, ranges);
+      return;
+    }
+    if (kind != json("grid")) {
+      errors->push_back({"kind", Shown(kind) +
+                                     " is not a study kind; valid: grid (the "
+                                     "default), sensitivity"});
+      return;
+    }
+  }
   for (const auto& [key, value] : doc.items()) {
     if (std::find(std::begin(kFields), std::end(kFields), key) ==
         std::end(kFields)) {
@@ -189,7 +344,7 @@ void ParseStudyRequest(const std::string& body, StudySpec* spec,
            std::string(key.empty() ? "has a member with an empty name; "
                                    : "unknown field; ") +
                "valid: name, algorithms, mpr, iterations, seed, params, "
-               "lead_profile, sweep"});
+               "lead_profile, sweep, kind"});
     }
   }
   if (doc.contains("name")) {
@@ -290,12 +445,18 @@ Json StudyToJson(const study::StudyRow& r) {
   j["config"] = Json::parse(r.config_json);
   // Only a sweep study has one (a study without reads as before).
   if (!r.sweep_json.empty()) j["sweep"] = Json::parse(r.sweep_json);
+  // A sensitivity study says so (a grid study has no "kind").
+  const bool sensitivity = !r.sweep_json.empty() && j["sweep"].is_array() &&
+                           !j["sweep"].empty() &&
+                           j["sweep"][0].value("one_at_a_time", false);
+  if (sensitivity) j["kind"] = study::kSensitivityKind;
   j["error"] = opt(r.error);
   const std::string self = "/api/v1/studies/" + std::to_string(r.id);
   j["links"] = {{"self", self},
                 {"summary", self + "/summary"},
                 {"iterations", self + "/iterations"},
                 {"crashes", self + "/crashes"}};
+  if (sensitivity) j["links"]["sensitivity"] = self + "/sensitivity";
   return j;
 }
 

@@ -76,7 +76,8 @@ Json PointToJson(const simcore::SummaryPoint& p, int schema,
   j["mpr"] = p.mpr;
   if (!sweep.empty()) {
     Json values = Json::object();
-    for (const auto& [key, value] : sweep) values[key] = value;
+    for (const auto& [key, value] : sweep)
+      values[key] = study::SweepValueJson(key, value);
     j["sweep"] = std::move(values);
   }
   j["iterations"] = p.iterations;

@@ -20,37 +20,16 @@
 #include "jobs/local_runner.h"
 #include "simcore/format.h"
 #include "simcore/param_registry.h"
-#include "study/build_info.h"
-#include "study/config_json.h"
-#include "study/paired_stats.h"
+#include "study/sensitivity.h"
 #include "study/study_spec.h"
 
 namespace platoonlab::cli {
 namespace {
 
-namespace paired = study::paired;
 using study::Json;
 
-inline constexpr const char* kSensitivitySchema = "platoonlab.sensitivity/1";
-// A real parameter moves by this share of its value (of its range's width
-// when the value is 0); an integer one by 1.
-inline constexpr double kRelativeStep = 0.1;
-
-// The default keys: the quantities the paper draws and the ICVs' reaction.
-const char* const kDefaultKeys[] = {"hv.reaction_time_s.mean",
-                                    "hv.sensitivity_per_s.mean",
-                                    "vehicle.max_decel_mps2.mean",
-                                    "platoon.headway.mean",
-                                    "kinematics.tau_s",
-                                    "icv.comm_delay_steps",
-                                    "sd.time_headway_s"};
-
-struct Series {
-  paired::Series crashes, energy_kj;
-};
-
 simcore::Status RunSeries(const study::StudySpec& spec, int threads,
-                          Series* out) {
+                          study::SensitivitySeries* out) {
   out->crashes.assign(static_cast<size_t>(spec.iterations), 0.0);
   out->energy_kj.assign(static_cast<size_t>(spec.iterations), 0.0);
   jobs::LocalRunOptions options;
@@ -65,19 +44,6 @@ simcore::Status RunSeries(const study::StudySpec& spec, int threads,
   };
   std::vector<simcore::SummaryPoint> points;
   return jobs::RunStudyLocally(spec, options, &points);
-}
-
-Json EstimateJson(const paired::Estimate& e) {
-  const paired::Interval ci = paired::NormalInterval(e.estimate, e.se);
-  return {{"difference", e.estimate},
-          {"ci95", Json::array({ci.lo, ci.hi})},
-          {"p", paired::TwoSidedP(e.estimate, e.se)},
-          {"n", e.n}};
-}
-
-bool InRange(const simcore::ParamInfo& info, double v) {
-  return (info.min_exclusive ? v > info.min : v >= info.min) &&
-         (info.max_exclusive ? v < info.max : v <= info.max);
 }
 
 std::string Html(const std::string& s) {
@@ -231,139 +197,40 @@ int SensitivityCommand(int argc, char** argv) {
   base.iterations = iterations;
   base.seed = seed;
   if (!ApplySets(args, &base.params)) return kExitUsage;
-  std::vector<const simcore::ParamInfo*> keys;
   std::vector<std::string> names;
   const std::string keys_text = args.Get("--keys");
-  if (keys_text.empty()) {
-    for (const char* k : kDefaultKeys) names.push_back(k);
-  } else if (keys_text == "all") {
-    for (const simcore::ParamInfo& info : simcore::ParamRegistry()) {
-      if (info.kind != simcore::ParamKind::kChoice) names.push_back(info.key);
-    }
-  } else {
+  if (!keys_text.empty()) {
     std::stringstream in(keys_text);
     for (std::string k; std::getline(in, k, ',');) names.push_back(k);
   }
-  for (const std::string& k : names) {
-    const simcore::ParamInfo* info = simcore::FindParam(k);
-    if (!info) {
-      std::string message = "unknown parameter '";
-      message += k.substr(0, 40);
-      message += "' (platoonlab params lists every key)";
-      return UsageError("--keys", message);
-    }
-    if (info->kind == simcore::ParamKind::kChoice) {
-      return UsageError("--keys", "'" + k + "' is a choice, not a number");
-    }
-    if (std::find(keys.begin(), keys.end(), info) != keys.end())
-      return UsageError("--keys", "'" + k + "' is listed twice");
-    keys.push_back(info);
-  }
+  std::vector<const simcore::ParamInfo*> keys;
+  s = study::ResolveSensitivityKeys(names, "--keys", false, &keys);
+  if (!s.ok()) return UsageError(s.field(), s.message());
   const std::string out_dir = args.Get("--out", ".");
   struct stat st {};
   if (stat(out_dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode))
     return UsageError("--out", "'" + out_dir + "' is not a directory");
 
-  // Each key's steps: value -/+ step within its range (one-sided at an edge,
-  // and none where the moved configuration is invalid).
-  struct Step {
-    const simcore::ParamInfo* info;
-    double base = 0;
-    std::optional<double> down, up;
-    std::string note;
-  };
-  std::vector<Step> steps;
-  for (const simcore::ParamInfo* info : keys) {
-    Step step{info, info->get(base.params), {}, {}, ""};
-    double delta = info->kind == simcore::ParamKind::kInteger
-                       ? 1.0
-                       : kRelativeStep * std::fabs(step.base);
-    if (delta == 0) delta = kRelativeStep * (info->max - info->min);
-    std::vector<std::string> missing;
-    for (int sign : {-1, +1}) {
-      // Rounded as the MPR's steps are (1.1 + 0.11 is 1.21, not
-      // 1.2100000000000002), so that a run --set at the value repeats it.
-      const double v = std::round((step.base + sign * delta) * 1e12) / 1e12;
-      simcore::Params p = base.params;
-      bool ok = InRange(*info, v) && simcore::SetParamValue(p, *info, v).ok() &&
-                simcore::ValidateParams(p).ok();
-      if (ok) {
-        (sign < 0 ? step.down : step.up) = v;
-      } else {
-        missing.push_back(sign < 0 ? "down" : "up");
-      }
-    }
-    if (missing.size() == 1) {
-      step.note = "one-sided: " + missing[0] + " (" +
-                  info->FormatValue(step.base +
-                                    (missing[0] == "down" ? -1 : 1) * delta) +
-                  ") is outside the range " + info->RangeText() +
-                  " or invalid with the rest";
-    } else if (missing.size() == 2) {
-      step.note = "not moved: both steps leave the range " + info->RangeText();
-    }
-    steps.push_back(std::move(step));
-  }
+  const std::vector<study::SensitivityStep> steps =
+      study::PlanSensitivity(base.params, keys);
+  const std::vector<study::SweepAxis> sweep = study::SensitivitySweep(steps);
 
-  Series base_series;
-  s = RunSeries(base, static_cast<int>(threads), &base_series);
-  if (!s.ok()) {
-    std::cerr << "platoonlab: " << s.ToString() << "\n";
-    return kExitFailure;
-  }
-  const double followers = std::max(1, base.params.platoon.n_vehicles - 1);
-  Json parameters = Json::array();
-  int runs = 1;
-  for (const Step& step : steps) {
-    Json p = Json::object();
-    p["key"] = step.info->key;
-    p["unit"] = step.info->unit;
-    p["base"] = step.base;
-    p["step"] = step.info->kind == simcore::ParamKind::kInteger
-                    ? "+-1"
-                    : "+-10 % of the value";
-    for (int side = 0; side < 2; ++side) {
-      const std::optional<double>& v = side == 0 ? step.down : step.up;
-      const char* name = side == 0 ? "down" : "up";
-      if (!v) {
-        p[name] = nullptr;
-        continue;
-      }
-      study::StudySpec moved = base;
-      step.info->set(moved.params, *v);
-      Series series;
-      s = RunSeries(moved, static_cast<int>(threads), &series);
-      if (!s.ok()) {
-        std::cerr << "platoonlab: " << s.ToString() << "\n";
-        return kExitFailure;
-      }
-      ++runs;
-      Json m = Json::object();
-      m["value"] = *v;
-      m["crash_rate"] = EstimateJson(paired::PairedDifference(
-          series.crashes, base_series.crashes, 1.0 / followers));
-      m["mean_energy_loss_per_iteration_kj"] = EstimateJson(
-          paired::PairedDifference(series.energy_kj, base_series.energy_kj));
-      p[name] = std::move(m);
+  // The base, then each key's down and up (the sweep's points), each a run
+  // over the same platoons.
+  const int64_t runs = study::SweepPoints(sweep);
+  std::vector<study::SensitivitySeries> series(static_cast<size_t>(runs));
+  for (int64_t i = 0; i < runs; ++i) {
+    study::StudySpec moved = base;
+    moved.params = study::ParamsAtSweepPoint(base.params, sweep, i);
+    s = RunSeries(moved, static_cast<int>(threads),
+                  &series[static_cast<size_t>(i)]);
+    if (!s.ok()) {
+      std::cerr << "platoonlab: " << s.ToString() << "\n";
+      return kExitFailure;
     }
-    if (!step.note.empty()) p["note"] = step.note;
-    p["one_sided"] = !step.down.has_value() || !step.up.has_value();
-    parameters.push_back(std::move(p));
   }
-  Json doc = Json::object();
-  doc["schema"] = kSensitivitySchema;
-  doc["algorithm"] = simcore::AlgorithmName(base.algorithms[0]);
-  doc["mpr"] = base.mprs[0];
-  doc["iterations"] = base.iterations;
-  doc["seed"] = base.seed;
-  doc["relative_step"] = kRelativeStep;
-  doc["base"] = {{"crash_rate", paired::Mean(base_series.crashes) / followers},
-                 {"mean_energy_loss_per_iteration_kj",
-                  paired::Mean(base_series.energy_kj)}};
-  doc["parameters"] = std::move(parameters);
-  doc["provenance"] = {{"version", study::kVersion},
-                       {"git_commit", study::GitCommitJson()},
-                       {"config", study::ConfigToJson(base.params)}};
+  Json doc = study::SensitivityDocument(base, steps, series);
+  doc["provenance"] = study::SensitivityProvenance(base.params);
   if (!WriteOutput(out_dir + "/sensitivity.json", doc.dump(2) + "\n",
                    "--out") ||
       !WriteOutput(out_dir + "/sensitivity.html", SensitivityHtml(doc),

@@ -1,5 +1,7 @@
 #include "study/config_json.h"
 
+#include <cmath>
+
 #include "simcore/param_registry.h"
 
 namespace platoonlab::study {
@@ -234,12 +236,21 @@ simcore::Status ApplyStoredConfig(const nlohmann::json& stored,
   return ApplyParamsJson(stored, field_prefix, params, ParamRanges::kAsStored);
 }
 
+Json SweepValueJson(std::string_view key, double value) {
+  if (SweepKeyIsInteger(key) && std::isfinite(value))
+    return Json(static_cast<int64_t>(std::llround(value)));
+  return Json(value);
+}
+
 Json SweepToJson(const std::vector<SweepAxis>& sweep) {
   Json out = Json::array();
   for (const SweepAxis& a : sweep) {
     Json j = Json::object();
     j["key"] = a.key;
-    j["values"] = a.values;
+    Json values = Json::array();
+    for (double v : a.values) values.push_back(SweepValueJson(a.key, v));
+    j["values"] = std::move(values);
+    if (a.one_at_a_time) j["one_at_a_time"] = true;
     out.push_back(std::move(j));
   }
   return out;
@@ -257,6 +268,7 @@ simcore::Status SweepFromJsonText(const std::string& text,
       SweepAxis a;
       a.key = j.at("key").get<std::string>();
       a.values = j.at("values").get<std::vector<double>>();
+      a.one_at_a_time = j.value("one_at_a_time", false);
       out->push_back(std::move(a));
     }
   } catch (const nlohmann::json::exception& e) {

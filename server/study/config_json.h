@@ -68,6 +68,10 @@ simcore::Status ApplyStoredConfig(const nlohmann::json& stored,
                                   const std::string& field_prefix,
                                   simcore::Params* params);
 
+// One sweep value as JSON: an integer parameter's as an integer
+// (SweepKeyIsInteger), a real one's as a number.
+Json SweepValueJson(std::string_view key, double value);
+
 // A study's sweep as stored and served: [{"key": K, "values": [...]}, ...];
 // "" for no sweep (the text of a study from before sweeps).
 std::string SweepToJsonText(const std::vector<SweepAxis>& sweep);

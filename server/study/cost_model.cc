@@ -141,9 +141,13 @@ CostEstimate EstimateCost(const StudySpec& spec) {
     }
     total.vehicle_steps = static_cast<int64_t>(std::min(vehicle_steps, 9.2e18));
     total.sweep_points = n;
+    total.one_at_a_time = OneAtATime(spec.sweep);
     for (const SweepAxis& a : spec.sweep) {
-      if (!total.sweep_keys.empty()) total.sweep_keys += " x ";
-      total.sweep_keys += a.key + " (" + std::to_string(a.values.size()) + ")";
+      if (!total.sweep_keys.empty())
+        total.sweep_keys += total.one_at_a_time ? " + " : " x ";
+      // One at a time: a key's steps besides the base.
+      const size_t n = a.values.size() - (total.one_at_a_time ? 1 : 0);
+      total.sweep_keys += a.key + " (" + std::to_string(n) + ")";
     }
     return total;
   }
@@ -175,10 +179,13 @@ std::vector<CostViolation> CheckCost(const CostEstimate& e,
                                      const CostLimits& limits) {
   std::vector<CostViolation> out;
   // A sweep multiplies the points: the answer names it first.
-  const std::string sweep_params = e.sweep_keys.empty() ? "" : "sweep, ";
+  const std::string sweep_params =
+      e.sweep_keys.empty() ? "" : (e.one_at_a_time ? "keys, " : "sweep, ");
   const std::string sweep_text =
-      e.sweep_keys.empty()
-          ? ""
+      e.sweep_keys.empty() ? ""
+      : e.one_at_a_time
+          ? " over the sensitivity steps of " + e.sweep_keys + ": " +
+                std::to_string(e.sweep_points) + " runs with the base"
           : " over the sweep of " + e.sweep_keys + ": " +
                 std::to_string(e.sweep_points) + " sweep points";
   if (e.weighted_cost > limits.max_study_cost) {

@@ -75,6 +75,9 @@ struct CostEstimate {
   // without a sweep.
   int64_t sweep_points = 1;
   std::string sweep_keys;
+  // A sensitivity study (a one-at-a-time sweep): its keys' steps are the
+  // points, and an answer over a limit names "keys".
+  bool one_at_a_time = false;
 };
 
 // Measured time of one SD vehicle-step [ns] (cost_model.cc says how).

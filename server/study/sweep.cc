@@ -1,5 +1,6 @@
 #include "study/sweep.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "simcore/format.h"
@@ -117,20 +118,53 @@ Status ParseSweepText(std::string_view text, std::string_view field,
   return Status::Ok();
 }
 
+bool SweepKeyIsInteger(std::string_view key) {
+  const simcore::ParamInfo* info = simcore::FindParam(key);
+  return info && info->kind == simcore::ParamKind::kInteger;
+}
+
+bool OneAtATime(const std::vector<SweepAxis>& sweep) {
+  return !sweep.empty() && sweep[0].one_at_a_time;
+}
+
 int64_t SweepPoints(const std::vector<SweepAxis>& sweep) {
   int64_t n = 1;
+  if (OneAtATime(sweep)) {
+    for (const SweepAxis& a : sweep)
+      n += std::max<int64_t>(0, static_cast<int64_t>(a.values.size()) - 1);
+    return n;
+  }
   for (const SweepAxis& a : sweep) n *= static_cast<int64_t>(a.values.size());
   return n;
+}
+
+int SweepValueIndex(const std::vector<SweepAxis>& sweep, int64_t sweep_index,
+                    size_t axis) {
+  if (OneAtATime(sweep)) {
+    // Point 0 is the base; then axis 0's values 1.., axis 1's, ...
+    int64_t rest = sweep_index - 1;
+    for (size_t k = 0; k < sweep.size() && rest >= 0; ++k) {
+      const int64_t moves = std::max<int64_t>(
+          0, static_cast<int64_t>(sweep[k].values.size()) - 1);
+      if (rest < moves) return k == axis ? static_cast<int>(rest + 1) : 0;
+      rest -= moves;
+    }
+    return 0;
+  }
+  for (size_t k = sweep.size(); k-- > 0;) {
+    const int64_t n = static_cast<int64_t>(sweep[k].values.size());
+    if (k == axis) return static_cast<int>(sweep_index % n);
+    sweep_index /= n;
+  }
+  return 0;
 }
 
 std::vector<std::pair<std::string, double>> SweepValuesAt(
     const std::vector<SweepAxis>& sweep, int64_t sweep_index) {
   std::vector<std::pair<std::string, double>> out(sweep.size());
-  for (size_t k = sweep.size(); k-- > 0;) {
-    const int64_t n = static_cast<int64_t>(sweep[k].values.size());
-    out[k] = {sweep[k].key,
-              sweep[k].values[static_cast<size_t>(sweep_index % n)]};
-    sweep_index /= n;
+  for (size_t k = 0; k < sweep.size(); ++k) {
+    out[k] = {sweep[k].key, sweep[k].values[static_cast<size_t>(
+                                SweepValueIndex(sweep, sweep_index, k))]};
   }
   return out;
 }
@@ -139,9 +173,14 @@ simcore::Params ParamsAtSweepPoint(const simcore::Params& base,
                                    const std::vector<SweepAxis>& sweep,
                                    int64_t sweep_index) {
   simcore::Params p = base;
-  for (const auto& [key, value] : SweepValuesAt(sweep, sweep_index)) {
-    const simcore::ParamInfo* info = simcore::FindParam(key);
-    if (info) info->set(p, value);
+  const std::vector<std::pair<std::string, double>> values =
+      SweepValuesAt(sweep, sweep_index);
+  for (size_t k = 0; k < values.size(); ++k) {
+    // One at a time: only the moved axis is set (the others are at base).
+    if (OneAtATime(sweep) && SweepValueIndex(sweep, sweep_index, k) == 0)
+      continue;
+    const simcore::ParamInfo* info = simcore::FindParam(values[k].first);
+    if (info) info->set(p, values[k].second);
   }
   return p;
 }
@@ -205,16 +244,23 @@ int64_t FindSweepPoint(
     const std::vector<SweepAxis>& sweep,
     const std::vector<std::pair<std::string, double>>& wanted) {
   if (wanted.size() != sweep.size()) return -1;
+  std::vector<int> found(sweep.size(), -1);
   int64_t index = 0;
-  for (const SweepAxis& a : sweep) {
-    int found = -1;
+  for (size_t k = 0; k < sweep.size(); ++k) {
     for (const auto& [key, value] : wanted) {
-      if (key == a.key) found = FindPoint(a.values, value);
+      if (key == sweep[k].key) found[k] = FindPoint(sweep[k].values, value);
     }
-    if (found < 0) return -1;
-    index = index * static_cast<int64_t>(a.values.size()) + found;
+    if (found[k] < 0) return -1;
+    index = index * static_cast<int64_t>(sweep[k].values.size()) + found[k];
   }
-  return index;
+  if (!OneAtATime(sweep)) return index;
+  for (int64_t i = 0; i < SweepPoints(sweep); ++i) {
+    bool match = true;
+    for (size_t k = 0; k < sweep.size() && match; ++k)
+      match = SweepValueIndex(sweep, i, k) == found[k];
+    if (match) return i;
+  }
+  return -1;
 }
 
 }  // namespace platoonlab::study

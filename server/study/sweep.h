@@ -31,7 +31,15 @@ inline constexpr int64_t kMaxSweepPoints = 10'000;
 struct SweepAxis {
   std::string key;             // a numeric registry key (simcore::FindParam)
   std::vector<double> values;  // in the order asked, distinct
+  // A sensitivity study's axes (study/sensitivity.h) vary one at a time: its
+  // values[0] is the key's base value and the sweep points are the base (all
+  // axes at values[0]) and then each axis's further values in turn, the
+  // other axes at their base. Set on every axis of such a sweep, or on none.
+  bool one_at_a_time = false;
 };
+
+// The sweep's axes vary one at a time (a sensitivity study's).
+bool OneAtATime(const std::vector<SweepAxis>& sweep);
 
 // from:to:step (inclusive, like the MPR's) of `key`; `field` names the sweep
 // in errors ("--sweep", "sweep[0]").
@@ -51,8 +59,17 @@ simcore::Status ParseSweepText(std::string_view text, std::string_view field,
 simcore::Status CheckSweep(const std::vector<SweepAxis>& sweep,
                            const simcore::Params& base, std::string_view field);
 
-// Sweep points: the product of the sweeps' sizes, 1 without a sweep.
+// An integer parameter (simcore::ParamKind::kInteger): its sweep values are
+// written as integers (JSON, CSV), a real one's as numbers.
+bool SweepKeyIsInteger(std::string_view key);
+
+// Sweep points: the product of the sweeps' sizes, 1 without a sweep; one at
+// a time: 1 + the sum of (size - 1).
 int64_t SweepPoints(const std::vector<SweepAxis>& sweep);
+
+// The index into sweep[axis].values of sweep point `sweep_index`.
+int SweepValueIndex(const std::vector<SweepAxis>& sweep, int64_t sweep_index,
+                    size_t axis);
 
 // The (key, value) of each sweep at sweep point `sweep_index`.
 std::vector<std::pair<std::string, double>> SweepValuesAt(

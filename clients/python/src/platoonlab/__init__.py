@@ -9,7 +9,16 @@ script or a notebook.
 docs/python.md is the guide; every method's docstring says what it sends.
 """
 
-from .client import DEFAULT_URL, Client, Study, Trajectory, __version__
+from .client import (
+    DEFAULT_URL,
+    Client,
+    Study,
+    Trajectory,
+    __version__,
+    plot_tornado,
+    point_name,
+    sensitivity_rows,
+)
 from .errors import (
     AdmissionError,
     ApiError,
@@ -34,6 +43,9 @@ __all__ = [
     "Table",
     "DEFAULT_URL",
     "have_pandas",
+    "point_name",
+    "sensitivity_rows",
+    "plot_tornado",
     "__version__",
     "PlatoonLabError",
     "ConnectionFailed",

@@ -20,7 +20,15 @@ from .errors import Conflict, ConnectionFailed, StudyFailed, WaitTimeout
 from .progress import Progress
 from .tables import Table
 
-__all__ = ["Client", "Study", "Trajectory", "DEFAULT_URL"]
+__all__ = [
+    "Client",
+    "Study",
+    "Trajectory",
+    "DEFAULT_URL",
+    "point_name",
+    "sensitivity_rows",
+    "plot_tornado",
+]
 
 __version__ = "0.1.0"
 
@@ -56,6 +64,53 @@ def _mpr_body(mpr: MprSpec) -> Union[dict[str, float], list[float]]:
     if isinstance(mpr, (int, float)):
         return [float(mpr)]
     return [float(x) for x in mpr]
+
+
+SweepSpec = Union[str, Mapping[str, Any]]
+
+
+def _sweep_body(sweep: Iterable[SweepSpec]) -> list[dict[str, Any]]:
+    """The request's ``sweep``: each entry ``{"key", "from", "to", "step"}``,
+    ``{"key", "values"}``, or a string as on the command line:
+    ``"hv.reaction_time_s.mean=0.8:1.6:0.2"`` (a range, inclusive) or
+    ``"icv.comm_delay_steps=0,1,2"`` (a list)."""
+    if isinstance(sweep, (str, Mapping)):
+        sweep = [sweep]
+    out: list[dict[str, Any]] = []
+    for entry in sweep:
+        if isinstance(entry, Mapping):
+            out.append(dict(entry))
+            continue
+        text = str(entry).strip()
+        key, eq, rest = text.partition("=")
+        try:
+            if not eq or not key:
+                raise ValueError
+            if ":" in rest:
+                parts = [float(p) for p in rest.split(":")]
+                if len(parts) != 3:
+                    raise ValueError
+                out.append({"key": key, "from": parts[0], "to": parts[1], "step": parts[2]})
+            else:
+                values = [float(p) for p in rest.split(",")]
+                out.append(
+                    {"key": key, "values": [int(v) if v.is_integer() else v for v in values]}
+                )
+        except ValueError:
+            raise ValueError(
+                f"sweep {entry!r} is neither KEY=from:to:step nor KEY=v1,v2,... "
+                "(e.g. 'hv.reaction_time_s.mean=0.8:1.6:0.2')"
+            ) from None
+    return out
+
+
+def point_name(algorithm: str, mpr: float, sweep: Optional[Mapping[str, Any]] = None) -> str:
+    """A point of a study as ``/compare`` names it: ``"SD@0.5"``, with sweep
+    values ``"SD@0.5@hv.reaction_time_s.mean=1.2"``."""
+    text = f"{algorithm}@{mpr:g}"
+    for key, value in (sweep or {}).items():
+        text += f"@{key}={value:g}" if isinstance(value, float) else f"@{key}={value}"
+    return text
 
 
 def _algorithms_body(algorithms: Union[str, Iterable[str]]) -> list[str]:
@@ -167,6 +222,7 @@ class Client:
         params: Optional[Mapping[str, Any]] = None,
         name: Optional[str] = None,
         *,
+        sweep: Optional[Iterable[SweepSpec]] = None,
         idempotency_key: Optional[str] = None,
     ) -> "Study":
         """``POST /api/v1/studies`` with ``{"algorithms", "mpr", "iterations"}``
@@ -176,7 +232,11 @@ class Client:
         ``algorithms``: ``["SD", "DB"]`` or ``"SD,DB"``. ``mpr``: ``"0:1:0.1"``
         or ``{"from": 0, "to": 1, "step": 0.1}`` (a range, inclusive), or a list
         ``[0, 0.5, 1]`` (or ``"0,0.5,1"``, or one number). ``iterations`` is per
-        (algorithm, MPR) point.
+        (algorithm, MPR) point. ``sweep`` (one or two parameters swept besides
+        the MPR): ``["hv.reaction_time_s.mean=0.8:1.6:0.2",
+        {"key": "icv.comm_delay_steps", "values": [0, 1, 2]}]``; the points
+        are then algorithms x sweep points x MPRs, and :meth:`Study.points`
+        has a ``sweep.<key>`` column per swept key.
 
         The request carries an ``Idempotency-Key`` (a new random one unless
         ``idempotency_key`` is given) that its retries reuse: a submit retried
@@ -196,6 +256,49 @@ class Client:
             body["params"] = dict(params)
         if name is not None:
             body["name"] = name
+        if sweep is not None:
+            body["sweep"] = _sweep_body(sweep)
+        return self._create(body, idempotency_key)
+
+    def submit_sensitivity(
+        self,
+        algorithm: str = "SD",
+        mpr: float = 0.5,
+        iterations: int = 1000,
+        seed: Optional[int] = None,
+        keys: Optional[Union[str, Iterable[str]]] = None,
+        params: Optional[Mapping[str, Any]] = None,
+        name: Optional[str] = None,
+        *,
+        idempotency_key: Optional[str] = None,
+    ) -> "Study":
+        """``POST /api/v1/studies`` with ``{"kind": "sensitivity", "algorithm",
+        "mpr", "iterations"}`` and, when given, ``"seed"``, ``"keys"`` (a list
+        of numeric parameters' keys, ``"a,b"``, or ``"all"``; the server's
+        default is the seven keys of ``platoonlab sensitivity``), ``"params"``
+        (the base configuration's overrides) and ``"name"``: each key moved
+        down and up around its base value on the same platoons. Read the
+        result with :meth:`Study.sensitivity`. Errors as :meth:`submit`."""
+        body: dict[str, Any] = {
+            "kind": "sensitivity",
+            "algorithm": algorithm,
+            "mpr": float(mpr),
+            "iterations": iterations,
+        }
+        if seed is not None:
+            body["seed"] = seed
+        if keys is not None:
+            if isinstance(keys, str):
+                body["keys"] = "all" if keys == "all" else [k for k in keys.split(",") if k]
+            else:
+                body["keys"] = [str(k) for k in keys]
+        if params:
+            body["params"] = dict(params)
+        if name is not None:
+            body["name"] = name
+        return self._create(body, idempotency_key)
+
+    def _create(self, body: dict[str, Any], idempotency_key: Optional[str]) -> "Study":
         key = idempotency_key or f"platoonlab-py-{uuid.uuid4()}"
         resp = self._http.request(
             "POST",
@@ -289,6 +392,12 @@ class Study:
     def status(self) -> str:
         """``accepted``, ``running``, ``successful``, ``failed`` or ``dismissed``."""
         return str(self.resource.get("status", ""))
+
+    @property
+    def kind(self) -> str:
+        """``"sensitivity"`` for a sensitivity study, ``"grid"`` otherwise (the
+        resource of a grid study has no ``kind``)."""
+        return str(self.resource.get("kind", "grid"))
 
     @property
     def progress(self) -> int:
@@ -520,6 +629,33 @@ class Study:
         meta = {k: v for k, v in doc.items() if k not in ("samples", "crashes")}
         return Trajectory(meta, samples, crashes)
 
+    def compare(self, a: str, b: str, metric: str = "crash_rate") -> dict[str, Any]:
+        """``GET /api/v1/studies/{id}/compare?a=&b=&metric=``: the paired
+        difference a - b of two points of the study (``"SD@0.5"``, with sweep
+        values ``"SD@0.5@hv.reaction_time_s.mean=1.2"``; :func:`point_name`
+        builds them) over the iterations both have: ``{"difference", "ci95",
+        "p", "n", ...}``. ``metric``: ``crash_rate``,
+        ``any_crash_probability``, ``mean_crashes_per_iteration``,
+        ``mean_energy_loss_per_iteration_kj`` or ``energy_loss_per_crash_kj``."""
+        return self._http.request(
+            "GET", self._path("/compare"), query={"a": a, "b": b, "metric": metric}
+        ).json()
+
+    def sensitivity(self) -> dict[str, Any]:
+        """``GET /api/v1/studies/{id}/sensitivity``: a sensitivity study's
+        document (``platoonlab.sensitivity/1``, as ``platoonlab sensitivity``
+        writes it), ``"partial": true`` while it runs; :class:`NotFound` for a
+        study that is not a sensitivity study."""
+        return self._http.request("GET", self._path("/sensitivity")).json()
+
+    def sensitivity_table(self, document: Optional[Mapping[str, Any]] = None) -> Table:
+        """The sensitivity document (:meth:`sensitivity`, or the one given) as
+        a table, one row per key and side that moved: ``key``, ``unit``,
+        ``base``, ``side`` (``down``/``up``), ``value``, and per metric
+        (``crash_rate``, ``mean_energy_loss_per_iteration_kj``) its
+        ``.difference``, ``.ci95.lo``/``.hi``, ``.p`` and ``.n``."""
+        return sensitivity_rows(document if document is not None else self.sensitivity())
+
     def claims_document(self) -> dict[str, Any]:
         """``GET /api/v1/studies/{id}/claims``: the paper's claims checked on
         the study (``platoonlab.claims/1``); :class:`Conflict` unless it is
@@ -536,3 +672,74 @@ class Study:
             [tables.flatten(c, keep_object_lists=True) for c in doc.get("claims", [])]
         )
 
+
+
+SENSITIVITY_METRICS = ("crash_rate", "mean_energy_loss_per_iteration_kj")
+
+
+def sensitivity_rows(document: Mapping[str, Any]) -> Table:
+    """A ``platoonlab.sensitivity/1`` document as a table (see
+    :meth:`Study.sensitivity_table`)."""
+    out = []
+    for p in document.get("parameters", []):
+        for side in ("down", "up"):
+            moved = p.get(side)
+            if not isinstance(moved, Mapping):
+                continue
+            row: dict[str, Any] = {
+                "key": p.get("key"),
+                "unit": p.get("unit"),
+                "base": p.get("base"),
+                "side": side,
+                "value": moved.get("value"),
+            }
+            for metric in SENSITIVITY_METRICS:
+                e = moved.get(metric) or {}
+                ci = e.get("ci95") or [None, None]
+                row[f"{metric}.difference"] = e.get("difference")
+                row[f"{metric}.ci95.lo"] = ci[0]
+                row[f"{metric}.ci95.hi"] = ci[1]
+                row[f"{metric}.p"] = e.get("p")
+                row[f"{metric}.n"] = e.get("n")
+            out.append(row)
+    return tables.to_table(out)
+
+
+def plot_tornado(document: Mapping[str, Any], metric: str = "crash_rate", ax: Any = None) -> Any:
+    """A tornado chart of a sensitivity document with matplotlib: per key a
+    bar from the base to the down change (blue) and one to the up change
+    (red) of ``metric``, the largest on top, the 95 % CIs as lines. Draws on
+    ``ax`` (a new figure's when None) and returns it."""
+    if metric not in SENSITIVITY_METRICS:
+        raise ValueError(f"metric {metric!r}: one of {', '.join(SENSITIVITY_METRICS)}")
+    import matplotlib.pyplot as plt  # only here: the client does not need it
+
+    bars = []
+    for p in document.get("parameters", []):
+        sides = {}
+        lo, hi = 0.0, 0.0
+        for side in ("down", "up"):
+            moved = p.get(side)
+            if isinstance(moved, Mapping) and (moved.get(metric) or {}).get("difference") is not None:
+                e = moved[metric]
+                sides[side] = e["difference"]
+                lo, hi = min(lo, e["ci95"][0]), max(hi, e["ci95"][1])
+        size = max([abs(v) for v in sides.values()] or [0.0])
+        bars.append((size, str(p.get("key")), sides, lo, hi))
+    bars.sort(key=lambda b: -b[0])
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 0.45 * max(len(bars), 1) + 1))
+    for i, (_, key, sides, lo, hi) in enumerate(reversed(bars)):
+        for side, colour in (("down", "#4c78a8"), ("up", "#e45756")):
+            if side in sides:
+                ax.barh(i, sides[side], color=colour, height=0.6, label=side if i == 0 else None)
+        ax.hlines(i - 0.35, lo, hi, color="#333", linewidth=1)
+    ax.set_yticks(range(len(bars)))
+    ax.set_yticklabels([b[1] for b in reversed(bars)])
+    ax.axvline(0, color="black", linewidth=0.8)
+    ax.set_xlabel(f"change of {metric} against the base")
+    ax.set_title(
+        f"{document.get('algorithm')} at MPR {document.get('mpr')}: sensitivity"
+        + (" (partial)" if document.get("partial") else "")
+    )
+    return ax
