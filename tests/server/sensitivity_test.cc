@@ -60,6 +60,16 @@ TEST(SensitivityStudyTest, AStudyAnswersTheDocumentTheCliWrites) {
   EXPECT_EQ(doc["partial"], false);
   EXPECT_EQ(doc["progress"]["iterations_done"], 240);
   EXPECT_TRUE(doc["provenance"]["config"].is_object());
+  // The resource and the document as the OpenAPI document describes them.
+  auto api = cli->Get("/api/v1/openapi.json");
+  ASSERT_EQ(api->status, 200);
+  const json openapi = json::parse(api->body);
+  EXPECT_EQ(ValidateSchema(openapi, SchemaRef("Study"), done),
+            std::vector<std::string>{});
+  EXPECT_EQ(ValidateSchema(openapi, SchemaRef("Sensitivity"), doc),
+            std::vector<std::string>{});
+  EXPECT_EQ(ValidateSchema(openapi, SchemaRef("SensitivityRequest"), kRequest),
+            std::vector<std::string>{});
 
   std::string out;
   ASSERT_EQ(RunCli("sensitivity --algorithm SD --mpr 0.5 --iterations 60 "
