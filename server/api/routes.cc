@@ -48,6 +48,9 @@ void Handlers::Register(Router* router) {
   // Every point's paired difference to a baseline point (the heatmap's mode).
   router->Add({"GET", "/api/v1/studies/{id}/differences",
                bind(&Handlers::Differences), true});
+  // A sensitivity study's document (sensitivity_handler.cc).
+  router->Add({"GET", "/api/v1/studies/{id}/sensitivity",
+               bind(&Handlers::Sensitivity), true});
 }
 
 }  // namespace platoonlab::api
