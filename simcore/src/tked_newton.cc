@@ -56,6 +56,18 @@ void TkedProblem::GaussNewtonHessianBody(double* hessian, Blocks blocks) const {
         gn_free_dx_[j * nb + b] = x_run[b];
       }
     }
+    // Per step, the blocks with a nonzero entry are a prefix 0..active - 1
+    // (block b moves a car's speed from step block_start(b) + 2, its position
+    // a step later): the Hessian's terms of the others are exact zeros, and
+    // so are those of a car that stops (its tables are these, gated) and of
+    // the HV behind (they lag the predecessor's). Row 1 has none.
+    gn_active_.assign(rows, 0);
+    for (int j = 1; j <= h; ++j) {
+      for (int b = 0; b < nb; ++b) {
+        if (gn_free_dv_[j * nb + b] != 0.0 || gn_free_dx_[j * nb + b] != 0.0)
+          gn_active_[j] = b + 1;
+      }
+    }
   }
   // Per ICV: the tables through the stop's clip (the shared ones when it
   // does not stop within the horizon).
@@ -153,20 +165,21 @@ void TkedProblem::GaussNewtonHessianBody(double* hessian, Blocks blocks) const {
   double* acc_f = gn_acc_.data();  // lower triangle: sum 2 e_f e_f^T
   double* acc_p = acc_f + nbb;     // lower triangle: sum 2 e_p e_p^T
   double* acc_x = acc_p + nbb;     // full: sum 2 e_lo e_hi^T
-  // acc += 2 u u^T, lower triangle.
-  auto add_sym = [&](const double* u, double* acc) {
-    for (int b2 = 0; b2 < nb; ++b2) {
+  // acc += 2 u u^T, lower triangle, over the first k blocks (u's others are
+  // 0).
+  auto add_sym = [&](const double* u, double* acc, auto k) {
+    for (int b2 = 0; b2 < static_cast<int>(k); ++b2) {
       const double w = 2.0 * u[b2];
       double* col = acc + b2 * nb;
-      for (int b1 = b2; b1 < nb; ++b1) col[b1] += w * u[b1];
+      for (int b1 = b2; b1 < static_cast<int>(k); ++b1) col[b1] += w * u[b1];
     }
   };
-  // acc += 2 u v^T.
-  auto add_outer = [&](const double* u, const double* v, double* acc) {
-    for (int b2 = 0; b2 < nb; ++b2) {
+  // acc += 2 u v^T, the same.
+  auto add_outer = [&](const double* u, const double* v, double* acc, auto k) {
+    for (int b2 = 0; b2 < static_cast<int>(k); ++b2) {
       const double w = 2.0 * v[b2];
       double* col = acc + b2 * nb;
-      for (int b1 = 0; b1 < nb; ++b1) col[b1] += w * u[b1];
+      for (int b1 = 0; b1 < static_cast<int>(k); ++b1) col[b1] += w * u[b1];
     }
   };
   auto block = [&](int r, int c) {
@@ -201,35 +214,61 @@ void TkedProblem::GaussNewtonHessianBody(double* hessian, Blocks blocks) const {
       const double dv = v_f[j] - v_p[j];
       if (!(dv > 0.0)) continue;
       any = true;
-      const double s = BumperGap(x_p[j], x_f[j], q.pred_length_m);
-      const double se = std::max(s, s_min);
-      const double a = std::sqrt(q.half_mass_kg / se);
-      const double c = s > s_min ? a * dv / se : 0.0;
-      if (rf >= 0) {
-        const double* sv = gn_row_dv_[rf] + j * nb;
-        const double* sx = gn_row_dx_[rf] + j * nb;
-        for (int b = 0; b < nb; ++b) e_f[b] = a * sv[b] + c * sx[b];
-        add_sym(e_f, acc_f);
-        if (shared) continue;
-      }
-      if (rp >= 0) {
-        const double* sv = gn_row_dv_[rp] + j * nb;
-        const double* sx = gn_row_dx_[rp] + j * nb;
-        if (hv_behind) {
-          const double* hv = hv_dv + j * nb;
-          const double* hx = hv_dx + j * nb;
-          for (int b = 0; b < nb; ++b)
-            e_p[b] = a * (hv[b] - sv[b]) + c * (hx[b] - sx[b]);
-        } else {
-          for (int b = 0; b < nb; ++b) e_p[b] = -(a * sv[b] + c * sx[b]);
+      const int k = gn_active_[j];
+      if (k == 0) continue;
+      // The step's terms over the first kk blocks (a compile-time count
+      // for the default 4 blocks: unrolled).
+      auto terms = [&](auto kc) {
+        const int kk = kc;
+        const double s = BumperGap(x_p[j], x_f[j], q.pred_length_m);
+        const double se = std::max(s, s_min);
+        const double a = std::sqrt(q.half_mass_kg / se);
+        const double c = s > s_min ? a * dv / se : 0.0;
+        if (rf >= 0) {
+          const double* sv = gn_row_dv_[rf] + j * nb;
+          const double* sx = gn_row_dx_[rf] + j * nb;
+          for (int b = 0; b < kk; ++b) e_f[b] = a * sv[b] + c * sx[b];
+          add_sym(e_f, acc_f, kc);
+          if (shared) return;
         }
-        add_sym(e_p, acc_p);
-      }
-      if (rf >= 0 && rp >= 0) {
-        if (rf > rp) {
-          add_outer(e_f, e_p, acc_x);
-        } else {
-          add_outer(e_p, e_f, acc_x);
+        if (rp >= 0) {
+          const double* sv = gn_row_dv_[rp] + j * nb;
+          const double* sx = gn_row_dx_[rp] + j * nb;
+          if (hv_behind) {
+            const double* hv = hv_dv + j * nb;
+            const double* hx = hv_dx + j * nb;
+            for (int b = 0; b < kk; ++b)
+              e_p[b] = a * (hv[b] - sv[b]) + c * (hx[b] - sx[b]);
+          } else {
+            for (int b = 0; b < kk; ++b) e_p[b] = -(a * sv[b] + c * sx[b]);
+          }
+          add_sym(e_p, acc_p, kc);
+        }
+        if (rf >= 0 && rp >= 0) {
+          if (rf > rp) {
+            add_outer(e_f, e_p, acc_x, kc);
+          } else {
+            add_outer(e_p, e_f, acc_x, kc);
+          }
+        }
+      };
+      if constexpr (std::is_same_v<Blocks, int>) {
+        terms(k);
+      } else {
+        static_assert(Blocks::value == 4);
+        switch (k) {
+          case 1:
+            terms(std::integral_constant<int, 1>{});
+            break;
+          case 2:
+            terms(std::integral_constant<int, 2>{});
+            break;
+          case 3:
+            terms(std::integral_constant<int, 3>{});
+            break;
+          default:
+            terms(std::integral_constant<int, 4>{});
+            break;
         }
       }
     }
@@ -293,40 +332,55 @@ double TkedNewtonSolver::ProjectedGradientNorm(int n, const double* z,
 
 namespace {
 
-// In-place Cholesky of the n x n column-major matrix a of half-bandwidth w
-// (a(i, j) = 0 for |i - j| > w; the lower band is read, and the factor keeps
-// the band); false when it is not numerically positive definite.
-bool Cholesky(int n, int w, double* a) {
-  for (int j = 0; j < n; ++j) {
-    const int k0 = std::max(0, j - w);
-    double d = a[j * n + j];
-    for (int k = k0; k < j; ++k) d -= a[k * n + j] * a[k * n + j];
+// In-place Cholesky of the symmetric n x n matrix of half-bandwidth w held as
+// its lower band: ab[j * (w + 1) + (i - j)] = a(i, j) for i = j..j + w
+// (entries past row n - 1 unused); false when it is not numerically positive
+// definite. Right-looking: column k is scaled, then the triangle it updates
+// (contiguous columns of the band) is updated at once. Every entry receives
+// its subtractions L(i, k) L(j, k) in increasing k, as the left-looking form
+// does, so the factor is the same bits; the inner loops run over contiguous
+// memory and vectorize.
+bool BandCholesky(int n, int w, double* ab) {
+  const int ld = w + 1;
+  for (int k = 0; k < n; ++k) {
+    double* ck = ab + static_cast<size_t>(k) * ld;
+    const double d = ck[0];
     if (!(d > 0.0)) return false;
-    d = std::sqrt(d);
-    a[j * n + j] = d;
-    const int i1 = std::min(n - 1, j + w);
-    for (int i = j + 1; i <= i1; ++i) {
-      double s = a[j * n + i];
-      for (int k = std::max(k0, i - w); k < j; ++k)
-        s -= a[k * n + i] * a[k * n + j];
-      a[j * n + i] = s / d;
+    const double root = std::sqrt(d);
+    ck[0] = root;
+    const int len = std::min(w, n - 1 - k);  // rows k + 1..k + len
+    for (int i = 1; i <= len; ++i) ck[i] /= root;
+    for (int j = 1; j <= len; ++j) {
+      // Column k + j, rows k + j..k + len: a(k + j + t, k + j) -= L(k + j + t,
+      // k) L(k + j, k).
+      double* cj = ab + static_cast<size_t>(k + j) * ld;
+      const double lj = ck[j];
+      const double* li = ck + j;
+      const int rows = len - j;
+      for (int t = 0; t <= rows; ++t) cj[t] -= li[t] * lj;
     }
   }
   return true;
 }
 
-// Solves L L^T x = b in place (b becomes x), L of half-bandwidth w.
-void CholeskySolve(int n, int w, const double* l, double* b) {
+// Solves L L^T x = b in place (b becomes x), L from BandCholesky. The same
+// order of operations as the row-oriented substitution: forward, each b(i)
+// gets L(i, k) b(k) subtracted in increasing k (a column sweep does that
+// too), then divided; backward by rows.
+void BandCholeskySolve(int n, int w, const double* ab, double* b) {
+  const int ld = w + 1;
   for (int i = 0; i < n; ++i) {
     double s = b[i];
-    for (int k = std::max(0, i - w); k < i; ++k) s -= l[k * n + i] * b[k];
-    b[i] = s / l[i * n + i];
+    for (int k = std::max(0, i - w); k < i; ++k)
+      s -= ab[static_cast<size_t>(k) * ld + (i - k)] * b[k];
+    b[i] = s / ab[static_cast<size_t>(i) * ld];
   }
   for (int i = n - 1; i >= 0; --i) {
+    const double* ci = ab + static_cast<size_t>(i) * ld;
     double s = b[i];
     const int k1 = std::min(n - 1, i + w);
-    for (int k = i + 1; k <= k1; ++k) s -= l[i * n + k] * b[k];
-    b[i] = s / l[i * n + i];
+    for (int k = i + 1; k <= k1; ++k) s -= ci[k - i] * b[k];
+    b[i] = s / ci[0];
   }
 }
 
@@ -373,28 +427,50 @@ double TkedNewtonSolver::NewtonStep(int n, int band, const double* lower,
     if (i < j) std::swap(i, j);
     return i - j > band ? 0.0 : hess_[static_cast<size_t>(j) * n + i];
   };
-  double max_diag = 0.0;
-  for (int i : free_)
-    max_diag = std::max(max_diag, hess_[static_cast<size_t>(i) * n + i]);
   // Damping only when the reduced Hessian is (numerically) singular: with
   // rho = 0 a block without influence has a zero row.
   double damping = 0.0;
-  for (int attempt = 0; attempt < 8; ++attempt) {
+  // The factor of the last step serves again when the matrix it factored is
+  // the same: the same Hessian, free set and Marquardt damping (the step after
+  // a full Newton step, tested on the Hessian of the plan before it; the
+  // damping is a function of the matrix, so the factor is the same bits).
+  const bool reuse = factor_hessian_ == hessian_version_ &&
+                     factor_marquardt_ == marquardt_ && factor_free_ == free_;
+  for (int attempt = 0; attempt < 8 && !reuse; ++attempt) {
     // The band of the block-tridiagonal Hessian (dropping variables keeps
     // it within the band).
+    // Into band storage (column c: rows c..c + band).
+    const int ld = band + 1;
     for (int c = 0; c < nf; ++c) {
       const int r1 = std::min(nf - 1, c + band);
       const int fc = free_[c];
       const double* col = hess_.data() + static_cast<size_t>(fc) * n;
-      double* out = reduced_.data() + static_cast<size_t>(c) * nf;
-      for (int r = c; r <= r1; ++r) {
-        const int fr = free_[r];
-        out[r] = fr - fc > band ? 0.0 : col[fr];
+      double* out = reduced_.data() + static_cast<size_t>(c) * ld;
+      if (nf == n) {
+        std::copy(col + c, col + r1 + 1, out);
+      } else {
+        for (int r = c; r <= r1; ++r) {
+          const int fr = free_[r];
+          out[r - c] = fr - fc > band ? 0.0 : col[fr];
+        }
       }
-      out[c] += damping + marquardt_ * col[fc];
+      out[0] += damping + marquardt_ * col[fc];
     }
-    if (Cholesky(nf, band, reduced_.data())) break;
-    damping = damping == 0.0 ? 1e-10 * max_diag + 1e-12 : damping * 100.0;
+    if (BandCholesky(nf, band, reduced_.data())) {
+      factor_hessian_ = hessian_version_;
+      factor_marquardt_ = marquardt_;
+      factor_free_ = free_;
+      break;
+    }
+    factor_hessian_ = -1;
+    if (damping == 0.0) {
+      double max_diag = 0.0;
+      for (int i : free_)
+        max_diag = std::max(max_diag, hess_[static_cast<size_t>(i) * n + i]);
+      damping = 1e-10 * max_diag + 1e-12;
+    } else {
+      damping *= 100.0;
+    }
     if (attempt == 7) return 0.0;
   }
   // The held variables' move, through the Hessian's coupling: the free ones
@@ -404,7 +480,7 @@ double TkedNewtonSolver::NewtonStep(int n, int band, const double* lower,
     for (int i : held_) coupled += lower_entry(free_[c], i) * step_[i];
     rhs_[c] = -g[free_[c]] - coupled;
   }
-  CholeskySolve(nf, band, reduced_.data(), rhs_.data());
+  BandCholeskySolve(nf, band, reduced_.data(), rhs_.data());
   double decrement = held_decrement_;
   for (int c = 0; c < nf; ++c) {
     step_[free_[c]] = rhs_[c];
@@ -427,9 +503,12 @@ TkedNewtonResult TkedNewtonSolver::Solve(const TkedProblem& problem,
     rhs_.resize(n);
     free_.reserve(n);
     held_.reserve(n);
+    factor_free_.reserve(n);
     hess_.resize(nn);
-    reduced_.resize(nn);
   }
+  // The reduced Hessian's factor in band storage: n columns of band + 1.
+  const size_t banded = static_cast<size_t>(n) * (band + 1);
+  if (reduced_.size() < banded) reduced_.resize(banded);
   // trial_ holds the current plan; the line search writes its candidates to z.
   std::copy_n(z, n, trial_.data());
   TkedNewtonResult result;
@@ -467,6 +546,7 @@ TkedNewtonResult TkedNewtonSolver::Solve(const TkedProblem& problem,
     return result;
   }
   problem.BandHessian(hess_.data());
+  ++hessian_version_;
   bool fresh = true;  // hess_ is at the current plan
   constexpr double kArmijo = 1e-4;
   constexpr int kHalvings = 30;
@@ -507,6 +587,7 @@ TkedNewtonResult TkedNewtonSolver::Solve(const TkedProblem& problem,
     }
     if (!fresh) {
       problem.BandHessian(hess_.data());  // the last Cost was here
+      ++hessian_version_;
       fresh = true;
       decrement = NewtonStep(n, band, lower, upper);
       if (optimal_undamped()) {

@@ -53,6 +53,11 @@ class TkedNewtonSolver {
   std::vector<double> reduced_, rhs_;
   std::vector<int> free_, held_;
   double held_decrement_ = 0.0;
+  // What reduced_ holds the factor of: the Hessian's version (bumped at each
+  // BandHessian), the Marquardt damping and the free set.
+  long long hessian_version_ = 0, factor_hessian_ = -1;
+  double factor_marquardt_ = 0.0;
+  std::vector<int> factor_free_;
 };
 
 }  // namespace simcore

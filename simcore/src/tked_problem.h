@@ -177,6 +177,9 @@ class TkedProblem {
   // The same for a car that does not stop (S, and dt times its running sum),
   // and per ICV the tables in use.
   mutable std::vector<double> gn_free_dv_, gn_free_dx_;
+  // Per step 0..H: the number of leading blocks with a nonzero entry in
+  // those tables (the others are 0 at that step).
+  mutable std::vector<int> gn_active_;
   mutable std::vector<const double*> gn_row_dv_, gn_row_dx_;
   // d v_h(j) / d z and d x_h(j) / d z of the HV behind the run (hv_model).
   mutable std::vector<double> gn_hv_dv_, gn_hv_dx_;
