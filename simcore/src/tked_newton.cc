@@ -339,16 +339,72 @@ namespace {
 // (contiguous columns of the band) is updated at once. Every entry receives
 // its subtractions L(i, k) L(j, k) in increasing k, as the left-looking form
 // does, so the factor is the same bits; the inner loops run over contiguous
-// memory and vectorize.
-bool BandCholesky(int n, int w, double* ab) {
+// memory and vectorize. last[k] (nondecreasing, >= k): the last row of
+// column k that can be nonzero, the envelope of a block-tridiagonal matrix
+// (a variable couples the variables of its own ICV and of the neighbours').
+// The factor keeps the envelope (no fill beyond it), so the rows past it,
+// exact zeros, are skipped: the same bits with fewer operations.
+// Column k of BandCholesky with len (its rows past the diagonal) and the
+// band's leading dimension known at compile time (unrolled; the same
+// operations in the same order as the loops below).
+template <int kLd, int kLen>
+bool BandColumn(double* ck) {
+  const double d = ck[0];
+  if (!(d > 0.0)) return false;
+  const double root = std::sqrt(d);
+  ck[0] = root;
+  for (int i = 1; i <= kLen; ++i) ck[i] /= root;
+  for (int j = 1; j <= kLen; ++j) {
+    double* cj = ck + j * kLd;
+    const double lj = ck[j];
+    for (int t = 0; t <= kLen - j; ++t) cj[t] -= ck[j + t] * lj;
+  }
+  return true;
+}
+
+bool BandCholesky(int n, int w, const int* last, double* ab) {
   const int ld = w + 1;
+  if (ld == 8) {  // the default 4 blocks: half-bandwidth 7
+    for (int k = 0; k < n; ++k) {
+      double* ck = ab + static_cast<size_t>(k) * 8;
+      bool ok = false;
+      switch (std::min(7, last[k] - k)) {
+        case 0:
+          ok = BandColumn<8, 0>(ck);
+          break;
+        case 1:
+          ok = BandColumn<8, 1>(ck);
+          break;
+        case 2:
+          ok = BandColumn<8, 2>(ck);
+          break;
+        case 3:
+          ok = BandColumn<8, 3>(ck);
+          break;
+        case 4:
+          ok = BandColumn<8, 4>(ck);
+          break;
+        case 5:
+          ok = BandColumn<8, 5>(ck);
+          break;
+        case 6:
+          ok = BandColumn<8, 6>(ck);
+          break;
+        default:
+          ok = BandColumn<8, 7>(ck);
+          break;
+      }
+      if (!ok) return false;
+    }
+    return true;
+  }
   for (int k = 0; k < n; ++k) {
     double* ck = ab + static_cast<size_t>(k) * ld;
     const double d = ck[0];
     if (!(d > 0.0)) return false;
     const double root = std::sqrt(d);
     ck[0] = root;
-    const int len = std::min(w, n - 1 - k);  // rows k + 1..k + len
+    const int len = std::min(w, last[k] - k);  // rows k + 1..k + len
     for (int i = 1; i <= len; ++i) ck[i] /= root;
     for (int j = 1; j <= len; ++j) {
       // Column k + j, rows k + j..k + len: a(k + j + t, k + j) -= L(k + j + t,
@@ -456,7 +512,18 @@ double TkedNewtonSolver::NewtonStep(int n, int band, const double* lower,
       }
       out[0] += damping + marquardt_ * col[fc];
     }
-    if (BandCholesky(nf, band, reduced_.data())) {
+    if (attempt == 0) {
+      // The envelope: the free variables up to the end of the next ICV's
+      // blocks (free_ ascending).
+      const int nb = (band + 1) / 2;
+      for (int c = 0, r = 0; c < nf; ++c) {
+        const int end = (free_[c] / nb + 2) * nb;  // first variable beyond
+        r = std::max(r, c);
+        while (r + 1 < nf && free_[r + 1] < end && r + 1 <= c + band) ++r;
+        envelope_[c] = r;
+      }
+    }
+    if (BandCholesky(nf, band, envelope_.data(), reduced_.data())) {
       factor_hessian_ = hessian_version_;
       factor_marquardt_ = marquardt_;
       factor_free_ = free_;
@@ -504,6 +571,7 @@ TkedNewtonResult TkedNewtonSolver::Solve(const TkedProblem& problem,
     free_.reserve(n);
     held_.reserve(n);
     factor_free_.reserve(n);
+    envelope_.resize(n);
     hess_.resize(nn);
   }
   // The reduced Hessian's factor in band storage: n columns of band + 1.

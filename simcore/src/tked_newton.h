@@ -58,6 +58,7 @@ class TkedNewtonSolver {
   long long hessian_version_ = 0, factor_hessian_ = -1;
   double factor_marquardt_ = 0.0;
   std::vector<int> factor_free_;
+  std::vector<int> envelope_;  // per free variable: its column's last row
 };
 
 }  // namespace simcore
