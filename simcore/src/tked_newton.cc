@@ -10,6 +10,22 @@
 
 namespace simcore {
 
+namespace {
+
+// The size of the per-block scratch arrays: the block count when it is
+// known at compile time (zeroing 64 slots per call cost more than the work
+// on 4), else the registry's bound.
+template <typename Blocks>
+struct BlockSlots {
+  static constexpr int value = 64;  // nb <= 50 (the registry's bound)
+};
+template <int N>
+struct BlockSlots<std::integral_constant<int, N>> {
+  static constexpr int value = N;
+};
+
+}  // namespace
+
 double TkedProblem::CostGradientHessian(const double* z, double* grad,
                                         double* hessian) const {
   const double cost = Cost(z, grad);  // fills speed_, pos_, lin_speed_
@@ -20,6 +36,7 @@ double TkedProblem::CostGradientHessian(const double* z, double* grad,
 template <typename Blocks>
 void TkedProblem::GaussNewtonHessianBody(double* hessian, Blocks blocks) const {
   const int nb = blocks;
+  constexpr int kSlots = BlockSlots<Blocks>::value;
   const int m = static_cast<int>(group_.size());
   const int n = m * nb;
   const int h = horizon_;
@@ -88,7 +105,7 @@ void TkedProblem::GaussNewtonHessianBody(double* hessian, Blocks blocks) const {
     double* dx = gn_dx_.data() + static_cast<size_t>(r) * one;
     std::fill_n(dv, nb, 0.0);
     std::fill_n(dx, nb, 0.0);
-    double v_prev[64] = {}, x_run[64] = {};
+    double v_prev[kSlots] = {}, x_run[kSlots] = {};
     for (int j = 1; j <= h; ++j) {
       const bool moving = lin_r[j - 1] > 0.0;
       for (int b = 0; b < nb; ++b) {
@@ -126,7 +143,8 @@ void TkedProblem::GaussNewtonHessianBody(double* hessian, Blocks blocks) const {
         (params_.kinematics.tau_s - dt_) / params_.kinematics.tau_s;
     const double gain_u = hv_alpha_ * dt_ / params_.kinematics.tau_s;
     // Locals carry the state from row to row (see the tables above).
-    double da[64] = {}, v_j[64] = {}, v_back[64] = {}, x_j[64] = {};
+    double da[kSlots] = {}, v_j[kSlots] = {}, v_back[kSlots] = {},
+           x_j[kSlots] = {};
     std::fill_n(dvh, nb, 0.0);
     std::fill_n(dxh, nb, 0.0);
     for (int j = 0; j < h; ++j) {
@@ -193,7 +211,7 @@ void TkedProblem::GaussNewtonHessianBody(double* hessian, Blocks blocks) const {
         out[static_cast<size_t>(b2) * n + b1] += acc[b2 * nb + b1];
     }
   };
-  double e_f[64] = {}, e_p[64] = {};  // nb <= 50 (the registry's bound)
+  double e_f[kSlots] = {}, e_p[kSlots] = {};
   for (const Pair& q : pairs_) {
     const int rf = q.follower < m ? q.follower : -1;
     const int rp = q.pred < m ? q.pred : -1;
