@@ -437,23 +437,27 @@ bool BandCholesky(int n, int w, const int* last, double* ab) {
   return true;
 }
 
-// Solves L L^T x = b in place (b becomes x), L from BandCholesky. The same
-// order of operations as the row-oriented substitution: forward, each b(i)
-// gets L(i, k) b(k) subtracted in increasing k (a column sweep does that
-// too), then divided; backward by rows.
-void BandCholeskySolve(int n, int w, const double* ab, double* b) {
+// Solves L L^T x = b in place (b becomes x), L from BandCholesky with the
+// same envelope. Forward by columns, backward by rows, each within the
+// envelope: every b(i) gets its products L(i, k) b(k) subtracted in
+// increasing k, then is divided, as in the row-oriented substitution over
+// the whole band (the products past the envelope are exact zeros), so x is
+// the same bits.
+void BandCholeskySolve(int n, int w, const int* last, const double* ab,
+                       double* b) {
   const int ld = w + 1;
-  for (int i = 0; i < n; ++i) {
-    double s = b[i];
-    for (int k = std::max(0, i - w); k < i; ++k)
-      s -= ab[static_cast<size_t>(k) * ld + (i - k)] * b[k];
-    b[i] = s / ab[static_cast<size_t>(i) * ld];
+  for (int k = 0; k < n; ++k) {
+    const double* ck = ab + static_cast<size_t>(k) * ld;
+    b[k] /= ck[0];
+    const double bk = b[k];
+    const int len = std::min(w, last[k] - k);
+    for (int t = 1; t <= len; ++t) b[k + t] -= ck[t] * bk;
   }
   for (int i = n - 1; i >= 0; --i) {
     const double* ci = ab + static_cast<size_t>(i) * ld;
     double s = b[i];
-    const int k1 = std::min(n - 1, i + w);
-    for (int k = i + 1; k <= k1; ++k) s -= ci[k - i] * b[k];
+    const int len = std::min(w, last[i] - i);
+    for (int t = 1; t <= len; ++t) s -= ci[t] * b[i + t];
     b[i] = s / ci[0];
   }
 }
@@ -565,7 +569,7 @@ double TkedNewtonSolver::NewtonStep(int n, int band, const double* lower,
     for (int i : held_) coupled += lower_entry(free_[c], i) * step_[i];
     rhs_[c] = -g[free_[c]] - coupled;
   }
-  BandCholeskySolve(nf, band, reduced_.data(), rhs_.data());
+  BandCholeskySolve(nf, band, envelope_.data(), reduced_.data(), rhs_.data());
   double decrement = held_decrement_;
   for (int c = 0; c < nf; ++c) {
     step_[free_[c]] = rhs_[c];
