@@ -133,6 +133,56 @@ TEST(TkedNewtonCorpusTest, NeverWorseThanLbfgsAndSatisfiesBoxKkt) {
       worst_kkt);
 }
 
+// The solver keeps storage and the last factor between solves (reused only
+// for the same Hessian, free set and damping): a solve must come out the same
+// bits whatever the solver solved before. One solver runs the corpus forward
+// and then backward; each result equals a fresh solver's.
+TEST(TkedNewtonCorpusTest, ASolveDoesNotDependOnTheSolversHistory) {
+  const std::vector<CorpusProblem> problems =
+      corpus::ReadCorpus(TKED_CORPUS_PATH);
+  ASSERT_GE(problems.size(), 100u) << TKED_CORPUS_PATH;
+  const Params defaults;
+  TkedNewtonSolver shared(defaults.tked);
+  std::vector<int> order(problems.size());
+  for (size_t i = 0; i < problems.size(); ++i) order[i] = static_cast<int>(i);
+  std::vector<int> backward(order.rbegin(), order.rend());
+  order.insert(order.end(), backward.begin(), backward.end());
+  int multi_step = 0;
+  for (int i : order) {
+    const CorpusProblem& p = problems[i];
+    SCOPED_TRACE(p.label + " step " + std::to_string(p.step));
+    Params params;
+    ASSERT_TRUE(corpus::ProblemParams(p, &params));
+    // The solver reads only these of its parameters.
+    ASSERT_EQ(params.tked.max_evaluations, defaults.tked.max_evaluations);
+    ASSERT_EQ(params.tked.ftol_rel, defaults.tked.ftol_rel);
+    ASSERT_EQ(params.tked.xtol_rel, defaults.tked.xtol_rel);
+    CorpusView cv(p);
+    TkedProblem problem(params);
+    problem.Build(cv.view, cv.group, p.previous_plan.data());
+    std::vector<double> lower, upper;
+    problem.Bounds(&lower, &upper);
+    std::vector<double> warm = p.previous_plan;
+    for (size_t k = 0; k < warm.size(); ++k)
+      warm[k] = std::clamp(warm[k], lower[k], upper[k]);
+    std::vector<double> z_fresh = warm, z_shared = warm;
+    TkedNewtonSolver fresh(params.tked);
+    const TkedNewtonResult a =
+        fresh.Solve(problem, lower.data(), upper.data(), z_fresh.data());
+    const TkedNewtonResult b =
+        shared.Solve(problem, lower.data(), upper.data(), z_shared.data());
+    EXPECT_EQ(a.evaluations, b.evaluations);
+    EXPECT_EQ(a.iterations, b.iterations);
+    EXPECT_EQ(a.cost, b.cost);
+    for (size_t k = 0; k < z_fresh.size(); ++k)
+      ASSERT_EQ(z_fresh[k], z_shared[k]);
+    multi_step += a.iterations >= 2 ? 1 : 0;
+  }
+  // Solves that reuse a factor (a step after a full Newton step) are among
+  // them.
+  EXPECT_GT(multi_step, 10);
+}
+
 TEST(TkedNewtonCorpusTest, HessianIsSymmetricSemidefiniteOverTheExactGradient) {
   // Where no HV follows the run, the Gauss-Newton Hessian differs from the
   // exact one by sum 2 r Hess(r): small where the residuals are. Checked
