@@ -15,6 +15,7 @@
 #include "jobs/study_service.h"
 #include "store/writer.h"
 #include "study/cost_model.h"
+#include "study/study_spec.h"
 
 namespace platoonlab::api {
 
@@ -84,6 +85,16 @@ class Handlers {
   std::optional<ApiResponse> ReplayUnderWiderRanges(const std::string& body,
                                                     const std::string& owner,
                                                     const std::string& key);
+  // The stored study of (owner, key) when `body`, a TKED study that does not
+  // name its solver, is the request that created it while lbfgs was the
+  // default (hashed with the solver it meant then); nullopt otherwise.
+  std::optional<ApiResponse> ReplayUnderFormerSolver(
+      const std::string& body, const study::StudySpec& spec,
+      const std::string& owner, const std::string& key);
+  // The stored study of (owner, key) when its request hash is `spec`'s.
+  std::optional<ApiResponse> ReplayIfStored(const study::StudySpec& spec,
+                                            const std::string& owner,
+                                            const std::string& key);
 
   jobs::StudyService* service_;
   store::ReadPool* reads_;

@@ -1,4 +1,6 @@
 // Studies: submit, list, read, cancel, and the summary of one.
+#include <algorithm>
+
 #include "api/handlers.h"
 #include "api/json_response.h"
 #include "api/query.h"
@@ -89,6 +91,34 @@ std::optional<ApiResponse> Handlers::ReplayUnderWiderRanges(
   std::vector<FieldError> errors;
   ParseStudyRequest(body, &spec, &errors, study::ParamRanges::kAsStored);
   if (!errors.empty()) return std::nullopt;
+  return ReplayIfStored(spec, owner, key);
+}
+
+std::optional<ApiResponse> Handlers::ReplayUnderFormerSolver(
+    const std::string& body, const study::StudySpec& spec,
+    const std::string& owner, const std::string& key) {
+  if (key.empty() ||
+      spec.params.tked.algorithm != simcore::TkedAlgorithm::kNewton ||
+      std::find(spec.algorithms.begin(), spec.algorithms.end(),
+                simcore::Algorithm::kTKED) == spec.algorithms.end()) {
+    return std::nullopt;
+  }
+  // A body that names newton asks for it; one that does not meant lbfgs when
+  // lbfgs was the default (docs/tked.md section 3).
+  const nlohmann::json doc = nlohmann::json::parse(body, nullptr, false);
+  if (!doc.is_object() ||
+      (doc.contains("params") && doc["params"].is_object() &&
+       doc["params"].contains("tked.algorithm"))) {
+    return std::nullopt;
+  }
+  study::StudySpec former = spec;
+  former.params.tked.algorithm = simcore::TkedAlgorithm::kLbfgs;
+  return ReplayIfStored(former, owner, key);
+}
+
+std::optional<ApiResponse> Handlers::ReplayIfStored(
+    const study::StudySpec& spec, const std::string& owner,
+    const std::string& key) {
   std::optional<std::pair<std::string, int64_t>> found;
   std::optional<study::StudyRow> row;
   Status s = reads_->With([&](store::StudyStore& st) {
@@ -165,6 +195,11 @@ ApiResponse Handlers::CreateStudy(ApiRequest& req) {
     case jobs::SubmitResult::kTooManyStoredBytes:
       return StoredQuotaProblem(req.principal.user, false, quota);
     case jobs::SubmitResult::kKeyConflict:
+      // The same request, stored while lbfgs was the default: its study.
+      if (std::optional<ApiResponse> replay = ReplayUnderFormerSolver(
+              req.body, spec, req.principal.user, key)) {
+        return *replay;
+      }
       return Problem(422, "Idempotency-Key '" + key +
                               "' was used for a different request "
                               "(study " +

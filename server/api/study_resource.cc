@@ -229,6 +229,9 @@ void ParseStudyRequest(const std::string& body, StudySpec* spec,
   if (doc.contains("seed")) {
     ReadInteger(doc["seed"], "seed", 0, kMaxSeed, &spec->seed, errors);
   }
+  // A study without TKED keeps the solver it never calls (lbfgs), so that
+  // its configuration and request hash read as before newton was the default.
+  spec->params = study::StudyDefaults(spec->algorithms);
   bool params_ok = true;
   if (doc.contains("params")) {
     simcore::Status s =

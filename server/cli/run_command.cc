@@ -142,6 +142,7 @@ int RunCommand(int argc, char** argv) {
   }
   spec.iterations = iterations;
   spec.seed = seed;
+  spec.params = study::StudyDefaults(spec.algorithms);
   if (!ApplySets(args, &spec.params)) return kExitUsage;
   s = study::CheckIcvPositions(spec.params, spec.mprs);
   if (!s.ok()) return UsageError("--set " + s.field(), s.message());

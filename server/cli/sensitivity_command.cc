@@ -230,6 +230,7 @@ int SensitivityCommand(int argc, char** argv) {
   }
   base.iterations = iterations;
   base.seed = seed;
+  base.params = study::StudyDefaults(base.algorithms);
   if (!ApplySets(args, &base.params)) return kExitUsage;
   std::vector<const simcore::ParamInfo*> keys;
   std::vector<std::string> names;

@@ -22,6 +22,16 @@ double Tidy(double v) { return std::round(v * 1e12) / 1e12; }
 
 }  // namespace
 
+simcore::Params StudyDefaults(
+    const std::vector<simcore::Algorithm>& algorithms) {
+  simcore::Params params;
+  if (std::find(algorithms.begin(), algorithms.end(),
+                simcore::Algorithm::kTKED) == algorithms.end()) {
+    params.tked.algorithm = simcore::TkedAlgorithm::kLbfgs;
+  }
+  return params;
+}
+
 Status CheckIcvPositions(const simcore::Params& params,
                          const std::vector<double>& mprs) {
   if (params.placement.placement != simcore::IcvPlacement::kExplicit)

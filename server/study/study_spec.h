@@ -35,6 +35,15 @@ struct StudySpec {
   std::vector<SweepAxis> sweep;
 };
 
+// The parameters a new study starts from, before its overrides: today's
+// defaults, except that a study that runs no TKED keeps tked.algorithm =
+// lbfgs, the default before newton. The solver of an algorithm the study does
+// not run changes none of its records; kept, it leaves the configuration,
+// summary and request hash of every study without TKED as they were
+// (docs/tked.md section 3, "Which solver a study runs").
+simcore::Params StudyDefaults(
+    const std::vector<simcore::Algorithm>& algorithms);
+
 // "SD,DB,SMC" -> algorithms; `field` names the option in errors.
 Status ParseAlgorithmList(std::string_view csv, std::string_view field,
                           std::vector<simcore::Algorithm>* out);

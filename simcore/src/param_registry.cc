@@ -244,9 +244,10 @@ std::vector<ParamInfo> PaperRegistry() {
       PL_CHOICE(
           "tked.algorithm", tked.algorithm, TkedAlgorithm,
           ({"lbfgs", "slsqp", "mma", "ccsaq", "newton"}),
-          "TKED: the solver: NLopt's LD_LBFGS (default), LD_SLSQP, LD_MMA, "
-          "LD_CCSAQ, or newton (TKED's projected Gauss-Newton, docs/tked.md "
-          "section 3; all honour the bounds)"),
+          "TKED: the solver: newton (TKED's projected Gauss-Newton, "
+          "docs/tked.md section 3; the default), or NLopt's LD_LBFGS, "
+          "LD_SLSQP, LD_MMA, LD_CCSAQ (all honour the bounds; a stored study "
+          "keeps the one it names)"),
       PL_CHOICE("tked.hv_prediction", tked.hv_prediction, TkedHvPrediction,
                 ({"open_loop", "hv_model"}),
                 "TKED: its HV neighbours predicted at their current "

@@ -78,7 +78,7 @@ desc_col=$(head -1 "$T/params.txt" | awk '{ print index($0, "description") }')
 check "params: no range runs into its description" awk -v c="$desc_col" \
   'NR > 1 && length($0) >= c - 1 && substr($0, c - 2, 2) != "  " { print; bad = 1 } END { exit bad }' "$T/params.txt"
 check "params: tked.algorithm's choices wrap in their column" \
-  grep -qE '^tked.algorithm +- +lbfgs +one of lbfgs, slsqp, mma, +TKED: the solver' "$T/params.txt"
+  grep -qE '^tked.algorithm +- +newton +one of lbfgs, slsqp, mma, +TKED: the solver' "$T/params.txt"
 check "params lists the controllers' gains" \
   bash -c "grep -qE '^acc.time_gap_s +s +1.5 ' '$T/params.txt' && grep -qE '^cacc_ploeg.kd_per_s +1/s +0.7 ' '$T/params.txt' && grep -qE '^cacc_path.omega_n_radps +rad/s +0.2 ' '$T/params.txt' && grep -qE '^ms_cacc.gc_gain_gap +1/s +0.45 ' '$T/params.txt'"
 for k in hv.idm.time_headway_s hv.gipps.max_accel_mps2.mean hv.gipps.tau_s hv.ovm.sensitivity_per_s; do

@@ -264,6 +264,7 @@ TEST(AdmissionTest, AStudyStoredUnderAWiderRangeResumesAsAccepted) {
   ServerProcess server(dir.path());
   study::StudySpec spec;
   spec.algorithms = {simcore::Algorithm::kSD};
+  spec.params = study::StudyDefaults(spec.algorithms);  // as a request's
   spec.mprs = {0.5};
   spec.iterations = 3;
   spec.params.time.dt_s = 0.0005;  // valid before, below today's 0.001

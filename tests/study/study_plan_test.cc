@@ -108,5 +108,35 @@ TEST(StoredConfigTest, TheDriverSeamIsOmittedAtItsDefault) {
   EXPECT_FALSE(PlanFromRow(RowWithConfig(named), &plan).ok());
 }
 
+// newton is the default of a new study that runs TKED; a study without TKED
+// keeps lbfgs (study::StudyDefaults), so that its configuration, and with it
+// its summary and request hash, is byte for byte the one stored while lbfgs
+// was the default.
+TEST(StudyDefaultsTest, NewtonForTkedLbfgsKeptByAStudyWithoutIt) {
+  EXPECT_EQ(simcore::Params{}.tked.algorithm, simcore::TkedAlgorithm::kNewton);
+  using simcore::Algorithm;
+  EXPECT_EQ(StudyDefaults({Algorithm::kTKED}).tked.algorithm,
+            simcore::TkedAlgorithm::kNewton);
+  EXPECT_EQ(StudyDefaults({Algorithm::kSD, Algorithm::kTKED}).tked.algorithm,
+            simcore::TkedAlgorithm::kNewton);
+  std::ifstream in(STORED_CONFIG_BEFORE_NEWTON);
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string before = Json::parse(text.str()).dump();
+  for (const std::vector<Algorithm>& algorithms :
+       std::vector<std::vector<Algorithm>>{
+           {Algorithm::kSD},
+           {Algorithm::kSD, Algorithm::kDB, Algorithm::kSMC},
+           {Algorithm::kACC, Algorithm::kCaccPloeg}}) {
+    const simcore::Params p = StudyDefaults(algorithms);
+    EXPECT_EQ(p.tked.algorithm, simcore::TkedAlgorithm::kLbfgs);
+    EXPECT_EQ(ConfigToJson(p).dump(), before);
+  }
+  // Everything but the solver is today's default.
+  simcore::Params tked = StudyDefaults({Algorithm::kTKED});
+  tked.tked.algorithm = simcore::TkedAlgorithm::kLbfgs;
+  EXPECT_EQ(ConfigToJson(tked).dump(), before);
+}
+
 }  // namespace
 }  // namespace platoonlab::study

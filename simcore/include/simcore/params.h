@@ -150,9 +150,11 @@ struct TkedParams {
   double xtol_rel = 1e-2;  // [-] NLopt relative tolerance on the plan
   double ftol_rel = 1e-4;  // [-] NLopt relative tolerance on the cost (0: off)
   int lbfgs_memory = 10;   // [-] L-BFGS stored correction pairs
-  // The solver: NLopt's algorithms (L-BFGS, the default), or TKED's own
-  // projected Gauss-Newton (opt-in until it meets docs/tked.md's targets)
-  TkedAlgorithm algorithm = TkedAlgorithm::kLbfgs;
+  // The solver: TKED's own projected Gauss-Newton (the default), or NLopt's
+  // algorithms. A stored study keeps the solver its configuration names (one
+  // without the key ran lbfgs, simcore::LegacyParams), and a study that runs
+  // no TKED keeps lbfgs (study::StudyDefaults), so that neither changes.
+  TkedAlgorithm algorithm = TkedAlgorithm::kNewton;
   TkedHvPrediction hv_prediction = TkedHvPrediction::kHvModel;
 };
 
