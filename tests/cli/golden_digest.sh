@@ -32,6 +32,10 @@ CASES=(
   "actual_hv_model|--set hv.brake_lights=actual"
   "looming|--set hv.looming_threshold_radps=0.0005 --set hv.brake_lights=actual --set tked.hv_prediction=open_loop"
   "looming_hv_model|--set hv.looming_threshold_radps=0.0005 --set hv.brake_lights=actual"
+  # TKED on NLopt's L-BFGS, the default before newton: the digests of the
+  # default and legacy cases as pinned before newton became the default.
+  "lbfgs|--set tked.algorithm=lbfgs"
+  "legacy_lbfgs|--set hv.brake_lights=actual --set tked.hv_prediction=open_loop --set tked.algorithm=lbfgs"
 )
 
 # The columns migrations/0007 added (the surrogate safety measures).
