@@ -196,6 +196,7 @@ int SensitivityCommand(int argc, char** argv) {
   }
   base.iterations = iterations;
   base.seed = seed;
+  base.params = study::StudyDefaults(base.algorithms);
   if (!ApplySets(args, &base.params)) return kExitUsage;
   std::vector<std::string> names;
   const std::string keys_text = args.Get("--keys");
