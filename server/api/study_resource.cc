@@ -214,6 +214,8 @@ void ParseSensitivityRequest(const json& doc, StudySpec* spec,
   if (doc.contains("seed")) {
     ReadInteger(doc["seed"], "seed", 0, kMaxSeed, &spec->seed, errors);
   }
+  // As a grid study's: the CLI's `sensitivity` starts from the same defaults.
+  spec->params = study::StudyDefaults(spec->algorithms);
   bool params_ok = true;
   if (doc.contains("params")) {
     Status s =
