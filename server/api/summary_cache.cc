@@ -18,6 +18,9 @@ struct SummaryCache::Aggregation {
   std::vector<simcore::PointAggregator>
       points;                 // algorithm-major, as the summary
   std::vector<int64_t> next;  // the next iteration each point takes
+  // Per point: a chunk past `next` was committed (or may have been: before
+  // the first build), so the store has records the aggregate has not taken.
+  std::vector<char> behind;
 };
 
 std::string BodyEtag(const std::string& body) {
@@ -32,8 +35,11 @@ std::string BodyEtag(const std::string& body) {
   return buf;
 }
 
-SummaryCache::SummaryCache(store::ReadPool* reads, int64_t capacity_bytes)
-    : reads_(reads), capacity_bytes_(capacity_bytes) {
+SummaryCache::SummaryCache(store::ReadPool* reads, int64_t capacity_bytes,
+                           std::chrono::steady_clock::duration partial_refresh)
+    : reads_(reads),
+      capacity_bytes_(capacity_bytes),
+      partial_refresh_(partial_refresh) {
   refresher_ = std::thread([this] { RefreshLoop(); });
 }
 
@@ -101,7 +107,7 @@ Status SummaryCache::Get(const study::StudyRow& study,
     // the previous one is served while the next one is built in the background.
     if (e.doc && active) {
       const auto refresh = std::max<std::chrono::steady_clock::duration>(
-          kPartialRefresh, 5 * e.build_time);
+          partial_refresh_, 5 * e.build_time);
       if (!e.building &&
           std::chrono::steady_clock::now() - e.built >= refresh) {
         e.building = true;
@@ -152,17 +158,71 @@ Status SummaryCache::Refresh(const study::StudyRow& study, int schema,
   return Status::Ok();
 }
 
+void SummaryCache::Committed(std::shared_ptr<const store::ChunkWrite> chunk) {
+  if (!chunk || chunk->records.empty()) return;
+  std::lock_guard<std::mutex> lock(mu_);
+  auto it = entries_.find(chunk->study_id);
+  // Not kept: its first build reads the store.
+  if (it == entries_.end() || !it->second.aggregation) return;
+  committed_.push_back(std::move(chunk));
+  cv_.notify_one();
+}
+
+void SummaryCache::Extend(const store::ChunkWrite& chunk) {
+  std::shared_ptr<Aggregation> g;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    auto it = entries_.find(chunk.study_id);
+    if (it == entries_.end() || !it->second.aggregation) return;
+    g = it->second.aggregation;
+  }
+  std::lock_guard<std::mutex> lock(g->mu);
+  if (!g->ready) return;  // its first build reads the store
+  const auto& algorithms = g->plan.algorithms;
+  const auto a =
+      std::find(algorithms.begin(), algorithms.end(), chunk.algorithm);
+  if (a == algorithms.end() || chunk.mpr_index < 0 ||
+      chunk.mpr_index >= g->plan.grid_points())
+    return;
+  const size_t p = static_cast<size_t>(a - algorithms.begin()) *
+                       static_cast<size_t>(g->plan.grid_points()) +
+                   static_cast<size_t>(chunk.mpr_index);
+  if (chunk.first > g->next[p]) {
+    g->behind[p] = 1;  // waits in the store until the gap is filled
+    return;
+  }
+  if (chunk.first < g->next[p]) return;  // taken from the store already
+  for (const simcore::IterationRecord& rec : chunk.records) {
+    if (static_cast<int64_t>(rec.iteration) != g->next[p]) break;
+    g->points[p].Add(rec);
+    ++g->next[p];
+  }
+}
+
 void SummaryCache::RefreshLoop() {
   for (;;) {
     study::StudyRow study;
     int schema = 1;
+    std::shared_ptr<const store::ChunkWrite> chunk;
     {
       std::unique_lock<std::mutex> lock(mu_);
-      cv_.wait(lock, [&] { return stopping_ || !wanted_.empty(); });
+      cv_.wait(lock, [&] {
+        return stopping_ || !wanted_.empty() || !committed_.empty();
+      });
       if (stopping_) return;
-      study = std::move(wanted_.front().first);
-      schema = wanted_.front().second;
-      wanted_.pop_front();
+      // Chunks first, in commit order: a rebuild then has them all.
+      if (!committed_.empty()) {
+        chunk = std::move(committed_.front());
+        committed_.pop_front();
+      } else {
+        study = std::move(wanted_.front().first);
+        schema = wanted_.front().second;
+        wanted_.pop_front();
+      }
+    }
+    if (chunk) {
+      Extend(*chunk);
+      continue;
     }
     std::shared_ptr<const SummaryDoc> ignored;
     (void)Refresh(study, schema, &ignored);
@@ -208,6 +268,7 @@ Status SummaryCache::Build(const study::StudyRow& study, Aggregation* g,
         g->points.emplace_back(g->plan.params_at(m), a, g->plan.mpr_of(m));
     }
     g->next.assign(g->points.size(), 0);
+    g->behind.assign(g->points.size(), 1);  // everything stored so far
     g->ready = true;
   }
   const study::StudyPlan& plan = g->plan;
@@ -218,15 +279,22 @@ Status SummaryCache::Build(const study::StudyRow& study, Aggregation* g,
   Status s;
   if (active || successful) {
     // Records are added in iteration order; a point stops at its first gap (a
-    // chunk still running) and goes on from there next time.
+    // chunk still running) and goes on from there next time. Only the points
+    // that have records in the store the aggregate has not taken are read:
+    // every one at the first build, later those a chunk came early to, and
+    // at the end any whose last chunks have not been added yet.
     const size_t n_mprs = static_cast<size_t>(plan.grid_points());
     s = reads_->With([&](store::StudyStore& st) {
       for (size_t p = 0; p < g->points.size(); ++p) {
+        if (!g->behind[p] && !(successful && g->next[p] < plan.iterations))
+          continue;
         const char* alg = simcore::AlgorithmName(plan.algorithms[p / n_mprs]);
+        bool gap = false;
         Status r = st.ForEachRecord(
             study.id, alg, static_cast<int>(p % n_mprs), g->next[p],
             [&](const simcore::IterationRecord& rec) {
               if (static_cast<int64_t>(rec.iteration) != g->next[p]) {
+                gap = true;
                 return false;
               }
               g->points[p].Add(rec);
@@ -234,6 +302,7 @@ Status SummaryCache::Build(const study::StudyRow& study, Aggregation* g,
               return true;
             });
         if (!r.ok()) return r;
+        g->behind[p] = gap ? 1 : 0;
       }
       return Status::Ok();
     });

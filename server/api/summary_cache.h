@@ -2,12 +2,19 @@
 // (algorithm, MPR, iteration) order - byte-identical to `platoonlab run --json`
 // once the study is successful. Cached per study and keyed by its progress, so
 // polling does not re-aggregate: a running study's partial summary is brought
-// up to date (reading only the records committed since) in the background at
-// most once per kPartialRefresh (or per 5 times its last build time, whichever
-// is longer) while requests get the previous one at once; a finished study's
-// summary is completed once, by the first request for it. Each schema
-// (summary/1, summary/2) has its document, built when first asked for, from
-// the study's one aggregation.
+// up to date in the background at most once per kPartialRefresh (or per 5
+// times its last build time, whichever is longer) while requests get the
+// previous one at once; a finished study's summary is completed once, by the
+// first request for it. Each schema (summary/1, summary/2) has its document,
+// built when first asked for, from the study's one aggregation.
+//
+// The aggregation is incremental: each point's running aggregate takes its
+// records in iteration order. A committed chunk (Committed) that continues a
+// point is added from memory as it is, without reading it back; one that
+// comes early (a gap before it) is not kept: the point is marked behind and
+// the next build reads it from the store once the gap is filled. The first
+// build of a study (and any after a restart or an eviction) reads every
+// stored record.
 #ifndef PLATOONLAB_API_SUMMARY_CACHE_H_
 #define PLATOONLAB_API_SUMMARY_CACHE_H_
 
@@ -49,8 +56,11 @@ std::string BodyEtag(const std::string& body);
 
 class SummaryCache {
  public:
-  explicit SummaryCache(store::ReadPool* reads,
-                        int64_t capacity_bytes = kSummaryCacheBytes);
+  // `partial_refresh`: how often a running study's summary is rebuilt at
+  // most (kPartialRefresh; tests take 0).
+  explicit SummaryCache(
+      store::ReadPool* reads, int64_t capacity_bytes = kSummaryCacheBytes,
+      std::chrono::steady_clock::duration partial_refresh = kPartialRefresh);
   ~SummaryCache();
   SummaryCache(const SummaryCache&) = delete;
   SummaryCache& operator=(const SummaryCache&) = delete;
@@ -60,6 +70,9 @@ class SummaryCache {
   Status Get(const study::StudyRow& study,
              std::shared_ptr<const SummaryDoc>* out, int schema = 1);
   void Forget(int64_t study_id);
+  // A chunk just committed (jobs::StudyService::OnChunkCommitted): extends
+  // its point's aggregate in the background when it is the next in order.
+  void Committed(std::shared_ptr<const store::ChunkWrite> chunk);
   int64_t capacity_bytes() const { return capacity_bytes_; }
   // What the kept entries hold now [bytes], and how many were evicted.
   int64_t bytes() const;
@@ -91,6 +104,8 @@ class SummaryCache {
   Status BuildFromScratch(const study::StudyRow& study,
                           std::vector<simcore::SummaryPoint>* out,
                           std::vector<SweepValues>* sweep = nullptr);
+  // Adds a committed chunk to its study's aggregation (if kept).
+  void Extend(const store::ChunkWrite& chunk);
   // Builds and stores; clears the entry's `building`.
   Status Refresh(const study::StudyRow& study, int schema,
                  std::shared_ptr<const SummaryDoc>* out);
@@ -98,6 +113,7 @@ class SummaryCache {
 
   store::ReadPool* reads_;
   const int64_t capacity_bytes_;
+  const std::chrono::steady_clock::duration partial_refresh_;
   mutable std::mutex mu_;
   uint64_t use_clock_ = 0;  // mu_
   int64_t evictions_ = 0;   // mu_
@@ -105,6 +121,8 @@ class SummaryCache {
   std::map<int64_t, Entry> entries_;  // guarded by mu_
   // background rebuilds (study, schema); mu_
   std::deque<std::pair<study::StudyRow, int>> wanted_;
+  // committed chunks not yet added; mu_
+  std::deque<std::shared_ptr<const store::ChunkWrite>> committed_;
   bool stopping_ = false;  // mu_
   std::thread refresher_;
 };

@@ -236,6 +236,10 @@ int ServeCommand(int argc, char** argv) {
                              options.service, LogLine);
   jobs::ClaimsBuilder claims(writer.get(), &reads, LogLine);
   service.OnSuccessful([&claims](int64_t id) { claims.Add(id); });
+  service.OnChunkCommitted(
+      [&summaries](std::shared_ptr<const store::ChunkWrite> chunk) {
+        summaries.Committed(std::move(chunk));
+      });
   std::unique_ptr<jobs::RetentionSweep> retention;
   if (options.service.retention_days > 0) {
     retention = std::make_unique<jobs::RetentionSweep>(

@@ -275,15 +275,16 @@ void StudyService::OnChunkDone(ChunkResult result, const Status& status) {
       [write, outcome](store::StudyStore& st) {
         return st.CommitChunk(*write, study::NowUtc(), outcome.get());
       },
-      [this, c = chunk, outcome](const Status& s) {
-        OnCommitted(c, s, *outcome);
+      [this, c = chunk, outcome, write](const Status& s) {
+        OnCommitted(c, s, *outcome, write);
       });
   std::lock_guard<std::mutex> lock(mu_);
   DispatchLocked();  // a slot of the executor is free
 }
 
 void StudyService::OnCommitted(const Chunk& chunk, const Status& s,
-                               const store::ChunkOutcome& outcome) {
+                               const store::ChunkOutcome& outcome,
+                               std::shared_ptr<const store::ChunkWrite> write) {
   const int64_t id = chunk.plan->id;
   bool failed = false;
   {
@@ -305,6 +306,8 @@ void StudyService::OnCommitted(const Chunk& chunk, const Status& s,
     idle_cv_.notify_all();
     DispatchLocked();
   }
+  if (s.ok() && outcome.written && on_chunk_committed_)
+    on_chunk_committed_(std::move(write));
   if (outcome.completed) {
     log_("study " + std::to_string(id) + " successful (" +
          std::to_string(outcome.iterations_done) + " iterations)");

@@ -20,6 +20,7 @@
 
 #include "jobs/chunk_executor.h"
 #include "jobs/fair_scheduler.h"
+#include "store/study_store.h"
 #include "store/writer.h"
 #include "study/study_plan.h"
 #include "study/study_spec.h"
@@ -100,6 +101,13 @@ class StudyService {
   void OnSuccessful(std::function<void(int64_t)> fn) {
     on_successful_ = std::move(fn);
   }
+  // Called (on the writer's thread) with each chunk just committed, its
+  // records as stored: lets a summary extend its aggregates without reading
+  // them back. Set before Start().
+  void OnChunkCommitted(
+      std::function<void(std::shared_ptr<const store::ChunkWrite>)> fn) {
+    on_chunk_committed_ = std::move(fn);
+  }
 
   // For /metrics.
   struct Stats {
@@ -136,7 +144,8 @@ class StudyService {
   // The executor's outcome of a chunk.
   void OnChunkDone(ChunkResult result, const Status& status);
   void OnCommitted(const Chunk& chunk, const Status& s,
-                   const store::ChunkOutcome& outcome);
+                   const store::ChunkOutcome& outcome,
+                   std::shared_ptr<const store::ChunkWrite> write);
 
   store::Writer* writer_;
   store::ReadPool* reads_;
@@ -145,6 +154,8 @@ class StudyService {
   const int64_t max_in_flight_;  // chunks run or awaiting their commit
   EventLog log_;
   std::function<void(int64_t)> on_successful_;
+  std::function<void(std::shared_ptr<const store::ChunkWrite>)>
+      on_chunk_committed_;
 
   std::mutex mu_;
   std::condition_variable idle_cv_;  // a chunk was committed or abandoned
