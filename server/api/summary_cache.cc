@@ -1,6 +1,7 @@
 #include "api/summary_cache.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cstdio>
 
 #include "api/summary_json.h"
@@ -21,6 +22,8 @@ struct SummaryCache::Aggregation {
   // Per point: a chunk past `next` was committed (or may have been: before
   // the first build), so the store has records the aggregate has not taken.
   std::vector<char> behind;
+  // A chunk was committed while a build held `mu`: any point may be behind.
+  std::atomic<bool> missed{false};
 };
 
 std::string BodyEtag(const std::string& body) {
@@ -160,23 +163,25 @@ Status SummaryCache::Refresh(const study::StudyRow& study, int schema,
 
 void SummaryCache::Committed(std::shared_ptr<const store::ChunkWrite> chunk) {
   if (!chunk || chunk->records.empty()) return;
-  std::lock_guard<std::mutex> lock(mu_);
-  auto it = entries_.find(chunk->study_id);
-  // Not kept: its first build reads the store.
-  if (it == entries_.end() || !it->second.aggregation) return;
-  committed_.push_back(std::move(chunk));
-  cv_.notify_one();
-}
-
-void SummaryCache::Extend(const store::ChunkWrite& chunk) {
   std::shared_ptr<Aggregation> g;
   {
     std::lock_guard<std::mutex> lock(mu_);
-    auto it = entries_.find(chunk.study_id);
+    auto it = entries_.find(chunk->study_id);
+    // Not kept: its first build reads the store.
     if (it == entries_.end() || !it->second.aggregation) return;
     g = it->second.aggregation;
   }
-  std::lock_guard<std::mutex> lock(g->mu);
+  // The writer's thread does not wait for a build: the chunk is then left
+  // in the store, and the next build reads what its points have not taken.
+  std::unique_lock<std::mutex> lock(g->mu, std::try_to_lock);
+  if (!lock.owns_lock()) {
+    g->missed = true;
+    return;
+  }
+  Extend(g.get(), *chunk);
+}
+
+void SummaryCache::Extend(Aggregation* g, const store::ChunkWrite& chunk) {
   if (!g->ready) return;  // its first build reads the store
   const auto& algorithms = g->plan.algorithms;
   const auto a =
@@ -203,26 +208,13 @@ void SummaryCache::RefreshLoop() {
   for (;;) {
     study::StudyRow study;
     int schema = 1;
-    std::shared_ptr<const store::ChunkWrite> chunk;
     {
       std::unique_lock<std::mutex> lock(mu_);
-      cv_.wait(lock, [&] {
-        return stopping_ || !wanted_.empty() || !committed_.empty();
-      });
+      cv_.wait(lock, [&] { return stopping_ || !wanted_.empty(); });
       if (stopping_) return;
-      // Chunks first, in commit order: a rebuild then has them all.
-      if (!committed_.empty()) {
-        chunk = std::move(committed_.front());
-        committed_.pop_front();
-      } else {
-        study = std::move(wanted_.front().first);
-        schema = wanted_.front().second;
-        wanted_.pop_front();
-      }
-    }
-    if (chunk) {
-      Extend(*chunk);
-      continue;
+      study = std::move(wanted_.front().first);
+      schema = wanted_.front().second;
+      wanted_.pop_front();
     }
     std::shared_ptr<const SummaryDoc> ignored;
     (void)Refresh(study, schema, &ignored);
@@ -259,7 +251,7 @@ Status SummaryCache::BuildFromScratch(const study::StudyRow& study,
 
 Status SummaryCache::Build(const study::StudyRow& study, Aggregation* g,
                            int schema, std::shared_ptr<const SummaryDoc>* out) {
-  std::lock_guard<std::mutex> lock(g->mu);
+  std::unique_lock<std::mutex> lock(g->mu);
   if (!g->ready) {
     Status s = study::PlanFromRow(study, &g->plan);
     if (!s.ok()) return s;
@@ -284,9 +276,11 @@ Status SummaryCache::Build(const study::StudyRow& study, Aggregation* g,
     // every one at the first build, later those a chunk came early to, and
     // at the end any whose last chunks have not been added yet.
     const size_t n_mprs = static_cast<size_t>(plan.grid_points());
+    const bool missed = g->missed.exchange(false);
     s = reads_->With([&](store::StudyStore& st) {
       for (size_t p = 0; p < g->points.size(); ++p) {
-        if (!g->behind[p] && !(successful && g->next[p] < plan.iterations))
+        if (!missed && !g->behind[p] &&
+            !(successful && g->next[p] < plan.iterations))
           continue;
         const char* alg = simcore::AlgorithmName(plan.algorithms[p / n_mprs]);
         bool gap = false;
@@ -336,6 +330,7 @@ Status SummaryCache::Build(const study::StudyRow& study, Aggregation* g,
                   8 * (study::EnergyBins(plan.params) +
                        plan.params.platoon.n_vehicles + 1)) +
              10 * 64 * taken;
+  lock.unlock();  // the text needs the points only: commits go on meanwhile
   auto doc = std::make_shared<SummaryDoc>();
   doc->body = SummaryText(plan.seed, plan.params, points, !successful, schema,
                           plan.sweep.empty() ? nullptr : &sweep);

@@ -11,10 +11,10 @@
 // The aggregation is incremental: each point's running aggregate takes its
 // records in iteration order. A committed chunk (Committed) that continues a
 // point is added from memory as it is, without reading it back; one that
-// comes early (a gap before it) is not kept: the point is marked behind and
-// the next build reads it from the store once the gap is filled. The first
-// build of a study (and any after a restart or an eviction) reads every
-// stored record.
+// comes early (a gap before it), or while a build holds the aggregation, is
+// not kept: the next build reads it from the store (once its gap is filled).
+// The first build of a study (and any after a restart or an eviction) reads
+// every stored record.
 #ifndef PLATOONLAB_API_SUMMARY_CACHE_H_
 #define PLATOONLAB_API_SUMMARY_CACHE_H_
 
@@ -70,8 +70,9 @@ class SummaryCache {
   Status Get(const study::StudyRow& study,
              std::shared_ptr<const SummaryDoc>* out, int schema = 1);
   void Forget(int64_t study_id);
-  // A chunk just committed (jobs::StudyService::OnChunkCommitted): extends
-  // its point's aggregate in the background when it is the next in order.
+  // A chunk just committed (jobs::StudyService::OnChunkCommitted, on the
+  // writer's thread): extends its point's aggregate when it is the next in
+  // order; never waits for a build (the build then reads it back).
   void Committed(std::shared_ptr<const store::ChunkWrite> chunk);
   int64_t capacity_bytes() const { return capacity_bytes_; }
   // What the kept entries hold now [bytes], and how many were evicted.
@@ -104,8 +105,9 @@ class SummaryCache {
   Status BuildFromScratch(const study::StudyRow& study,
                           std::vector<simcore::SummaryPoint>* out,
                           std::vector<SweepValues>* sweep = nullptr);
-  // Adds a committed chunk to its study's aggregation (if kept).
-  void Extend(const store::ChunkWrite& chunk);
+  // Adds a committed chunk to `g` when it is the next of its point. Needs
+  // g->mu.
+  static void Extend(Aggregation* g, const store::ChunkWrite& chunk);
   // Builds and stores; clears the entry's `building`.
   Status Refresh(const study::StudyRow& study, int schema,
                  std::shared_ptr<const SummaryDoc>* out);
@@ -121,8 +123,6 @@ class SummaryCache {
   std::map<int64_t, Entry> entries_;  // guarded by mu_
   // background rebuilds (study, schema); mu_
   std::deque<std::pair<study::StudyRow, int>> wanted_;
-  // committed chunks not yet added; mu_
-  std::deque<std::shared_ptr<const store::ChunkWrite>> committed_;
   bool stopping_ = false;  // mu_
   std::thread refresher_;
 };
