@@ -1,6 +1,9 @@
 #include "api/study_resource.h"
 
 #include <algorithm>
+#include <memory>
+#include <mutex>
+#include <unordered_map>
 
 #include "simcore/param_registry.h"
 #include "simcore/types.h"
@@ -266,7 +269,48 @@ void ParseStudyRequest(const std::string& body, StudySpec* spec,
   }
 }
 
+namespace {
+
+// A study's stored JSON texts (algorithms, MPRs, config, sweep), parsed. They
+// do not change once stored, and parsing them took most of a poll's
+// GET /studies/{id}: the last few hundred studies' are kept (checked against
+// the row's texts, so a changed one is parsed again).
+struct ParsedTexts {
+  std::string algorithms, mprs, config, sweep;
+  Json algorithms_json, mprs_json, config_json, sweep_json;
+};
+
+std::shared_ptr<const ParsedTexts> Parsed(const study::StudyRow& r) {
+  static std::mutex mu;
+  static std::unordered_map<int64_t, std::shared_ptr<const ParsedTexts>> kept;
+  {
+    std::lock_guard<std::mutex> lock(mu);
+    auto it = kept.find(r.id);
+    if (it != kept.end() && it->second->algorithms == r.algorithms_json &&
+        it->second->mprs == r.mprs_json &&
+        it->second->config == r.config_json &&
+        it->second->sweep == r.sweep_json)
+      return it->second;
+  }
+  auto p = std::make_shared<ParsedTexts>();
+  p->algorithms = r.algorithms_json;
+  p->mprs = r.mprs_json;
+  p->config = r.config_json;
+  p->sweep = r.sweep_json;
+  p->algorithms_json = Json::parse(r.algorithms_json);
+  p->mprs_json = Json::parse(r.mprs_json);
+  p->config_json = Json::parse(r.config_json);
+  if (!r.sweep_json.empty()) p->sweep_json = Json::parse(r.sweep_json);
+  std::lock_guard<std::mutex> lock(mu);
+  if (kept.size() >= 256) kept.clear();
+  kept[r.id] = p;
+  return p;
+}
+
+}  // namespace
+
 Json StudyToJson(const study::StudyRow& r) {
+  const std::shared_ptr<const ParsedTexts> parsed = Parsed(r);
   auto opt = [](const std::optional<std::string>& s) {
     return s ? Json(*s) : Json(nullptr);
   };
@@ -284,12 +328,12 @@ Json StudyToJson(const study::StudyRow& r) {
   j["started"] = opt(r.started_at);
   j["finished"] = opt(r.finished_at);
   j["seed"] = r.seed;
-  j["algorithms"] = Json::parse(r.algorithms_json);
-  j["mpr"] = Json::parse(r.mprs_json);
+  j["algorithms"] = parsed->algorithms_json;
+  j["mpr"] = parsed->mprs_json;
   j["iterations"] = r.iterations;
-  j["config"] = Json::parse(r.config_json);
+  j["config"] = parsed->config_json;
   // Only a sweep study has one (a study without reads as before).
-  if (!r.sweep_json.empty()) j["sweep"] = Json::parse(r.sweep_json);
+  if (!r.sweep_json.empty()) j["sweep"] = parsed->sweep_json;
   j["error"] = opt(r.error);
   const std::string self = "/api/v1/studies/" + std::to_string(r.id);
   j["links"] = {{"self", self},

@@ -55,14 +55,18 @@ Statement* StudyStore::Cached(const char* sql, Status* status) {
 }
 
 Status StudyStore::GetStudy(int64_t id, std::optional<StudyRow>* out) {
-  Statement st;
-  Status s = db_.Prepare(
-      std::string("SELECT ") + kStudyColumns + " FROM studies WHERE id = ?1",
-      &st);
-  if (!s.ok()) return s;
-  st.Bind(1, id);
+  // Prepared once per connection: every poll of a study reads its row, and
+  // preparing took most of that read.
+  static const std::string sql =
+      std::string("SELECT ") + kStudyColumns + " FROM studies WHERE id = ?1";
+  Status s;
+  Statement* st = Cached(sql.c_str(), &s);
+  if (!st) return s;
+  st->Bind(1, id);
   out->reset();
-  return Drain(st, [&](const Statement& row) { *out = ReadStudy(row); });
+  s = Drain(*st, [&](const Statement& row) { *out = ReadStudy(row); });
+  st->Reset();
+  return s;
 }
 
 Status StudyStore::ListStudies(const StudyFilter& f,
