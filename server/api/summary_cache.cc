@@ -1,6 +1,7 @@
 #include "api/summary_cache.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cstdio>
 
 #include "api/summary_json.h"
@@ -18,6 +19,11 @@ struct SummaryCache::Aggregation {
   std::vector<simcore::PointAggregator>
       points;                 // algorithm-major, as the summary
   std::vector<int64_t> next;  // the next iteration each point takes
+  // Per point: a chunk past `next` was committed (or may have been: before
+  // the first build), so the store has records the aggregate has not taken.
+  std::vector<char> behind;
+  // A chunk was committed while a build held `mu`: any point may be behind.
+  std::atomic<bool> missed{false};
 };
 
 std::string BodyEtag(const std::string& body) {
@@ -32,8 +38,11 @@ std::string BodyEtag(const std::string& body) {
   return buf;
 }
 
-SummaryCache::SummaryCache(store::ReadPool* reads, int64_t capacity_bytes)
-    : reads_(reads), capacity_bytes_(capacity_bytes) {
+SummaryCache::SummaryCache(store::ReadPool* reads, int64_t capacity_bytes,
+                           std::chrono::steady_clock::duration partial_refresh)
+    : reads_(reads),
+      capacity_bytes_(capacity_bytes),
+      partial_refresh_(partial_refresh) {
   refresher_ = std::thread([this] { RefreshLoop(); });
 }
 
@@ -101,7 +110,7 @@ Status SummaryCache::Get(const study::StudyRow& study,
     // the previous one is served while the next one is built in the background.
     if (e.doc && active) {
       const auto refresh = std::max<std::chrono::steady_clock::duration>(
-          kPartialRefresh, 5 * e.build_time);
+          partial_refresh_, 5 * e.build_time);
       if (!e.building &&
           std::chrono::steady_clock::now() - e.built >= refresh) {
         e.building = true;
@@ -152,6 +161,49 @@ Status SummaryCache::Refresh(const study::StudyRow& study, int schema,
   return Status::Ok();
 }
 
+void SummaryCache::Committed(std::shared_ptr<const store::ChunkWrite> chunk) {
+  if (!chunk || chunk->records.empty()) return;
+  std::shared_ptr<Aggregation> g;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    auto it = entries_.find(chunk->study_id);
+    // Not kept: its first build reads the store.
+    if (it == entries_.end() || !it->second.aggregation) return;
+    g = it->second.aggregation;
+  }
+  // The writer's thread does not wait for a build: the chunk is then left
+  // in the store, and the next build reads what its points have not taken.
+  std::unique_lock<std::mutex> lock(g->mu, std::try_to_lock);
+  if (!lock.owns_lock()) {
+    g->missed = true;
+    return;
+  }
+  Extend(g.get(), *chunk);
+}
+
+void SummaryCache::Extend(Aggregation* g, const store::ChunkWrite& chunk) {
+  if (!g->ready) return;  // its first build reads the store
+  const auto& algorithms = g->plan.algorithms;
+  const auto a =
+      std::find(algorithms.begin(), algorithms.end(), chunk.algorithm);
+  if (a == algorithms.end() || chunk.mpr_index < 0 ||
+      chunk.mpr_index >= g->plan.grid_points())
+    return;
+  const size_t p = static_cast<size_t>(a - algorithms.begin()) *
+                       static_cast<size_t>(g->plan.grid_points()) +
+                   static_cast<size_t>(chunk.mpr_index);
+  if (chunk.first > g->next[p]) {
+    g->behind[p] = 1;  // waits in the store until the gap is filled
+    return;
+  }
+  if (chunk.first < g->next[p]) return;  // taken from the store already
+  for (const simcore::IterationRecord& rec : chunk.records) {
+    if (static_cast<int64_t>(rec.iteration) != g->next[p]) break;
+    g->points[p].Add(rec);
+    ++g->next[p];
+  }
+}
+
 void SummaryCache::RefreshLoop() {
   for (;;) {
     study::StudyRow study;
@@ -199,7 +251,7 @@ Status SummaryCache::BuildFromScratch(const study::StudyRow& study,
 
 Status SummaryCache::Build(const study::StudyRow& study, Aggregation* g,
                            int schema, std::shared_ptr<const SummaryDoc>* out) {
-  std::lock_guard<std::mutex> lock(g->mu);
+  std::unique_lock<std::mutex> lock(g->mu);
   if (!g->ready) {
     Status s = study::PlanFromRow(study, &g->plan);
     if (!s.ok()) return s;
@@ -208,6 +260,7 @@ Status SummaryCache::Build(const study::StudyRow& study, Aggregation* g,
         g->points.emplace_back(g->plan.params_at(m), a, g->plan.mpr_of(m));
     }
     g->next.assign(g->points.size(), 0);
+    g->behind.assign(g->points.size(), 1);  // everything stored so far
     g->ready = true;
   }
   const study::StudyPlan& plan = g->plan;
@@ -218,15 +271,24 @@ Status SummaryCache::Build(const study::StudyRow& study, Aggregation* g,
   Status s;
   if (active || successful) {
     // Records are added in iteration order; a point stops at its first gap (a
-    // chunk still running) and goes on from there next time.
+    // chunk still running) and goes on from there next time. Only the points
+    // that have records in the store the aggregate has not taken are read:
+    // every one at the first build, later those a chunk came early to, and
+    // at the end any whose last chunks have not been added yet.
     const size_t n_mprs = static_cast<size_t>(plan.grid_points());
+    const bool missed = g->missed.exchange(false);
     s = reads_->With([&](store::StudyStore& st) {
       for (size_t p = 0; p < g->points.size(); ++p) {
+        if (!missed && !g->behind[p] &&
+            !(successful && g->next[p] < plan.iterations))
+          continue;
         const char* alg = simcore::AlgorithmName(plan.algorithms[p / n_mprs]);
+        bool gap = false;
         Status r = st.ForEachRecord(
             study.id, alg, static_cast<int>(p % n_mprs), g->next[p],
             [&](const simcore::IterationRecord& rec) {
               if (static_cast<int64_t>(rec.iteration) != g->next[p]) {
+                gap = true;
                 return false;
               }
               g->points[p].Add(rec);
@@ -234,6 +296,7 @@ Status SummaryCache::Build(const study::StudyRow& study, Aggregation* g,
               return true;
             });
         if (!r.ok()) return r;
+        g->behind[p] = gap ? 1 : 0;
       }
       return Status::Ok();
     });
@@ -267,6 +330,7 @@ Status SummaryCache::Build(const study::StudyRow& study, Aggregation* g,
                   8 * (study::EnergyBins(plan.params) +
                        plan.params.platoon.n_vehicles + 1)) +
              10 * 64 * taken;
+  lock.unlock();  // the text needs the points only: commits go on meanwhile
   auto doc = std::make_shared<SummaryDoc>();
   doc->body = SummaryText(plan.seed, plan.params, points, !successful, schema,
                           plan.sweep.empty() ? nullptr : &sweep);
