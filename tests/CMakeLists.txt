@@ -113,3 +113,13 @@ endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/web/CMakeLists.txt)
   add_subdirectory(web)
 endif()
+
+# bench/step_probe: the batched engine's limit probe, the arithmetic of an SD
+# step over N lanes, once per instruction-set path (README, "Benchmarks").
+foreach(path sse2 avx2 avx512)
+  add_executable(step_probe_${path} ${CMAKE_SOURCE_DIR}/bench/step_probe.cc)
+  target_compile_options(step_probe_${path} PRIVATE -ffp-contract=off)
+endforeach()
+target_compile_options(step_probe_avx2 PRIVATE -mavx2)
+target_compile_options(step_probe_avx512 PRIVATE -mavx512f -mavx512dq -mavx512vl
+                       -mprefer-vector-width=512)

@@ -4,6 +4,7 @@
 
 #include "cli/commands.h"
 #include "cli/serve_options.h"
+#include "simcore/engine.h"
 
 namespace {
 
@@ -53,6 +54,13 @@ int main(int argc, char** argv) {
       !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h")) {
     std::cout << kUsageHead << ServeUsage() << kUsageTail;
     return argc < 2 ? 2 : 0;
+  }
+  // PLATOONLAB_SIMD forces the batched engine's instruction-set path.
+  const simcore::Status simd = simcore::SelectSimdPathFromEnvironment();
+  if (!simd.ok()) {
+    std::cerr << "platoonlab: " << simd.field() << ": " << simd.message()
+              << "\n";
+    return 2;
   }
   const std::string command = argv[1];
   if (command == "run") return RunCommand(argc, argv);

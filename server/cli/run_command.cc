@@ -17,6 +17,7 @@
 #include "cli/common.h"
 #include "jobs/chunk.h"
 #include "jobs/local_runner.h"
+#include "simcore/engine.h"
 #include "simcore/format.h"
 #include "store/migrations.h"
 #include "store/study_store.h"
@@ -186,6 +187,26 @@ int RunCommand(int argc, char** argv) {
     if (!s.ok()) return db_error(s);
   }
 
+  // Which engine runs each algorithm (docs/model.md section 12).
+  {
+    std::string batched, scalar;
+    for (simcore::Algorithm a : spec.algorithms) {
+      std::string& list =
+          simcore::BatchedEngineRuns(spec.params, a) ? batched : scalar;
+      list += (list.empty() ? "" : ", ");
+      list += simcore::AlgorithmName(a);
+    }
+    std::cerr << "platoonlab: engine: ";
+    if (!batched.empty()) {
+      std::cerr << "batched on the "
+                << simcore::SimdPathName(simcore::ActiveSimdPath())
+                << " path for " << batched;
+    }
+    if (!scalar.empty()) {
+      std::cerr << (batched.empty() ? "" : "; ") << "scalar for " << scalar;
+    }
+    std::cerr << "\n";
+  }
   Progress progress;
   jobs::LocalRunOptions options;
   options.threads = static_cast<int>(threads);

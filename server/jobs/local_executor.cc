@@ -125,16 +125,15 @@ void LocalExecutor::WorkerLoop(Slot* slot) {
     }
     std::vector<simcore::IterationRecord> records(
         static_cast<size_t>(chunk.count));
-    bool abandoned = false;
-    for (int64_t i = 0; i < chunk.count && !abandoned; ++i) {
-      if (slot->stop.load(std::memory_order_relaxed)) {
-        abandoned = true;
-        break;
-      }
-      sim->Run(chunk.algorithm, chunk.mpr,
-               static_cast<uint64_t>(chunk.plan->seed),
-               static_cast<uint64_t>(chunk.first + i), &records[i]);
-      abandoned = sim->cancelled();  // stopped mid-iteration: partial record
+    bool abandoned = slot->stop.load(std::memory_order_relaxed);
+    if (!abandoned) {
+      // The batched engine where the catalogue has one (the stop is polled
+      // per step either way).
+      sim->RunBatch(chunk.algorithm, chunk.mpr,
+                    static_cast<uint64_t>(chunk.plan->seed),
+                    static_cast<uint64_t>(chunk.first),
+                    static_cast<uint64_t>(chunk.count), records.data());
+      abandoned = sim->cancelled();  // stopped mid-iteration: partial records
     }
     {
       std::lock_guard<std::mutex> lock(mu_);

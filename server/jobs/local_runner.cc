@@ -18,9 +18,8 @@ void RunChunk(const simcore::Params& params, simcore::Algorithm algorithm,
               std::vector<IterationRecord>* out) {
   simcore::Simulator sim(params);
   out->resize(count);
-  for (uint64_t i = 0; i < count; ++i) {
-    sim.Run(algorithm, mpr, static_cast<uint64_t>(seed), first + i, &(*out)[i]);
-  }
+  sim.RunBatch(algorithm, mpr, static_cast<uint64_t>(seed), first, count,
+               out->data());
 }
 
 Status RunStudyLocally(const study::StudySpec& spec,
@@ -81,10 +80,8 @@ Status RunStudyLocally(const study::StudySpec& spec,
         auto work = [&](simcore::Simulator* sim) {
           for (uint64_t c; (c = next.fetch_add(1)) < chunks;) {
             const uint64_t lo = c * chunk, hi = std::min(len, lo + chunk);
-            for (uint64_t i = lo; i < hi; ++i) {
-              sim->Run(algorithm, mpr, static_cast<uint64_t>(spec.seed),
-                       start + i, &records[i]);
-            }
+            sim->RunBatch(algorithm, mpr, static_cast<uint64_t>(spec.seed),
+                          start + lo, hi - lo, &records[lo]);
           }
         };
         if (threads == 1 || chunks == 1) {

@@ -493,11 +493,9 @@ Status RunTask(const std::string& spool_dir, const std::string& task_path,
       continue;
     }
     records.assign(static_cast<size_t>(c.count), IterationRecord{});
-    for (int64_t i = 0; i < c.count; ++i) {
-      sim->Run(c.algorithm, c.mpr, static_cast<uint64_t>(task.seed),
-               static_cast<uint64_t>(c.first + i),
-               &records[static_cast<size_t>(i)]);
-    }
+    sim->RunBatch(c.algorithm, c.mpr, static_cast<uint64_t>(task.seed),
+                  static_cast<uint64_t>(c.first),
+                  static_cast<uint64_t>(c.count), records.data());
     s = WriteFileAtomicAt(
         results.get(), name,
         EncodeResult(task.study_id, c.point_index, c.first, records));

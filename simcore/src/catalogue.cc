@@ -8,6 +8,7 @@
 
 #include "acc_controller.h"
 #include "cacc_ploeg_controller.h"
+#include "batch_job.h"
 #include "controller.h"
 #include "db_controller.h"
 #include "driver.h"
@@ -98,6 +99,14 @@ int64_t TkedBytes(const Params& p) {
   return bytes;
 }
 
+// The batched engine's kernels (batch_kernel.h), by path.
+constexpr batch::Kernels kDbBatch{
+    {&batch::DbKernelSse2, &batch::DbKernelAvx2, &batch::DbKernelAvx512}};
+constexpr batch::Kernels kSdBatch{
+    {&batch::SdKernelSse2, &batch::SdKernelAvx2, &batch::SdKernelAvx512}};
+constexpr batch::Kernels kSmcBatch{
+    {&batch::SmcKernelSse2, &batch::SmcKernelAvx2, &batch::SmcKernelAvx512}};
+
 constexpr std::string_view kSdParams[] = {"sd."};
 constexpr std::string_view kSmcParams[] = {"smc."};
 constexpr std::string_view kTkedParams[] = {"tked.", "sd."};  // SD: fallback
@@ -117,17 +126,17 @@ constexpr AlgorithmInfo kAlgorithmRows[] = {
      &DbWeight,
      &NoBytes,
      ChunkSizeClass::kFast,
-     true},
+     true, &kDbBatch},
     {Algorithm::kSD, "SD",
      "Safe distance, eqs. (3)-(4): least deceleration that matches the "
      "predecessor's speed before the gap shrinks to T_thw*v + eps",
      kSdParams, &MakePerLaneController<&SdCommand>, &SdWeight, &NoBytes,
-     ChunkSizeClass::kFast, true},
+     ChunkSizeClass::kFast, true, &kSdBatch},
     {Algorithm::kSMC, "SMC",
      "Sliding-mode CACC (PATH), eqs. (5)-(7): predecessor and lead "
      "accelerations with spacing-error feedback",
      kSmcParams, &MakePerLaneController<&SmcCommand>, &SmcWeight, &NoBytes,
-     ChunkSizeClass::kFast, true},
+     ChunkSizeClass::kFast, true, &kSmcBatch},
     {Algorithm::kTKED, "TKED",
      "Cooperative MPC, eqs. (8)-(11): one planner minimises the summed "
      "relative kinetic energy density of every pair next to an ICV",

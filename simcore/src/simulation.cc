@@ -6,6 +6,7 @@
 #include <limits>
 #include <numbers>
 
+#include "batch_engine.h"
 #include "controller.h"
 #include "driver.h"
 #include "hv_driver.h"

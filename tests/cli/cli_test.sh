@@ -187,4 +187,29 @@ bad_reproduce "--calibrate: 'hv.reaction' is not a real-valued parameter" --out 
   --calibrate hv.reaction
 bad_reproduce "--tked-iterations" --out "$T/repro" --tked-iterations 1
 
+# The batched engine's instruction-set paths (docs/model.md section 12): run
+# names its path; PLATOONLAB_SIMD forces one (the same records on each), and a
+# path that is not one, or that the CPU lacks, exits 2 naming the CPU's paths.
+"$BIN" run --algorithms SD,TKED --mpr 0.5 --iterations 3 --set tked.horizon_s=0.5 \
+  --json "$T/simd.json" > /dev/null 2> "$T/simd.txt"
+check "run names the engine and its path" grep -qE \
+  "engine: batched on the (sse2|avx2|avx512) path for SD; scalar for TKED" "$T/simd.txt"
+paths=$(PLATOONLAB_SIMD=bogus "$BIN" params 2>&1 > /dev/null |
+  sed -n 's/.*this CPU has: \(.*\))/\1/p' | tr -d ',')
+check "PLATOONLAB_SIMD=bogus names the CPU's paths" test -n "$paths"
+PLATOONLAB_SIMD=bogus "$BIN" run --algorithms SD --mpr 0.5 --iterations 3 > /dev/null 2>&1
+check "exit 2 for PLATOONLAB_SIMD=bogus" test "$?" -eq 2
+for path in $paths; do
+  PLATOONLAB_SIMD=$path "$BIN" run --algorithms DB,SD,SMC --mpr 0:1:0.5 --iterations 40 \
+    --json "$T/simd-$path.json" > /dev/null 2> "$T/simd-$path.txt"
+  check "PLATOONLAB_SIMD=$path runs the $path path" grep -q "on the $path path" "$T/simd-$path.txt"
+  check "PLATOONLAB_SIMD=$path: the same summary as sse2" cmp -s "$T/simd-sse2.json" "$T/simd-$path.json"
+done
+for path in sse2 avx2 avx512; do
+  case " $paths " in *" $path "*) continue ;; esac
+  PLATOONLAB_SIMD=$path "$BIN" params > /dev/null 2> "$T/simd-missing.txt"
+  check "exit 2 for PLATOONLAB_SIMD=$path on a CPU without it" test "$?" -eq 2
+  check "the message names the CPU's paths" grep -q "this CPU has" "$T/simd-missing.txt"
+done
+
 finish

@@ -22,6 +22,9 @@ namespace simcore {
 
 class Controller;  // simcore/src/controller.h
 class Driver;      // simcore/src/driver.h
+namespace batch {
+struct Kernels;  // simcore/src/batch_job.h
+}
 
 // How long one iteration runs, for the chunks a study is cut into: fast
 // (per-car rules, tens of ns per vehicle-step) or slow (an optimisation per
@@ -50,6 +53,10 @@ struct AlgorithmInfo {
   // One of the paper's four (DB, SD, SMC, TKED), which lists, forms and the
   // reproduction put first; false for the literature's baselines.
   bool paper;
+  // The batched engine's kernels of the rule (simcore/engine.h), one per
+  // instruction-set path; null: the algorithm runs on the scalar path (a
+  // new row works unchanged).
+  const batch::Kernels* batch_kernels = nullptr;
 };
 
 // Every algorithm, in the order of their values (AlgorithmCatalogue()[i]

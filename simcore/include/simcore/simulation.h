@@ -34,6 +34,17 @@ class Simulator {
            uint64_t iteration, IterationRecord* out,
            std::vector<TraceSample>* trace = nullptr);
 
+  // Runs iterations first, first + 1, ..., first + count - 1 into out[0..count)
+  // (each as Run would). Algorithms with a batched kernel in the catalogue
+  // (simcore/engine.h) run in the batched engine, kLanes iterations in
+  // lockstep on the active instruction-set path; the others, iteration by
+  // iteration. The same bits either way.
+  void RunBatch(Algorithm algorithm, double mpr, uint64_t study_seed,
+                uint64_t first, uint64_t count, IterationRecord* out);
+
+  // The batched engine's buffers (batch_engine.h; internal to simcore).
+  struct BatchState;
+
   // The same on a platoon drawn elsewhere (tests build platoons by hand).
   void RunPlatoon(Algorithm algorithm, const Platoon& platoon, int icv_count,
                   uint64_t iteration, IterationRecord* out,
@@ -59,6 +70,7 @@ class Simulator {
   std::unique_ptr<Controller> controllers_[std::size(kAlgorithms)];
   struct StepPipeline;  // one iteration's state and the stages of a step
   std::unique_ptr<StepPipeline> pipeline_;
+  std::unique_ptr<BatchState> batch_;
   const std::atomic<bool>* cancel_ = nullptr;
   bool cancelled_ = false;
 };
