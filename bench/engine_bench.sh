@@ -1,67 +1,92 @@
 #!/usr/bin/env bash
-# Where the time goes (README, "Benchmarks"): ns per vehicle-step on one
-# thread for each batched algorithm on each instruction-set path this CPU has
-# (PLATOONLAB_SIMD), from the user CPU time of
-#   PLATOONLAB_SIMD=PATH build/platoonlab run --algorithms A --mpr 0.5
-#       --iterations N --threads 1 --json FILE
-# divided by the vehicle-steps the summary reports (iterations x
-# mean_steps_per_iteration x cars); then the limit probe of each path
-# (build/step_probe_PATH: an SD step's arithmetic for 16 lanes), the writer's
-# share of the fast workload (user CPU with and without --db), and the GNU
-# Octave peer (../shared/peers/octave/) when `octave` is installed.
-# CPU time, not wall time, so that a busy machine moves the figures less.
-# The scalar reference is the same command on a build from before the engine
-# (BEFORE=path/to/platoonlab adds its rows).
-# Usage: [BEFORE=BIN] bench/engine_bench.sh [ITERATIONS=10000]
+# Where the time goes in the batched engine (README, "Benchmarks"): per
+# algorithm (SD, DB, SMC at MPR 0.5, one thread) and per instruction-set path
+# this CPU has (PLATOONLAB_SIMD), side by side in one run:
+#   - instructions per vehicle-step under callgrind (a count: a loaded machine
+#     does not move it), of
+#       PLATOONLAB_SIMD=PATH build/platoonlab run --algorithms A --mpr 0.5
+#           --iterations CG_N --threads 1 --json FILE
+#   - the wall-clock median of REPS runs of the same with N iterations, in ns
+#     per vehicle-step (vehicle-steps: iterations x mean_steps_per_iteration x
+#     cars of the summary);
+#   - the scalar reference: the same commands on BEFORE (a build without the
+#     engine, e.g. main's), when given;
+#   - the limit probe of each path (build/step_probe_PATH: an SD step's
+#     arithmetic for 16 lanes), counted and timed the same way, and the ratio
+#     of the engine's SD figure to it.
+# Usage: [BEFORE=BIN] [REPS=5] [CG_N=300] bench/engine_bench.sh [N=20000]
 set -euo pipefail
 cd "$(dirname "$0")/.."
-n=${1:-10000}
+n=${1:-20000}
+reps=${REPS:-5}
+cg_n=${CG_N:-300}
 bin=build/platoonlab
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 
-# user CPU seconds of a command (its output to $tmp/out, stderr to $tmp/err)
-cpu() {
-  /usr/bin/time -f '%U' -o "$tmp/time" "$@" > "$tmp/out" 2> "$tmp/err"
-  cat "$tmp/time"
-}
-
-# vehicle-steps of the summary in $tmp/s.json
+# vehicle-steps of the summary in $1
 vehicle_steps() {
-  python3 - "$tmp/s.json" <<'EOF'
+  python3 - "$1" <<'PY'
 import json, sys
 d = json.load(open(sys.argv[1]))
 n = d["config"]["platoon.n_vehicles"]
 print(sum(p["iterations"] * p["mean_steps_per_iteration"] * n for p in d["points"]))
-EOF
+PY
+}
+# median of the numbers on stdin
+median() { sort -g | awk '{a[NR]=$1} END {print (NR%2) ? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2}'; }
+# instructions of a command under callgrind
+instructions() {
+  # (valgrind hides AVX-512 from the CPU: that path has no count)
+  if valgrind --tool=callgrind --callgrind-out-file="$tmp/cg.out" "$@" > /dev/null 2> "$tmp/cg.err"; then
+    sed -n 's/^summary: *//p' "$tmp/cg.out" | head -1
+  fi
+}
+# wall seconds of a command
+wall() {
+  local t0 t1
+  t0=$(date +%s.%N)
+  "$@" > /dev/null 2>&1
+  t1=$(date +%s.%N)
+  echo "$t1 - $t0" | bc -l
 }
 
 paths=$(PLATOONLAB_SIMD=bogus "$bin" params 2>&1 | sed -n 's/.*this CPU has: \(.*\))/\1/p' | tr -d ',' || true)
-printf '%-6s %-8s %12s %14s\n' alg path "cpu s" "ns/veh-step"
+printf '%-5s %-8s %16s %16s\n' alg path "instr/veh-step" "wall ns/veh-step"
+row() {  # row ALG LABEL PATH BIN (PATH: PLATOONLAB_SIMD, empty for the CPU's best)
+  local alg=$1 label=$2
+  export PLATOONLAB_SIMD=$3
+  shift 3
+  "$@" run --algorithms "$alg" --mpr 0.5 --iterations "$cg_n" --threads 1 --json "$tmp/c.json" > /dev/null 2>&1
+  local ir per
+  ir=$(instructions "$@" run --algorithms "$alg" --mpr 0.5 --iterations "$cg_n" --threads 1 --json "$tmp/c.json")
+  local vs_cg
+  vs_cg=$(vehicle_steps "$tmp/c.json")
+  "$@" run --algorithms "$alg" --mpr 0.5 --iterations "$n" --threads 1 --json "$tmp/w.json" > /dev/null 2>&1
+  local vs
+  vs=$(vehicle_steps "$tmp/w.json")
+  local med
+  med=$(for r in $(seq "$reps"); do
+    wall "$@" run --algorithms "$alg" --mpr 0.5 --iterations "$n" --threads 1 --json "$tmp/w.json"
+  done | median)
+  per=-
+  [ -z "$ir" ] || per=$(printf '%.1f' "$(echo "$ir / $vs_cg" | bc -l)")
+  printf '%-5s %-8s %16s %16.2f\n' "$alg" "$label" "$per" "$(echo "$med * 1000000000 / $vs" | bc -l)"
+}
 for alg in SD DB SMC; do
   for path in $paths; do
-    t=$(PLATOONLAB_SIMD=$path cpu "$bin" run --algorithms "$alg" --mpr 0.5 \
-        --iterations "$n" --threads 1 --json "$tmp/s.json")
-    vs=$(vehicle_steps)
-    printf '%-6s %-8s %12s %14.2f\n' "$alg" "$path" "$t" "$(echo "$t * 1000000000 / $vs" | bc -l)"
+    row "$alg" "$path" "$path" "$bin"
   done
-  if [ -n "${BEFORE:-}" ]; then
-    t=$(cpu "$BEFORE" run --algorithms "$alg" --mpr 0.5 --iterations "$n" \
-        --threads 1 --json "$tmp/s.json")
-    vs=$(vehicle_steps)
-    printf '%-6s %-8s %12s %14.2f\n' "$alg" before "$t" "$(echo "$t * 1000000000 / $vs" | bc -l)"
-  fi
+  if [ -n "${BEFORE:-}" ]; then row "$alg" scalar "" "$BEFORE"; fi
 done
+unset PLATOONLAB_SIMD
+echo "limit probe (16 lanes of an 11-car SD step):"
 for path in $paths; do
   [ -x "build/step_probe_$path" ] || continue
-  printf 'limit probe %-8s %s\n' "$path" "$("build/step_probe_$path" 16 1000000)"
+  steps=20000
+  ir=$(instructions "build/step_probe_$path" 16 "$steps")
+  ns=$(for r in $(seq "$reps"); do "build/step_probe_$path" 16 2000000 | awk '{print $1}'; done | median)
+  per=-
+  [ -z "$ir" ] || per=$(printf '%.1f' "$(echo "$ir / ($steps * 16 * 11)" | bc -l)")
+  printf 'probe %-8s %16s %16.2f\n' "$path" "$per" "$ns"
 done
-t_db=$(cpu "$bin" run --algorithms DB,SD,SMC --mpr 0:1:0.1 --iterations 1000 --threads 1 --db "$tmp/w.sqlite")
-t_no=$(cpu "$bin" run --algorithms DB,SD,SMC --mpr 0:1:0.1 --iterations 1000 --threads 1)
-printf 'fast workload, one thread: %s s CPU with --db, %s s without (writer %.0f %%)\n' \
-  "$t_db" "$t_no" "$(echo "($t_db - $t_no) * 100 / $t_db" | bc -l)"
-if command -v octave > /dev/null && [ -d ../shared/peers/octave ]; then
-  echo "octave peer: see ../shared/peers/octave/README (run there)"
-else
-  echo "octave peer: octave is not installed (no ratio)"
-fi

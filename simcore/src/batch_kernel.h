@@ -331,8 +331,16 @@ void RunKernel(Job* job) {
         any_tet |= pos & (g <= thr * closing * (1.0 + kSlack));
         any_drac |= pos & (gap > 0.0) &
                     (closing * closing >= 2.0 * gap * drac[l] * (1.0 - kSlack));
+        // MTTC: SsmAddLane's filters, before its root and division.
         const double da = a[j] - a[p];
-        any_mttc |= pos | (da > 0.0);
+        const double m = mttc[l];
+        const double disc = closing * closing + 2.0 * da * g;
+        const double q = 2.0 * g - m * closing;
+        const bool skip =
+            (m < kInf) &
+            ((disc < 0.0) |
+             ((q >= 0.0) & (m * m * disc <= q * q * (1.0 - kSlack))));
+        any_mttc |= (pos | (da > 0.0)) & !skip;
         stopped[l] = stopped[l] & (v[j] < kc.v_stop_mps);
       }
       if (any_ttc | any_tet) {
