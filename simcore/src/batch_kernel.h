@@ -46,6 +46,10 @@ inline double Sel(bool c, double a, double b) {
   return out;
 }
 
+// A condition as an all-ones / zero word: an OR over the lanes of these
+// vectorizes, an OR of bools does not (GCC 12).
+inline uint64_t Mask(bool c) { return 0 - static_cast<uint64_t>(c); }
+
 // std::min / std::max / std::clamp, exactly.
 inline double Min(double a, double b) { return Sel(b < a, b, a); }
 inline double Max(double a, double b) { return Sel(a < b, b, a); }
@@ -216,11 +220,11 @@ void RunKernel(Job* job) {
         }
       }
       if constexpr (Rule::kDivides) {
-        bool any = false;
+        uint64_t any = 0;
         for (int l = 0; l < L; ++l) {
           const int j = i * L + l, p = j - L;
           const double gap = x[p] - x[j] - len[p];
-          any |= (is_icv[j] != 0.0) & Rule::Needs(kc, gap, v[j], v[p]);
+          any |= Mask((is_icv[j] != 0.0) & Rule::Needs(kc, gap, v[j], v[p]));
         }
         if (any) {
           for (int l = 0; l < L; ++l) {
@@ -270,11 +274,11 @@ void RunKernel(Job* job) {
     // ---- Collide: eqs. (14)-(16), front to back; the contact test is
     // vectorized, a contact handled lane by lane.
     for (int i = 1; i < n; ++i) {
-      bool any = false;
+      uint64_t any = 0;
       for (int l = 0; l < L; ++l) {
         const int j = i * L + l, p = j - L;
         const double gap = x[p] - x[j] - len[p];
-        any |= (gap < kc.contact_gap_m) & (v[j] > v[p]);
+        any |= Mask((gap < kc.contact_gap_m) & (v[j] > v[p]));
       }
       if (!any) continue;
       for (int l = 0; l < L; ++l) {
@@ -315,22 +319,22 @@ void RunKernel(Job* job) {
     // ---- Measure: min gap, min TTC and the surrogate safety measures
     // (ssm.h SsmAddLane: the same filters, the divisions and the root only
     // where a lane of the row passes them), every car stopped.
-    bool stopped[L];
-    for (int l = 0; l < L; ++l) stopped[l] = v[l] < kc.v_stop_mps;
+    uint64_t stopped[L];
+    for (int l = 0; l < L; ++l) stopped[l] = Mask(v[l] < kc.v_stop_mps);
     for (int i = 1; i < n; ++i) {
-      bool any_ttc = false, any_tet = false, any_drac = false;
-      bool any_mttc = false;
+      uint64_t any_ttc = 0, any_tet = 0, any_drac = 0, any_mttc = 0;
       for (int l = 0; l < L; ++l) {
         const int j = i * L + l, p = j - L;
         const double gap = x[p] - x[j] - len[p];
         gap_min[l] = Min(gap_min[l], gap);
         const double closing = v[j] - v[p];
         const double g = Max(gap, 0.0);
-        any_ttc |= (closing > 0.0) & (g < ttc_min[l] * closing);
+        any_ttc |= Mask((closing > 0.0) & (g < ttc_min[l] * closing));
         const bool pos = closing > 0.0;
-        any_tet |= pos & (g <= thr * closing * (1.0 + kSlack));
-        any_drac |= pos & (gap > 0.0) &
-                    (closing * closing >= 2.0 * gap * drac[l] * (1.0 - kSlack));
+        any_tet |= Mask(pos & (g <= thr * closing * (1.0 + kSlack)));
+        any_drac |=
+            Mask(pos & (gap > 0.0) &
+                 (closing * closing >= 2.0 * gap * drac[l] * (1.0 - kSlack)));
         // MTTC: SsmAddLane's filters, before its root and division.
         const double da = a[j] - a[p];
         const double m = mttc[l];
@@ -340,10 +344,10 @@ void RunKernel(Job* job) {
             (m < kInf) &
             ((disc < 0.0) |
              ((q >= 0.0) & (m * m * disc <= q * q * (1.0 - kSlack))));
-        any_mttc |= (pos | (da > 0.0)) & !skip;
-        stopped[l] = stopped[l] & (v[j] < kc.v_stop_mps);
+        any_mttc |= Mask((pos | (da > 0.0)) & !skip);
+        stopped[l] &= Mask(v[j] < kc.v_stop_mps);
       }
-      if (any_ttc | any_tet) {
+      if ((any_ttc | any_tet) != 0) {
         for (int l = 0; l < L; ++l) {
           const int j = i * L + l, p = j - L;
           const double gap = x[p] - x[j] - len[p];
@@ -398,13 +402,14 @@ void RunKernel(Job* job) {
 
     // ---- The lanes whose iteration ended: lane_done refills them.
     bool ended[L];
-    bool any_ended = false;
+    uint64_t any_ended = 0;
     for (int l = 0; l < L; ++l) {
       const int steps = job->steps[l] + 1;
       job->steps[l] = steps;
       job->step[l] = static_cast<double>(steps);
-      ended[l] = (job->active[l] != 0) & (stopped[l] | (steps >= kc.max_steps));
-      any_ended |= ended[l];
+      ended[l] =
+          (job->active[l] != 0) & ((stopped[l] != 0) | (steps >= kc.max_steps));
+      any_ended |= Mask(ended[l]);
     }
     if (++ring_slot == ring) ring_slot = 0;
     if (++hist_slot == hist) hist_slot = 0;
