@@ -7,8 +7,8 @@
 #include <iterator>
 
 #include "acc_controller.h"
-#include "cacc_ploeg_controller.h"
 #include "batch_job.h"
+#include "cacc_ploeg_controller.h"
 #include "controller.h"
 #include "db_controller.h"
 #include "driver.h"
@@ -126,7 +126,8 @@ constexpr AlgorithmInfo kAlgorithmRows[] = {
      &DbWeight,
      &NoBytes,
      ChunkSizeClass::kFast,
-     true, &kDbBatch},
+     true,
+     &kDbBatch},
     {Algorithm::kSD, "SD",
      "Safe distance, eqs. (3)-(4): least deceleration that matches the "
      "predecessor's speed before the gap shrinks to T_thw*v + eps",
