@@ -3,9 +3,11 @@
 # algorithm (SD, DB, SMC at MPR 0.5, one thread) and per instruction-set path
 # this CPU has (PLATOONLAB_SIMD), side by side in one run:
 #   - instructions per vehicle-step under callgrind (a count: a loaded machine
-#     does not move it), of
+#     does not move it), marginal: the count of
 #       PLATOONLAB_SIMD=PATH build/platoonlab run --algorithms A --mpr 0.5
 #           --iterations CG_N --threads 1 --json FILE
+#     less that of CG_N / 10 iterations, over the difference in vehicle-steps
+#     (so that start-up does not count)
 #   - the wall-clock median of REPS runs of the same with N iterations, in ns
 #     per vehicle-step (vehicle-steps: iterations x mean_steps_per_iteration x
 #     cars of the summary);
@@ -14,12 +16,12 @@
 #   - the limit probe of each path (build/step_probe_PATH: an SD step's
 #     arithmetic for 16 lanes), counted and timed the same way, and the ratio
 #     of the engine's SD figure to it.
-# Usage: [BEFORE=BIN] [REPS=5] [CG_N=300] bench/engine_bench.sh [N=20000]
+# Usage: [BEFORE=BIN] [REPS=5] [CG_N=1000] bench/engine_bench.sh [N=20000]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 n=${1:-20000}
 reps=${REPS:-5}
-cg_n=${CG_N:-300}
+cg_n=${CG_N:-1000}
 bin=build/platoonlab
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
@@ -57,11 +59,11 @@ row() {  # row ALG LABEL PATH BIN (PATH: PLATOONLAB_SIMD, empty for the CPU's be
   local alg=$1 label=$2
   export PLATOONLAB_SIMD=$3
   shift 3
-  "$@" run --algorithms "$alg" --mpr 0.5 --iterations "$cg_n" --threads 1 --json "$tmp/c.json" > /dev/null 2>&1
-  local ir per
+  local ir ir0 vs_cg vs0 per
   ir=$(instructions "$@" run --algorithms "$alg" --mpr 0.5 --iterations "$cg_n" --threads 1 --json "$tmp/c.json")
-  local vs_cg
   vs_cg=$(vehicle_steps "$tmp/c.json")
+  ir0=$(instructions "$@" run --algorithms "$alg" --mpr 0.5 --iterations "$((cg_n / 10))" --threads 1 --json "$tmp/c0.json")
+  vs0=$(vehicle_steps "$tmp/c0.json")
   "$@" run --algorithms "$alg" --mpr 0.5 --iterations "$n" --threads 1 --json "$tmp/w.json" > /dev/null 2>&1
   local vs
   vs=$(vehicle_steps "$tmp/w.json")
@@ -70,7 +72,7 @@ row() {  # row ALG LABEL PATH BIN (PATH: PLATOONLAB_SIMD, empty for the CPU's be
     wall "$@" run --algorithms "$alg" --mpr 0.5 --iterations "$n" --threads 1 --json "$tmp/w.json"
   done | median)
   per=-
-  [ -z "$ir" ] || per=$(printf '%.1f' "$(echo "$ir / $vs_cg" | bc -l)")
+  [ -z "$ir" ] || [ -z "$ir0" ] || per=$(printf '%.1f' "$(echo "($ir - $ir0) / ($vs_cg - $vs0)" | bc -l)")
   printf '%-5s %-8s %16s %16.2f\n' "$alg" "$label" "$per" "$(echo "$med * 1000000000 / $vs" | bc -l)"
 }
 for alg in SD DB SMC; do
@@ -85,6 +87,8 @@ for path in $paths; do
   [ -x "build/step_probe_$path" ] || continue
   steps=20000
   ir=$(instructions "build/step_probe_$path" 16 "$steps")
+  ir0=$(instructions "build/step_probe_$path" 16 "$((steps / 10))")
+  [ -z "$ir" ] || [ -z "$ir0" ] || ir=$(echo "($ir - $ir0) * 10 / 9" | bc -l)
   ns=$(for r in $(seq "$reps"); do "build/step_probe_$path" 16 2000000 | awk '{print $1}'; done | median)
   per=-
   [ -z "$ir" ] || per=$(printf '%.1f' "$(echo "$ir / ($steps * 16 * 11)" | bc -l)")

@@ -176,7 +176,7 @@ void RunKernel(Job* job) {
       }
     }
     double lead_v_msg[L], lead_a_msg[L];
-    bool received[L];
+    uint64_t received[L];  // a word, not a bool (the loops below vectorize)
     {
       for (int l = 0; l < L; ++l) {
         job->lead_v_ring[ring_slot * L + l] = v[l];
@@ -185,9 +185,11 @@ void RunKernel(Job* job) {
       int from = ring_slot - kc.comm_delay_steps;
       if (from < 0) from += ring;
       for (int l = 0; l < L; ++l) {
-        received[l] = kloc[l] >= comm_delay;
-        lead_v_msg[l] = Sel(received[l], job->lead_v_ring[from * L + l], v0[l]);
-        lead_a_msg[l] = Sel(received[l], job->lead_a_ring[from * L + l], 0.0);
+        received[l] = Mask(kloc[l] >= comm_delay);
+        lead_v_msg[l] =
+            Sel(received[l] != 0, job->lead_v_ring[from * L + l], v0[l]);
+        lead_a_msg[l] =
+            Sel(received[l] != 0, job->lead_a_ring[from * L + l], 0.0);
       }
     }
 
@@ -250,8 +252,8 @@ void RunKernel(Job* job) {
           const int j = i * L + l, p = j - L;
           const double gap = x[p] - x[j] - len[p];
           const double icv =
-              Rule::Command(kc, received[l], gap, v[j], v[p], a[p], dmax[j],
-                            gap0[j], lead_v_msg[l], lead_a_msg[l]);
+              Rule::Command(kc, received[l] != 0, gap, v[j], v[p], a[p],
+                            dmax[j], gap0[j], lead_v_msg[l], lead_a_msg[l]);
           const double cmd = Sel(is_icv[j] != 0.0, icv, a_des[j]);
           a_des[j] = Clamp(cmd, -dmax[j], kc.a_max_mps2);
         }
