@@ -36,6 +36,10 @@ constexpr double kInf = __builtin_inf();
 // move a floating-point operation into a branch (it could trap), which would
 // keep the loop scalar; a blend leaves nothing to move. The same bits.
 inline double Sel(bool c, double a, double b) {
+#ifdef SIMCORE_BATCH_SELECT_TERNARY
+  // (SSE2: GCC 12 vectorizes more of the loops with a plain select.)
+  return c ? a : b;
+#else
   uint64_t ua, ub;
   __builtin_memcpy(&ua, &a, sizeof ua);
   __builtin_memcpy(&ub, &b, sizeof ub);
@@ -44,6 +48,7 @@ inline double Sel(bool c, double a, double b) {
   double out;
   __builtin_memcpy(&out, &r, sizeof out);
   return out;
+#endif
 }
 
 // A condition as an all-ones / zero word: an OR over the lanes of these

@@ -3,4 +3,5 @@
 #include "batch_job.h"
 
 #define SIMCORE_BATCH_SUFFIX Sse2
+#define SIMCORE_BATCH_SELECT_TERNARY 1
 #include "batch_kernel.h"
