@@ -166,17 +166,28 @@ void RunKernel(Job* job) {
               Sel((brake_step[j] < 0.0) & on, kloc[l], brake_step[j]);
         }
       }
-      for (int i = 1; i < n; ++i) {
-        for (int l = 0; l < L; ++l) {
-          const int j = i * L + l, p = j - L;
-          const double gap = x[p] - x[j] - len[p];
-          const double closing = v[j] - v[p];
-          const bool looming =
-              (kc.looming_radps > 0.0) & (closing > 0.0) &
-              ((gap <= 0.0) | (1.8 * closing > kc.looming_radps * gap * gap));
-          const double cue = Sel(brake_step[p] >= 0.0, brake_step[p],
-                                 Sel(looming, kloc[l], -1.0));
-          cue_step[j] = Sel(cue_step[j] >= 0.0, cue_step[j], cue);
+      if (kc.looming_radps > 0.0) {
+        for (int i = 1; i < n; ++i) {
+          for (int l = 0; l < L; ++l) {
+            const int j = i * L + l, p = j - L;
+            const double gap = x[p] - x[j] - len[p];
+            const double closing = v[j] - v[p];
+            const bool looming =
+                (closing > 0.0) &
+                ((gap <= 0.0) | (1.8 * closing > kc.looming_radps * gap * gap));
+            const double cue = Sel(brake_step[p] >= 0.0, brake_step[p],
+                                   Sel(looming, kloc[l], -1.0));
+            cue_step[j] = Sel(cue_step[j] >= 0.0, cue_step[j], cue);
+          }
+        }
+      } else {
+        // No looming cue: the clock starts at the predecessor's lights.
+        for (int i = 1; i < n; ++i) {
+          for (int l = 0; l < L; ++l) {
+            const int j = i * L + l, p = j - L;
+            const double cue = Sel(brake_step[p] >= 0.0, brake_step[p], -1.0);
+            cue_step[j] = Sel(cue_step[j] >= 0.0, cue_step[j], cue);
+          }
         }
       }
     }
