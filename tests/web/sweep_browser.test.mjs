@@ -2,13 +2,13 @@
 // loopback port with a temporary database, Debian's Chromium through playwright-core.
 // Usage: node tests/web/sweep_browser.test.mjs <platoonlab binary> <web dir> <build dir>
 // It submits a 1-D sweep study (hv.reaction_time_s.mean) and a 2-D one
-// (hv.reaction_time_s.mean x icv.comm_delay_steps), opens the study view of each:
+// (hv.reaction_time_s.mean x platoon.headway.mean), opens the study view of each:
 // the lines over the swept parameter (one per algorithm, CI bands, the numbers of
 // the summary at the chosen MPR), the heatmap (one cell per sweep point, its
 // numbers and CI widths the summary's), the paired-difference mode (the cells
 // GET .../differences answers, one request); the compare view over two sweep
-// points (/compare's answer); and a sensitivity study's tornado when the server
-// has sensitivity studies (skipped, saying so, when it answers 4xx). Screenshots
+// points (/compare's answer); and a sensitivity study's tornado (kind
+// "sensitivity", GET .../sensitivity: a bar per moved side). Screenshots
 // go to <build dir>/artifacts/. Every request not to 127.0.0.1 is aborted.
 // Prints one line per check and closes with "N passed, M failed"; exit 1 on failure.
 
@@ -310,13 +310,13 @@ async function main() {
     await shot(page, '#compare-points', 'compare-points.png');
 
     // ---- A sensitivity study's tornado (the server's sensitivity studies).
-    if (sens.status !== 201) {
-      console.log(`# skip - tornado: this server has no sensitivity studies (POST kind=sensitivity answered ${sens.status}: ${JSON.stringify(sens.data).slice(0, 160)})`);
+    if (!check('tornado: the sensitivity study is accepted (201)', sens.status === 201, `${sens.status}: ${JSON.stringify(sens.data).slice(0, 160)}`)) {
+      // nothing to draw
     } else {
       const s3 = await waitStudy(base, sens.data.id, 60000);
       const r = await fetch(`${base}/api/v1/studies/${s3.id}/sensitivity`);
-      if (r.status === 404) {
-        console.log('# skip - tornado: GET .../sensitivity answers 404 on this server');
+      if (!check('tornado: GET .../sensitivity answers 200', r.status === 200, `${r.status}`)) {
+        // nothing to draw
       } else {
         const doc = await r.json();
         await page.goto(`${base}/#/studies/${s3.id}`);
