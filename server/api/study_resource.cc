@@ -153,6 +153,57 @@ void ReadMpr(const json& v, StudySpec* spec, std::vector<FieldError>* errors) {
   if (!s.ok()) errors->push_back({s.field(), s.message()});
 }
 
+// The study's configuration: the defaults for its algorithms
+// (study::StudyDefaults: a study without TKED keeps the solver it never calls,
+// lbfgs, so that its configuration and request hash read as before newton was
+// the default), then "params" and "lead_profile", then, under kCheck, the whole
+// validated (also when neither is given, if `validate_defaults`) with the ICV
+// positions checked against the MPRs. False when any of it failed (each failure
+// in `errors`, named as the request names it).
+bool ReadParams(const json& doc, study::ParamRanges ranges,
+                bool validate_defaults, StudySpec* spec,
+                std::vector<FieldError>* errors) {
+  spec->params = study::StudyDefaults(spec->algorithms);
+  bool ok = true;
+  if (doc.contains("params")) {
+    Status s =
+        study::ApplyParamsJson(doc["params"], "params", &spec->params, ranges);
+    if (!s.ok()) {
+      errors->push_back({s.field(), s.message()});
+      ok = false;
+    }
+  }
+  if (doc.contains(study::kLeadProfileKey)) {
+    Status s = study::ApplyLeadProfileJson(
+        doc[study::kLeadProfileKey], study::kLeadProfileKey, &spec->params);
+    if (!s.ok()) {
+      errors->push_back({s.field(), s.message()});
+      ok = false;
+    }
+  }
+  const bool given =
+      doc.contains("params") || doc.contains(study::kLeadProfileKey);
+  if (!ok || ranges != study::ParamRanges::kCheck ||
+      !(given || validate_defaults)) {
+    return ok;
+  }
+  Status s = simcore::ValidateParams(spec->params);
+  if (!s.ok()) {
+    // The profile is a field of the request, the rest are params.
+    const bool top = s.field().starts_with(study::kLeadProfileKey);
+    errors->push_back({top ? s.field() : "params." + s.field(), s.message()});
+    return false;
+  }
+  if (!spec->mprs.empty()) {
+    s = study::CheckIcvPositions(spec->params, spec->mprs);
+    if (!s.ok()) {
+      errors->push_back({"params." + s.field(), s.message()});
+      return false;
+    }
+  }
+  return true;
+}
+
 // ---- sensitivity studies (kind "sensitivity", study/sensitivity.h) ----
 
 constexpr const char* kSensitivityFields[] = {
@@ -218,38 +269,8 @@ void ParseSensitivityRequest(const json& doc, StudySpec* spec,
     ReadInteger(doc["seed"], "seed", 0, kMaxSeed, &spec->seed, errors);
   }
   // As a grid study's: the CLI's `sensitivity` starts from the same defaults.
-  spec->params = study::StudyDefaults(spec->algorithms);
-  bool params_ok = true;
-  if (doc.contains("params")) {
-    Status s =
-        study::ApplyParamsJson(doc["params"], "params", &spec->params, ranges);
-    if (!s.ok()) {
-      errors->push_back({s.field(), s.message()});
-      params_ok = false;
-    }
-  }
-  if (doc.contains(study::kLeadProfileKey)) {
-    Status s = study::ApplyLeadProfileJson(
-        doc[study::kLeadProfileKey], study::kLeadProfileKey, &spec->params);
-    if (!s.ok()) {
-      errors->push_back({s.field(), s.message()});
-      params_ok = false;
-    }
-  }
-  if (params_ok && ranges == study::ParamRanges::kCheck) {
-    Status s = simcore::ValidateParams(spec->params);
-    if (!s.ok()) {
-      const bool top = s.field().starts_with(study::kLeadProfileKey);
-      errors->push_back({top ? s.field() : "params." + s.field(), s.message()});
-      params_ok = false;
-    } else if (!spec->mprs.empty()) {
-      s = study::CheckIcvPositions(spec->params, spec->mprs);
-      if (!s.ok()) {
-        errors->push_back({"params." + s.field(), s.message()});
-        params_ok = false;
-      }
-    }
-  }
+  const bool params_ok =
+      ReadParams(doc, ranges, /*validate_defaults=*/true, spec, errors);
   std::vector<std::string> names;
   if (doc.contains("keys")) {
     const json& v = doc["keys"];
@@ -389,38 +410,7 @@ void ParseStudyRequest(const std::string& body, StudySpec* spec,
   if (doc.contains("seed")) {
     ReadInteger(doc["seed"], "seed", 0, kMaxSeed, &spec->seed, errors);
   }
-  // A study without TKED keeps the solver it never calls (lbfgs), so that
-  // its configuration and request hash read as before newton was the default.
-  spec->params = study::StudyDefaults(spec->algorithms);
-  bool params_ok = true;
-  if (doc.contains("params")) {
-    simcore::Status s =
-        study::ApplyParamsJson(doc["params"], "params", &spec->params, ranges);
-    if (!s.ok()) {
-      errors->push_back({s.field(), s.message()});
-      params_ok = false;
-    }
-  }
-  if (doc.contains(study::kLeadProfileKey)) {
-    simcore::Status s = study::ApplyLeadProfileJson(
-        doc[study::kLeadProfileKey], study::kLeadProfileKey, &spec->params);
-    if (!s.ok()) {
-      errors->push_back({s.field(), s.message()});
-      params_ok = false;
-    }
-  }
-  if (params_ok && ranges == study::ParamRanges::kCheck &&
-      (doc.contains("params") || doc.contains(study::kLeadProfileKey))) {
-    simcore::Status s = simcore::ValidateParams(spec->params);
-    if (!s.ok()) {
-      // The profile is a field of the request, the rest are params.
-      const bool top = s.field().starts_with(study::kLeadProfileKey);
-      errors->push_back({top ? s.field() : "params." + s.field(), s.message()});
-    } else if (!spec->mprs.empty()) {
-      s = study::CheckIcvPositions(spec->params, spec->mprs);
-      if (!s.ok()) errors->push_back({"params." + s.field(), s.message()});
-    }
-  }
+  ReadParams(doc, ranges, /*validate_defaults=*/false, spec, errors);
   if (doc.contains("sweep")) {
     simcore::Status s = study::SweepFromRequestJson(doc["sweep"], &spec->sweep);
     if (s.ok() && errors->empty())

@@ -7,9 +7,10 @@ import { test, before, after } from 'node:test';
 import assert from 'node:assert/strict';
 import { spawn, execFileSync } from 'node:child_process';
 import fs from 'node:fs';
-import net from 'node:net';
 import os from 'node:os';
 import path from 'node:path';
+
+import { freePort } from './harness.mjs';
 
 const binary = process.argv[2];
 if (!binary) { console.error('usage: node api.test.mjs <platoonlab binary>'); process.exit(2); }
@@ -31,14 +32,6 @@ globalThis.localStorage = {
 const nodeFetch = globalThis.fetch;
 const sent = [];
 globalThis.fetch = (url, init) => { sent.push({ url, init }); return nodeFetch(new URL(url, base), init); };
-
-function freePort() {
-  return new Promise((resolve, reject) => {
-    const srv = net.createServer();
-    srv.on('error', reject);
-    srv.listen(0, '127.0.0.1', () => { const { port } = srv.address(); srv.close(() => resolve(port)); });
-  });
-}
 
 let token;
 before(async () => {

@@ -4,12 +4,11 @@
 // Every request that is not to 127.0.0.1 is aborted (the page must work offline).
 // Prints one line per check and closes with "N passed, M failed"; exit 1 on failure.
 
-import { spawn } from 'node:child_process';
-import { createRequire } from 'node:module';
 import fs from 'node:fs';
-import net from 'node:net';
 import os from 'node:os';
 import path from 'node:path';
+
+import { launchChromium, makeChecks, startServer, waitHealthy, sleep } from './harness.mjs';
 
 const [binary, webDirArg, buildDirArg] = process.argv.slice(2);
 if (!binary || !webDirArg || !buildDirArg) {
@@ -19,38 +18,8 @@ if (!binary || !webDirArg || !buildDirArg) {
 const webDir = path.resolve(webDirArg);
 const buildDir = path.resolve(buildDirArg);
 const artifacts = path.join(buildDir, 'artifacts');
-const CHROMIUM = process.env.CHROMIUM || '/usr/bin/chromium';
 
-let passed = 0;
-let failed = 0;
-function check(name, ok, detail = '') {
-  if (ok) { passed += 1; console.log(`ok - ${name}`); } else { failed += 1; console.log(`not ok - ${name}${detail ? `: ${detail}` : ''}`); }
-  return ok;
-}
-
-function freePort() {
-  return new Promise((resolve, reject) => {
-    const srv = net.createServer();
-    srv.unref();
-    srv.on('error', reject);
-    srv.listen(0, '127.0.0.1', () => { const { port } = srv.address(); srv.close(() => resolve(port)); });
-  });
-}
-
-const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
-
-async function waitHealthy(base, server, ms) {
-  const end = Date.now() + ms;
-  while (Date.now() < end) {
-    if (server.exitCode !== null) throw new Error(`server exited with code ${server.exitCode}`);
-    try {
-      const res = await fetch(`${base}/healthz`);
-      if (res.status === 200) return;
-    } catch { /* not listening yet */ }
-    await sleep(100);
-  }
-  throw new Error(`GET /healthz did not answer 200 within ${ms} ms`);
-}
+const { check, fail, finish } = makeChecks();
 
 // Data marks of a chart (Vega's SVG renderer puts them in g.role-mark groups):
 // lines, areas, bars and symbols are <path>, rules are <line>.
@@ -77,28 +46,13 @@ async function download(page, click) {
 
 async function main() {
   const tmp = fs.mkdtempSync(path.join(os.tmpdir(), 'platoonlab-web-'));
-  const port = await freePort();
-  const base = `http://127.0.0.1:${port}`;
-  let serverLog = '';
-  const server = spawn(binary, ['serve', '--listen', `127.0.0.1:${port}`, '--db', path.join(tmp, 't.sqlite'),
-    '--web', webDir, '--workers', '2'], { stdio: ['ignore', 'pipe', 'pipe'] });
-  server.stdout.on('data', (d) => { serverLog += d; });
-  server.stderr.on('data', (d) => { serverLog += d; });
+  const { base, server, log: serverLog, stop: stopServer } = await startServer(binary, webDir, path.join(tmp, 't.sqlite'));
   let browser = null;
-  const stopServer = async () => {
-    if (server.exitCode === null && server.signalCode === null) {
-      server.kill('SIGTERM');
-      const end = Date.now() + 6000;
-      while (server.exitCode === null && server.signalCode === null && Date.now() < end) await sleep(50);
-      if (server.exitCode === null && server.signalCode === null) server.kill('SIGKILL');
-    }
-  };
   const guard = setTimeout(async () => {
-    console.log('not ok - the browser test finished within 240 s');
-    failed += 1;
+    fail('the browser test finished within 240 s');
     try { await browser?.close(); } catch { /* closing anyway */ }
     await stopServer();
-    console.log(`${passed} passed, ${failed} failed`);
+    finish();
     process.exit(1);
   }, 240000);
 
@@ -106,13 +60,7 @@ async function main() {
     await waitHealthy(base, server, 30000);
     check('server answers GET /healthz', true);
 
-    const require = createRequire(path.join(webDir, 'package.json'));
-    const { chromium } = require('playwright-core');
-    browser = await chromium.launch({
-      executablePath: CHROMIUM, headless: true,
-      args: ['--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking',
-        '--disable-component-update', '--disable-sync'],
-    });
+    browser = await launchChromium(webDir);
     const context = await browser.newContext({ viewport: { width: 1280, height: 800 }, acceptDownloads: true });
     const outside = [];
     await context.route('**/*', (route) => {
@@ -408,15 +356,14 @@ async function main() {
         console.log(`charts: ${JSON.stringify(await page.$$eval('figure.chart', (f) => f.map((x) => `${x.dataset.chart}:${x.dataset.rendered}`)))}`);
       } catch { /* the page is gone */ }
     }
-    if (serverLog) console.log(`--- server log (last 3000 chars) ---\n${serverLog.slice(-3000)}`);
+    if (serverLog()) console.log(`--- server log (last 3000 chars) ---\n${serverLog().slice(-3000)}`);
   } finally {
     clearTimeout(guard);
     try { await browser?.close(); } catch { /* already gone */ }
     await stopServer();
     fs.rmSync(tmp, { recursive: true, force: true });
   }
-  console.log(`${passed} passed, ${failed} failed`);
-  process.exit(failed ? 1 : 0);
+  process.exit(finish());
 }
 
 main();

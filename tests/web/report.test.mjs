@@ -6,11 +6,12 @@
 // Prints one line per check and closes with "N passed, M failed"; exit 1 on failure.
 
 import { spawnSync } from 'node:child_process';
-import { createRequire } from 'node:module';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import { pathToFileURL } from 'node:url';
+
+import { launchChromium, makeChecks } from './harness.mjs';
 
 const [binary, webDirArg] = process.argv.slice(2);
 if (!binary || !webDirArg) {
@@ -18,14 +19,8 @@ if (!binary || !webDirArg) {
   process.exit(2);
 }
 const webDir = path.resolve(webDirArg);
-const CHROMIUM = process.env.CHROMIUM || '/usr/bin/chromium';
 
-let passed = 0;
-let failed = 0;
-function check(name, ok, detail = '') {
-  if (ok) { passed += 1; console.log(`ok - ${name}`); } else { failed += 1; console.log(`not ok - ${name}${detail ? `: ${detail}` : ''}`); }
-  return ok;
-}
+const { check, finish } = makeChecks();
 
 const VERDICTS = new Set(['pass', 'fail', 'partial', 'not_covered', 'info']);
 // The figures the issue lists: crashes by car for each of the 4 algorithms,
@@ -66,13 +61,7 @@ try {
   check('report.md has the claims table and the figures\' data',
     md.includes('| # | claim |') && md.includes("## Figures' data") && md.includes('crashes by car per MPR'));
 
-  const require = createRequire(path.join(webDir, 'package.json'));
-  const { chromium } = require('playwright-core');
-  browser = await chromium.launch({
-    executablePath: CHROMIUM, headless: true,
-    args: ['--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking',
-      '--disable-component-update', '--disable-sync'],
-  });
+  browser = await launchChromium(webDir);
   const context = await browser.newContext({ viewport: { width: 1280, height: 900 } });
   const requested = [];
   await context.route('**/*', (route) => {
@@ -104,5 +93,4 @@ try {
   if (browser) await browser.close();
   fs.rmSync(dir, { recursive: true, force: true });
 }
-console.log(`${passed} passed, ${failed} failed`);
-process.exit(failed === 0 ? 0 : 1);
+process.exit(finish());

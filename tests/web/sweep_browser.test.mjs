@@ -12,12 +12,11 @@
 // go to <build dir>/artifacts/. Every request not to 127.0.0.1 is aborted.
 // Prints one line per check and closes with "N passed, M failed"; exit 1 on failure.
 
-import { spawn } from 'node:child_process';
-import { createRequire } from 'node:module';
 import fs from 'node:fs';
-import net from 'node:net';
 import os from 'node:os';
 import path from 'node:path';
+
+import { launchChromium, makeChecks, startServer, waitHealthy, sleep, waitStudy } from './harness.mjs';
 
 const [binary, webDirArg, buildDirArg] = process.argv.slice(2);
 if (!binary || !webDirArg || !buildDirArg) {
@@ -26,49 +25,10 @@ if (!binary || !webDirArg || !buildDirArg) {
 }
 const webDir = path.resolve(webDirArg);
 const artifacts = path.join(path.resolve(buildDirArg), 'artifacts');
-const CHROMIUM = process.env.CHROMIUM || '/usr/bin/chromium';
 const RT = 'hv.reaction_time_s.mean';
 const DELAY = 'platoon.headway.mean'; // the second swept key (a V2V latency barely moves these algorithms)
 
-let passed = 0;
-let failed = 0;
-function check(name, ok, detail = '') {
-  if (ok) { passed += 1; console.log(`ok - ${name}`); } else { failed += 1; console.log(`not ok - ${name}${detail ? `: ${detail}` : ''}`); }
-  return ok;
-}
-
-function freePort() {
-  return new Promise((resolve, reject) => {
-    const srv = net.createServer();
-    srv.unref();
-    srv.on('error', reject);
-    srv.listen(0, '127.0.0.1', () => { const { port } = srv.address(); srv.close(() => resolve(port)); });
-  });
-}
-
-const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
-
-async function waitHealthy(base, server, ms) {
-  const end = Date.now() + ms;
-  while (Date.now() < end) {
-    if (server.exitCode !== null) throw new Error(`server exited with code ${server.exitCode}`);
-    try {
-      if ((await fetch(`${base}/healthz`)).status === 200) return;
-    } catch { /* not listening yet */ }
-    await sleep(100);
-  }
-  throw new Error(`GET /healthz did not answer 200 within ${ms} ms`);
-}
-
-async function waitStudy(base, id, ms) {
-  const end = Date.now() + ms;
-  for (;;) {
-    const s = await (await fetch(`${base}/api/v1/studies/${id}`)).json();
-    if (!['accepted', 'running'].includes(s.status)) return s;
-    if (Date.now() > end) throw new Error(`study ${id} still ${s.status} after ${ms} ms`);
-    await sleep(200);
-  }
-}
+const { check, fail, finish } = makeChecks();
 
 // The aria-labels of a chart's data marks of one type (Vega's SVG renderer
 // labels each item with its encoded fields and tooltip).
@@ -117,29 +77,14 @@ async function shot(page, selector, file) {
 async function main() {
   const started = Date.now();
   const tmp = fs.mkdtempSync(path.join(os.tmpdir(), 'platoonlab-sweep-web-'));
-  const port = await freePort();
-  const base = `http://127.0.0.1:${port}`;
-  let serverLog = '';
-  const server = spawn(binary, ['serve', '--listen', `127.0.0.1:${port}`, '--db', path.join(tmp, 't.sqlite'),
-    '--web', webDir, '--workers', '2'], { stdio: ['ignore', 'pipe', 'pipe'] });
-  server.stdout.on('data', (d) => { serverLog += d; });
-  server.stderr.on('data', (d) => { serverLog += d; });
+  const { base, server, log: serverLog, stop: stopServer } = await startServer(binary, webDir, path.join(tmp, 't.sqlite'));
   let browser = null;
   const consoleErrors = [];
-  const stopServer = async () => {
-    if (server.exitCode === null && server.signalCode === null) {
-      server.kill('SIGTERM');
-      const end = Date.now() + 6000;
-      while (server.exitCode === null && server.signalCode === null && Date.now() < end) await sleep(50);
-      if (server.exitCode === null && server.signalCode === null) server.kill('SIGKILL');
-    }
-  };
   const guard = setTimeout(async () => {
-    console.log('not ok - the sweep browser test finished within 150 s');
-    failed += 1;
+    fail('the sweep browser test finished within 150 s');
     try { await browser?.close(); } catch { /* closing anyway */ }
     await stopServer();
-    console.log(`${passed} passed, ${failed} failed`);
+    finish();
     process.exit(1);
   }, 150000);
 
@@ -162,13 +107,7 @@ async function main() {
     const sum1 = await (await fetch(`${base}/api/v1/studies/${s1.id}/summary?schema=2`)).json();
     const sum2 = await (await fetch(`${base}/api/v1/studies/${s2.id}/summary?schema=2`)).json();
 
-    const require = createRequire(path.join(webDir, 'package.json'));
-    const { chromium } = require('playwright-core');
-    browser = await chromium.launch({
-      executablePath: CHROMIUM, headless: true,
-      args: ['--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run', '--disable-background-networking',
-        '--disable-component-update', '--disable-sync'],
-    });
+    browser = await launchChromium(webDir);
     const context = await browser.newContext({ viewport: { width: 1280, height: 900 } });
     const outside = [];
     await context.route('**/*', (route) => {
@@ -339,19 +278,17 @@ async function main() {
     check('the page logged no console error', consoleErrors.length === 0, consoleErrors.join(' | '));
     console.log(`# sweep browser test: ${((Date.now() - started) / 1000).toFixed(1)} s`);
   } catch (e) {
-    failed += 1;
-    console.log(`not ok - the sweep browser test ran to its end: ${e && e.stack ? e.stack : e}`);
+    fail(`the sweep browser test ran to its end: ${e && e.stack ? e.stack : e}`);
     console.log(`# page errors: ${consoleErrors.join(' | ')}`);
     if (process.env.DEBUG_SWEEP) console.log(await browser?.contexts()[0]?.pages()[0]?.evaluate(() => `${document.querySelector('#notices')?.textContent} ${document.querySelector('#fig-sweep')?.outerHTML.slice(0, 1500)}`));
-    console.log(serverLog.slice(-1500));
+    console.log(serverLog().slice(-1500));
   } finally {
     clearTimeout(guard);
     try { await browser?.close(); } catch { /* closing anyway */ }
     await stopServer();
     fs.rmSync(tmp, { recursive: true, force: true });
   }
-  console.log(`${passed} passed, ${failed} failed`);
-  process.exit(failed ? 1 : 0);
+  process.exit(finish());
 }
 
 main();
