@@ -190,6 +190,8 @@ int RunCommand(int argc, char** argv) {
 
   // Which engine runs each algorithm (docs/model.md section 12).
   {
+    // Those the batched engine models take its path: a vector path, or the
+    // scalar reference where the CPU has no AVX2.
     std::string batched, scalar;
     for (simcore::Algorithm a : spec.algorithms) {
       std::string& list =
@@ -199,9 +201,7 @@ int RunCommand(int argc, char** argv) {
     }
     std::cerr << "platoonlab: engine: ";
     if (!batched.empty()) {
-      std::cerr << "batched on the "
-                << simcore::SimdPathName(simcore::ActiveSimdPath())
-                << " path for " << batched;
+      std::cerr << simcore::ActiveEngineName() << " for " << batched;
     }
     if (!scalar.empty()) {
       std::cerr << (batched.empty() ? "" : "; ") << "scalar for " << scalar;

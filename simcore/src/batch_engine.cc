@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <limits>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,30 +25,19 @@ namespace simcore {
 namespace {
 
 bool CpuHas(SimdPath path) {
-#if defined(__x86_64__) || defined(__i386__)
+  const CpuFeatures cpu = ThisCpuFeatures();
   switch (path) {
     case SimdPath::kSse2:
-      return true;
+      return cpu.sse2;
     case SimdPath::kAvx2:
-      return __builtin_cpu_supports("avx2");
+      return cpu.avx2;
     case SimdPath::kAvx512:
-      return __builtin_cpu_supports("avx512f") &&
-             __builtin_cpu_supports("avx512dq") &&
-             __builtin_cpu_supports("avx512vl");
+      return cpu.avx512;
   }
   return false;
-#else
-  return path == SimdPath::kSse2;
-#endif
 }
 
-SimdPath BestPath() {
-  if (CpuHas(SimdPath::kAvx512)) return SimdPath::kAvx512;
-  if (CpuHas(SimdPath::kAvx2)) return SimdPath::kAvx2;
-  return SimdPath::kSse2;
-}
-
-std::atomic<int> g_path{-1};  // -1: not chosen yet (the best path)
+std::atomic<int> g_path{-1};  // -1: not forced (DefaultSimdPath)
 
 constexpr SimdPath kPaths[] = {SimdPath::kSse2, SimdPath::kAvx2,
                                SimdPath::kAvx512};
@@ -58,6 +48,26 @@ bool CancelRequested(const void* arg) {
 }
 
 }  // namespace
+
+CpuFeatures ThisCpuFeatures() {
+  CpuFeatures cpu;
+#if defined(__x86_64__) || defined(__i386__)
+  cpu.sse2 = true;  // x86-64's baseline
+  cpu.avx2 = __builtin_cpu_supports("avx2");
+  cpu.avx512 = __builtin_cpu_supports("avx512f") &&
+               __builtin_cpu_supports("avx512dq") &&
+               __builtin_cpu_supports("avx512vl");
+#endif
+  return cpu;
+}
+
+std::optional<SimdPath> DefaultSimdPath(const CpuFeatures& cpu) {
+  if (cpu.avx512) return SimdPath::kAvx512;
+  if (cpu.avx2) return SimdPath::kAvx2;
+  // GCC's SSE2 code for the kernels is slower than the scalar reference
+  // (docs/model.md section 12): without AVX2, the scalar path is the default.
+  return std::nullopt;
+}
 
 const char* SimdPathName(SimdPath path) {
   switch (path) {
@@ -101,7 +111,7 @@ Status SetSimdPath(SimdPath path) {
 Status SelectSimdPathFromEnvironment() {
   const char* value = std::getenv(kSimdEnv);
   if (!value || !*value) {
-    g_path.store(static_cast<int>(BestPath()), std::memory_order_relaxed);
+    g_path.store(-1, std::memory_order_relaxed);  // the CPU's default
     return Status::Ok();
   }
   for (SimdPath p : kPaths) {
@@ -113,9 +123,16 @@ Status SelectSimdPathFromEnvironment() {
                     SupportedSimdPathNames() + ")");
 }
 
-SimdPath ActiveSimdPath() {
+std::optional<SimdPath> ActiveSimdPath() {
   const int p = g_path.load(std::memory_order_relaxed);
-  return p < 0 ? BestPath() : static_cast<SimdPath>(p);
+  if (p < 0) return DefaultSimdPath(ThisCpuFeatures());
+  return static_cast<SimdPath>(p);
+}
+
+std::string ActiveEngineName() {
+  const std::optional<SimdPath> path = ActiveSimdPath();
+  if (!path) return "scalar (no AVX2)";
+  return std::string("batched on the ") + SimdPathName(*path) + " path";
 }
 
 bool BatchedEngineRuns(const Params& params, Algorithm algorithm) {
@@ -255,7 +272,8 @@ static bool LaneDone(batch::Job* job, int l) {
 void Simulator::RunBatch(Algorithm algorithm, double mpr, uint64_t study_seed,
                          uint64_t first, uint64_t count, IterationRecord* out) {
   cancelled_ = false;
-  if (!BatchedEngineRuns(params_, algorithm)) {
+  const std::optional<SimdPath> path = ActiveSimdPath();
+  if (!path || !BatchedEngineRuns(params_, algorithm)) {
     for (uint64_t i = 0; i < count && !cancelled_; ++i) {
       Run(algorithm, mpr, study_seed, first + i, &out[i]);
     }
@@ -263,8 +281,7 @@ void Simulator::RunBatch(Algorithm algorithm, double mpr, uint64_t study_seed,
   }
   if (count == 0) return;
   const batch::Kernel kernel =
-      AlgorithmInfoOf(algorithm)
-          .batch_kernels->path[static_cast<int>(ActiveSimdPath())];
+      AlgorithmInfoOf(algorithm).batch_kernels->path[static_cast<int>(*path)];
   constexpr int L = batch::kLanes;
   const int n = params_.platoon.n_vehicles;
   if (!batch_) batch_ = std::make_unique<BatchState>();

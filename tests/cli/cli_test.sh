@@ -193,7 +193,7 @@ bad_reproduce "--tked-iterations" --out "$T/repro" --tked-iterations 1
 "$BIN" run --algorithms SD,TKED --mpr 0.5 --iterations 3 --set tked.horizon_s=0.5 \
   --json "$T/simd.json" > /dev/null 2> "$T/simd.txt"
 check "run names the engine and its path" grep -qE \
-  "engine: batched on the (sse2|avx2|avx512) path for SD; scalar for TKED" "$T/simd.txt"
+  "engine: (batched on the (avx2|avx512) path|scalar \(no AVX2\)) for SD; scalar for TKED" "$T/simd.txt"
 paths=$(PLATOONLAB_SIMD=bogus "$BIN" params 2>&1 > /dev/null |
   sed -n 's/.*this CPU has: \(.*\))/\1/p' | tr -d ',')
 check "PLATOONLAB_SIMD=bogus names the CPU's paths" test -n "$paths"

@@ -6,7 +6,9 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cstdlib>
 #include <cstring>
+#include <optional>
 #include <string>
 #include <type_traits>
 #include <utility>
@@ -135,6 +137,34 @@ TEST(BatchEngineTest, EveryPathHasItsNameAndSse2IsAlwaysThere) {
   ASSERT_FALSE(paths.empty());
   EXPECT_EQ(paths.front(), SimdPath::kSse2);
   EXPECT_NE(SupportedSimdPathNames().find("sse2"), std::string::npos);
+}
+
+TEST(BatchEngineTest, DefaultPathIsTheWidestAndScalarWithoutAvx2) {
+  // The choice is a function of the CPU's features alone: AVX-512, else AVX2,
+  // else none - the scalar reference, not the SSE2 kernels (slower than it).
+  CpuFeatures cpu;
+  cpu.sse2 = true;
+  EXPECT_FALSE(DefaultSimdPath(cpu).has_value());
+  EXPECT_FALSE(DefaultSimdPath(CpuFeatures{}).has_value());
+  cpu.avx2 = true;
+  EXPECT_EQ(DefaultSimdPath(cpu), SimdPath::kAvx2);
+  cpu.avx512 = true;
+  EXPECT_EQ(DefaultSimdPath(cpu), SimdPath::kAvx512);
+  // This CPU: the default follows its features; sse2 is still forced.
+  ASSERT_EQ(unsetenv(kSimdEnv), 0);
+  ASSERT_TRUE(SelectSimdPathFromEnvironment().ok());
+  const std::optional<SimdPath> def = DefaultSimdPath(ThisCpuFeatures());
+  EXPECT_EQ(ActiveSimdPath(), def);
+  EXPECT_EQ(ActiveEngineName(),
+            def ? std::string("batched on the ") + SimdPathName(*def) + " path"
+                : std::string("scalar (no AVX2)"));
+  ASSERT_EQ(setenv(kSimdEnv, "sse2", 1), 0);
+  EXPECT_TRUE(SelectSimdPathFromEnvironment().ok());
+  EXPECT_EQ(ActiveSimdPath(), SimdPath::kSse2);
+  EXPECT_EQ(ActiveEngineName(), "batched on the sse2 path");
+  ASSERT_EQ(unsetenv(kSimdEnv), 0);
+  ASSERT_TRUE(SelectSimdPathFromEnvironment().ok());
+  EXPECT_EQ(ActiveSimdPath(), def);
 }
 
 TEST(BatchEngineTest, DefaultReadingsManySeeds) {
