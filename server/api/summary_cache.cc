@@ -87,6 +87,21 @@ void SummaryCache::EvictLocked(int64_t keep) {
   }
 }
 
+std::chrono::steady_clock::duration SummaryCache::RefreshDelayLocked(
+    const Doc& d) const {
+  return std::max<std::chrono::steady_clock::duration>(partial_refresh_,
+                                                       5 * d.refresh_time);
+}
+
+std::chrono::steady_clock::duration SummaryCache::RefreshDelay(
+    int64_t study_id, int schema) const {
+  schema = std::clamp(schema, kSummarySchemaMin, kSummarySchemaMax);
+  std::lock_guard<std::mutex> lock(mu_);
+  auto it = entries_.find(study_id);
+  if (it == entries_.end()) return partial_refresh_;
+  return RefreshDelayLocked(it->second.docs[schema - 1]);
+}
+
 void SummaryCache::Forget(int64_t study_id) {
   std::lock_guard<std::mutex> lock(mu_);
   entries_.erase(study_id);
@@ -109,10 +124,8 @@ Status SummaryCache::Get(const study::StudyRow& study,
     // A running study's partial summary may lag a little behind its progress:
     // the previous one is served while the next one is built in the background.
     if (e.doc && active) {
-      const auto refresh = std::max<std::chrono::steady_clock::duration>(
-          partial_refresh_, 5 * e.build_time);
       if (!e.building &&
-          std::chrono::steady_clock::now() - e.built >= refresh) {
+          std::chrono::steady_clock::now() - e.built >= RefreshDelayLocked(e)) {
         e.building = true;
         wanted_.emplace_back(study, schema);
         cv_.notify_one();
@@ -136,17 +149,21 @@ Status SummaryCache::Refresh(const study::StudyRow& study, int schema,
   }
   std::shared_ptr<const SummaryDoc> doc;
   const auto start = std::chrono::steady_clock::now();
-  Status s = Build(study, aggregation.get(), schema, &doc);
+  bool cold = false;
+  Status s = Build(study, aggregation.get(), schema, &doc, &cold);
+  const auto end = std::chrono::steady_clock::now();
   std::lock_guard<std::mutex> lock(mu_);
   Entry& entry = entries_[study.id];
   Doc& e = entry.docs[schema - 1];
   e.building = false;
   if (!s.ok()) return s;
+  // The pace follows what a refresh costs: a cold build's time says how many
+  // records were stored, not what the next rebuild will read.
+  if (!cold) e.refresh_time = end - start;
   // A slower build of an older state must not replace a newer document.
   if (!e.doc || e.doc->iterations_done <= doc->iterations_done) {
     e.doc = doc;
-    e.built = std::chrono::steady_clock::now();
-    e.build_time = e.built - start;
+    e.built = end;
   }
   // A finished study's document is final: its aggregation is not needed (a
   // later first request for the other schema aggregates anew).
@@ -250,8 +267,10 @@ Status SummaryCache::BuildFromScratch(const study::StudyRow& study,
 }
 
 Status SummaryCache::Build(const study::StudyRow& study, Aggregation* g,
-                           int schema, std::shared_ptr<const SummaryDoc>* out) {
+                           int schema, std::shared_ptr<const SummaryDoc>* out,
+                           bool* cold) {
   std::unique_lock<std::mutex> lock(g->mu);
+  *cold = !g->ready;
   if (!g->ready) {
     Status s = study::PlanFromRow(study, &g->plan);
     if (!s.ok()) return s;
@@ -304,6 +323,7 @@ Status SummaryCache::Build(const study::StudyRow& study, Aggregation* g,
     bool complete = true;
     for (int64_t n : g->next) complete = complete && n == plan.iterations;
     if (successful && !complete) {
+      *cold = true;
       s = BuildFromScratch(
           study, &points,
           &sweep);  // not expected: a successful study has no gaps
@@ -317,6 +337,7 @@ Status SummaryCache::Build(const study::StudyRow& study, Aggregation* g,
     }
   } else {
     // Dismissed or failed: every record kept, gaps and all.
+    *cold = true;
     s = BuildFromScratch(study, &points, &sweep);
   }
   if (!s.ok()) return s;

@@ -3,8 +3,11 @@
 // once the study is successful. Cached per study and keyed by its progress, so
 // polling does not re-aggregate: a running study's partial summary is brought
 // up to date in the background at most once per kPartialRefresh (or per 5
-// times its last build time, whichever is longer) while requests get the
-// previous one at once; a finished study's summary is completed once, by the
+// times what its last incremental rebuild took, whichever is longer, so that
+// refreshing takes at most about a fifth of the time) while requests get the
+// previous one at once. A cold build (the first, reading every stored record)
+// does not set the pace: what a refresh costs is what it adds since the last
+// one. A finished study's summary is completed once, by the
 // first request for it. Each schema (summary/1, summary/2) has its document,
 // built when first asked for, from the study's one aggregation.
 //
@@ -75,6 +78,11 @@ class SummaryCache {
   // order; never waits for a build (the build then reads it back).
   void Committed(std::shared_ptr<const store::ChunkWrite> chunk);
   int64_t capacity_bytes() const { return capacity_bytes_; }
+  // How long `study`'s partial summary in `schema` waits now between
+  // background rebuilds: max(partial_refresh, 5 x the last incremental
+  // rebuild's time); partial_refresh until one has been timed.
+  std::chrono::steady_clock::duration RefreshDelay(int64_t study_id,
+                                                   int schema) const;
   // What the kept entries hold now [bytes], and how many were evicted.
   int64_t bytes() const;
   int64_t evictions() const;
@@ -87,7 +95,9 @@ class SummaryCache {
   struct Doc {
     std::shared_ptr<const SummaryDoc> doc;
     std::chrono::steady_clock::time_point built;
-    std::chrono::steady_clock::duration build_time{};
+    // What the last incremental build took (a cold one, reading every stored
+    // record, is not what a refresh costs: it leaves this as it was).
+    std::chrono::steady_clock::duration refresh_time{};
     bool building = false;
   };
   struct Entry {
@@ -99,8 +109,11 @@ class SummaryCache {
   // Drops least recently used entries (not `keep`, none being built) until
   // the kept bytes are within capacity_bytes_. Needs mu_.
   void EvictLocked(int64_t keep);
+  std::chrono::steady_clock::duration RefreshDelayLocked(const Doc& d) const;
+  // `cold`: whether it read every stored record (the aggregation's first
+  // build, or one from scratch) rather than what was committed since.
   Status Build(const study::StudyRow& study, Aggregation* aggregation,
-               int schema, std::shared_ptr<const SummaryDoc>* out);
+               int schema, std::shared_ptr<const SummaryDoc>* out, bool* cold);
   // Every stored record from the start (studies that stopped with gaps).
   Status BuildFromScratch(const study::StudyRow& study,
                           std::vector<simcore::SummaryPoint>* out,

@@ -10,9 +10,12 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <filesystem>
+#include <memory>
 #include <random>
 #include <thread>
+#include <vector>
 
 #include "jobs/chunk.h"
 #include "jobs/local_runner.h"
@@ -150,6 +153,89 @@ TEST_F(SummaryCacheIncrementalTest, AnyCommitOrderEqualsTheColdRebuild) {
     // The sweep's values are in it.
     EXPECT_NE(final_doc.find("hv.reaction_time_s.mean"), std::string::npos);
   }
+}
+
+// A running study's first (cold) build reads every stored record and takes
+// long; the refreshes after it read only what was committed since, and their
+// pace follows that cost, not the cold build's: the next partial summary
+// comes at once (partial_refresh 0 here), not 5 cold builds later.
+TEST_F(SummaryCacheIncrementalTest, ColdBuildDoesNotSetTheRefreshPace) {
+  study::StudySpec spec;
+  spec.algorithms = {simcore::Algorithm::kSD};
+  spec.mprs = {0.5};
+  constexpr int64_t kStored = 80000;  // before the first build
+  spec.iterations = kStored + 3 * 64;
+  spec.seed = 5;
+  study::StudyRow row = study::NewStudyRow(spec, "t", study::NowUtc());
+  int64_t id = 0;
+  ASSERT_TRUE(
+      writer_
+          ->Run([&](store::StudyStore& st) { return st.InsertStudy(row, &id); })
+          .ok());
+  row.id = id;
+  study::StudyPlan plan;
+  ASSERT_TRUE(study::PlanFromRow(row, &plan).ok());
+  // 64 simulated records, repeated under consecutive indices: the cadence
+  // needs many stored records, not many simulations.
+  std::vector<simcore::IterationRecord> base;
+  RunChunk(plan.params_at(0), simcore::Algorithm::kSD, plan.mpr_of(0),
+           plan.seed, 0, 64, &base);
+  ASSERT_EQ(base.size(), 64u);
+  auto chunk_at = [&](int64_t first, int64_t count) {
+    std::vector<simcore::IterationRecord> records;
+    for (int64_t i = first; i < first + count; ++i) {
+      records.push_back(base[static_cast<size_t>(i % 64)]);
+      records.back().iteration = static_cast<uint64_t>(i);
+    }
+    return std::make_shared<store::ChunkWrite>(MakeChunkWrite(
+        id, 0, simcore::Algorithm::kSD, 0, plan.mpr_of(0), std::move(records)));
+  };
+  auto commit = [&](const std::shared_ptr<store::ChunkWrite>& chunk) {
+    store::ChunkOutcome outcome;
+    ASSERT_TRUE(writer_
+                    ->Run([&](store::StudyStore& st) {
+                      return st.CommitChunk(*chunk, study::NowUtc(), &outcome);
+                    })
+                    .ok());
+    ASSERT_TRUE(outcome.written);
+  };
+  for (int64_t first = 0; first < kStored; first += 8000)
+    commit(chunk_at(first, 8000));
+
+  api::SummaryCache cache(reads_.get(), api::kSummaryCacheBytes,
+                          std::chrono::steady_clock::duration::zero());
+  std::shared_ptr<const api::SummaryDoc> doc;
+  const auto cold_start = std::chrono::steady_clock::now();
+  ASSERT_TRUE(cache.Get(Row(id), &doc, 1).ok());
+  const auto cold = std::chrono::steady_clock::now() - cold_start;
+  ASSERT_EQ(doc->iterations_done, kStored);
+  // Nothing incremental timed yet: the floor, not 5 x the cold build.
+  EXPECT_EQ(cache.RefreshDelay(id, 1),
+            std::chrono::steady_clock::duration::zero());
+
+  for (int k = 0; k < 2; ++k) {
+    const auto chunk = chunk_at(kStored + 64 * k, 64);
+    commit(chunk);
+    cache.Committed(chunk);
+    const study::StudyRow now = Row(id);
+    ASSERT_EQ(now.iterations_done, kStored + 64 * (k + 1));
+    ASSERT_TRUE(study::IsActive(now.status));
+    const auto start = std::chrono::steady_clock::now();
+    for (;;) {
+      ASSERT_TRUE(cache.Get(now, &doc, 1).ok());
+      if (doc->iterations_done == now.iterations_done) break;
+      // The old pace (5 x the cold build from its end) cannot be this fast.
+      ASSERT_LT(std::chrono::steady_clock::now() - start, 2 * cold)
+          << "refresh " << k << " waited for the cold build's pace";
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+    // Timed now: 5 x the refresh, which adds 64 records from memory.
+    const auto delay = cache.RefreshDelay(id, 1);
+    EXPECT_GT(delay, std::chrono::steady_clock::duration::zero());
+    EXPECT_LT(delay, 5 * cold) << "refresh " << k;
+  }
+  // The partial summary is still the cold rebuild's, byte for byte.
+  EXPECT_EQ(doc->body, Cold(id, 1));
 }
 
 }  // namespace
