@@ -3,6 +3,10 @@
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
+#include <ctime>
+#include <map>
+#include <utility>
+#include <vector>
 
 #include "api/summary_json.h"
 #include "simcore/stats.h"
@@ -22,9 +26,36 @@ struct SummaryCache::Aggregation {
   // Per point: a chunk past `next` was committed (or may have been: before
   // the first build), so the store has records the aggregate has not taken.
   std::vector<char> behind;
-  // A chunk was committed while a build held `mu`: any point may be behind.
+  // Chunks committed while a build held `mu`, in commit order: the build
+  // (or the next commit to get `mu`) adds them from memory. At most
+  // kPendingRecords records wait; past that a chunk is not kept (`missed`).
+  std::mutex pending_mu;  // after `mu` when both are held
+  std::vector<std::shared_ptr<const store::ChunkWrite>> pending;
+  int64_t pending_records = 0;
+  // Chunks that came early (a gap before them), by (point, first): added
+  // from memory once the gap is filled, kPendingRecords records at most
+  // (past that, the point is `behind`). Guarded by `mu`.
+  std::map<std::pair<size_t, int64_t>, std::shared_ptr<const store::ChunkWrite>>
+      early;
+  int64_t early_records = 0;
+  // A chunk was committed while a build held `mu` and not kept: any point
+  // may be behind.
   std::atomic<bool> missed{false};
 };
+
+namespace {
+// [records] committed during a build that wait in memory for it, and early
+// ones that wait for their gap (each ~5 MiB at most).
+constexpr int64_t kPendingRecords = 1 << 15;
+
+// This thread's CPU time: what a build costs, whatever else the machine runs
+// (its wall time under load would slow the pace for nothing).
+std::chrono::nanoseconds ThreadCpuTime() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return std::chrono::seconds(ts.tv_sec) + std::chrono::nanoseconds(ts.tv_nsec);
+}
+}  // namespace
 
 std::string BodyEtag(const std::string& body) {
   uint64_t h = 14695981039346656037ull;
@@ -148,9 +179,10 @@ Status SummaryCache::Refresh(const study::StudyRow& study, int schema,
     aggregation = e.aggregation;
   }
   std::shared_ptr<const SummaryDoc> doc;
-  const auto start = std::chrono::steady_clock::now();
+  const auto cpu_start = ThreadCpuTime();
   bool cold = false;
   Status s = Build(study, aggregation.get(), schema, &doc, &cold);
+  const auto cpu = ThreadCpuTime() - cpu_start;
   const auto end = std::chrono::steady_clock::now();
   std::lock_guard<std::mutex> lock(mu_);
   Entry& entry = entries_[study.id];
@@ -159,7 +191,7 @@ Status SummaryCache::Refresh(const study::StudyRow& study, int schema,
   if (!s.ok()) return s;
   // The pace follows what a refresh costs: a cold build's time says how many
   // records were stored, not what the next rebuild will read.
-  if (!cold) e.refresh_time = end - start;
+  if (!cold) e.refresh_time = cpu;
   // A slower build of an older state must not replace a newer document.
   if (!e.doc || e.doc->iterations_done <= doc->iterations_done) {
     e.doc = doc;
@@ -192,14 +224,34 @@ void SummaryCache::Committed(std::shared_ptr<const store::ChunkWrite> chunk) {
   // in the store, and the next build reads what its points have not taken.
   std::unique_lock<std::mutex> lock(g->mu, std::try_to_lock);
   if (!lock.owns_lock()) {
-    g->missed = true;
+    std::lock_guard<std::mutex> pending(g->pending_mu);
+    const int64_t n = static_cast<int64_t>(chunk->records.size());
+    if (g->pending_records + n > kPendingRecords) {
+      g->missed = true;
+      return;
+    }
+    g->pending.push_back(std::move(chunk));
+    g->pending_records += n;
     return;
   }
-  Extend(g.get(), *chunk);
+  ExtendPending(g.get());
+  Extend(g.get(), chunk);
 }
 
-void SummaryCache::Extend(Aggregation* g, const store::ChunkWrite& chunk) {
+void SummaryCache::ExtendPending(Aggregation* g) {
+  std::vector<std::shared_ptr<const store::ChunkWrite>> chunks;
+  {
+    std::lock_guard<std::mutex> pending(g->pending_mu);
+    chunks.swap(g->pending);
+    g->pending_records = 0;
+  }
+  for (const auto& chunk : chunks) Extend(g, chunk);
+}
+
+void SummaryCache::Extend(Aggregation* g,
+                          const std::shared_ptr<const store::ChunkWrite>& c) {
   if (!g->ready) return;  // its first build reads the store
+  const store::ChunkWrite& chunk = *c;
   const auto& algorithms = g->plan.algorithms;
   const auto a =
       std::find(algorithms.begin(), algorithms.end(), chunk.algorithm);
@@ -210,14 +262,46 @@ void SummaryCache::Extend(Aggregation* g, const store::ChunkWrite& chunk) {
                        static_cast<size_t>(g->plan.grid_points()) +
                    static_cast<size_t>(chunk.mpr_index);
   if (chunk.first > g->next[p]) {
-    g->behind[p] = 1;  // waits in the store until the gap is filled
+    // Early (another worker's chunk of the point is still running): it waits
+    // in memory for its gap, or past the bound in the store.
+    const int64_t n = static_cast<int64_t>(chunk.records.size());
+    if (!g->behind[p] && g->early_records + n <= kPendingRecords &&
+        g->early.emplace(std::make_pair(p, chunk.first), c).second) {
+      g->early_records += n;
+    } else {
+      g->behind[p] = 1;
+    }
     return;
   }
   if (chunk.first < g->next[p]) return;  // taken from the store already
+  Take(g, p, chunk);
+  // The chunks that waited for this one.
+  for (auto it = g->early.find({p, g->next[p]}); it != g->early.end();
+       it = g->early.find({p, g->next[p]})) {
+    const std::shared_ptr<const store::ChunkWrite> waited = it->second;
+    g->early_records -= static_cast<int64_t>(waited->records.size());
+    g->early.erase(it);
+    Take(g, p, *waited);
+  }
+}
+
+void SummaryCache::Take(Aggregation* g, size_t p,
+                        const store::ChunkWrite& chunk) {
   for (const simcore::IterationRecord& rec : chunk.records) {
     if (static_cast<int64_t>(rec.iteration) != g->next[p]) break;
     g->points[p].Add(rec);
     ++g->next[p];
+  }
+}
+
+void SummaryCache::DropTaken(Aggregation* g) {
+  for (auto it = g->early.begin(); it != g->early.end();) {
+    if (it->first.second < g->next[it->first.first]) {
+      g->early_records -= static_cast<int64_t>(it->second->records.size());
+      it = g->early.erase(it);
+    } else {
+      ++it;
+    }
   }
 }
 
@@ -295,6 +379,7 @@ Status SummaryCache::Build(const study::StudyRow& study, Aggregation* g,
     // every one at the first build, later those a chunk came early to, and
     // at the end any whose last chunks have not been added yet.
     const size_t n_mprs = static_cast<size_t>(plan.grid_points());
+    ExtendPending(g);
     const bool missed = g->missed.exchange(false);
     s = reads_->With([&](store::StudyStore& st) {
       for (size_t p = 0; p < g->points.size(); ++p) {
@@ -320,6 +405,9 @@ Status SummaryCache::Build(const study::StudyRow& study, Aggregation* g,
       return Status::Ok();
     });
     if (!s.ok()) return s;
+    DropTaken(g);  // early chunks the store has given since
+    // What was committed while the store was read: from memory.
+    ExtendPending(g);
     bool complete = true;
     for (int64_t n : g->next) complete = complete && n == plan.iterations;
     if (successful && !complete) {

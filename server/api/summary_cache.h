@@ -3,19 +3,21 @@
 // once the study is successful. Cached per study and keyed by its progress, so
 // polling does not re-aggregate: a running study's partial summary is brought
 // up to date in the background at most once per kPartialRefresh (or per 5
-// times what its last incremental rebuild took, whichever is longer, so that
-// refreshing takes at most about a fifth of the time) while requests get the
-// previous one at once. A cold build (the first, reading every stored record)
-// does not set the pace: what a refresh costs is what it adds since the last
-// one. A finished study's summary is completed once, by the
-// first request for it. Each schema (summary/1, summary/2) has its document,
-// built when first asked for, from the study's one aggregation.
+// times the CPU time its last incremental rebuild took, whichever is longer,
+// so that refreshing takes at most about a fifth of a core) while requests get
+// the previous one at once. A cold build (the first, reading every stored
+// record) does not set the pace: what a refresh costs is what it adds since the
+// last one. A finished study's summary is completed once, by the first request
+// for it. Each schema (summary/1, summary/2) has its document, built when first
+// asked for, from the study's one aggregation.
 //
 // The aggregation is incremental: each point's running aggregate takes its
 // records in iteration order. A committed chunk (Committed) that continues a
-// point is added from memory as it is, without reading it back; one that
-// comes early (a gap before it), or while a build holds the aggregation, is
-// not kept: the next build reads it from the store (once its gap is filled).
+// point is added from memory as it is, without reading it back (one that
+// comes while a build holds the aggregation waits in memory for that build,
+// and one that comes early, a gap before it, waits for its gap, up to a
+// bound); past that bound a chunk is not kept: the next build reads it from
+// the store (once its gap is filled).
 // The first build of a study (and any after a restart or an eviction) reads
 // every stored record.
 #ifndef PLATOONLAB_API_SUMMARY_CACHE_H_
@@ -80,7 +82,7 @@ class SummaryCache {
   int64_t capacity_bytes() const { return capacity_bytes_; }
   // How long `study`'s partial summary in `schema` waits now between
   // background rebuilds: max(partial_refresh, 5 x the last incremental
-  // rebuild's time); partial_refresh until one has been timed.
+  // rebuild's CPU time); partial_refresh until one has been timed.
   std::chrono::steady_clock::duration RefreshDelay(int64_t study_id,
                                                    int schema) const;
   // What the kept entries hold now [bytes], and how many were evicted.
@@ -95,8 +97,9 @@ class SummaryCache {
   struct Doc {
     std::shared_ptr<const SummaryDoc> doc;
     std::chrono::steady_clock::time_point built;
-    // What the last incremental build took (a cold one, reading every stored
-    // record, is not what a refresh costs: it leaves this as it was).
+    // The CPU time the last incremental build took (a cold one, reading
+    // every stored record, is not what a refresh costs: it leaves this as it
+    // was).
     std::chrono::steady_clock::duration refresh_time{};
     bool building = false;
   };
@@ -120,7 +123,14 @@ class SummaryCache {
                           std::vector<SweepValues>* sweep = nullptr);
   // Adds a committed chunk to `g` when it is the next of its point. Needs
   // g->mu.
-  static void Extend(Aggregation* g, const store::ChunkWrite& chunk);
+  static void Extend(Aggregation* g,
+                     const std::shared_ptr<const store::ChunkWrite>& chunk);
+  // Adds `chunk`'s records to point `p` from its next iteration on.
+  static void Take(Aggregation* g, size_t p, const store::ChunkWrite& chunk);
+  // Forgets the early chunks whose records a build has read from the store.
+  static void DropTaken(Aggregation* g);
+  // Extends `g` by the chunks committed while a build held it. Needs g->mu.
+  static void ExtendPending(Aggregation* g);
   // Builds and stores; clears the entry's `building`.
   Status Refresh(const study::StudyRow& study, int schema,
                  std::shared_ptr<const SummaryDoc>* out);
