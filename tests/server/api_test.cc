@@ -128,12 +128,12 @@ TEST_F(ApiTest, SummaryOfARunningStudyIsPartial) {
 
 TEST_F(ApiTest, PartialSummariesGrowIntoTheCliDocument) {
   // Long enough for several background refreshes of the partial summary
-  // (at most one a second, or five times the last build, which reads every
-  // record the first time): 720,000 iterations, ~10 s on two quiet cores
-  // under the batched engine.
+  // (at most one a second, or five times the CPU time of the last
+  // incremental one): 216,000 iterations, ~3 s on two quiet cores under the
+  // batched engine.
   const int64_t id = Submit({{"algorithms", {"SMC", "SD"}},
                              {"mpr", {0, 0.5, 1}},
-                             {"iterations", 120000},
+                             {"iterations", 36000},
                              {"seed", 99}});
   const std::string path = "/api/v1/studies/" + std::to_string(id);
   std::map<std::string, int64_t>
@@ -166,7 +166,7 @@ TEST_F(ApiTest, PartialSummariesGrowIntoTheCliDocument) {
   std::string out;
   ASSERT_EQ(
       RunCli(
-          "run --algorithms SMC,SD --mpr 0,0.5,1 --iterations 120000 --seed 99 "
+          "run --algorithms SMC,SD --mpr 0,0.5,1 --iterations 36000 --seed 99 "
           "--threads 2 --json " +
               dir_.File("cli.json"),
           &out),
