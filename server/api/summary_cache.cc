@@ -320,16 +320,14 @@ Status SummaryCache::Build(const study::StudyRow& study, Aggregation* g,
     s = BuildFromScratch(study, &points, &sweep);
   }
   if (!s.ok()) return s;
-  // Each point: its histogram and per-car counts, and at most three sketch
-  // buckets per record taken (energy per crash, min gap, min TTC) and seven
-  // for the safety measures (summary/2: four per iteration, three per crash).
-  int64_t taken = 0;
-  for (int64_t n : g->next) taken += n;
-  g->bytes = static_cast<int64_t>(g->points.size()) *
-                 (static_cast<int64_t>(sizeof(simcore::PointAggregator)) +
-                  8 * (study::EnergyBins(plan.params) +
-                       plan.params.platoon.n_vehicles + 1)) +
-             10 * 64 * taken;
+  // Each point's aggregate as it holds it (its sketches' pages included), and
+  // the per-point bookkeeping.
+  int64_t held = static_cast<int64_t>(
+      g->next.capacity() * sizeof(int64_t) + g->behind.capacity() +
+      g->points.capacity() * sizeof(simcore::PointAggregator));
+  for (const simcore::PointAggregator& p : g->points)
+    held += p.bytes() - static_cast<int64_t>(sizeof(p));
+  g->bytes = held;
   lock.unlock();  // the text needs the points only: commits go on meanwhile
   auto doc = std::make_shared<SummaryDoc>();
   doc->body = SummaryText(plan.seed, plan.params, points, !successful, schema,

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <utility>
 
 #include "det_math.h"
 
@@ -16,16 +18,66 @@ constexpr double kZ95 = 1.959963984540054;
 
 }  // namespace
 
-void QuantileSketch::Add(double value) {
-  ++count_;
+void QuantileSketch::Add(double value, uint64_t times) {
+  if (times == 0) return;
+  count_ += times;
   if (std::isinf(value) && value > 0) {
-    ++infinities_;
-  } else if (!(value > 0.0)) {
-    ++zeros_;
-  } else {
-    // Bucket i holds (gamma^(i-1), gamma^i].
-    ++buckets_[static_cast<int>(std::ceil(DetLog(value) / kLogGamma))];
+    infinities_ += times;
+    return;
   }
+  if (!(value > 0.0)) {
+    zeros_ += times;
+    return;
+  }
+  // Bucket i holds (gamma^(i-1), gamma^i].
+  const int index = static_cast<int>(std::ceil(DetLog(value) / kLogGamma));
+  const int page_index = index >> kPageShift;  // floor(index / kPageBuckets)
+  if (page_index < first_page_ ||
+      page_index >= first_page_ + static_cast<int>(directory_.size()))
+    GrowDirectory(page_index);
+  int32_t& slot = directory_[page_index - first_page_];
+  if (slot == kNoPage) {
+    slot = static_cast<int32_t>(pages_.size());
+    pages_.emplace_back();
+  }
+  uint32_t& low = pages_[slot].counts[index & (kPageBuckets - 1)];
+  const uint64_t total = uint64_t{low} + times;
+  low = static_cast<uint32_t>(total);
+  if (total >> 32) high_counts_[index] += total & ~uint64_t{0xffffffff};
+}
+
+void QuantileSketch::GrowDirectory(int page_index) {
+  if (directory_.empty()) {
+    first_page_ = page_index;
+    directory_.assign(1, kNoPage);
+    return;
+  }
+  int lo = std::min(first_page_, page_index);
+  int hi = std::max(first_page_ + static_cast<int>(directory_.size()) - 1,
+                    page_index);
+  // Headroom on the side that grew, so that a widening range costs amortized
+  // constant time a page.
+  const int headroom = (hi - lo + 1) / 2;
+  if (page_index < first_page_) {
+    lo -= headroom;
+  } else {
+    hi += headroom;
+  }
+  std::vector<int32_t> grown(static_cast<size_t>(hi - lo + 1), kNoPage);
+  std::copy(directory_.begin(), directory_.end(),
+            grown.begin() + (first_page_ - lo));
+  directory_ = std::move(grown);
+  first_page_ = lo;
+}
+
+uint64_t QuantileSketch::BucketCount(const Page& page, int slot,
+                                     int index) const {
+  uint64_t n = page.counts[slot];
+  if (!high_counts_.empty()) {
+    auto it = high_counts_.find(index);
+    if (it != high_counts_.end()) n += it->second;
+  }
+  return n;
 }
 
 std::optional<double> QuantileSketch::Quantile(double q) const {
@@ -37,11 +89,28 @@ std::optional<double> QuantileSketch::Quantile(double q) const {
   rank = std::clamp<uint64_t>(rank, 1, count_);
   if (rank <= zeros_) return 0.0;
   uint64_t seen = zeros_;
-  for (const auto& [index, n] : buckets_) {
-    seen += n;
-    if (seen >= rank) return 2.0 * DetPowInt(kGamma, index) / (kGamma + 1.0);
+  // Buckets in index order; an empty one never reaches the rank.
+  for (size_t d = 0; d < directory_.size(); ++d) {
+    const int32_t slot = directory_[d];
+    if (slot == kNoPage) continue;
+    const Page& page = pages_[slot];
+    const int first = (first_page_ + static_cast<int>(d)) * kPageBuckets;
+    for (int i = 0; i < kPageBuckets; ++i) {
+      seen += BucketCount(page, i, first + i);
+      if (seen >= rank)
+        return 2.0 * DetPowInt(kGamma, first + i) / (kGamma + 1.0);
+    }
   }
   return std::numeric_limits<double>::infinity();
+}
+
+int64_t QuantileSketch::bytes() const {
+  // A tree node of high_counts_: three pointers, a colour, the pair.
+  constexpr int64_t kHighNode =
+      4 * sizeof(void*) + sizeof(std::pair<int, uint64_t>);
+  return static_cast<int64_t>(directory_.capacity() * sizeof(int32_t) +
+                              pages_.capacity() * sizeof(Page)) +
+         static_cast<int64_t>(high_counts_.size()) * kHighNode;
 }
 
 std::vector<double> EnergyHistogramEdges(const StatsParams& stats) {
@@ -91,6 +160,21 @@ MeasureStats MeasureAccumulator::Finish() const {
   m.median = sketch_.Quantile(0.5);
   m.p95 = sketch_.Quantile(0.95);
   return m;
+}
+
+int64_t PointAggregator::bytes() const {
+  int64_t n = static_cast<int64_t>(
+      sizeof(*this) + edges_.capacity() * sizeof(double) +
+      (by_car_.capacity() + hist_.capacity()) * sizeof(uint64_t) +
+      crash_measures_by_car_.capacity() * sizeof(CrashMeasures));
+  n += energy_per_crash_.bytes() + min_gap_.bytes() + min_ttc_.bytes();
+  n += tet_.bytes() + tit_.bytes() + drac_.bytes() + mttc_.bytes();
+  auto crash = [](const CrashMeasures& c) {
+    return c.front.bytes() + c.rear.bytes() + c.risk.bytes();
+  };
+  n += crash(crash_measures_);
+  for (const CrashMeasures& c : crash_measures_by_car_) n += crash(c);
+  return n;
 }
 
 PointAggregator::PointAggregator(const Params& params, Algorithm algorithm,

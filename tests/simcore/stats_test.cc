@@ -5,8 +5,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <limits>
+#include <map>
 #include <random>
+#include <set>
 
+#include "det_math.h"
 #include "simcore/simulation.h"
 
 namespace simcore {
@@ -35,6 +40,153 @@ TEST(QuantileSketchTest, NearestRankWithinRelativeAccuracy) {
   z.Add(kNoTtc);
   EXPECT_EQ(*z.Quantile(0.5), 0.0);
   EXPECT_TRUE(std::isinf(*z.Quantile(1.0)));
+}
+
+// The sketch as it was first written, one tree node a bucket: the reference
+// the paged sketch must answer exactly as.
+class TreeSketch {
+ public:
+  void Add(double value) {
+    ++count_;
+    if (std::isinf(value) && value > 0) {
+      ++infinities_;
+    } else if (!(value > 0.0)) {
+      ++zeros_;
+    } else {
+      ++buckets_[Index(value)];
+    }
+  }
+  std::optional<double> Quantile(double q) const {
+    if (count_ == 0) return std::nullopt;
+    uint64_t rank =
+        static_cast<uint64_t>(std::ceil(q * static_cast<double>(count_)));
+    rank = std::clamp<uint64_t>(rank, 1, count_);
+    if (rank <= zeros_) return 0.0;
+    uint64_t seen = zeros_;
+    for (const auto& [index, n] : buckets_) {
+      seen += n;
+      if (seen >= rank) return Value(index);
+    }
+    return std::numeric_limits<double>::infinity();
+  }
+  static int Index(double value) {
+    return static_cast<int>(std::ceil(DetLog(value) / LogGamma()));
+  }
+  static double Value(int index) {
+    return 2.0 * DetPowInt(Gamma(), index) / (Gamma() + 1.0);
+  }
+  const std::map<int, uint64_t>& buckets() const { return buckets_; }
+
+ private:
+  static double Gamma() {
+    return (1.0 + QuantileSketch::kRelativeAccuracy) /
+           (1.0 - QuantileSketch::kRelativeAccuracy);
+  }
+  static double LogGamma() { return DetLog(Gamma()); }
+  std::map<int, uint64_t> buckets_;
+  uint64_t zeros_ = 0, infinities_ = 0, count_ = 0;
+};
+
+bool SameBits(std::optional<double> a, std::optional<double> b) {
+  if (a.has_value() != b.has_value()) return false;
+  return !a || std::memcmp(&*a, &*b, sizeof(double)) == 0;
+}
+
+// 10^6 values over 14 decades (log-uniform, and a lognormal bulk), zeros,
+// negatives, +infinity and the extremes of the doubles: every quantile, at
+// every tenth of the way, has the bits of the tree of buckets; the memory
+// stays within the pages the values touched and a directory over their range,
+// below a tree node a bucket.
+TEST(QuantileSketchTest, WideSampleAnswersAsTheTreeOfBucketsInBoundedMemory) {
+  QuantileSketch sketch;
+  TreeSketch tree;
+  std::mt19937_64 gen(19);
+  std::uniform_real_distribution<double> exponent(-7.0, 7.0);
+  std::lognormal_distribution<double> bulk(0.0, 2.0);
+  std::uniform_int_distribution<int> kind(0, 99);
+  std::vector<double> qs = {0.0, 1e-7, 1e-6,  0.001,      0.05,
+                            0.5, 0.95, 0.999, 1.0 - 1e-7, 1.0};
+  for (int i = 1; i < 200; ++i) qs.push_back(i / 200.0);
+  const double special[] = {0.0,
+                            -0.0,
+                            -1.0,
+                            -1e300,
+                            std::numeric_limits<double>::infinity(),
+                            -std::numeric_limits<double>::infinity(),
+                            std::numeric_limits<double>::denorm_min(),
+                            std::numeric_limits<double>::min(),
+                            1e-300,
+                            1e300,
+                            std::numeric_limits<double>::max()};
+  constexpr int kValues = 1000000;
+  for (int i = 0; i < kValues; ++i) {
+    const int k = kind(gen);
+    double v;
+    if (k < 2) {
+      v = special[static_cast<size_t>(i) % std::size(special)];
+    } else if (k < 50) {
+      v = std::pow(10.0, exponent(gen));
+    } else {
+      v = bulk(gen);
+    }
+    sketch.Add(v);
+    tree.Add(v);
+    if ((i + 1) % (kValues / 10) == 0) {
+      ASSERT_EQ(sketch.count(), static_cast<uint64_t>(i + 1));
+      for (double q : qs)
+        ASSERT_TRUE(SameBits(sketch.Quantile(q), tree.Quantile(q)))
+            << "q " << q << " after " << i + 1 << ": "
+            << sketch.Quantile(q).value_or(-1) << " vs "
+            << tree.Quantile(q).value_or(-1);
+    }
+  }
+  // The pages the buckets fall in, and the span of page indices.
+  std::set<int> pages;
+  for (const auto& [index, n] : tree.buckets())
+    pages.insert(index >> QuantileSketch::kPageShift);
+  const int64_t span = *pages.rbegin() - *pages.begin() + 1;
+  const int64_t page_bytes = QuantileSketch::kPageBuckets * 4;
+  // Pages: at most twice those taken (the vector's growth); the directory: the
+  // span and half again of headroom.
+  const int64_t bound = 2 * page_bytes * static_cast<int64_t>(pages.size()) +
+                        4 * (span + span / 2 + 2);
+  EXPECT_LE(sketch.bytes(), bound);
+  EXPECT_GE(sketch.bytes(), page_bytes * static_cast<int64_t>(pages.size()));
+  EXPECT_LT(sketch.bytes(), 2 << 20);
+  // Even with the doubles' extremes widening the directory to every page
+  // between them, less than the tree's 48 bytes a bucket.
+  EXPECT_LT(sketch.bytes(), 48 * static_cast<int64_t>(tree.buckets().size()));
+}
+
+// Counts past a page's 32 bits are kept whole: adding many copies at once
+// equals adding them one by one, and ranks beyond 2^32 land in the right
+// bucket.
+TEST(QuantileSketchTest, CountsBeyond32BitsAndManyCopiesAtOnce) {
+  QuantileSketch one_by_one, at_once;
+  for (double v : {0.5, 0.5, 0.5, 2.0, -1.0, 7.0, 7.0}) one_by_one.Add(v);
+  at_once.Add(0.5, 3);
+  at_once.Add(2.0, 1);
+  at_once.Add(-1.0, 1);
+  at_once.Add(7.0, 2);
+  at_once.Add(9.0, 0);
+  ASSERT_EQ(at_once.count(), one_by_one.count());
+  for (double q = 0.0; q <= 1.0; q += 0.01)
+    EXPECT_TRUE(SameBits(at_once.Quantile(q), one_by_one.Quantile(q))) << q;
+
+  const uint64_t k32 = uint64_t{1} << 32;
+  QuantileSketch big;
+  big.Add(1.0, k32 - 1);  // the page's count at its limit
+  big.Add(1.0);           // and past it, one at a time
+  big.Add(1.0);
+  big.Add(2.0, k32 + 2);  // past it at once
+  ASSERT_EQ(big.count(), 2 * k32 + 3);
+  const double one = TreeSketch::Value(TreeSketch::Index(1.0));
+  const double two = TreeSketch::Value(TreeSketch::Index(2.0));
+  // Rank 0.49 (2^33 + 3) < 2^32 + 1: the first bucket holds it; a count
+  // wrapped at 32 bits would have left that bucket holding 1.
+  EXPECT_EQ(*big.Quantile(0.49), one);
+  EXPECT_EQ(*big.Quantile(0.5), two);
+  EXPECT_EQ(*big.Quantile(1.0), two);
 }
 
 TEST(WilsonTest, KnownValues) {

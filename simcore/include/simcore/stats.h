@@ -18,16 +18,39 @@ namespace simcore {
 // Nearest-rank quantiles within a relative error of kRelativeAccuracy, from
 // logarithmic buckets (DDSketch-style). Values <= 0 share one bucket reported
 // as 0; +infinity has its own bucket. Deterministic and order-independent.
+//
+// The buckets' counts are kept in pages of kPageBuckets adjacent buckets,
+// allocated as values reach them, and found through a directory over the
+// occupied pages' index range: about 4 bytes a bucket where the values are
+// dense, one page where they are sparse (a tree node a bucket cost 48).
 class QuantileSketch {
  public:
   static constexpr double kRelativeAccuracy = 5e-4;
-  void Add(double value);
+  static constexpr int kPageShift = 4;
+  static constexpr int kPageBuckets = 1 << kPageShift;
+  void Add(double value) { Add(value, 1); }
+  // Adds `times` copies of `value`.
+  void Add(double value, uint64_t times);
   uint64_t count() const { return count_; }
   // The q-quantile (q in [0, 1]) by nearest rank; nullopt when empty.
   std::optional<double> Quantile(double q) const;
+  // The heap memory held [bytes] (capacities, not sizes).
+  int64_t bytes() const;
 
  private:
-  std::map<int, uint64_t> buckets_;
+  struct Page {
+    uint32_t counts[kPageBuckets] = {};
+  };
+  static constexpr int32_t kNoPage = -1;
+  // The count of bucket `index`, in `page`'s slot `slot`.
+  uint64_t BucketCount(const Page& page, int slot, int index) const;
+  void GrowDirectory(int page_index);
+
+  std::vector<int32_t> directory_;  // page index - first_page_ -> pages_ slot
+  int first_page_ = 0;
+  std::vector<Page> pages_;  // in the order first taken
+  // The multiples of 2^32 of the buckets whose count passed a page's uint32.
+  std::map<int, uint64_t> high_counts_;
   uint64_t zeros_ = 0;
   uint64_t infinities_ = 0;
   uint64_t count_ = 0;
@@ -59,6 +82,8 @@ class MeasureAccumulator {
  public:
   void Add(double value);
   MeasureStats Finish() const;
+  // The heap memory held [bytes] (the sketch's).
+  int64_t bytes() const { return sketch_.bytes(); }
 
  private:
   uint64_t n_ = 0;
@@ -124,6 +149,9 @@ class PointAggregator {
   void Add(const IterationRecord& record);
   uint64_t iterations() const { return iterations_; }
   SummaryPoint Finish() const;
+  // The memory held [bytes]: the object, its vectors' capacities and the
+  // sketches' pages.
+  int64_t bytes() const;
 
  private:
   Algorithm algorithm_;
