@@ -38,12 +38,15 @@ void QuantileSketch::Add(double value, uint64_t times) {
   int32_t& slot = directory_[page_index - first_page_];
   if (slot == kNoPage) {
     slot = static_cast<int32_t>(pages_.size());
+    // Growth by a quarter, not double: less held idle for the copies.
+    if (pages_.size() == pages_.capacity())
+      pages_.reserve(pages_.size() + pages_.size() / 4 + 8);
     pages_.emplace_back();
   }
-  uint32_t& low = pages_[slot].counts[index & (kPageBuckets - 1)];
+  uint16_t& low = pages_[slot].counts[index & (kPageBuckets - 1)];
   const uint64_t total = uint64_t{low} + times;
-  low = static_cast<uint32_t>(total);
-  if (total >> 32) high_counts_[index] += total & ~uint64_t{0xffffffff};
+  low = static_cast<uint16_t>(total);
+  if (total >> 16) high_counts_[index] += total & ~uint64_t{0xffff};
 }
 
 void QuantileSketch::GrowDirectory(int page_index) {
@@ -57,7 +60,7 @@ void QuantileSketch::GrowDirectory(int page_index) {
                     page_index);
   // Headroom on the side that grew, so that a widening range costs amortized
   // constant time a page.
-  const int headroom = (hi - lo + 1) / 2;
+  const int headroom = (hi - lo + 1) / 4;
   if (page_index < first_page_) {
     lo -= headroom;
   } else {
@@ -70,16 +73,6 @@ void QuantileSketch::GrowDirectory(int page_index) {
   first_page_ = lo;
 }
 
-uint64_t QuantileSketch::BucketCount(const Page& page, int slot,
-                                     int index) const {
-  uint64_t n = page.counts[slot];
-  if (!high_counts_.empty()) {
-    auto it = high_counts_.find(index);
-    if (it != high_counts_.end()) n += it->second;
-  }
-  return n;
-}
-
 std::optional<double> QuantileSketch::Quantile(double q) const {
   if (count_ == 0) return std::nullopt;
   // Nearest rank, 1-based: the smallest value with at least ceil(q n) values <=
@@ -89,14 +82,20 @@ std::optional<double> QuantileSketch::Quantile(double q) const {
   rank = std::clamp<uint64_t>(rank, 1, count_);
   if (rank <= zeros_) return 0.0;
   uint64_t seen = zeros_;
-  // Buckets in index order; an empty one never reaches the rank.
+  // Buckets in index order; an empty one never reaches the rank. The high
+  // parts are in index order too, each in a page taken.
+  auto high = high_counts_.begin();
   for (size_t d = 0; d < directory_.size(); ++d) {
     const int32_t slot = directory_[d];
     if (slot == kNoPage) continue;
     const Page& page = pages_[slot];
     const int first = (first_page_ + static_cast<int>(d)) * kPageBuckets;
     for (int i = 0; i < kPageBuckets; ++i) {
-      seen += BucketCount(page, i, first + i);
+      seen += page.counts[i];
+      if (high != high_counts_.end() && high->first == first + i) {
+        seen += high->second;
+        ++high;
+      }
       if (seen >= rank)
         return 2.0 * DetPowInt(kGamma, first + i) / (kGamma + 1.0);
     }

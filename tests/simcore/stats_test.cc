@@ -145,11 +145,14 @@ TEST(QuantileSketchTest, WideSampleAnswersAsTheTreeOfBucketsInBoundedMemory) {
   for (const auto& [index, n] : tree.buckets())
     pages.insert(index >> QuantileSketch::kPageShift);
   const int64_t span = *pages.rbegin() - *pages.begin() + 1;
-  const int64_t page_bytes = QuantileSketch::kPageBuckets * 4;
-  // Pages: at most twice those taken (the vector's growth); the directory: the
-  // span and half again of headroom.
-  const int64_t bound = 2 * page_bytes * static_cast<int64_t>(pages.size()) +
-                        4 * (span + span / 2 + 2);
+  const int64_t page_bytes = QuantileSketch::kPageBuckets * 2;
+  const int64_t taken = static_cast<int64_t>(pages.size());
+  // Pages: a quarter more than those taken (the vector's growth); the
+  // directory: the span and a quarter of it as headroom on the side that grew,
+  // which may include an earlier quarter on the other side (at most 25/16 of
+  // the span); no bucket passed 2^16.
+  const int64_t bound =
+      page_bytes * (taken + taken / 4 + 8) + 4 * (span * 25 / 16 + 2);
   EXPECT_LE(sketch.bytes(), bound);
   EXPECT_GE(sketch.bytes(), page_bytes * static_cast<int64_t>(pages.size()));
   EXPECT_LT(sketch.bytes(), 2 << 20);
@@ -158,9 +161,9 @@ TEST(QuantileSketchTest, WideSampleAnswersAsTheTreeOfBucketsInBoundedMemory) {
   EXPECT_LT(sketch.bytes(), 48 * static_cast<int64_t>(tree.buckets().size()));
 }
 
-// Counts past a page's 32 bits are kept whole: adding many copies at once
-// equals adding them one by one, and ranks beyond 2^32 land in the right
-// bucket.
+// Counts past a page's 16 bits, and past 32, are kept whole: adding many
+// copies at once equals adding them one by one, and ranks beyond 2^16 and
+// 2^32 land in the right bucket.
 TEST(QuantileSketchTest, CountsBeyond32BitsAndManyCopiesAtOnce) {
   QuantileSketch one_by_one, at_once;
   for (double v : {0.5, 0.5, 0.5, 2.0, -1.0, 7.0, 7.0}) one_by_one.Add(v);
@@ -172,6 +175,20 @@ TEST(QuantileSketchTest, CountsBeyond32BitsAndManyCopiesAtOnce) {
   ASSERT_EQ(at_once.count(), one_by_one.count());
   for (double q = 0.0; q <= 1.0; q += 0.01)
     EXPECT_TRUE(SameBits(at_once.Quantile(q), one_by_one.Quantile(q))) << q;
+
+  // One by one across 2^16 (a tree of buckets is the reference): the high
+  // parts are found again in index order among the pages.
+  QuantileSketch wide;
+  TreeSketch tree;
+  for (int i = 0; i < 3 * 65536 + 11; ++i) {
+    const double v = i % 3 == 0 ? 1.0 : (i % 3 == 1 ? 1.0001 : 50.0 + i % 7);
+    wide.Add(v);
+    tree.Add(v);
+  }
+  for (double q = 0.0; q <= 1.0; q += 0.001)
+    ASSERT_TRUE(SameBits(wide.Quantile(q), tree.Quantile(q))) << q;
+  // A few pages and a directory over 4,000 buckets.
+  EXPECT_LT(wide.bytes(), 4096);
 
   const uint64_t k32 = uint64_t{1} << 32;
   QuantileSketch big;

@@ -21,8 +21,10 @@ namespace simcore {
 //
 // The buckets' counts are kept in pages of kPageBuckets adjacent buckets,
 // allocated as values reach them, and found through a directory over the
-// occupied pages' index range: about 4 bytes a bucket where the values are
-// dense, one page where they are sparse (a tree node a bucket cost 48).
+// occupied pages' index range: 16 bits a bucket, the multiples of 2^16 of the
+// few buckets that pass them in a tree; about 2 bytes a bucket where the
+// values are dense, one 32-byte page where they are sparse (a tree node a
+// bucket cost 48).
 class QuantileSketch {
  public:
   static constexpr double kRelativeAccuracy = 5e-4;
@@ -39,17 +41,16 @@ class QuantileSketch {
 
  private:
   struct Page {
-    uint32_t counts[kPageBuckets] = {};
+    uint16_t counts[kPageBuckets] = {};  // the low 16 bits
   };
   static constexpr int32_t kNoPage = -1;
-  // The count of bucket `index`, in `page`'s slot `slot`.
-  uint64_t BucketCount(const Page& page, int slot, int index) const;
   void GrowDirectory(int page_index);
 
   std::vector<int32_t> directory_;  // page index - first_page_ -> pages_ slot
   int first_page_ = 0;
   std::vector<Page> pages_;  // in the order first taken
-  // The multiples of 2^32 of the buckets whose count passed a page's uint32.
+  // The multiples of 2^16 of the buckets whose count passed 16 bits: at most
+  // count() / 2^16 of them.
   std::map<int, uint64_t> high_counts_;
   uint64_t zeros_ = 0;
   uint64_t infinities_ = 0;
