@@ -82,19 +82,34 @@ std::optional<double> QuantileSketch::Quantile(double q) const {
   rank = std::clamp<uint64_t>(rank, 1, count_);
   if (rank <= zeros_) return 0.0;
   uint64_t seen = zeros_;
-  // Buckets in index order; an empty one never reaches the rank. The high
-  // parts are in index order too, each in a page taken.
+  // Pages in index order, whole while they end below the rank; then the
+  // buckets of the page that reaches it (an empty bucket never does). The
+  // high parts are in index order too, each in a page taken.
   auto high = high_counts_.begin();
   for (size_t d = 0; d < directory_.size(); ++d) {
     const int32_t slot = directory_[d];
     if (slot == kNoPage) continue;
     const Page& page = pages_[slot];
-    const int first = (first_page_ + static_cast<int>(d)) * kPageBuckets;
+    const int page_index = first_page_ + static_cast<int>(d);
+    uint64_t total = 0;
+    for (int i = 0; i < kPageBuckets; ++i) total += page.counts[i];
+    const auto page_high = high;
+    while (high != high_counts_.end() &&
+           (high->first >> kPageShift) == page_index) {
+      total += high->second;
+      ++high;
+    }
+    if (seen + total < rank) {
+      seen += total;
+      continue;
+    }
+    const int first = page_index * kPageBuckets;
+    auto h = page_high;
     for (int i = 0; i < kPageBuckets; ++i) {
       seen += page.counts[i];
-      if (high != high_counts_.end() && high->first == first + i) {
-        seen += high->second;
-        ++high;
+      if (h != high && h->first == first + i) {
+        seen += h->second;
+        ++h;
       }
       if (seen >= rank)
         return 2.0 * DetPowInt(kGamma, first + i) / (kGamma + 1.0);
