@@ -145,7 +145,26 @@ bool BatchedEngineRuns(const Params& params, Algorithm algorithm) {
          params.hv.model == HvModel::kPaper &&
          params.lead.manoeuvre == LeadManoeuvre::kStop &&
          params.v2v.latency == V2vLatency::kFixed &&
-         params.v2v.loss == V2vLoss::kNone && params.platoon.v0_kmh.min > 0.0;
+         params.v2v.loss == V2vLoss::kNone && params.platoon.v0_kmh.min > 0.0 &&
+         BatchStateBytes(params) <= kMaxBatchStateBytes;
+}
+
+size_t BatchStateBytes(const Params& p) {
+  // As Simulator::RunBatch sizes BatchState::soa below.
+  constexpr size_t L = batch::kLanes;
+  const size_t cl = static_cast<size_t>(p.platoon.n_vehicles) * L;
+  const size_t ring = static_cast<size_t>(p.icv.comm_delay_steps + 1) * L;
+  const hv_paper::Settings hv = hv_paper::SettingsOf(p);
+  double rt_max = p.hv.reaction_time_s.max;
+  if (p.fleet.truck_share > 0.0)
+    rt_max = std::max(rt_max, p.fleet.truck.reaction_time_s.max);
+  if (p.fleet.bus_share > 0.0)
+    rt_max = std::max(rt_max, p.fleet.bus.reaction_time_s.max);
+  const size_t hist =
+      hv.delayed ? cl * static_cast<size_t>(
+                            hv_paper::ReactionSteps(rt_max, p.time.dt_s) + 1)
+                 : 0;
+  return sizeof(double) * (cl * 14 + 2 * ring + hist);
 }
 
 namespace {

@@ -229,6 +229,30 @@ TEST(BatchEngineTest, GateSendsUnmodelledConfigurationsToTheScalarPath) {
   }
 }
 
+TEST(BatchEngineTest, APointWhoseLanesWouldHoldMoreThanTheBoundRunsScalar) {
+  // A long HV reaction at a small dt: 16 lanes of delayed speeds would be
+  // 20 cars x 16 lanes x 2,001 slots x 8 B = 5.1 MB, past kMaxBatchStateBytes;
+  // the scalar reference holds one lane's, with the same records.
+  const Params small = Make({});
+  EXPECT_LT(BatchStateBytes(small), kMaxBatchStateBytes);
+  EXPECT_TRUE(BatchedEngineRuns(small, Algorithm::kSD));
+  const Params p = Make({{"hv.reaction", "delayed"},
+                         {"time.dt_s", "0.005"},
+                         {"hv.reaction_time_s.max", "10"},
+                         {"platoon.n_vehicles", "20"}});
+  EXPECT_GT(BatchStateBytes(p), kMaxBatchStateBytes);
+  EXPECT_GT(BatchStateBytes(p), size_t{20} * 16 * 2001 * 8);
+  for (Algorithm alg : {Algorithm::kDB, Algorithm::kSD, Algorithm::kSMC}) {
+    EXPECT_FALSE(BatchedEngineRuns(p, alg));
+    Simulator a(p), b(p);
+    std::vector<IterationRecord> want(3), got(3);
+    for (int i = 0; i < 3; ++i) a.Run(alg, 0.5, 3, 40 + i, &want[i]);
+    b.RunBatch(alg, 0.5, 3, 40, 3, got.data());
+    for (int i = 0; i < 3; ++i)
+      ExpectSameRecord(want[i], got[i], "long history");
+  }
+}
+
 TEST(BatchEngineTest, Readings) {
   for (const Sets& sets : std::vector<Sets>{
            {{"hv.brake_lights", "actual"}},

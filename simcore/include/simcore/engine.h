@@ -4,6 +4,7 @@
 #ifndef SIMCORE_ENGINE_H_
 #define SIMCORE_ENGINE_H_
 
+#include <cstddef>
 #include <optional>
 #include <string>
 #include <vector>
@@ -53,10 +54,17 @@ std::string ActiveEngineName();
 Status SetSimdPath(SimdPath path);
 
 // Whether the batched engine models `algorithm` under `params` (its catalogue
-// row has a batched kernel and the driver model is the paper's): then
-// Simulator::RunBatch runs it there, on ActiveSimdPath() (when there is one);
-// otherwise it runs the scalar reference, iteration by iteration.
+// row has a batched kernel and the driver model is the paper's) within
+// kMaxBatchStateBytes: then Simulator::RunBatch runs it there, on
+// ActiveSimdPath() (when there is one); otherwise it runs the scalar
+// reference, iteration by iteration (the same records).
 bool BatchedEngineRuns(const Params& params, Algorithm algorithm);
+// The arrays of kLanes lanes of one batched point ([car][lane], the delayed
+// speeds [car][slot][lane]) [bytes]. Past kMaxBatchStateBytes (a long HV
+// reaction at a small dt, many cars) the point runs scalar, whose history is
+// a lane's: a worker's memory stays what the cost model admitted.
+size_t BatchStateBytes(const Params& params);
+inline constexpr size_t kMaxBatchStateBytes = size_t{4} << 20;
 
 }  // namespace simcore
 
