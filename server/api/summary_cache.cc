@@ -220,22 +220,19 @@ void SummaryCache::Committed(std::shared_ptr<const store::ChunkWrite> chunk) {
     if (it == entries_.end() || !it->second.aggregation) return;
     g = it->second.aggregation;
   }
-  // The writer's thread does not wait for a build: the chunk is then left
-  // in the store, and the next build reads what its points have not taken.
-  std::unique_lock<std::mutex> lock(g->mu, std::try_to_lock);
-  if (!lock.owns_lock()) {
-    std::lock_guard<std::mutex> pending(g->pending_mu);
-    const int64_t n = static_cast<int64_t>(chunk->records.size());
-    if (g->pending_records + n > kPendingRecords) {
-      g->missed = true;
-      return;
-    }
-    g->pending.push_back(std::move(chunk));
-    g->pending_records += n;
+  // The writer's thread only queues the chunk (bounded; past the bound the
+  // next build reads it from the store): the aggregation is the refresher's
+  // work. The writer shares the cores with every HTTP thread, and adding a
+  // chunk's records to the sketches on it slowed the commits, and so the
+  // study, under flat-out polling.
+  std::lock_guard<std::mutex> pending(g->pending_mu);
+  const int64_t n = static_cast<int64_t>(chunk->records.size());
+  if (g->pending_records + n > kPendingRecords) {
+    g->missed = true;
     return;
   }
-  ExtendPending(g.get());
-  Extend(g.get(), chunk);
+  g->pending.push_back(std::move(chunk));
+  g->pending_records += n;
 }
 
 void SummaryCache::ExtendPending(Aggregation* g) {
