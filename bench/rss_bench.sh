@@ -5,6 +5,8 @@
 # (summary/1 and ?schema=2) every 100 ms until it is done, then prints the
 # server's peak resident set (VmHWM from /proc) against the 128 MiB target.
 #   bench/rss_bench.sh [BUILD_DIR] [ITERATIONS]
+# SERVE_ARGS adds options to serve (e.g. SERVE_ARGS="--malloc-arenas 0" for
+# glibc's own arena count); SUMMARY=0 polls the state only.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 # shellcheck source=lib.sh
@@ -19,7 +21,7 @@ tmp=$(mktemp -d)
 pid=""
 trap '[ -z "$pid" ] || kill "$pid" 2>/dev/null || true; rm -rf "$tmp"' EXIT
 start_serve server --db "$tmp/rss.sqlite" --workers "$(nproc)" --auth off --web web \
-  --max-study-iterations 100000000 --max-study-cost 1e12
+  --max-study-iterations 100000000 --max-study-cost 1e12 ${SERVE_ARGS:-}
 base=http://127.0.0.1:$port/api/v1/studies
 id=$(curl -sf -H 'Content-Type: application/json' -d \
   "{\"name\":\"rss\",\"algorithms\":[\"SD\",\"DB\",\"SMC\"],\"mpr\":{\"from\":0,\"to\":1,\"step\":0.1},\"iterations\":$per_point,\"seed\":1}" \

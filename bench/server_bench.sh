@@ -8,6 +8,7 @@
 # workers' nice 10).
 #   bench/server_bench.sh [BUILD_DIR] [--clients N] [--seconds S] [--conditional]
 #                         [--interval-ms MS]
+# SERVE_ARGS adds options to serve (e.g. SERVE_ARGS="--malloc-arenas 0").
 set -euo pipefail
 cd "$(dirname "$0")/.."
 # shellcheck source=lib.sh
@@ -22,7 +23,7 @@ tmp=$(mktemp -d)
 pid=""
 trap '[ -z "$pid" ] || kill "$pid" 2>/dev/null || true; rm -rf "$tmp"' EXIT
 
-start_serve server --db "$tmp/bench.sqlite" --workers "$workers" --auth off --web web
+start_serve server --db "$tmp/bench.sqlite" --workers "$workers" --auth off --web web ${SERVE_ARGS:-}
 
 echo "== platoonlab serve, $workers workers, polled (port $port)"
 "$bench" --port "$port" "$@" | tee "$tmp/bench.out" || status=$?

@@ -1,5 +1,6 @@
 // platoonlab serve: the study service (REST API, durable queue, workers) and
 // the dashboard.
+#include <malloc.h>
 #include <pthread.h>
 #include <signal.h>
 #include <unistd.h>
@@ -191,6 +192,11 @@ class ShutdownSignal {
 int ServeCommand(int argc, char** argv) {
   ServeOptions options;
   if (!ParseServeOptions(argc, argv, &options)) return kExitUsage;
+  // Before any thread starts: each of glibc's arenas keeps the blocks its
+  // threads freed, and with one per thread (32 HTTP threads, the workers, the
+  // writer, the refresher) a big study's summaries left ~36 MiB of them
+  // resident (bench/rss_bench.sh; docs/api.md, --malloc-arenas).
+  if (options.malloc_arenas > 0) mallopt(M_ARENA_MAX, options.malloc_arenas);
   const http::HttpOptions& http_options = options.http;
   const std::string& db_path = options.db_path;
   const std::string& web = options.web;
@@ -304,7 +310,10 @@ int ServeCommand(int argc, char** argv) {
       (http_options.trusted_proxy.empty()
            ? ""
            : ", clients named by the proxy at " + http_options.trusted_proxy) +
-      (files.enabled() ? ", dashboard from " + files.root() : ""));
+      (files.enabled() ? ", dashboard from " + files.root() : "") +
+      (options.malloc_arenas > 0
+           ? ", " + std::to_string(options.malloc_arenas) + " malloc arenas"
+           : ""));
 
   stop.Serving([&server] { server.Stop(); });
   const std::string shown =

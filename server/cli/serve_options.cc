@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <thread>
@@ -82,7 +83,7 @@ const char* ServeUsage() {
                  [--spool DIR] [--slurm-partition P] [--slurm-account A|owner=A,...]
                  [--slurm-max-running M] [--slurm-chunks-per-task N] [--slurm-sbatch-args '...']
                  [--max-study-cost VEHICLE_STEPS] [--max-chunk-memory MIB] [--summary-cache-mib MIB]
-                 [--metrics-auth] [--max-connections-per-address N] [--max-idle-connections N]
+                 [--malloc-arenas N] [--metrics-auth] [--max-connections-per-address N] [--max-idle-connections N]
                  [--max-stored-studies-per-owner N] [--max-stored-mib-per-owner MIB]
                  [--retention-days D]
 )";
@@ -110,6 +111,7 @@ bool ParseServeOptions(int argc, char** argv, ServeOptions* out) {
              "--max-study-cost",
              "--max-chunk-memory",
              "--summary-cache-mib",
+             "--malloc-arenas",
              "--max-stored-studies-per-owner",
              "--max-stored-mib-per-owner",
              "--retention-days"},
@@ -255,6 +257,13 @@ bool ParseServeOptions(int argc, char** argv, ServeOptions* out) {
   if (!ParseIntOption(args, "--summary-cache-mib", 1, 1 << 20, &cache_mib))
     return false;
   out->summary_cache_bytes = static_cast<int64_t>(cache_mib) << 20;
+  // Without the flag, MALLOC_ARENA_MAX in the environment is glibc's to read.
+  long long arenas =
+      std::getenv("MALLOC_ARENA_MAX") != nullptr && !args.Has("--malloc-arenas")
+          ? 0
+          : out->malloc_arenas;
+  if (!ParseIntOption(args, "--malloc-arenas", 0, 1024, &arenas)) return false;
+  out->malloc_arenas = static_cast<int>(arenas);
   // What one owner keeps (docs/api.md, "Quotas"), and how long dismissed and
   // failed studies are kept.
   long long stored_studies = service_options.max_stored_studies_per_owner;

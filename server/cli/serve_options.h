@@ -25,6 +25,9 @@ struct ServeOptions {
   jobs::SlurmOptions slurm;         // --spool, --slurm-* (slurm executor)
   study::CostLimits limits;         // --max-study-cost, --max-chunk-memory
   int64_t summary_cache_bytes = 0;  // --summary-cache-mib
+  // --malloc-arenas: glibc's malloc arenas (M_ARENA_MAX); 0 leaves glibc's
+  // own choice (8 per core, or MALLOC_ARENA_MAX from the environment).
+  int malloc_arenas = 2;
 };
 
 // The usage lines of `serve` (platoonlab help shows them).

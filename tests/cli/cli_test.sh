@@ -212,4 +212,16 @@ for path in sse2 avx2 avx512; do
   check "the message names the CPU's paths" grep -q "this CPU has" "$T/simd-missing.txt"
 done
 
+# serve --malloc-arenas: a count outside 0..1024 is refused by name, exit 2;
+# the start-up line names the count the server set.
+"$BIN" serve --malloc-arenas 1025 --db "$T/arenas.sqlite" > /dev/null 2> "$T/arenas-bad.txt"
+check "exit 2 for serve --malloc-arenas 1025" test "$?" -eq 2
+check "the message names --malloc-arenas and its range" \
+  grep -q -- "--malloc-arenas.*1025.*\[0, 1024\]" "$T/arenas-bad.txt"
+"$BIN" serve --listen 127.0.0.1:0 --malloc-arenas 3 --db "$T/arenas.sqlite" > "$T/arenas-out.txt" 2> "$T/arenas-log.txt" &
+serve_pid=$!
+for _ in $(seq 100); do grep -q "^.*serving .* with " "$T/arenas-log.txt" && break; sleep 0.1; done
+kill -TERM "$serve_pid"; wait "$serve_pid"
+check "serve's start-up line names its malloc arenas" grep -q "3 malloc arenas" "$T/arenas-log.txt"
+
 finish
