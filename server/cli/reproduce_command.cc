@@ -19,7 +19,6 @@
 #include "cli/commands.h"
 #include "cli/common.h"
 #include "cli/report.h"
-#include "jobs/chunk.h"
 #include "jobs/local_runner.h"
 #include "simcore/param_registry.h"
 #include "study/build_info.h"
@@ -77,11 +76,10 @@ simcore::Status RunInto(const study::StudySpec& spec, int threads,
   }
   jobs::LocalRunOptions options;
   options.threads = threads;
-  // The smallest of the algorithms' chunk sizes (the catalogue's classes).
-  int64_t chunk = jobs::kChunkIterations;
-  for (simcore::Algorithm a : spec.algorithms)
-    chunk = std::min(chunk, jobs::ChunkSizeFor(a));
-  options.chunk_size = static_cast<int>(chunk);
+  // Each algorithm in its own chunk size (the catalogue's classes): the fast
+  // ones in TKED's 8 left half of the batched engine's 16 lanes empty (1.8x
+  // the time for SD, DB and SMC).
+  options.chunk_size = 0;
   options.progress = [&](int64_t done, int64_t) {
     if (bar) bar->Update(done_before + done);
   };

@@ -6,6 +6,7 @@
 #include <memory>
 #include <thread>
 
+#include "jobs/chunk.h"
 #include "simcore/simulation.h"
 #include "study/sweep.h"
 
@@ -26,7 +27,6 @@ Status RunStudyLocally(const study::StudySpec& spec,
                        const LocalRunOptions& options,
                        std::vector<simcore::SummaryPoint>* points) {
   const int threads = std::max(1, options.threads);
-  const uint64_t chunk = static_cast<uint64_t>(std::max(1, options.chunk_size));
   const uint64_t n = static_cast<uint64_t>(spec.iterations);
   // A window bounds memory: at most this many records are held at once.
   const uint64_t window = static_cast<uint64_t>(std::max(1, options.window));
@@ -56,6 +56,8 @@ Status RunStudyLocally(const study::StudySpec& spec,
   if (!spec.sweep.empty()) sims_sweep_index = -1;
   for (size_t a = 0; a < spec.algorithms.size(); ++a) {
     const simcore::Algorithm algorithm = spec.algorithms[a];
+    const uint64_t chunk = static_cast<uint64_t>(
+        options.chunk_size > 0 ? options.chunk_size : ChunkSizeFor(algorithm));
     for (size_t g = 0; g < grid; ++g) {
       const size_t m = g % n_mprs;
       const int64_t sweep_index = static_cast<int64_t>(g / n_mprs);

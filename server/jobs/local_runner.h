@@ -33,7 +33,10 @@ struct LocalPoint {
 
 struct LocalRunOptions {
   int threads = 1;
-  int chunk_size = 64;  // iterations a thread takes at a time
+  // Iterations a thread takes at a time; 0: each algorithm's own chunk size
+  // (ChunkSizeFor, its catalogue class), as the server runs it. The records
+  // are the same for any chunking.
+  int chunk_size = 64;
   int window =
       4096;  // iterations held in memory (and handed to the sink) at once
   // Called in iteration order with consecutive runs of records of one point (a
