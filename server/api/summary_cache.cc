@@ -18,7 +18,9 @@ namespace platoonlab::api {
 struct SummaryCache::Aggregation {
   std::mutex mu;  // one builder at a time
   bool ready = false;
-  int64_t bytes = 0;  // estimated after each build
+  // Estimated after each build (under `mu`); read under the cache's mu_ by
+  // another schema's build, hence atomic.
+  std::atomic<int64_t> bytes{0};
   study::StudyPlan plan;
   std::vector<simcore::PointAggregator>
       points;                 // algorithm-major, as the summary
@@ -200,7 +202,9 @@ Status SummaryCache::Refresh(const study::StudyRow& study, int schema,
   // A finished study's document is final: its aggregation is not needed (a
   // later first request for the other schema aggregates anew).
   if (!study::IsActive(study.status)) entry.aggregation.reset();
-  entry.bytes = (entry.aggregation ? aggregation->bytes : 0);
+  entry.bytes =
+      (entry.aggregation ? aggregation->bytes.load(std::memory_order_relaxed)
+                         : 0);
   for (const Doc& d : entry.docs) {
     if (d.doc) entry.bytes += static_cast<int64_t>(d.doc->body.size());
   }
@@ -433,7 +437,7 @@ Status SummaryCache::Build(const study::StudyRow& study, Aggregation* g,
       g->points.capacity() * sizeof(simcore::PointAggregator));
   for (const simcore::PointAggregator& p : g->points)
     held += p.bytes() - static_cast<int64_t>(sizeof(p));
-  g->bytes = held;
+  g->bytes.store(held, std::memory_order_relaxed);
   lock.unlock();  // the text needs the points only: commits go on meanwhile
   auto doc = std::make_shared<SummaryDoc>();
   doc->body = SummaryText(plan.seed, plan.params, points, !successful, schema,
