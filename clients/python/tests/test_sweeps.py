@@ -58,6 +58,15 @@ def test_a_sweep_study_reads_into_one_column_per_swept_key(
     diffs = [crashes["a"][i] - crashes["b"][i] for i in range(30)]
     assert got["n"] == 30
     assert got["difference"] == pytest.approx(sum(diffs) / 30, abs=1e-12)
+    # differences: every point against one baseline, each entry compare's answer.
+    diff = study.differences(b, "mean_crashes_per_iteration", mpr=0.5)
+    assert diff["baseline"] == b and len(diff["points"]) == 4
+    for entry in diff["points"]:
+        one = study.compare(entry["point"], b, "mean_crashes_per_iteration")
+        assert entry["difference"] == one["difference"] and entry["n"] == one["n"] == 30
+    assert any(e["point"] == a and e["difference"] == got["difference"] for e in diff["points"])
+    only = study.differences(b, "mean_crashes_per_iteration", mpr=0.5, **{f"sweep.{CD}": 2})
+    assert sorted(e["point"] for e in only["points"]) == sorted([a, b])
     with pytest.raises(platoonlab.ValidationError) as err:
         study.compare("SD@0.5", b)
     assert "a" in str(err.value)

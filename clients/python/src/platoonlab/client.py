@@ -641,6 +641,30 @@ class Study:
             "GET", self._path("/compare"), query={"a": a, "b": b, "metric": metric}
         ).json()
 
+    def differences(
+        self,
+        baseline: str,
+        metric: str = "crash_rate",
+        algorithm: Optional[str] = None,
+        mpr: Optional[float] = None,
+        **sweep: Any,
+    ) -> dict[str, Any]:
+        """``GET /api/v1/studies/{id}/differences?baseline=&metric=``: every
+        point's paired difference to one ``baseline`` point (named as for
+        :meth:`compare`) in one request: ``{"baseline", "metric", "points":
+        [{"point", "algorithm", "mpr", "sweep", "n", "difference", "ci95",
+        "p"}, ...]}``, each entry what :meth:`compare` answers for that point
+        and the baseline. ``algorithm``, ``mpr`` and ``sweep.KEY=value``
+        keywords (``**{"sweep.hv.reaction_time_s.mean": 1.2}``) keep only the
+        points they name."""
+        query: dict[str, Any] = {"baseline": baseline, "metric": metric}
+        if algorithm is not None:
+            query["algorithm"] = algorithm
+        if mpr is not None:
+            query["mpr"] = mpr
+        query.update(sweep)
+        return self._http.request("GET", self._path("/differences"), query=query).json()
+
     def sensitivity(self) -> dict[str, Any]:
         """``GET /api/v1/studies/{id}/sensitivity``: a sensitivity study's
         document (``platoonlab.sensitivity/1``, as ``platoonlab sensitivity``
