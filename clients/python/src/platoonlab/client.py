@@ -657,12 +657,8 @@ class Study:
         and the baseline. ``algorithm``, ``mpr`` and ``sweep.KEY=value``
         keywords (``**{"sweep.hv.reaction_time_s.mean": 1.2}``) keep only the
         points they name."""
-        query: dict[str, Any] = {"baseline": baseline, "metric": metric}
-        if algorithm is not None:
-            query["algorithm"] = algorithm
-        if mpr is not None:
-            query["mpr"] = mpr
-        query.update(sweep)
+        query = {"baseline": baseline, "metric": metric}
+        query.update(self._record_query(algorithm, mpr, sweep))
         return self._http.request("GET", self._path("/differences"), query=query).json()
 
     def sensitivity(self) -> dict[str, Any]:
