@@ -1,10 +1,11 @@
 // platoonlab_bench: latency of the study server under polling while a study
-// keeps every worker busy. N clients (keep-alive connections) alternate
+// keeps every worker busy. N clients (keep-alive connections; with
+// --new-connections, a connection per request) alternate
 // GET /api/v1/studies/{id} and GET /api/v1/studies/{id}/summary for a while;
 // prints p50/p99/max latency, errors, and the study's iterations/s meanwhile.
 //   platoonlab_bench --port PORT [--clients 16] [--seconds 10] [--token T]
 //                    [--study JSON] [--conditional] [--interval-ms MS]
-//                    [--wal FILE]
+//                    [--wal FILE] [--new-connections]
 // With --wal, also samples the size of FILE (the database's -wal) every 5 ms
 // while the clients poll and prints its maximum.
 #include <httplib.h>
@@ -33,6 +34,7 @@ struct Options {
   bool conditional = false;  // send If-None-Match as the dashboard does
   int interval_ms = 0;  // pause of each client between two requests (0: none)
   std::string wal;      // file whose size is sampled (empty: none)
+  bool new_connections = false;  // a connection per request (curl in a loop)
   std::string study =
       R"({"name":"bench","algorithms":["SD","DB","SMC"],"mpr":{"from":0,"to":1,"step":0.1},)"
       R"("iterations":30000,"seed":1})";
@@ -74,6 +76,8 @@ int main(int argc, char** argv) {
       o.study = next();
     else if (a == "--conditional")
       o.conditional = true;
+    else if (a == "--new-connections")
+      o.new_connections = true;
     else if (a == "--wal")
       o.wal = next();
     else if (a == "--interval-ms")
@@ -91,6 +95,7 @@ int main(int argc, char** argv) {
   auto client = [&] {
     auto c = std::make_unique<httplib::Client>("127.0.0.1", o.port);
     c->set_read_timeout(30, 0);
+    c->set_keep_alive(!o.new_connections);
     if (!o.token.empty()) c->set_bearer_token_auth(o.token);
     return c;
   };
@@ -163,8 +168,9 @@ int main(int argc, char** argv) {
   std::printf(
       "clients            %d (%s GETs of the study and its summary, "
       "alternating, "
-      "%d ms apart)\n",
-      o.clients, o.conditional ? "conditional" : "plain", o.interval_ms);
+      "%d ms apart, %s)\n",
+      o.clients, o.conditional ? "conditional" : "plain", o.interval_ms,
+      o.new_connections ? "a connection per request" : "kept alive");
   std::printf("duration           %.1f s\n", elapsed);
   std::printf("requests           %zu (%.0f/s), %lld answered 304\n",
               all.size(), all.size() / elapsed,

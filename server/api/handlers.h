@@ -10,6 +10,7 @@
 #include "api/auth_throttle.h"
 #include "api/http_types.h"
 #include "api/router.h"
+#include "api/study_body_cache.h"
 #include "api/summary_cache.h"
 #include "api/trajectory_pool.h"
 #include "jobs/study_service.h"
@@ -106,6 +107,10 @@ class Handlers {
   SummaryCache* summaries_;
   ApiOptions options_;
   std::unique_ptr<TrajectoryPool> trajectories_;
+  // The texts of the studies polled last (not with Slurm: a study's jobs
+  // change without its row).
+  std::unique_ptr<StudyBodyCache> study_bodies_ =
+      std::make_unique<StudyBodyCache>(64);
   std::unique_ptr<AuthThrottle> auth_throttle_ =
       std::make_unique<AuthThrottle>();
 };

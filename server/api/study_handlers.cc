@@ -266,7 +266,13 @@ ApiResponse Handlers::GetStudy(ApiRequest& req) {
   if (auto bad = CheckQuery(req, {})) return *bad;
   study::StudyRow row;
   if (auto err = LoadStudy(reads_, req, &row)) return *err;
-  return JsonResponse(200, StudyJson(row, service_));
+  if (std::string(service_->executor()->name()) == "slurm")
+    return JsonResponse(200, StudyJson(row, service_));
+  ApiResponse r;
+  r.status = 200;
+  r.body = study_bodies_->Get(
+      row, [&] { return JsonResponse(200, StudyJson(row, service_)).body; });
+  return r;
 }
 
 ApiResponse Handlers::DeleteStudy(ApiRequest& req) {

@@ -1,5 +1,7 @@
 #include "api/summary_cache.h"
 
+#include <pthread.h>
+
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
@@ -307,6 +309,7 @@ void SummaryCache::DropTaken(Aggregation* g) {
 }
 
 void SummaryCache::RefreshLoop() {
+  pthread_setname_np(pthread_self(), "pl-summary");
   for (;;) {
     study::StudyRow study;
     int schema = 1;

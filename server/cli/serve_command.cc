@@ -33,6 +33,7 @@
 #include "jobs/retention_sweep.h"
 #include "jobs/slurm_executor.h"
 #include "jobs/study_service.h"
+#include "simcore/format.h"
 #include "store/writer.h"
 #include "study/clock.h"
 #include "study/cost_model.h"
@@ -285,6 +286,7 @@ int ServeCommand(int argc, char** argv) {
     LogLine("--web " + web + " is not a folder: serving the API only");
   }
   http::HttpServer server(&router, http_options, &http_metrics, LogLine);
+  server.ShareCores([ex = executor.get()] { return ex->computing_here(); });
   int port = 0;
   s = server.Bind(&port);
   if (!s.ok()) {
@@ -313,6 +315,11 @@ int ServeCommand(int argc, char** argv) {
       (files.enabled() ? ", dashboard from " + files.root() : "") +
       (options.malloc_arenas > 0
            ? ", " + std::to_string(options.malloc_arenas) + " malloc arenas"
+           : "") +
+      (executor_name != "slurm" && http_options.request_cpu_cores > 0
+           ? ", requests on at most " +
+                 simcore::FormatNumber(http_options.request_cpu_cores) +
+                 " cores while the workers simulate"
            : ""));
 
   stop.Serving([&server] { server.Stop(); });

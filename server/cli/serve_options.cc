@@ -85,7 +85,7 @@ const char* ServeUsage() {
                  [--max-study-cost VEHICLE_STEPS] [--max-chunk-memory MIB] [--summary-cache-mib MIB]
                  [--malloc-arenas N] [--metrics-auth] [--max-connections-per-address N] [--max-idle-connections N]
                  [--max-stored-studies-per-owner N] [--max-stored-mib-per-owner MIB]
-                 [--retention-days D]
+                 [--retention-days D] [--request-cpu CORES]
 )";
 }
 
@@ -114,7 +114,8 @@ bool ParseServeOptions(int argc, char** argv, ServeOptions* out) {
              "--malloc-arenas",
              "--max-stored-studies-per-owner",
              "--max-stored-mib-per-owner",
-             "--retention-days"},
+             "--retention-days",
+             "--request-cpu"},
             {"--metrics-auth"});
   if (!args.Parse(argc, argv, 2)) {
     UsageError("serve", args.error());
@@ -248,6 +249,23 @@ bool ParseServeOptions(int argc, char** argv, ServeOptions* out) {
       return false;
     }
     limits.max_study_cost = v;
+  }
+  // The request threads' share of the cores while the local workers
+  // simulate (http/cpu_budget.h); 0: no bound.
+  if (args.Has("--request-cpu")) {
+    const std::string text = args.Get("--request-cpu");
+    double v = -1.0;
+    const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
+    if (text.empty() || r.ec != std::errc() ||
+        r.ptr != text.data() + text.size() || !std::isfinite(v) ||
+        !(v == 0.0 || (v >= 0.01 && v <= 1024.0))) {
+      UsageError("--request-cpu",
+                 "'" + text +
+                     "' is not a number of cores: 0 (no bound) or 0.01 to "
+                     "1024 (e.g. 0.25)");
+      return false;
+    }
+    http_options.request_cpu_cores = v;
   }
   long long chunk_mib = limits.max_chunk_bytes >> 20;
   if (!ParseIntOption(args, "--max-chunk-memory", 1, 1 << 20, &chunk_mib))

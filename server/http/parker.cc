@@ -1,5 +1,6 @@
 #include "http/parker.h"
 
+#include <pthread.h>
 #include <sys/epoll.h>
 #include <unistd.h>
 
@@ -59,6 +60,7 @@ void ConnectionParker::Park(int fd, OnWake on_wake) {
 }
 
 void ConnectionParker::Run() {
+  pthread_setname_np(pthread_self(), "pl-parker");
   constexpr int kBatch = 64;
   epoll_event events[kBatch];
   std::vector<std::pair<OnWake, Wake>> woken;

@@ -2,6 +2,7 @@
 
 #include <httplib.h>
 #include <poll.h>
+#include <pthread.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -42,6 +43,9 @@ struct Exchange {
   bool close = false;  // rejected: close the connection after the answer
   std::string counted_client;  // a proxied client's place in `clients_`
   const ConnectionStream* stream = nullptr;  // the connection it came on
+  // Its connection's slot in the per-peer count, while it holds one.
+  bool* slot_counted = nullptr;
+  const std::string* peer = nullptr;
 };
 thread_local Exchange* t_exchange = nullptr;
 
@@ -91,6 +95,7 @@ class BoundedPool : public httplib::TaskQueue {
 
  private:
   void Work() {
+    pthread_setname_np(pthread_self(), "pl-http");
     for (;;) {
       std::function<void()> fn;
       {
@@ -472,8 +477,9 @@ class HttpServer::Wall : public httplib::Server {
     const std::string peer;
     const bool proxy;
     ConnectionStream strm;
-    size_t left;         // requests it may still make
-    bool reset = false;  // cut off: drop what the kernel still holds for it
+    size_t left;            // requests it may still make
+    bool reset = false;     // cut off: drop what the kernel still holds for it
+    bool counted = !proxy;  // holds one of its peer's connection slots
   };
 
   bool stopping() const { return svr_sock_ == INVALID_SOCKET; }
@@ -533,7 +539,7 @@ class HttpServer::Wall : public httplib::Server {
       ::shutdown(c.sock, SHUT_RDWR);
     }
     ::close(c.sock);
-    if (!c.proxy) peers_.Release(c.peer);
+    if (c.counted) peers_.Release(c.peer);
   }
 
   // The requests whose bytes are there, one after the other; true when the
@@ -542,16 +548,22 @@ class HttpServer::Wall : public httplib::Server {
     ConnectionStream& strm = c.strm;
     while (!stopping() && c.left > 0) {
       if (!strm.Ready()) return true;
+      // Its turn under the request threads' share of the cores.
+      const CpuBudget::Ticket turn =
+          budget ? budget->Admit() : CpuBudget::Ticket();
       strm.StartRequest();
       Exchange ex;
       ex.proxied = c.proxy;
       ex.stream = &strm;
+      ex.slot_counted = &c.counted;
+      ex.peer = &c.peer;
       t_exchange = &ex;
       bool closed = false;
       const bool ret =
           process_request(strm, c.left == 1, closed,
                           [&](httplib::Request& req) { Setup(req, ex); });
       t_exchange = nullptr;
+      if (budget) budget->Settle(turn);
       strm.EndRequest();
       if (!ex.counted_client.empty()) clients_.Release(ex.counted_client);
       if (!ret && strm.written() == 0 && !stopping()) {
@@ -628,6 +640,23 @@ class HttpServer::Wall : public httplib::Server {
   }
 
   // Runs after httplib has parsed the request line and headers.
+  // A connection whose answer says Connection: close (its client asked, it
+  // reached keep_alive_max_requests, or it was rejected) gives its slot back
+  // once that answer is decided and before it is written: the client's next
+  // connection comes while the answer is on its way, and was refused
+  // otherwise (16 clients making a connection per request got hundreds of
+  // 503s a second). Its body has been read; the write is bounded by the
+  // write timeout and the slow-reader cut.
+ public:
+  void AnswerDecided(const httplib::Response& res) {
+    Exchange* ex = t_exchange;
+    if (!ex || !ex->slot_counted || !*ex->slot_counted) return;
+    if (Lower(res.get_header_value("Connection")) != "close") return;
+    peers_.Release(*ex->peer);
+    *ex->slot_counted = false;
+  }
+
+ private:
   void Setup(httplib::Request& req, Exchange& ex) const {
     if (ex.proxied && req.has_header("X-Forwarded-For")) {
       // The last field, as the proxy sets it (nginx: $remote_addr).
@@ -659,6 +688,9 @@ class HttpServer::Wall : public httplib::Server {
   std::atomic<int> lagging_{0};  // answers to clients that read slowly
   ConnectionParker parker_;
   std::shared_ptr<BoundedPool> pool_;  // set before the accept loop starts
+
+ public:
+  CpuBudget* budget = nullptr;  // set before the accept loop starts
 };
 
 namespace {
@@ -901,6 +933,10 @@ void HttpServer::Configure() {
   s.Patch(all, dispatch);
   s.Delete(all, dispatch);
   s.Options(all, dispatch);
+  s.set_post_routing_handler(
+      [wall](const httplib::Request&, httplib::Response& res) {
+        wall->AnswerDecided(res);
+      });
   s.set_error_handler(httplib::Server::HandlerWithResponse(
       [o](const httplib::Request&, httplib::Response& res) {
         return ErrorAnswer(o, res);
@@ -941,8 +977,19 @@ void HttpServer::Listen() {
   server_->listen_after_bind();
 }
 
+void HttpServer::ShareCores(std::function<bool()> contended) {
+  budget_ = std::make_unique<CpuBudget>(
+      options_.request_cpu_cores,
+      std::chrono::milliseconds(options_.request_cpu_burst_ms),
+      std::move(contended), log_);
+  server_->budget = budget_.get();
+}
+
+const CpuBudget* HttpServer::budget() const { return budget_.get(); }
+
 void HttpServer::Stop() {
   std::lock_guard<std::mutex> lock(listen_mu_);
+  if (budget_) budget_->Stop();
   stopped_ = true;
   server_->stop();
 }

@@ -33,6 +33,7 @@
 #include <string>
 
 #include "api/router.h"
+#include "http/cpu_budget.h"
 #include "http/metrics.h"
 #include "simcore/status.h"
 
@@ -96,6 +97,11 @@ struct HttpOptions {
   // site) gets 421 before routing; the address given to --listen itself is
   // also accepted (a specific one, not 0.0.0.0 or ::).
   bool loopback_host_only = false;
+  // [cores] the request threads' share of the cores while the local workers
+  // simulate (http/cpu_budget.h; 0: no bound), and the CPU time a burst of
+  // requests may take at once before the share applies [ms].
+  double request_cpu_cores = 0.25;
+  int request_cpu_burst_ms = 50;
 };
 
 // "localhost", "*.localhost", 127.0.0.0/8 and [::1], with or without a port.
@@ -116,6 +122,10 @@ class HttpServer {
   // Serves until Stop(); returns after the last connection thread ended.
   void Listen();
   void Stop();
+  // Bounds the request threads' CPU to options.request_cpu_cores while
+  // `contended()` (the local workers are simulating); call before Listen.
+  void ShareCores(std::function<bool()> contended);
+  const CpuBudget* budget() const;  // null before ShareCores
 
  private:
   void Configure();
@@ -128,6 +138,7 @@ class HttpServer {
   HttpOptions options_;
   HttpMetrics* metrics_;
   LineLog log_;
+  std::unique_ptr<CpuBudget> budget_;  // outlives the server's threads
   class Wall;  // the httplib::Server subclass (server.cc)
   std::unique_ptr<Wall> server_;
   // Listen's backlog change and Stop's close of the listening socket run on

@@ -1,5 +1,7 @@
 #include "jobs/chunk.h"
 
+#include <cmath>
+
 #include "simcore/catalogue.h"
 #include "study/cost_model.h"
 
@@ -16,6 +18,27 @@ int64_t ChunkSizeFor(simcore::ChunkSizeClass size_class) {
 
 int64_t ChunkSizeFor(simcore::Algorithm algorithm) {
   return ChunkSizeFor(simcore::AlgorithmInfoOf(algorithm).chunk_size_class);
+}
+
+namespace {
+
+// [s] per vehicle-step, a local estimate (SD/DB/SMC on one core of a 2020s
+// machine); a slow algorithm's (the catalogue's chunk size class: TKED's
+// optimisations) costs about 2000 times more.
+constexpr double kSecondsPerVehicleStep = 25e-9;
+constexpr double kSlowFactor = 2000.0;
+
+}  // namespace
+
+double PredictedSeconds(const simcore::Params& params,
+                        simcore::Algorithm algorithm, int64_t iterations) {
+  const double steps = std::ceil(params.time.t_max_s / params.time.dt_s);
+  double seconds = static_cast<double>(iterations) * params.platoon.n_vehicles *
+                   steps * kSecondsPerVehicleStep;
+  if (simcore::AlgorithmInfoOf(algorithm).chunk_size_class ==
+      simcore::ChunkSizeClass::kSlow)
+    seconds *= kSlowFactor;
+  return seconds;
 }
 
 store::ChunkWrite MakeChunkWrite(

@@ -24,6 +24,12 @@ inline constexpr int64_t kTkedChunkIterations = kSlowChunkIterations;
 int64_t ChunkSizeFor(simcore::ChunkSizeClass size_class);
 int64_t ChunkSizeFor(simcore::Algorithm algorithm);
 
+// [s] a rough prediction of one core's time for `iterations` iterations of
+// `algorithm` under `params` (every iteration to t_max): the local pipeline's
+// look-ahead (jobs/study_service.cc) and Slurm's task sizes.
+double PredictedSeconds(const simcore::Params& params,
+                        simcore::Algorithm algorithm, int64_t iterations);
+
 struct Chunk {
   std::shared_ptr<const study::StudyPlan> plan;
   int point_index = 0;  // algorithm_index * n_mprs + mpr_index
@@ -32,6 +38,9 @@ struct Chunk {
   double mpr = 0.0;
   int64_t first = 0;
   int64_t count = 0;
+  // [s] PredictedSeconds of it, set when the service starts it (its share of
+  // the look-ahead).
+  double predicted_s = 0.0;
 };
 
 // The records of iterations first, first + 1, ... of a point, as the writer

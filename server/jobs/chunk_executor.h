@@ -58,6 +58,9 @@ class ChunkExecutor {
   virtual bool counts_attempts() const { return true; }
   // Chunks it runs at once (for metrics and the commit backlog bound).
   virtual int parallelism() const = 0;
+  // True while chunks are simulated on this machine's cores (the request
+  // threads then keep to their share of them: http/cpu_budget.h).
+  virtual bool computing_here() const { return false; }
 
   // Starts the executor; `done` receives every chunk's outcome.
   virtual Status Start(Done done) = 0;

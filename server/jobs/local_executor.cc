@@ -1,5 +1,6 @@
 #include "jobs/local_executor.h"
 
+#include <pthread.h>
 #include <sys/resource.h>
 #include <sys/syscall.h>
 #include <unistd.h>
@@ -96,6 +97,7 @@ void LocalExecutor::Stop() {
 }
 
 void LocalExecutor::WorkerLoop(Slot* slot) {
+  pthread_setname_np(pthread_self(), "pl-worker");
   // Simulation yields the CPU to the request threads: the API stays responsive
   // with every core busy (Linux: a thread's own nice value).
   (void)setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)),

@@ -23,6 +23,7 @@ class LocalExecutor : public ChunkExecutor {
 
   const char* name() const override { return "local"; }
   int parallelism() const override { return workers_; }
+  bool computing_here() const override { return running_.load() > 0; }
   Status Start(Done done) override;
   int FreeSlots() override;
   void Execute(Chunk chunk) override;
@@ -43,9 +44,9 @@ class LocalExecutor : public ChunkExecutor {
   Done done_;
   std::mutex mu_;
   std::condition_variable cv_;
-  std::deque<Chunk> queue_;  // mu_
-  int running_ = 0;          // mu_
-  bool stopping_ = false;    // mu_
+  std::deque<Chunk> queue_;      // mu_
+  std::atomic<int> running_{0};  // changed under mu_
+  bool stopping_ = false;        // mu_
   std::atomic<bool> abandon_{false};
   std::vector<std::unique_ptr<Slot>> slots_;  // one per worker, made by Start
   std::vector<std::thread> threads_;

@@ -28,12 +28,6 @@ constexpr auto kCommandTimeout = std::chrono::seconds(30);
 // Finished batches kept per study for the study resource.
 constexpr size_t kBatchesShown = 20;
 
-// [s] per vehicle-step, a local estimate (SD/DB/SMC on one core of a 2020s
-// machine); a slow algorithm's (the catalogue's chunk size class: TKED's
-// optimisations) costs about 2000 times more (jobs/chunk.h).
-constexpr double kSecondsPerVehicleStep = 25e-9;
-constexpr double kTkedFactor = 2000.0;
-
 // "chunk SD at MPR 0.5, iterations 0..63"
 std::string ChunkName(const Chunk& c) {
   char mpr[32];
@@ -61,13 +55,8 @@ int64_t NowMs() {
 
 int DefaultChunksPerTask(const study::StudyPlan& plan,
                          simcore::Algorithm algorithm, double target_seconds) {
-  const simcore::Params& p = plan.params;
-  const double steps = std::ceil(p.time.t_max_s / p.time.dt_s);
-  double chunk_seconds = static_cast<double>(ChunkSizeFor(algorithm)) *
-                         p.platoon.n_vehicles * steps * kSecondsPerVehicleStep;
-  if (simcore::AlgorithmInfoOf(algorithm).chunk_size_class ==
-      simcore::ChunkSizeClass::kSlow)
-    chunk_seconds *= kTkedFactor;
+  const double chunk_seconds =
+      PredictedSeconds(plan.params, algorithm, ChunkSizeFor(algorithm));
   const double n = std::floor(target_seconds / std::max(chunk_seconds, 1e-9));
   return static_cast<int>(
       std::clamp(n, 1.0, static_cast<double>(kMaxChunksPerTask)));

@@ -21,7 +21,8 @@ StudyService::StudyService(store::Writer* writer, store::ReadPool* reads,
       reads_(reads),
       executor_(executor),
       options_(options),
-      max_in_flight_(4 * std::max(1, executor->parallelism())),
+      max_in_flight_(kMaxInFlightPerWorker *
+                     std::max(1, executor->parallelism())),
       log_(std::move(log)) {}
 
 StudyService::~StudyService() { Shutdown(std::chrono::milliseconds(0)); }
@@ -146,17 +147,25 @@ void StudyService::DispatchLocked() {
     isolating_ = false;
   }
   // Chunks wait for their attempt's commit (one writer transaction, behind
-  // the commits of others): a look-ahead of two chunks per worker keeps the
-  // workers busy meanwhile. (An executor that counts no attempts gets
-  // exactly its free slots, so the fair order is decided as late as possible.)
-  const int look_ahead = executor_->counts_attempts()
-                             ? 2 * std::max(1, executor_->parallelism())
-                             : 0;
+  // the commits of others, which wait a few ms for company: store/writer.cc),
+  // and their records for theirs: a look-ahead keeps the workers busy
+  // meanwhile. Two chunks per worker at least; more while the predicted work
+  // in flight is under kLookAheadSeconds per worker, so that the short chunks
+  // of a fast algorithm (~1 ms each) cover the commits' latency while a slow
+  // one's (TKED's) do not commit the fair order seconds ahead. (An executor
+  // that counts no attempts gets exactly its free slots, so the fair order
+  // is decided as late as possible.)
+  const int workers = std::max(1, executor_->parallelism());
+  const bool look_ahead = executor_->counts_attempts();
   // FreeSlots is asked again after every chunk: an executor that groups
   // chunks into tasks knows the size of a task only from the chunks it is
   // given.
-  while (chunks_in_flight_ < max_in_flight_ &&
-         executor_->FreeSlots() + look_ahead - starting_ > 0) {
+  while (chunks_in_flight_ < max_in_flight_) {
+    const int room =
+        executor_->FreeSlots() - starting_ + (look_ahead ? 2 * workers : 0);
+    if (room <= 0 &&
+        !(look_ahead && in_flight_s_ < kLookAheadSeconds * workers))
+      return;
     std::optional<Chunk> chunk = scheduler_.Next();
     if (!chunk) return;
     StartChunkLocked(std::move(*chunk));
@@ -165,8 +174,11 @@ void StudyService::DispatchLocked() {
 
 void StudyService::StartChunkLocked(Chunk chunk) {
   const int64_t id = chunk.plan->id;
+  chunk.predicted_s = PredictedSeconds(chunk.plan->params_at(chunk.mpr_index),
+                                       chunk.algorithm, chunk.count);
   ++in_flight_[id];
   ++chunks_in_flight_;
+  in_flight_s_ += chunk.predicted_s;
   ++starting_;
   if (!started_[id]) {
     started_[id] = true;
@@ -224,6 +236,11 @@ void StudyService::OnAttemptStarted(Chunk chunk, const Status& s,
   DispatchLocked();  // after a storage fault passed, nothing else may call it
 }
 
+void StudyService::EndInFlightLocked(const Chunk& chunk) {
+  --chunks_in_flight_;
+  in_flight_s_ = chunks_in_flight_ > 0 ? in_flight_s_ - chunk.predicted_s : 0.0;
+}
+
 void StudyService::DropLocked(const Chunk& chunk, bool release_attempt) {
   const int64_t id = chunk.plan->id;
   if (release_attempt && executor_->counts_attempts()) {
@@ -237,7 +254,7 @@ void StudyService::DropLocked(const Chunk& chunk, bool release_attempt) {
     in_flight_.erase(id);
     dismissed_.erase(id);
   }
-  --chunks_in_flight_;
+  EndInFlightLocked(chunk);
   idle_cv_.notify_all();
   DispatchLocked();
 }
@@ -293,7 +310,7 @@ void StudyService::OnCommitted(const Chunk& chunk, const Status& s,
       in_flight_.erase(id);
       dismissed_.erase(id);
     }
-    --chunks_in_flight_;
+    EndInFlightLocked(chunk);
     if (s.ok() && outcome.written) {
       committed_ += chunk.count;
       recent_.emplace_back(Clock::now(), chunk.count);

@@ -140,6 +140,8 @@ class StudyService {
   void OnAttemptStarted(Chunk chunk, const Status& s,
                         const store::AttemptOutcome& outcome);
   // The chunk will not be committed: its attempt is given back, its slot freed.
+  // One chunk less in flight (committed, dropped or abandoned).
+  void EndInFlightLocked(const Chunk& chunk);
   void DropLocked(const Chunk& chunk, bool release_attempt);
   // The executor's outcome of a chunk.
   void OnChunkDone(ChunkResult result, const Status& status);
@@ -151,6 +153,11 @@ class StudyService {
   store::ReadPool* reads_;
   ChunkExecutor* executor_;
   const ServiceOptions options_;
+  // Chunks run or awaiting their commit, per worker (a bound on the records
+  // held in memory), and the predicted work [s] per worker that the
+  // look-ahead may start beyond two chunks per worker (DispatchLocked).
+  static constexpr int kMaxInFlightPerWorker = 32;
+  static constexpr double kLookAheadSeconds = 0.2;
   const int64_t max_in_flight_;  // chunks run or awaiting their commit
   EventLog log_;
   std::function<void(int64_t)> on_successful_;
@@ -164,7 +171,8 @@ class StudyService {
       in_flight_;  // study -> chunks being run or committed; mu_
   std::map<int64_t, bool> started_;  // studies already marked running; mu_
   int64_t chunks_in_flight_ = 0;     // mu_
-  int starting_ = 0;             // chunks whose attempt is being committed; mu_
+  int starting_ = 0;          // chunks whose attempt is being committed; mu_
+  double in_flight_s_ = 0.0;  // [s] predicted work of the chunks in flight; mu_
   std::set<int64_t> dismissed_;  // cancelled studies with chunks in flight; mu_
   // Chunks that were running when the process last died (attempts not
   // ended): each runs alone, before anything else, so that a crash is

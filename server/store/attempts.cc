@@ -57,16 +57,19 @@ Status StudyStore::ReleaseAttempt(const ChunkKey& c) {
 }
 
 Status StudyStore::Attempts(const ChunkKey& c, int* out) {
-  Statement st;
-  Status s = db_.Prepare(
+  Status s;
+  // Prepared once per connection: every chunk's start asks.
+  Statement* st = Cached(
       R"sql(SELECT attempts FROM chunk_attempts
             WHERE study_id = ?1 AND point_index = ?2 AND first_iteration = ?3)sql",
-      &st);
-  if (!s.ok()) return s;
-  st.Bind(1, c.study_id).Bind(2, int64_t{c.point_index}).Bind(3, c.first);
+      &s);
+  if (!st) return s;
+  st->Bind(1, c.study_id).Bind(2, int64_t{c.point_index}).Bind(3, c.first);
   *out = 0;
-  return Drain(
-      st, [&](const Statement& row) { *out = static_cast<int>(row.Int(0)); });
+  s = Drain(*st,
+            [&](const Statement& row) { *out = static_cast<int>(row.Int(0)); });
+  st->Reset();
+  return s;
 }
 
 Status StudyStore::UnfinishedAttempts(

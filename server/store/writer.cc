@@ -1,5 +1,7 @@
 #include "store/writer.h"
 
+#include <pthread.h>
+
 #include <algorithm>
 #include <chrono>
 #include <vector>
@@ -19,6 +21,15 @@ constexpr auto kMaxPause = std::chrono::milliseconds(2000);
 // truncates the WAL (if no reader holds it).
 constexpr auto kCheckpointEvery = std::chrono::seconds(1);
 constexpr auto kIdleTruncateAfter = std::chrono::seconds(1);
+// Durable ops (chunks' commits and attempts) wait this long, or until this
+// many are queued, before their transaction starts: with a chunk every
+// ~0.7 ms per worker, a transaction each cost a sync and the hot pages
+// (the study's row, the records' last leaf) written again each time
+// (bench/server_bench.sh: 74-79 k iterations/s unpolled without the wait
+// and the larger look-ahead of jobs/study_service.cc, 92 k with both,
+// against 96 k for run --db).
+constexpr auto kGroupCommitWait = std::chrono::milliseconds(3);
+constexpr size_t kGroupCommitOps = 64;
 
 // A checkpoint that does not wait for readers (no busy handler meanwhile).
 void Checkpoint(Connection& db, int mode) {
@@ -55,6 +66,7 @@ void Writer::Enqueue(Item item) {
   {
     std::lock_guard<std::mutex> lock(mu_);
     if (!stopping_) {
+      if (!item.durable) ++urgent_;
       queue_.push_back(std::move(item));
       cv_.notify_one();
       return;
@@ -110,6 +122,7 @@ bool IsStorageFault(const Status& s) {
 }  // namespace
 
 void Writer::Loop() {
+  pthread_setname_np(pthread_self(), "pl-writer");
   Connection& db = store_.connection();
   std::vector<Item> held;  // durable ops of a batch that met a fault
   auto pause = kFirstPause;
@@ -134,8 +147,15 @@ void Writer::Loop() {
         }
         cv_.wait(lock, ready);
         if (queue_.empty()) return;  // stopping, nothing left
+        // Group commit: background work waits a moment for company (one
+        // transaction, one sync for all of it); a client's write does not.
+        cv_.wait_for(lock, kGroupCommitWait, [&] {
+          return stopping_ || no_retry_ || urgent_ > 0 ||
+                 queue_.size() >= kGroupCommitOps;
+        });
       }
       while (!queue_.empty() && batch.size() < kMaxBatch) {
+        if (!queue_.front().durable) --urgent_;
         batch.push_back(std::move(queue_.front()));
         queue_.pop_front();
       }

@@ -44,6 +44,8 @@ class Writer {
   // chunk's commit, its attempt): tried again until it commits, until the op
   // itself fails, or until StopRetrying()/Stop(). The op must give the same
   // result when it runs again (a rolled-back batch left nothing behind).
+  // Background work: it may wait a few milliseconds for other durable ops to
+  // share its transaction (group commit); a Submit or Run cuts that short.
   void SubmitDurable(Op op, Done done);
   // Queues `op` and waits for its committed status.
   Status Run(Op op);
@@ -84,6 +86,7 @@ class Writer {
   std::deque<Item> queue_;  // guarded by mu_
   bool stopping_ = false;   // guarded by mu_
   bool no_retry_ = false;   // guarded by mu_
+  size_t urgent_ = 0;       // guarded by mu_: queued ops that are not durable
   Health health_;           // guarded by mu_
   std::atomic<bool> degraded_{false};
   std::thread thread_;

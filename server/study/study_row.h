@@ -30,6 +30,8 @@ struct StudyRow {
   int64_t iterations_total = 0;
   std::string created_at;
   std::optional<std::string> started_at, finished_at, error;
+
+  bool operator==(const StudyRow&) const = default;
 };
 
 // The row as stored for a new study owned by `owner` (accepted, nothing done).
