@@ -2,12 +2,13 @@
 # The study server under polling: starts `platoonlab serve` on a free loopback
 # port with a temporary database and one worker per core, submits a study big
 # enough to keep every worker busy, polls it with 16 clients for 10 s
-# (build/platoonlab_bench), then runs the same amount of work with
+# (build/platoonlab_bench; kept-alive connections, or a connection per request
+# with --new-connections), then runs the same amount of work with
 # `platoonlab run` alone for comparison, and prints the server's throughput
 # as a ratio of run --db's measured in the same run (at nice 0, and at the
 # workers' nice 10).
 #   bench/server_bench.sh [BUILD_DIR] [--clients N] [--seconds S] [--conditional]
-#                         [--interval-ms MS]
+#                         [--interval-ms MS] [--new-connections]
 # SERVE_ARGS adds options to serve (e.g. SERVE_ARGS="--malloc-arenas 0").
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -838,7 +838,11 @@ HttpServer::HttpServer(const api::Router* router, HttpOptions options,
   Configure();
 }
 
-HttpServer::~HttpServer() = default;
+HttpServer::~HttpServer() {
+  // A Stop from another thread (a signal's) may still be running: it ends
+  // before the members it uses go.
+  std::lock_guard<std::mutex> lock(listen_mu_);
+}
 
 // Everything that passed the guard goes to the router.
 void HttpServer::Dispatch(const httplib::Request& req,
