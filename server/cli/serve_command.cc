@@ -151,6 +151,13 @@ class ShutdownSignal {
     cv_.notify_all();
     if (requested_) stop_();
   }
+  // Serving has ended: a signal no longer calls `stop`, whose objects are
+  // about to go (the waiter repeats `stop` until then: see Wait).
+  void Served() {
+    std::lock_guard<std::mutex> lock(mu_);
+    served_ = true;
+    cv_.notify_all();
+  }
   int ExitDuringStartUp() {
     LogLine("stopped during start-up");
     return kExitOk;
@@ -163,6 +170,11 @@ class ShutdownSignal {
     std::unique_lock<std::mutex> lock(mu_);
     if (done_) return;  // the command is returning by itself
     requested_ = true;
+    if (served_) {
+      LogLine(std::string("got ") + (sig == SIGINT ? "SIGINT" : "SIGTERM") +
+              " while shutting down");
+      return;
+    }
     LogLine(std::string("got ") + (sig == SIGINT ? "SIGINT" : "SIGTERM") +
             (serving_ ? ", shutting down" : " during start-up, stopping"));
     if (!serving_ &&
@@ -172,9 +184,10 @@ class ShutdownSignal {
     }
     // cpp-httplib ignores a stop() that comes before listen() has started:
     // repeat it until the command returns.
-    while (serving_ && !done_) {
+    while (serving_ && !done_ && !served_) {
       stop_();
-      cv_.wait_for(lock, std::chrono::milliseconds(100), [&] { return done_; });
+      cv_.wait_for(lock, std::chrono::milliseconds(100),
+                   [&] { return done_ || served_; });
     }
   }
 
@@ -184,6 +197,7 @@ class ShutdownSignal {
   std::condition_variable cv_;
   bool serving_ = false;        // mu_
   bool done_ = false;           // mu_
+  bool served_ = false;         // mu_: Listen returned, `stop_` may be gone
   std::function<void()> stop_;  // mu_
   std::atomic<bool> requested_{false};
 };
@@ -334,6 +348,7 @@ int ServeCommand(int argc, char** argv) {
   std::fflush(stdout);
 
   if (!stop.requested()) server.Listen();
+  stop.Served();  // before `server` goes at the return
   if (retention) retention->Stop();
   service.Shutdown(kShutdownGrace);
   claims.Stop();

@@ -38,9 +38,10 @@ struct Chunk {
   double mpr = 0.0;
   int64_t first = 0;
   int64_t count = 0;
-  // [s] PredictedSeconds of it, set when the service starts it (its share of
-  // the look-ahead).
+  // PredictedSeconds [s] and study::ChunkPeakBytes [bytes] of it, set when
+  // the service starts it (its share of the look-ahead).
   double predicted_s = 0.0;
+  double predicted_bytes = 0.0;
 };
 
 // The records of iterations first, first + 1, ... of a point, as the writer

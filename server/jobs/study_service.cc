@@ -4,6 +4,7 @@
 
 #include "simcore/format.h"
 #include "study/clock.h"
+#include "study/cost_model.h"
 #include "study/request_hash.h"
 
 namespace platoonlab::jobs {
@@ -21,8 +22,7 @@ StudyService::StudyService(store::Writer* writer, store::ReadPool* reads,
       reads_(reads),
       executor_(executor),
       options_(options),
-      max_in_flight_(kMaxInFlightPerWorker *
-                     std::max(1, executor->parallelism())),
+      max_in_flight_(kInFlightPerWorker * std::max(1, executor->parallelism())),
       log_(std::move(log)) {}
 
 StudyService::~StudyService() { Shutdown(std::chrono::milliseconds(0)); }
@@ -149,23 +149,29 @@ void StudyService::DispatchLocked() {
   // Chunks wait for their attempt's commit (one writer transaction, behind
   // the commits of others, which wait a few ms for company: store/writer.cc),
   // and their records for theirs: a look-ahead keeps the workers busy
-  // meanwhile. Two chunks per worker at least; more while the predicted work
-  // in flight is under kLookAheadSeconds per worker, so that the short chunks
-  // of a fast algorithm (~1 ms each) cover the commits' latency while a slow
-  // one's (TKED's) do not commit the fair order seconds ahead. (An executor
-  // that counts no attempts gets exactly its free slots, so the fair order
-  // is decided as late as possible.)
+  // meanwhile. As before, two chunks per worker beyond the free slots and at
+  // most kInFlightPerWorker in flight; beyond that, up to kAheadPerWorker
+  // while the work in flight is predicted under kLookAheadSeconds and its
+  // records under kLookAheadBytes per worker: the short chunks of a fast
+  // algorithm (~1 ms each) then cover the commits' latency, while a slow
+  // one's (TKED's) do not commit the fair order seconds ahead and a big
+  // platoon's do not hold more records than before (nor while a storage
+  // fault holds the commits back). An executor that counts no attempts gets
+  // exactly its free slots, so the fair order is decided as late as possible.
   const int workers = std::max(1, executor_->parallelism());
   const bool look_ahead = executor_->counts_attempts();
   // FreeSlots is asked again after every chunk: an executor that groups
   // chunks into tasks knows the size of a task only from the chunks it is
   // given.
-  while (chunks_in_flight_ < max_in_flight_) {
+  for (;;) {
     const int room =
         executor_->FreeSlots() - starting_ + (look_ahead ? 2 * workers : 0);
-    if (room <= 0 &&
-        !(look_ahead && in_flight_s_ < kLookAheadSeconds * workers))
-      return;
+    const bool slot = room > 0 && chunks_in_flight_ < max_in_flight_;
+    const bool ahead =
+        look_ahead && chunks_in_flight_ < kAheadPerWorker * workers &&
+        in_flight_s_ < kLookAheadSeconds * workers &&
+        in_flight_bytes_ < kLookAheadBytes * static_cast<double>(workers);
+    if (!slot && !ahead) return;
     std::optional<Chunk> chunk = scheduler_.Next();
     if (!chunk) return;
     StartChunkLocked(std::move(*chunk));
@@ -174,11 +180,14 @@ void StudyService::DispatchLocked() {
 
 void StudyService::StartChunkLocked(Chunk chunk) {
   const int64_t id = chunk.plan->id;
-  chunk.predicted_s = PredictedSeconds(chunk.plan->params_at(chunk.mpr_index),
-                                       chunk.algorithm, chunk.count);
+  const simcore::Params& params = chunk.plan->params_at(chunk.mpr_index);
+  chunk.predicted_s = PredictedSeconds(params, chunk.algorithm, chunk.count);
+  chunk.predicted_bytes = static_cast<double>(
+      study::ChunkPeakBytes(chunk.algorithm, params, chunk.count));
   ++in_flight_[id];
   ++chunks_in_flight_;
   in_flight_s_ += chunk.predicted_s;
+  in_flight_bytes_ += chunk.predicted_bytes;
   ++starting_;
   if (!started_[id]) {
     started_[id] = true;
@@ -239,6 +248,8 @@ void StudyService::OnAttemptStarted(Chunk chunk, const Status& s,
 void StudyService::EndInFlightLocked(const Chunk& chunk) {
   --chunks_in_flight_;
   in_flight_s_ = chunks_in_flight_ > 0 ? in_flight_s_ - chunk.predicted_s : 0.0;
+  in_flight_bytes_ =
+      chunks_in_flight_ > 0 ? in_flight_bytes_ - chunk.predicted_bytes : 0.0;
 }
 
 void StudyService::DropLocked(const Chunk& chunk, bool release_attempt) {

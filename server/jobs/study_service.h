@@ -153,11 +153,13 @@ class StudyService {
   store::ReadPool* reads_;
   ChunkExecutor* executor_;
   const ServiceOptions options_;
-  // Chunks run or awaiting their commit, per worker (a bound on the records
-  // held in memory), and the predicted work [s] per worker that the
-  // look-ahead may start beyond two chunks per worker (DispatchLocked).
-  static constexpr int kMaxInFlightPerWorker = 32;
+  // Chunks run or awaiting their commit, per worker; the look-ahead's bounds
+  // beyond that (DispatchLocked): chunks per worker, their predicted work [s]
+  // and their predicted memory [bytes] per worker (study::ChunkPeakBytes).
+  static constexpr int kInFlightPerWorker = 4;
+  static constexpr int kAheadPerWorker = 32;
   static constexpr double kLookAheadSeconds = 0.2;
+  static constexpr double kLookAheadBytes = 16.0 * (1 << 20);
   const int64_t max_in_flight_;  // chunks run or awaiting their commit
   EventLog log_;
   std::function<void(int64_t)> on_successful_;
@@ -173,6 +175,7 @@ class StudyService {
   int64_t chunks_in_flight_ = 0;     // mu_
   int starting_ = 0;          // chunks whose attempt is being committed; mu_
   double in_flight_s_ = 0.0;  // [s] predicted work of the chunks in flight; mu_
+  double in_flight_bytes_ = 0.0;  // [bytes] and their predicted memory; mu_
   std::set<int64_t> dismissed_;  // cancelled studies with chunks in flight; mu_
   // Chunks that were running when the process last died (attempts not
   // ended): each runs alone, before anything else, so that a crash is
