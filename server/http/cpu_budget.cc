@@ -39,7 +39,7 @@ CpuBudget::Ticket CpuBudget::Admit() {
   const Clock::time_point start = std::max(paid_until_, now - burst_);
   t.charged = true;
   t.estimate = estimate_;
-  paid_until_ = start + Seconds(estimate_ / cores_);
+  paid_until_ = std::min(start + Seconds(estimate_ / cores_), now + kMaxWait);
   std::string line;
   if (start > now) {
     ++waited_;
@@ -69,7 +69,8 @@ void CpuBudget::Settle(const Ticket& t) {
   if (!t.charged) return;
   const double cost = std::max(0.0, ThreadCpuSeconds() - t.cpu_start);
   std::lock_guard<std::mutex> lock(mu_);
-  paid_until_ += Seconds((cost - t.estimate) / cores_);
+  paid_until_ = std::min(paid_until_ + Seconds((cost - t.estimate) / cores_),
+                         Clock::now() + kMaxWait);
   estimate_ += (cost - estimate_) / 16.0;
 }
 

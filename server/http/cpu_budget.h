@@ -7,6 +7,9 @@
 // average; a burst of `burst` of CPU time passes at once, so a dashboard's
 // page load or a client's occasional poll never waits. When the other work is
 // idle (or runs elsewhere, e.g. on Slurm) requests are not spaced at all.
+// No request waits more than kMaxWait for its turn: a single heavy one (a big
+// CSV) is charged its cost but leaves at most that much debt, so it cannot
+// stall every dashboard for seconds.
 #ifndef PLATOONLAB_HTTP_CPU_BUDGET_H_
 #define PLATOONLAB_HTTP_CPU_BUDGET_H_
 
@@ -22,6 +25,7 @@ namespace platoonlab::http {
 class CpuBudget {
  public:
   using Clock = std::chrono::steady_clock;
+  static constexpr std::chrono::milliseconds kMaxWait{500};
   // cores <= 0: no bound (Admit never waits). `contended` says whether the
   // other work is running now; it is called once per request.
   // `log` gets a line at most once a minute while requests wait.

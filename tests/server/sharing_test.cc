@@ -98,6 +98,23 @@ TEST(CpuBudgetTest, StopEndsAWait) {
   EXPECT_EQ(budget.waited(), 1);
 }
 
+TEST(CpuBudgetTest, AHeavyRequestLeavesAtMostTheLongestWait) {
+  // 50 ms of CPU at 0.01 cores is 5 s of debt; the next request waits
+  // kMaxWait (0.5 s), not 5 s.
+  http::CpuBudget budget(
+      0.01, milliseconds(1), [] { return true; }, nullptr);
+  const http::CpuBudget::Ticket heavy = budget.Admit();
+  Burn(0.05);
+  budget.Settle(heavy);
+  const auto t0 = Clock::now();
+  budget.Settle(budget.Admit());
+  const double waited =
+      std::chrono::duration<double>(Clock::now() - t0).count();
+  EXPECT_GE(waited, 0.8 * 0.5);
+  EXPECT_LT(waited, 2.0);
+  EXPECT_EQ(budget.waited(), 1);
+}
+
 TEST(StudyBodyCacheTest, ReusesATextOnlyForAnEqualRow) {
   api::StudyBodyCache cache(2);
   int builds = 0;
