@@ -11,13 +11,19 @@
 namespace platoonlab::api {
 namespace {
 
+// True when the study resource lists its cluster jobs, which change without
+// its row (so its text cannot be reused for an equal row).
+bool ListsJobs(jobs::StudyService* service) {
+  return std::string(service->executor()->name()) == "slurm";
+}
+
 // The study as the resource shows it: its row, and where its chunks run
 // (the server's executor and, on a cluster, the study's jobs).
 Json StudyJson(const study::StudyRow& row, jobs::StudyService* service) {
   Json j = StudyToJson(row);
   jobs::ChunkExecutor* executor = service->executor();
   j["executor"] = executor->name();
-  if (std::string(executor->name()) == "slurm") {
+  if (ListsJobs(service)) {
     Json jobs = Json::array();
     for (const jobs::ExecutorJob& job : executor->Jobs(row.id))
       jobs.push_back(
@@ -266,8 +272,7 @@ ApiResponse Handlers::GetStudy(ApiRequest& req) {
   if (auto bad = CheckQuery(req, {})) return *bad;
   study::StudyRow row;
   if (auto err = LoadStudy(reads_, req, &row)) return *err;
-  if (std::string(service_->executor()->name()) == "slurm")
-    return JsonResponse(200, StudyJson(row, service_));
+  if (ListsJobs(service_)) return JsonResponse(200, StudyJson(row, service_));
   ApiResponse r;
   r.status = 200;
   r.body = study_bodies_->Get(

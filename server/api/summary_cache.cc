@@ -5,13 +5,13 @@
 #include <algorithm>
 #include <atomic>
 #include <cstdio>
-#include <ctime>
 #include <map>
 #include <utility>
 #include <vector>
 
 #include "api/summary_json.h"
 #include "simcore/stats.h"
+#include "study/clock.h"
 #include "study/cost_model.h"
 #include "study/study_plan.h"
 
@@ -51,14 +51,6 @@ namespace {
 // [records] committed during a build that wait in memory for it, and early
 // ones that wait for their gap (each ~5 MiB at most).
 constexpr int64_t kPendingRecords = 1 << 15;
-
-// This thread's CPU time: what a build costs, whatever else the machine runs
-// (its wall time under load would slow the pace for nothing).
-std::chrono::nanoseconds ThreadCpuTime() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return std::chrono::seconds(ts.tv_sec) + std::chrono::nanoseconds(ts.tv_nsec);
-}
 }  // namespace
 
 std::string BodyEtag(const std::string& body) {
@@ -183,10 +175,12 @@ Status SummaryCache::Refresh(const study::StudyRow& study, int schema,
     aggregation = e.aggregation;
   }
   std::shared_ptr<const SummaryDoc> doc;
-  const auto cpu_start = ThreadCpuTime();
+  // CPU time: what a build costs (its wall time under load would slow the
+  // pace for nothing).
+  const auto cpu_start = study::ThreadCpuTime();
   bool cold = false;
   Status s = Build(study, aggregation.get(), schema, &doc, &cold);
-  const auto cpu = ThreadCpuTime() - cpu_start;
+  const auto cpu = study::ThreadCpuTime() - cpu_start;
   const auto end = std::chrono::steady_clock::now();
   std::lock_guard<std::mutex> lock(mu_);
   Entry& entry = entries_[study.id];

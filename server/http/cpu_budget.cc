@@ -1,9 +1,9 @@
 #include "http/cpu_budget.h"
 
-#include <time.h>
-
 #include <algorithm>
 #include <cstdio>
+
+#include "study/clock.h"
 
 namespace platoonlab::http {
 namespace {
@@ -22,13 +22,6 @@ CpuBudget::CpuBudget(double cores, Clock::duration burst,
       burst_(burst),
       contended_(std::move(contended)),
       log_(std::move(log)) {}
-
-double CpuBudget::ThreadCpuSeconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) +
-         1e-9 * static_cast<double>(ts.tv_nsec);
-}
 
 CpuBudget::Ticket CpuBudget::Admit() {
   Ticket t;
@@ -61,13 +54,15 @@ CpuBudget::Ticket CpuBudget::Admit() {
   }
   lock.unlock();
   if (!line.empty()) log_(line);
-  t.cpu_start = ThreadCpuSeconds();
+  t.cpu_start = study::ThreadCpuTime();
   return t;
 }
 
 void CpuBudget::Settle(const Ticket& t) {
   if (!t.charged) return;
-  const double cost = std::max(0.0, ThreadCpuSeconds() - t.cpu_start);
+  const double cost = std::max(
+      0.0, std::chrono::duration<double>(study::ThreadCpuTime() - t.cpu_start)
+               .count());
   std::lock_guard<std::mutex> lock(mu_);
   paid_until_ = std::min(paid_until_ + Seconds((cost - t.estimate) / cores_),
                          Clock::now() + kMaxWait);

@@ -35,9 +35,9 @@ class CpuBudget {
 
   // A request's turn: taken before it is served, given back with its cost.
   struct Ticket {
-    bool charged = false;    // admitted under the bound
-    double estimate = 0.0;   // [s] of CPU reserved for it
-    double cpu_start = 0.0;  // [s] the thread's CPU clock at admission
+    bool charged = false;                  // admitted under the bound
+    double estimate = 0.0;                 // [s] of CPU reserved for it
+    std::chrono::nanoseconds cpu_start{};  // the thread's CPU clock then
   };
   // Waits until the request may start (at once if unbounded or uncontended,
   // or once Stop was called).
@@ -47,13 +47,9 @@ class CpuBudget {
   // Ends every wait (the server is stopping).
   void Stop();
 
-  double cores() const { return cores_; }
   // Requests that waited for their turn, and the time they waited in total.
   int64_t waited() const;
   double waited_seconds() const;
-
-  // The calling thread's CPU time [s] (CLOCK_THREAD_CPUTIME_ID).
-  static double ThreadCpuSeconds();
 
  private:
   const double cores_;

@@ -639,7 +639,6 @@ class HttpServer::Wall : public httplib::Server {
     }
   }
 
-  // Runs after httplib has parsed the request line and headers.
   // A connection whose answer says Connection: close (its client asked, it
   // reached keep_alive_max_requests, or it was rejected) gives its slot back
   // once that answer is decided and before it is written: the client's next
@@ -657,6 +656,7 @@ class HttpServer::Wall : public httplib::Server {
   }
 
  private:
+  // Runs after httplib has parsed the request line and headers.
   void Setup(httplib::Request& req, Exchange& ex) const {
     if (ex.proxied && req.has_header("X-Forwarded-For")) {
       // The last field, as the proxy sets it (nginx: $remote_addr).
@@ -988,8 +988,6 @@ void HttpServer::ShareCores(std::function<bool()> contended) {
       std::move(contended), log_);
   server_->budget = budget_.get();
 }
-
-const CpuBudget* HttpServer::budget() const { return budget_.get(); }
 
 void HttpServer::Stop() {
   std::lock_guard<std::mutex> lock(listen_mu_);

@@ -125,7 +125,6 @@ class HttpServer {
   // Bounds the request threads' CPU to options.request_cpu_cores while
   // `contended()` (the local workers are simulating); call before Listen.
   void ShareCores(std::function<bool()> contended);
-  const CpuBudget* budget() const;  // null before ShareCores
 
  private:
   void Configure();

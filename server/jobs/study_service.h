@@ -139,9 +139,9 @@ class StudyService {
   void StartChunkLocked(Chunk chunk);
   void OnAttemptStarted(Chunk chunk, const Status& s,
                         const store::AttemptOutcome& outcome);
-  // The chunk will not be committed: its attempt is given back, its slot freed.
   // One chunk less in flight (committed, dropped or abandoned).
   void EndInFlightLocked(const Chunk& chunk);
+  // The chunk will not be committed: its attempt is given back, its slot freed.
   void DropLocked(const Chunk& chunk, bool release_attempt);
   // The executor's outcome of a chunk.
   void OnChunkDone(ChunkResult result, const Status& status);

@@ -21,4 +21,10 @@ std::string UtcSecondsAgo(double seconds) {
   return Rfc3339(std::time(nullptr) - static_cast<std::time_t>(seconds));
 }
 
+std::chrono::nanoseconds ThreadCpuTime() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return std::chrono::seconds(ts.tv_sec) + std::chrono::nanoseconds(ts.tv_nsec);
+}
+
 }  // namespace platoonlab::study

@@ -1,7 +1,9 @@
-// The service's wall clock: every stored timestamp comes from here.
+// The service's wall clock: every stored timestamp comes from here; and a
+// thread's CPU clock.
 #ifndef PLATOONLAB_STUDY_CLOCK_H_
 #define PLATOONLAB_STUDY_CLOCK_H_
 
+#include <chrono>
 #include <string>
 
 namespace platoonlab::study {
@@ -11,6 +13,10 @@ std::string NowUtc();
 
 // The UTC time `seconds` before now, in the same form (a retention cutoff).
 std::string UtcSecondsAgo(double seconds);
+
+// The calling thread's CPU time, user and system (CLOCK_THREAD_CPUTIME_ID):
+// what a piece of work cost, whatever else the machine runs.
+std::chrono::nanoseconds ThreadCpuTime();
 
 }  // namespace platoonlab::study
 

@@ -14,6 +14,7 @@
 #include "api/study_body_cache.h"
 #include "http/cpu_budget.h"
 #include "server_process.h"
+#include "study/clock.h"
 
 namespace platoonlab::testing {
 namespace {
@@ -23,9 +24,11 @@ using std::chrono::milliseconds;
 
 // Spends `seconds` of this thread's CPU time.
 void Burn(double seconds) {
-  const double until = http::CpuBudget::ThreadCpuSeconds() + seconds;
+  const auto until = study::ThreadCpuTime() +
+                     std::chrono::duration_cast<std::chrono::nanoseconds>(
+                         std::chrono::duration<double>(seconds));
   volatile double x = 0;
-  while (http::CpuBudget::ThreadCpuSeconds() < until) {
+  while (study::ThreadCpuTime() < until) {
     for (int i = 0; i < 1000; ++i) x = x + 1.0;
   }
 }
